@@ -1,0 +1,4 @@
+"""Voxel Planets: GPU voxel planets with ring LOD for Blender.
+
+The pure core (core/, lod/, gpu/) imports without bpy; the Blender glue is imported only by register().
+"""

@@ -1,0 +1,1 @@
+"""Pure core shared by every layer: settings and chunk addressing. No bpy here."""

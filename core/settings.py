@@ -1,0 +1,112 @@
+"""Frozen, validated planet settings.
+
+Everything below the Blender glue works from these plain dataclasses. They are hashable, so a settings
+hash keys caches and lets streaming discard results computed for stale settings.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+CHUNK_CELLS = 16  # marching-cubes cells per chunk edge, at every level
+MAX_OCTAVES = 16
+# Voxel lattice coordinates run through int32 on the GPU; keep the planet (plus margin) well inside it.
+MAX_LATTICE_EXTENT = 2**30
+
+
+def _check_finite(owner: str, name: str, value: float) -> None:
+    if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
+        raise ValueError(f"{owner}.{name} must be a finite number, got {value!r}")
+
+
+def _check_int(owner: str, name: str, value: int, lo: int, hi: int) -> None:
+    if not isinstance(value, int) or isinstance(value, bool):
+        raise ValueError(f"{owner}.{name} must be an integer, got {value!r}")
+    if not lo <= value <= hi:
+        raise ValueError(f"{owner}.{name} must be between {lo} and {hi}, got {value}")
+
+
+@dataclass(frozen=True)
+class NoiseSettings:
+    """Seeded fBm of 3D simplex noise that lifts the sphere's surface (elevation >= 0)."""
+
+    seed: int = 0
+    frequency: float = 1.0 / 2000.0  # cycles per Blender unit for the first octave
+    amplitude: float = 600.0  # elevation in Blender units when the normalised fBm reaches 1
+    octaves: int = 6
+    lacunarity: float = 2.0
+    persistence: float = 0.5
+    min_height: float = 0.0  # the report's clamp: elevation = max(0, fbm - min_height), fbm in [0, 1]
+
+    def __post_init__(self) -> None:
+        _check_int("noise", "seed", self.seed, -(2**31), 2**31 - 1)
+        _check_int("noise", "octaves", self.octaves, 1, MAX_OCTAVES)
+        for name in ("frequency", "amplitude", "lacunarity", "persistence", "min_height"):
+            _check_finite("noise", name, getattr(self, name))
+        if self.frequency <= 0:
+            raise ValueError(f"noise.frequency must be > 0, got {self.frequency}")
+        if self.amplitude < 0:
+            raise ValueError(f"noise.amplitude must be >= 0, got {self.amplitude}")
+        if self.lacunarity < 1:
+            raise ValueError(f"noise.lacunarity must be >= 1, got {self.lacunarity}")
+        if not 0 < self.persistence <= 1:
+            raise ValueError(f"noise.persistence must be in (0, 1], got {self.persistence}")
+        if not 0 <= self.min_height < 1:
+            raise ValueError(f"noise.min_height must be in [0, 1), got {self.min_height}")
+
+    @property
+    def elevation_bound(self) -> float:
+        """Largest elevation the fBm can produce: the surface never rises above radius + this."""
+        return self.amplitude * (1.0 - self.min_height)
+
+
+@dataclass(frozen=True)
+class PlanetSettings:
+    """A planet centred on the origin of planet space."""
+
+    radius: float = 20000.0
+    voxel_size: float = 32.0  # edge of one level-0 cell, Blender units
+    noise: NoiseSettings = field(default_factory=NoiseSettings)
+
+    def __post_init__(self) -> None:
+        _check_finite("planet", "radius", self.radius)
+        _check_finite("planet", "voxel_size", self.voxel_size)
+        if not isinstance(self.noise, NoiseSettings):
+            raise ValueError(f"planet.noise must be NoiseSettings, got {type(self.noise).__name__}")
+        if self.radius <= 0:
+            raise ValueError(f"planet.radius must be > 0, got {self.radius}")
+        if self.voxel_size <= 0:
+            raise ValueError(f"planet.voxel_size must be > 0, got {self.voxel_size}")
+        if self.outer_radius / self.voxel_size > MAX_LATTICE_EXTENT / 2:
+            raise ValueError(
+                f"planet.voxel_size {self.voxel_size} is too small for radius {self.radius}: "
+                f"more than {MAX_LATTICE_EXTENT // 2} voxels from the centre"
+            )
+
+    @property
+    def outer_radius(self) -> float:
+        """No surface lies farther from the centre than this."""
+        return self.radius + self.noise.elevation_bound
+
+    @property
+    def inner_radius(self) -> float:
+        """No surface lies nearer the centre than this (elevation is never negative)."""
+        return self.radius
+
+
+@dataclass(frozen=True)
+class LodSettings:
+    """Ring level of detail around the viewer."""
+
+    rings: int = 4  # half-width of the level-0 cube, in level-0 chunks
+    max_levels: int = 24
+    hysteresis: float = 0.25  # fraction of a level-0 chunk the viewer may stray before a re-plan
+    frustum_culling: bool = False
+
+    def __post_init__(self) -> None:
+        _check_int("lod", "rings", self.rings, 1, 64)
+        _check_int("lod", "max_levels", self.max_levels, 1, 32)
+        _check_finite("lod", "hysteresis", self.hysteresis)
+        if not 0 <= self.hysteresis < 0.5:
+            raise ValueError(f"lod.hysteresis must be in [0, 0.5), got {self.hysteresis}")
