@@ -1,0 +1,214 @@
+"""The GPU backend: five compute passes per batch on a moderngl context, one sync and readback.
+
+Passes (shaders in gpu/shaders/): density -> classify (per-chunk prefix sums) -> offsets (per-batch
+prefix) -> emit vertices -> emit triangles. Only the compacted vertices and indices come back.
+Every method must run on the thread that created the context (gpu/worker.py owns it).
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..core.chunks import ChunkKey
+from ..core.settings import PlanetSettings
+from . import mc_tables as mc
+from .layout import CELL_COUNT, EDGE_SLOTS, FLOATS_PER_VERTEX, GRID_POINTS
+from .mesh import ChunkMesh
+from .noise_params import noise_params
+from .shader_source import ShaderSource
+
+PASSES = ("density", "classify", "offsets", "emit_vertices", "emit_triangles")
+DENSITY_GROUP = 64
+EMIT_GROUP = 64
+INITIAL_VERTICES_PER_CHUNK = 1024
+INITIAL_TRIANGLES_PER_CHUNK = 2048
+# Scratch memory one chunk needs on the GPU besides its output: densities, edge map, cell offsets.
+SCRATCH_BYTES_PER_CHUNK = 4 * (GRID_POINTS + EDGE_SLOTS + CELL_COUNT) + 16
+
+
+class GlUnavailable(RuntimeError):
+    """EGL or GL 4.3 compute is missing; the message is the one-line reason for the panel."""
+
+
+def create_context():
+    """A standalone headless EGL context with compute shaders, or GlUnavailable saying why not."""
+    try:
+        import moderngl
+    except ImportError as exc:  # the wheel for this platform is missing
+        raise GlUnavailable(f"moderngl not available ({exc})") from exc
+    try:
+        return moderngl.create_context(standalone=True, backend="egl", require=430)
+    except Exception as exc:  # noqa: BLE001 - any driver failure means "use the CPU"
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise GlUnavailable(f"no OpenGL 4.3 compute through EGL ({first})") from exc
+
+
+def _pack_params(planet: PlanetSettings) -> bytes:
+    p = noise_params(planet)
+    return (
+        p.scales.astype("<f8").tobytes()
+        + struct.pack("<dd", p.voxel_size, p.radius)
+        + p.seeds.astype("<u4").tobytes()
+        + p.weights.astype("<f4").tobytes()
+        + struct.pack("<ffi4x", float(p.amplitude), float(p.min_height), p.octaves)
+    )
+
+
+def _pack_tables() -> bytes:
+    edge_info = np.concatenate([mc.EDGE_START, mc.EDGE_AXIS[:, None]], axis=1).astype("<i4")
+    corners = np.concatenate([mc.CORNERS, np.zeros((8, 1), np.int32)], axis=1).astype("<i4")
+    return b"".join(
+        a.astype("<i4").tobytes() for a in (mc.TRI_TABLE.ravel(), mc.TRI_COUNT, edge_info, corners)
+    )
+
+
+@dataclass
+class BatchStats:
+    chunks: int = 0
+    gpu_s: float = 0.0  # dispatch until the first read returned (includes the GPU work)
+    readback_s: float = 0.0  # reading the compacted output
+    total_s: float = 0.0
+    reruns: int = 0  # emit passes run again after an output overflow
+    vertices: int = 0
+    triangles: int = 0
+    history: list = field(default_factory=list)
+
+
+class GlBackend:
+    def __init__(self, ctx=None, vertices_per_chunk=INITIAL_VERTICES_PER_CHUNK,
+                 triangles_per_chunk=INITIAL_TRIANGLES_PER_CHUNK):
+        self.ctx = ctx or create_context()
+        self.name = self.ctx.info.get("GL_RENDERER", "OpenGL")
+        self._programs = {}
+        for name in PASSES:
+            source = ShaderSource(f"{name}.comp")
+            try:
+                self._programs[name] = self.ctx.compute_shader(source.text)
+            except Exception as exc:
+                self.close()
+                raise GlUnavailable(f"{name}.comp failed to compile: {source.describe_error(str(exc))}")
+        self._tables = self.ctx.buffer(_pack_tables())
+        self._params = self.ctx.buffer(reserve=512)
+        self._buffers: dict[str, object] = {}
+        self._vertices_per_chunk = vertices_per_chunk
+        self._triangles_per_chunk = triangles_per_chunk
+        self.last = BatchStats()
+
+    # -- buffers ---------------------------------------------------------------------------------
+    def _buffer(self, name: str, nbytes: int):
+        """A buffer of at least nbytes, reused across batches, grown (never shrunk) on demand."""
+        buf = self._buffers.get(name)
+        if buf is None or buf.size < nbytes:
+            if buf is not None:
+                buf.release()
+            buf = self.ctx.buffer(reserve=max(nbytes, 16))
+            self._buffers[name] = buf
+        return buf
+
+    def close(self) -> None:
+        for buf in list(self._buffers.values()):
+            buf.release()
+        self._buffers.clear()
+        for attr in ("_tables", "_params"):
+            if getattr(self, attr, None) is not None:
+                getattr(self, attr).release()
+                setattr(self, attr, None)
+        for prog in self._programs.values():
+            prog.release()
+        self._programs.clear()
+        if self.ctx is not None:
+            self.ctx.release()
+            self.ctx = None
+
+    # -- generation ------------------------------------------------------------------------------
+    def generate(self, keys: Sequence[ChunkKey], planet: PlanetSettings, batch_chunks: int = 64):
+        meshes: list[ChunkMesh] = []
+        for start in range(0, len(keys), batch_chunks):
+            meshes.extend(self.generate_batch(keys[start : start + batch_chunks], planet))
+        return meshes
+
+    def generate_batch(self, keys: Sequence[ChunkKey], planet: PlanetSettings) -> list[ChunkMesh]:
+        n = len(keys)
+        if n == 0:
+            return []
+        t0 = time.perf_counter()
+        ctx = self.ctx
+        self._params.write(_pack_params(planet))
+        info = np.array([(*k.origin, k.step) for k in keys], dtype=np.int64)
+        if np.abs(info).max() >= 2**31:
+            raise ValueError("chunk origin outside the int32 lattice the GPU addresses")
+        chunks = self._buffer("chunks", n * 16)
+        chunks.write(info.astype("<i4").tobytes())
+        density = self._buffer("density", n * GRID_POINTS * 4)
+        edge_vertex = self._buffer("edge_vertex", n * EDGE_SLOTS * 4)
+        cell_first = self._buffer("cell_first", n * CELL_COUNT * 4)
+        meta = self._buffer("meta", 16 + n * 16)
+        vcap = max(self._vertices_per_chunk * n, self._buffer_items("vertices", FLOATS_PER_VERTEX * 4))
+        tcap = max(self._triangles_per_chunk * n, self._buffer_items("indices", 12))
+
+        self._params.bind_to_storage_buffer(0)
+        chunks.bind_to_storage_buffer(1)
+        density.bind_to_storage_buffer(2)
+        edge_vertex.bind_to_storage_buffer(3)
+        cell_first.bind_to_storage_buffer(4)
+        meta.bind_to_storage_buffer(5)
+        self._tables.bind_to_storage_buffer(6)
+
+        p = self._programs
+        p["density"].run(math.ceil(GRID_POINTS / DENSITY_GROUP), n, 1)
+        ctx.memory_barrier()
+        p["classify"].run(n, 1, 1)
+        ctx.memory_barrier()
+        stats = BatchStats(chunks=n)
+        while True:
+            vertices = self._buffer("vertices", vcap * FLOATS_PER_VERTEX * 4)
+            indices = self._buffer("indices", tcap * 12)
+            vertices.bind_to_storage_buffer(7)
+            indices.bind_to_storage_buffer(8)
+            self._set(p["offsets"], chunk_count=n, vertex_capacity=vcap, triangle_capacity=tcap)
+            p["offsets"].run(1, 1, 1)
+            ctx.memory_barrier()
+            self._set(p["emit_vertices"], vertex_capacity=vcap)
+            p["emit_vertices"].run(math.ceil(EDGE_SLOTS / EMIT_GROUP), n, 1)
+            self._set(p["emit_triangles"], triangle_capacity=tcap)
+            p["emit_triangles"].run(CELL_COUNT // EMIT_GROUP, n, 1)
+            ctx.memory_barrier()
+            header = np.frombuffer(meta.read(size=16 + n * 16), dtype="<u4").reshape(-1, 4)
+            total_v, total_t, overflowed = int(header[0, 0]), int(header[0, 1]), bool(header[0, 2])
+            if not overflowed:
+                break
+            # Never truncate: grow to what this batch needs (with headroom) and emit again.
+            stats.reruns += 1
+            vcap = max(vcap, int(total_v * 1.25) + 64)
+            tcap = max(tcap, int(total_t * 1.25) + 64)
+        t1 = time.perf_counter()
+        vdata = np.frombuffer(vertices.read(size=max(total_v, 1) * FLOATS_PER_VERTEX * 4), dtype="<f4")
+        idata = np.frombuffer(indices.read(size=max(total_t, 1) * 12), dtype="<u4")
+        t2 = time.perf_counter()
+        vdata = vdata[: total_v * FLOATS_PER_VERTEX].reshape(-1, FLOATS_PER_VERTEX)
+        idata = idata[: total_t * 3].reshape(-1, 3)
+
+        meshes = []
+        for key, (nv, nt, v0, f0) in zip(keys, header[1 : n + 1].astype(np.int64)):
+            block = vdata[v0 : v0 + nv]
+            meshes.append(ChunkMesh(key, planet.voxel_size, block[:, :3], block[:, 3:], idata[f0 : f0 + nt]))
+        stats.gpu_s, stats.readback_s, stats.total_s = t1 - t0, t2 - t1, time.perf_counter() - t0
+        stats.vertices, stats.triangles = total_v, total_t
+        self.last = stats
+        return meshes
+
+    def _buffer_items(self, name: str, item_bytes: int) -> int:
+        buf = self._buffers.get(name)
+        return buf.size // item_bytes if buf is not None else 0
+
+    @staticmethod
+    def _set(program, **uniforms) -> None:
+        for name, value in uniforms.items():
+            if name in program:
+                program[name].value = value

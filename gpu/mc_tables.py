@@ -1,0 +1,112 @@
+"""Marching-cubes tables, derived here from first principles instead of pasted from a listing.
+
+For each of the 256 corner sign patterns, the surface crosses the cube's boundary along segments, one
+or two per face. We orient every segment so the inside corners lie on its left seen from outside the
+cube, chain the segments into closed loops and fan-triangulate each loop. On a face with four crossed
+edges (the ambiguous case) the two inside corners are always kept apart. That decision depends only on
+the face's own four corners, so two cells sharing a face always agree on it and the surface is closed,
+unlike the classic Lorensen table whose complementary cases disagree and leave holes. Where no face is
+ambiguous the loops, and so the triangle counts, equal the classic table's (Lorensen & Cline 1987;
+Bourke, "Polygonising a scalar field", 1994).
+
+Corner c sits at CORNERS[c]; cell edge e joins corners EDGES[e], ordered from the lower to the higher
+coordinate so an edge shared by several cells is always interpolated in the same direction.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+CORNERS = np.array(
+    [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)],
+    dtype=np.int32,
+)
+EDGES = np.array(
+    [(0, 1), (3, 2), (4, 5), (7, 6), (0, 3), (1, 2), (4, 7), (5, 6), (0, 4), (1, 5), (3, 7), (2, 6)],
+    dtype=np.int32,
+)
+EDGE_AXIS = np.array([int(np.argmax(CORNERS[b] - CORNERS[a])) for a, b in EDGES], dtype=np.int32)
+EDGE_START = CORNERS[EDGES[:, 0]].copy()  # cell-relative lattice point where each edge starts
+
+# Faces as (axis, side, corners in cyclic order); the outward face normal is +/- that axis.
+_FACES = []
+for _axis in range(3):
+    for _side in (0, 1):
+        ring = [c for c in range(8) if CORNERS[c][_axis] == _side]
+        centre = CORNERS[ring].mean(axis=0)
+        u, v = [a for a in range(3) if a != _axis]
+        ring.sort(key=lambda c: np.arctan2(CORNERS[c][v] - centre[v], CORNERS[c][u] - centre[u]))
+        _FACES.append((_axis, _side, ring))
+
+
+def _edge_between(a: int, b: int) -> int:
+    for e, (p, q) in enumerate(EDGES):
+        if {int(p), int(q)} == {a, b}:
+            return e
+    raise KeyError((a, b))
+
+
+def _face_segments(config: int, axis: int, side: int, ring: list[int]) -> list[tuple[int, int]]:
+    """Directed segments (edge -> edge) on one face, inside corners on the left seen from outside."""
+    inside = [(config >> c) & 1 == 1 for c in ring]
+    normal = np.zeros(3)
+    normal[axis] = 1.0 if side else -1.0
+    cut = [i for i in range(4) if inside[i] != inside[(i + 1) % 4]]
+    if not cut:
+        return []
+    mid = {i: (CORNERS[ring[i]] + CORNERS[ring[(i + 1) % 4]]) / 2.0 for i in cut}
+    if len(cut) == 2:
+        pairs = [(cut[0], cut[1])]
+        pivots = [next(i for i in range(4) if inside[i])]
+    else:  # ambiguous: cut each inside corner off on its own
+        pairs, pivots = [], []
+        for i in range(4):
+            if inside[i]:
+                pairs.append(((i - 1) % 4, i))  # the two ring edges touching corner i
+                pivots.append(i)
+    segments = []
+    for (i, j), pivot in zip(pairs, pivots):
+        pa, pb, pin = mid[i], mid[j], CORNERS[ring[pivot]].astype(float)
+        if np.dot(np.cross(pb - pa, pin - pa), normal) < 0:
+            i, j = j, i
+        edge_i = _edge_between(ring[i], ring[(i + 1) % 4])
+        edge_j = _edge_between(ring[j], ring[(j + 1) % 4])
+        segments.append((edge_i, edge_j))
+    return segments
+
+
+def _triangulate(config: int) -> list[tuple[int, int, int]]:
+    nxt: dict[int, int] = {}
+    for axis, side, ring in _FACES:
+        for a, b in _face_segments(config, axis, side, ring):
+            assert a not in nxt, (config, a)
+            nxt[a] = b
+    triangles = []
+    while nxt:
+        start = min(nxt)
+        loop = [start]
+        while nxt[loop[-1]] != start:
+            loop.append(nxt[loop[-1]])
+        for e in loop:
+            del nxt[e]
+        # Loops run with the inside on their left seen from outside the cube; reversing them gives
+        # counter-clockwise triangles seen from the outside region, i.e. normals along +density.
+        loop.reverse()
+        for k in range(1, len(loop) - 1):
+            triangles.append((loop[0], loop[k], loop[k + 1]))
+    return triangles
+
+
+def _build() -> tuple[np.ndarray, np.ndarray]:
+    table = np.full((256, 16), -1, dtype=np.int32)
+    counts = np.zeros(256, dtype=np.int32)
+    for config in range(256):
+        tris = _triangulate(config)
+        assert len(tris) <= 5, (config, len(tris))
+        counts[config] = len(tris)
+        flat = [e for tri in tris for e in tri]
+        table[config, : len(flat)] = flat
+    return table, counts
+
+
+TRI_TABLE, TRI_COUNT = _build()

@@ -1,0 +1,42 @@
+"""The generator's output for one chunk: an indexed mesh in the chunk's own frame."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core.chunks import ChunkKey
+
+
+@dataclass(frozen=True, eq=False)
+class ChunkMesh:
+    """Vertices are relative to the chunk origin (float32 stays exact at any planet size).
+
+    positions: float32 (V, 3), Blender units from the chunk's minimum corner.
+    normals:   float32 (V, 3), unit, from the density gradient (outward).
+    triangles: uint32 (T, 3), indices into positions, counter-clockwise seen from outside.
+    """
+
+    key: ChunkKey
+    voxel_size: float
+    positions: np.ndarray
+    normals: np.ndarray
+    triangles: np.ndarray
+
+    @property
+    def origin(self) -> np.ndarray:
+        """Chunk origin in planet space (float64, Blender units)."""
+        return self.key.origin_array().astype(np.float64) * self.voxel_size
+
+    def planet_positions(self) -> np.ndarray:
+        """Vertex positions in planet space, float64."""
+        return self.origin + self.positions.astype(np.float64)
+
+    @property
+    def vertex_count(self) -> int:
+        return len(self.positions)
+
+    @property
+    def triangle_count(self) -> int:
+        return len(self.triangles)

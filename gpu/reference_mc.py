@@ -1,0 +1,72 @@
+"""Marching cubes in numpy, step for step what classify.comp and emit.comp do on the GPU.
+
+Vertices are numbered in edge-id order and triangles in cell order, exactly like the GPU's prefix sums,
+so the two backends' arrays can be compared element by element.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import mc_tables as mc
+from .layout import CELLS, GRID, SAMPLES
+
+T_MIN = np.float32(1.0 / 1024.0)
+T_MAX = np.float32(1023.0 / 1024.0)
+
+
+def mesh_from_grid(grid: np.ndarray, step_world: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(positions, normals, triangles) for one chunk's density grid[z, y, x] of GRID**3 float32."""
+    assert grid.shape == (GRID, GRID, GRID)
+    d = grid[1:-1, 1:-1, 1:-1]  # the 17**3 samples that carry the surface
+    inside = d < 0
+    step = np.float32(step_world)
+
+    # Central-difference gradient at each surface sample, through the apron.
+    grad = np.stack(
+        [
+            grid[1:-1, 1:-1, 2:] - grid[1:-1, 1:-1, :-2],
+            grid[1:-1, 2:, 1:-1] - grid[1:-1, :-2, 1:-1],
+            grid[2:, 1:-1, 1:-1] - grid[:-2, 1:-1, 1:-1],
+        ],
+        axis=-1,
+    )
+
+    crossed = np.zeros((3, SAMPLES, SAMPLES, SAMPLES), dtype=bool)  # [axis, k, j, i]
+    crossed[0, :, :, :-1] = inside[:, :, :-1] != inside[:, :, 1:]
+    crossed[1, :, :-1, :] = inside[:, :-1, :] != inside[:, 1:, :]
+    crossed[2, :-1, :, :] = inside[:-1, :, :] != inside[1:, :, :]
+    flat = crossed.ravel()
+    vertex_of_edge = np.cumsum(flat, dtype=np.int64) - 1
+
+    axis, k, j, i = np.nonzero(crossed)
+    di, dj, dk = (axis == 0).astype(int), (axis == 1).astype(int), (axis == 2).astype(int)
+    d0 = d[k, j, i]
+    d1 = d[k + dk, j + dj, i + di]
+    # Keep vertices off the samples: a density of exactly 0 would put several edge vertices on one
+    # point and leave zero-area, non-manifold triangles behind.
+    t = np.clip(d0 / (d0 - d1), T_MIN, T_MAX)
+    base = np.stack([i, j, k], axis=-1).astype(np.float32)
+    along = base[np.arange(len(axis)), axis] + t
+    base[np.arange(len(axis)), axis] = along
+    positions = base * step
+    g0 = grad[k, j, i]
+    g1 = grad[k + dk, j + dj, i + di]
+    g = g0 + t[:, None] * (g1 - g0)
+    normals = g / np.sqrt(np.sum(g * g, axis=-1, keepdims=True))
+
+    cube = np.zeros((CELLS, CELLS, CELLS), dtype=np.int32)
+    for c, (cx, cy, cz) in enumerate(mc.CORNERS):
+        cube |= inside[cz : cz + CELLS, cy : cy + CELLS, cx : cx + CELLS].astype(np.int32) << c
+    cells = np.nonzero(mc.TRI_COUNT[cube.ravel()])[0]
+    configs = cube.ravel()[cells]
+    edges = mc.TRI_TABLE[configs]  # (M, 16) cell edges, -1 padded
+    valid = edges >= 0
+    ck, cj, ci = np.unravel_index(cells, (CELLS, CELLS, CELLS))
+    e = np.where(valid, edges, 0)
+    sx = ci[:, None] + mc.EDGE_START[e, 0]
+    sy = cj[:, None] + mc.EDGE_START[e, 1]
+    sz = ck[:, None] + mc.EDGE_START[e, 2]
+    edge_id = ((mc.EDGE_AXIS[e] * SAMPLES + sz) * SAMPLES + sy) * SAMPLES + sx
+    triangles = vertex_of_edge[edge_id[valid]].astype(np.uint32).reshape(-1, 3)
+    return positions.astype(np.float32), normals.astype(np.float32), triangles

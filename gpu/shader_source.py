@@ -1,0 +1,47 @@
+"""Load compute shaders from gpu/shaders/, resolving #include "file" with #line directives.
+
+Each file gets a GLSL source-string number, so a compiler message "0:12(3)" or "2:40" can be mapped
+back to the file and line by `describe_error`.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+SHADER_DIR = Path(__file__).resolve().parent / "shaders"
+_INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$')
+
+
+class ShaderSource:
+    def __init__(self, name: str):
+        self.name = name
+        self.files: list[str] = []
+        self.text = "\n".join(self._expand(name, set())) + "\n"
+
+    def _expand(self, name: str, seen: set[str]) -> list[str]:
+        if name in seen:
+            raise ValueError(f"shader include cycle through {name}")
+        seen = seen | {name}
+        number = len(self.files)
+        self.files.append(name)
+        out = []
+        for lineno, line in enumerate((SHADER_DIR / name).read_text().splitlines(), start=1):
+            match = _INCLUDE.match(line)
+            if match:
+                out.extend(self._expand(match.group(1), seen))
+                out.append(f"#line {lineno + 1} {number}")
+            else:
+                out.append(line)
+                if lineno == 1 and line.startswith("#version"):
+                    out.append(f"#line 2 {number}")
+        return out
+
+    def describe_error(self, message: str) -> str:
+        """Replace 'N:LINE' source references in a compiler message by 'file:LINE'."""
+
+        def name_of(match: re.Match) -> str:
+            n = int(match.group(1))
+            return f"{self.files[n]}:{match.group(2)}" if n < len(self.files) else match.group(0)
+
+        return re.sub(r"\b(\d+):(\d+)", name_of, message)
