@@ -2,3 +2,15 @@
 
 The pure core (core/, lod/, gpu/) imports without bpy; the Blender glue is imported only by register().
 """
+
+
+def register():
+    from . import registration
+
+    registration.register()
+
+
+def unregister():
+    from . import registration
+
+    registration.unregister()

@@ -86,16 +86,17 @@ class GlBackend:
         self.ctx = ctx or create_context()
         self.name = self.ctx.info.get("GL_RENDERER", "OpenGL")
         self._programs = {}
+        self._buffers: dict[str, object] = {}
+        self._tables = self._params = None
         for name in PASSES:
             source = ShaderSource(f"{name}.comp")
             try:
                 self._programs[name] = self.ctx.compute_shader(source.text)
             except Exception as exc:
                 self.close()
-                raise GlUnavailable(f"{name}.comp failed to compile: {source.describe_error(str(exc))}")
+                raise GlUnavailable(f"{name}.comp failed to compile: {source.describe_error(str(exc))}") from exc
         self._tables = self.ctx.buffer(_pack_tables())
         self._params = self.ctx.buffer(reserve=512)
-        self._buffers: dict[str, object] = {}
         self._vertices_per_chunk = vertices_per_chunk
         self._triangles_per_chunk = triangles_per_chunk
         self.last = BatchStats()

@@ -29,7 +29,7 @@ def density_grid(key: ChunkKey, planet: PlanetSettings, params=None) -> np.ndarr
 class ReferenceBackend:
     name = "CPU (numpy reference)"
 
-    def generate(self, keys: Sequence[ChunkKey], planet: PlanetSettings) -> list[ChunkMesh]:
+    def generate(self, keys: Sequence[ChunkKey], planet: PlanetSettings, batch_chunks: int = 64):
         params = noise_params(planet)
         meshes = []
         for key in keys:

@@ -1,7 +1,80 @@
+"""Hermetic harness: a throwaway Blender user/extensions directory per run, a fresh empty homefile per
+test, no network. Works on the bpy module (pytest) and inside a real `blender -b` (run_in_blender.py).
+"""
+
+import os
+import shutil
 import sys
+import tempfile
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
 from tools import repo_package  # noqa: E402
 
+IN_REAL_BLENDER = "bpy" in sys.modules  # run_in_blender.py imports us from inside Blender
+if not IN_REAL_BLENDER:
+    # Must happen before bpy is imported: Blender reads its user paths once, at start-up.
+    _USER_DIR = tempfile.mkdtemp(prefix="voxel-planets-user-")
+    os.environ["BLENDER_USER_RESOURCES"] = _USER_DIR
+    for var in ("BLENDER_USER_CONFIG", "BLENDER_USER_SCRIPTS", "BLENDER_USER_DATAFILES",
+                "BLENDER_USER_EXTENSIONS"):
+        os.environ.pop(var, None)
+
 repo_package.load()
+EXTENSION_ID = "voxel_planets"
+MODULE = f"bl_ext.user_default.{EXTENSION_ID}"
+
+
+def pytest_sessionfinish(session, exitstatus):
+    if not IN_REAL_BLENDER:
+        shutil.rmtree(os.environ["BLENDER_USER_RESOURCES"], ignore_errors=True)
+
+
+@pytest.fixture(scope="session")
+def bpy_session():
+    import bpy
+
+    prefs = bpy.context.preferences
+    prefs.system.use_online_access = False  # no network, ever
+    prefs.use_preferences_save = False  # never write the user's preferences
+    if IN_REAL_BLENDER:
+        # A real Blender has the user's own directories: install into a temporary repository instead.
+        repo_dir = tempfile.mkdtemp(prefix="voxel-planets-repo-")
+        repo = prefs.extensions.repos.new(name="voxel_planets_test", module="voxel_planets_test",
+                                          custom_directory=repo_dir, source="USER")
+        bpy.voxel_planets_test_repo = repo.module
+    return bpy
+
+
+@pytest.fixture(scope="session")
+def zips():
+    from tools.build_extension import build
+
+    return build(offline=(ROOT / "wheels").is_dir() and any((ROOT / "wheels").glob("*.whl")))
+
+
+@pytest.fixture(scope="session")
+def installed(bpy_session, zips):
+    """The linux-x64 zip installed exactly as Edit > Preferences > Install from Disk does."""
+    import addon_utils
+
+    bpy = bpy_session
+    repo = getattr(bpy, "voxel_planets_test_repo", "user_default")
+    module = f"bl_ext.{repo}.{EXTENSION_ID}"
+    linux = next(z for z in zips if "linux_x64" in z.name)
+    result = bpy.ops.extensions.package_install_files(filepath=str(linux), repo=repo, enable_on_install=True)
+    assert result == {"FINISHED"}
+    loaded_default, loaded_state = addon_utils.check(module)
+    assert loaded_default and loaded_state, f"{module} was not enabled by the install (refused?)"
+    return sys.modules[module]
+
+
+@pytest.fixture
+def scene(installed, bpy_session):
+    """A fresh, empty scene with the extension still enabled (read_factory_settings would disable it)."""
+    bpy = bpy_session
+    bpy.ops.wm.read_homefile(use_empty=True)
+    yield bpy.context.scene

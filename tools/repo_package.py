@@ -14,7 +14,38 @@ ROOT = Path(__file__).resolve().parent.parent
 NAME = "voxel_planets"
 
 
-def load():
+DEV_SITE = ROOT / "out" / "dev-site"
+
+
+def add_bundled_wheels() -> Path:
+    """Put this platform's bundled wheels (moderngl, glcontext, xatlas) on sys.path, unpacked from the
+    same wheel files the zip bundles, so the dev environment runs exactly what users get."""
+    import sysconfig
+    import zipfile
+
+    from tools.build_extension import download_wheels
+
+    platform = {"linux": "linux-x64", "win32": "windows-x64"}.get(sys.platform)
+    if platform is None:
+        platform = "macos-arm64" if sysconfig.get_platform().endswith("arm64") else "macos-x64"
+    python = f"cp{sys.version_info.major}{sys.version_info.minor}"
+    wheels = [w for w in download_wheels(offline=False, only=platform)[platform] if f"-{python}-" in w.name]
+    marker = DEV_SITE / ".installed"
+    wanted = "\n".join(sorted(w.name for w in wheels))
+    if not marker.exists() or marker.read_text() != wanted:
+        DEV_SITE.mkdir(parents=True, exist_ok=True)
+        for wheel in wheels:
+            with zipfile.ZipFile(wheel) as zf:
+                zf.extractall(DEV_SITE)
+        marker.write_text(wanted)
+    if str(DEV_SITE) not in sys.path:
+        sys.path.insert(0, str(DEV_SITE))
+    return DEV_SITE
+
+
+def load(with_wheels: bool = True):
+    if with_wheels:
+        add_bundled_wheels()
     if NAME in sys.modules:
         return sys.modules[NAME]
     spec = importlib.util.spec_from_file_location(

@@ -1,0 +1,14 @@
+"""Per-vertex surface attributes the material reads; stored on the mesh so they survive baking."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .settings import PlanetSettings
+
+
+def surface_height(positions: np.ndarray, origin: np.ndarray, planet: PlanetSettings) -> np.ndarray:
+    """0 at sea level (the radius), 1 at the highest the terrain can reach; float32 per vertex."""
+    p = origin[None, :] + positions.astype(np.float64)
+    top = max(planet.noise.elevation_bound, 1e-9)
+    return ((np.sqrt(np.einsum("ij,ij->i", p, p)) - planet.radius) / top).astype(np.float32)

@@ -1,0 +1,57 @@
+"""The pure generation API: chunk keys and settings in, indexed chunk meshes out. No bpy."""
+
+from __future__ import annotations
+
+import atexit
+import threading
+from collections.abc import Sequence
+
+from ..core.chunks import ChunkKey
+from ..core.settings import PlanetSettings
+from .generator_settings import GeneratorSettings
+from .mesh import ChunkMesh
+from .worker import ChunkWorker
+
+_shared: dict[tuple, ChunkWorker] = {}
+_shared_lock = threading.Lock()
+
+
+def shared_worker(backend: str = "auto", generator: GeneratorSettings | None = None) -> ChunkWorker:
+    """A process-wide worker per (backend, generator settings), started on first use."""
+    generator = generator or GeneratorSettings()
+    with _shared_lock:
+        worker = _shared.get((backend, generator))
+        if worker is None or not worker.running:
+            worker = ChunkWorker(backend, generator).start()
+            _shared[(backend, generator)] = worker
+        return worker
+
+
+def stop_shared_workers() -> None:
+    with _shared_lock:
+        for worker in _shared.values():
+            worker.stop()
+        _shared.clear()
+
+
+atexit.register(stop_shared_workers)
+
+
+def generate_chunks(
+    keys: Sequence[ChunkKey],
+    planet: PlanetSettings,
+    generator: GeneratorSettings | None = None,
+    backend: str = "auto",
+) -> list[ChunkMesh]:
+    """Meshes for `keys` in order, generated on the GPU (or the CPU fallback), synchronously."""
+    return shared_worker(backend, generator).generate(list(keys), planet)
+
+
+def backend_status() -> str:
+    """One line for the panel: the GPU in use, or why generation fell back to the CPU."""
+    with _shared_lock:
+        workers = [w for w in _shared.values() if w.running]
+    if not workers:
+        return "Generator idle (starts on first refresh)"
+    w = workers[0]
+    return f"CPU fallback: {w.fallback_reason}" if w.fallback_reason else f"GPU: {w.backend_name}"

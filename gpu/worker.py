@@ -1,0 +1,227 @@
+"""One thread owns the GL context; jobs go in and batches of chunk meshes come out through queues.
+
+Blender's main thread must never make a GL context current (after a render Blender's own EGL context
+stays current there), so every moderngl call happens on this worker. Where EGL or GL 4.3 compute is
+missing the worker runs the numpy reference instead and says why in `fallback_reason`.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import queue
+import threading
+import traceback
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from ..core.chunks import ChunkKey
+from ..core.settings import PlanetSettings
+from .generator_settings import GeneratorSettings
+from .mesh import ChunkMesh
+from .reference import ReferenceBackend
+
+BACKENDS = ("auto", "gpu", "cpu")
+_STOP = object()
+
+
+@dataclass
+class Job:
+    job_id: int
+    keys: list[ChunkKey]
+    planet: PlanetSettings
+    tag: object = None  # caller's marker (plan id, settings hash) for discarding stale results
+
+
+@dataclass
+class BatchResult:
+    job_id: int
+    tag: object
+    meshes: list[ChunkMesh] = field(default_factory=list)
+    done: bool = False  # last batch of its job
+    error: str | None = None
+    seconds: float = 0.0
+
+
+def _validate_keys(keys: Sequence[ChunkKey]) -> list[ChunkKey]:
+    out = []
+    for k in keys:
+        if not isinstance(k, ChunkKey):
+            raise ValueError(f"chunk keys must be ChunkKey, got {type(k).__name__}")
+        if not 0 <= k.level <= 30:
+            raise ValueError(f"chunk key level must be in 0..30, got {k.level}")
+        out.append(k)
+    return out
+
+
+class ChunkWorker:
+    def __init__(self, backend: str = "auto", generator: GeneratorSettings | None = None, gl_options=None):
+        if backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+        self.requested = os.environ.get("VOXEL_PLANETS_BACKEND", backend)
+        self.generator = generator or GeneratorSettings()
+        self._gl_options = gl_options or {}
+        self._jobs: queue.Queue = queue.Queue()
+        self._results: queue.Queue = queue.Queue()
+        self._cancelled: set[int] = set()
+        self._lock = threading.Lock()
+        self._ids = itertools.count(1)
+        self._ready = threading.Event()
+        self._thread: threading.Thread | None = None
+        self.backend_name = "not started"
+        self.fallback_reason: str | None = None
+        self.start_error: str | None = None
+        self.last_stats = None
+
+    # -- lifecycle -------------------------------------------------------------------------------
+    def start(self, timeout: float = 60.0) -> ChunkWorker:
+        if self.running:
+            return self
+        self._ready.clear()
+        self._thread = threading.Thread(target=self._run, name="voxel-planets-gpu", daemon=True)
+        self._thread.start()
+        if not self._ready.wait(timeout):
+            raise RuntimeError("the generator thread did not start in time")
+        if self.start_error:
+            self._thread.join()
+            self._thread = None
+            raise RuntimeError(self.start_error)
+        return self
+
+    def stop(self, timeout: float = 30.0) -> None:
+        """Stops after the batch in progress; pending jobs are dropped; GL objects are released."""
+        thread = self._thread
+        if thread is None:
+            return
+        self.cancel_all()
+        self._jobs.put(_STOP)
+        thread.join(timeout)
+        if thread.is_alive():
+            raise RuntimeError("the generator thread did not stop in time")
+        self._thread = None
+
+    @property
+    def running(self) -> bool:
+        return self._thread is not None and self._thread.is_alive()
+
+    def __enter__(self) -> ChunkWorker:
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+    # -- jobs ------------------------------------------------------------------------------------
+    def submit(self, keys: Sequence[ChunkKey], planet: PlanetSettings, tag=None) -> int:
+        if not isinstance(planet, PlanetSettings):
+            raise ValueError(f"planet must be PlanetSettings, got {type(planet).__name__}")
+        if not self.running:
+            raise RuntimeError("the generator is not running: call start() first")
+        job = Job(next(self._ids), _validate_keys(keys), planet, tag)
+        self._jobs.put(job)
+        return job.job_id
+
+    def cancel(self, job_id: int) -> None:
+        with self._lock:
+            self._cancelled.add(job_id)
+
+    def cancel_all(self) -> None:
+        """Drop every queued job (the batch running now still finishes, and its result is dropped)."""
+        while True:
+            try:
+                job = self._jobs.get_nowait()
+            except queue.Empty:
+                break
+            if job is _STOP:
+                self._jobs.put(job)
+                break
+            self.cancel(job.job_id)
+        self.drain()
+
+    def poll(self) -> list[BatchResult]:
+        """Finished batches so far, without waiting; results of cancelled jobs are left out."""
+        out = []
+        while True:
+            try:
+                result = self._results.get_nowait()
+            except queue.Empty:
+                return out
+            with self._lock:
+                if result.job_id in self._cancelled:
+                    if result.done:
+                        self._cancelled.discard(result.job_id)
+                    continue
+            out.append(result)
+
+    def drain(self) -> None:
+        self.poll()
+
+    def generate(self, keys: Sequence[ChunkKey], planet: PlanetSettings, timeout: float = 600.0):
+        """Synchronous: submit one job and wait for all its meshes (the headless entry point)."""
+        job_id = self.submit(keys, planet)
+        meshes: list[ChunkMesh] = []
+        while True:
+            try:
+                result = self._results.get(timeout=timeout)
+            except queue.Empty:
+                self.cancel(job_id)
+                raise TimeoutError("chunk generation timed out") from None
+            if result.job_id != job_id:
+                continue  # a job submitted before this synchronous call; its caller no longer waits
+            if result.error:
+                raise RuntimeError(result.error)
+            meshes.extend(result.meshes)
+            if result.done:
+                return meshes
+
+    # -- the thread ------------------------------------------------------------------------------
+    def _make_backend(self):
+        if self.requested == "cpu":
+            self.fallback_reason = "CPU backend requested"
+            return ReferenceBackend()
+        from .gl_backend import GlBackend, GlUnavailable
+
+        try:
+            return GlBackend(**self._gl_options)
+        except GlUnavailable as exc:
+            if self.requested == "gpu":
+                raise
+            self.fallback_reason = str(exc)
+            return ReferenceBackend()
+
+    def _run(self) -> None:
+        try:
+            backend = self._make_backend()
+        except Exception as exc:  # noqa: BLE001 - reported to start()
+            self.start_error = f"could not start the GPU backend: {exc}"
+            self._ready.set()
+            return
+        self.backend_name = backend.name
+        self._ready.set()
+        try:
+            while True:
+                job = self._jobs.get()
+                if job is _STOP:
+                    return
+                self._run_job(backend, job)
+        finally:
+            backend.close()
+
+    def _run_job(self, backend, job: Job) -> None:
+        import time
+
+        step = self.generator.batch_chunks
+        starts = range(0, len(job.keys), step) or [0]
+        for start in starts:
+            with self._lock:
+                if job.job_id in self._cancelled:
+                    self._results.put(BatchResult(job.job_id, job.tag, done=True))
+                    return
+            t0 = time.perf_counter()
+            try:
+                meshes = backend.generate(job.keys[start : start + step], job.planet, batch_chunks=step)
+            except Exception:  # noqa: BLE001 - the worker survives a failed job
+                self._results.put(BatchResult(job.job_id, job.tag, done=True, error=traceback.format_exc()))
+                return
+            self.last_stats = getattr(backend, "last", None)
+            done = start + step >= len(job.keys)
+            self._results.put(BatchResult(job.job_id, job.tag, meshes, done, None, time.perf_counter() - t0))

@@ -1,0 +1,42 @@
+"""The planet material: the vertex `height` attribute through a colour ramp into a Principled BSDF.
+
+Editing the ramp recolours the planet without regenerating any geometry.
+"""
+
+from __future__ import annotations
+
+import bpy
+
+MATERIAL_NAME = "Voxel Planet"
+GRADIENT = (  # position, RGBA: beach, lowland, highland, rock, snow
+    (0.00, (0.76, 0.70, 0.50, 1.0)),
+    (0.08, (0.20, 0.42, 0.14, 1.0)),
+    (0.45, (0.33, 0.40, 0.18, 1.0)),
+    (0.70, (0.42, 0.36, 0.30, 1.0)),
+    (0.92, (0.95, 0.95, 0.97, 1.0)),
+)
+
+
+def planet_material() -> bpy.types.Material:
+    mat = bpy.data.materials.get(MATERIAL_NAME)
+    if mat is not None:
+        return mat
+    mat = bpy.data.materials.new(MATERIAL_NAME)
+    mat.use_nodes = True
+    nodes, links = mat.node_tree.nodes, mat.node_tree.links
+    bsdf = next(n for n in nodes if n.type == "BSDF_PRINCIPLED")
+    bsdf.inputs["Roughness"].default_value = 0.85
+    attr = nodes.new("ShaderNodeAttribute")
+    attr.attribute_name = "height"
+    attr.location = (-700, 300)
+    ramp = nodes.new("ShaderNodeValToRGB")
+    ramp.name = ramp.label = "Height Gradient"
+    ramp.location = (-450, 300)
+    elements = ramp.color_ramp.elements
+    while len(elements) < len(GRADIENT):
+        elements.new(0.5)
+    for element, (pos, colour) in zip(elements, GRADIENT):
+        element.position, element.color = pos, colour
+    links.new(attr.outputs["Fac"], ramp.inputs["Fac"])
+    links.new(ramp.outputs["Color"], bsdf.inputs["Base Color"])
+    return mat

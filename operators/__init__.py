@@ -1,0 +1,7 @@
+"""One operator per file; thin: each calls plain functions from streaming/."""
+
+from .add_planet import PLANET_OT_add
+from .clear_planet import PLANET_OT_clear
+from .refresh_planet import PLANET_OT_refresh
+
+classes = (PLANET_OT_add, PLANET_OT_refresh, PLANET_OT_clear)

@@ -1,0 +1,24 @@
+import bpy
+
+from ..streaming.planet_state import forget
+from ..streaming.refresh import is_planet
+from ..streaming.region_objects import remove_planet_chunks
+
+
+class PLANET_OT_clear(bpy.types.Operator):
+    """Remove the planet's generated chunks (its settings stay on the Empty)"""
+
+    bl_idname = "planet.clear"
+    bl_label = "Clear Chunks"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        return is_planet(context.active_object)
+
+    def execute(self, context):
+        obj = context.active_object
+        removed = remove_planet_chunks(obj.planet.uid)
+        forget(obj.planet.uid)
+        self.report({"INFO"}, f"Removed {removed} chunk objects")
+        return {"FINISHED"}

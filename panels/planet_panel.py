@@ -1,0 +1,64 @@
+import bpy
+
+from ..streaming.refresh import is_planet
+
+
+class _PlanetPanel:
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Planet"
+
+    @classmethod
+    def poll(cls, context):
+        return is_planet(context.active_object)
+
+
+class VIEW3D_PT_planet(_PlanetPanel, bpy.types.Panel):
+    bl_label = "Voxel Planet"
+
+    @classmethod
+    def poll(cls, context):
+        return True
+
+    def draw(self, context):
+        layout = self.layout
+        obj = context.active_object
+        if not is_planet(obj):
+            layout.operator("planet.add", icon="WORLD")
+            return
+        props = obj.planet
+        col = layout.column(align=True)
+        col.prop(props, "radius")
+        col.prop(props, "voxel_size")
+        try:
+            props.to_settings()
+        except ValueError as exc:
+            layout.label(text=str(exc), icon="ERROR")
+        row = layout.row(align=True)
+        row.operator("planet.refresh", icon="FILE_REFRESH")
+        row.operator("planet.clear", icon="TRASH")
+        from ..gpu.api import backend_status
+
+        layout.label(text=backend_status(), icon="INFO")
+
+
+class VIEW3D_PT_planet_noise(_PlanetPanel, bpy.types.Panel):
+    bl_label = "Noise"
+    bl_parent_id = "VIEW3D_PT_planet"
+
+    def draw(self, context):
+        props = context.active_object.planet
+        col = self.layout.column(align=True)
+        for name in ("seed", "frequency", "amplitude", "octaves", "lacunarity", "persistence", "min_height"):
+            col.prop(props, name)
+
+
+class VIEW3D_PT_planet_lod(_PlanetPanel, bpy.types.Panel):
+    bl_label = "Level of Detail"
+    bl_parent_id = "VIEW3D_PT_planet"
+
+    def draw(self, context):
+        props = context.active_object.planet
+        col = self.layout.column(align=True)
+        for name in ("viewer", "rings", "max_levels", "hysteresis"):
+            col.prop(props, name)

@@ -1,0 +1,27 @@
+"""Register and unregister everything Blender sees, in one place (imported only by register())."""
+
+from __future__ import annotations
+
+import bpy
+
+from . import operators, panels, properties
+from .gpu.api import stop_shared_workers
+from .operators.add_planet import menu_func
+from .streaming.planet_state import forget_all
+
+_classes = (*properties.classes, *operators.classes, *panels.classes)
+_register_classes, _unregister_classes = bpy.utils.register_classes_factory(_classes)
+
+
+def register() -> None:
+    _register_classes()
+    properties.register_properties()
+    bpy.types.VIEW3D_MT_add.append(menu_func)
+
+
+def unregister() -> None:
+    bpy.types.VIEW3D_MT_add.remove(menu_func)
+    stop_shared_workers()  # joins the GPU thread and releases its GL objects
+    forget_all()
+    properties.unregister_properties()
+    _unregister_classes()  # reverse order of registration

@@ -1,0 +1,109 @@
+"""The extension as a user meets it: built zips validate, install from disk, register cleanly."""
+
+import ast
+import os
+import subprocess
+import sys
+import threading
+import zipfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+PURE_PACKAGES = ("core", "lod", "gpu")
+FORBIDDEN = {"bpy", "bmesh", "mathutils"}
+
+
+def test_one_zip_per_platform_and_no_dev_files(zips):
+    names = {z.name for z in zips}
+    assert {f"voxel_planets-0.1.0-{p}.zip" for p in ("linux_x64", "windows_x64", "macos_arm64", "macos_x64")} \
+        == names
+    with zipfile.ZipFile(next(z for z in zips if "linux" in z.name)) as zf:
+        files = zf.namelist()
+    assert "blender_manifest.toml" in files and "__init__.py" in files
+    assert "gpu/shaders/density.comp" in files
+    assert not [f for f in files if f.startswith(("tests/", "benchmarks/", "tools/", ".venv/", "out/"))]
+    wheels = [f for f in files if f.startswith("wheels/")]
+    assert {w.split("-")[0].split("/")[1] for w in wheels} == {"moderngl", "glcontext", "xatlas"}
+    assert {w.split("-")[2] for w in wheels} == {"cp311", "cp313"}
+    assert not any("numpy" in w for w in wheels)
+
+
+def test_installed_extension_registers_operators_and_panels(installed, bpy_session):
+    bpy = bpy_session
+    for op in ("add", "refresh", "clear"):
+        assert hasattr(bpy.ops.planet, op) and getattr(bpy.ops.planet, op).get_rna_type()
+    for panel in ("VIEW3D_PT_planet", "VIEW3D_PT_planet_noise", "VIEW3D_PT_planet_lod"):
+        assert getattr(bpy.types, panel).is_registered
+    assert hasattr(bpy.types.Object, "planet")
+
+
+def test_bundled_moderngl_creates_an_egl_context(installed):
+    """In a fresh process with nothing but bpy and the installed extension, moderngl comes from the
+    extension's bundled wheel and gives an EGL context with compute shaders."""
+    code = f"""
+import bpy, sys
+import addon_utils
+addon_utils.enable({installed.__name__!r}, default_set=True)
+import moderngl
+ctx = moderngl.create_context(standalone=True, backend="egl", require=430)
+print(moderngl.__file__, ctx.version_code, moderngl.__version__)
+"""
+    env = dict(os.environ, PYTHONNOUSERSITE="1")
+    env.pop("PYTHONPATH", None)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=env)
+    assert out.returncode == 0, out.stderr[-2000:]
+    path, version_code, version = out.stdout.split()[-3:]
+    extensions = Path(os.environ.get("BLENDER_USER_RESOURCES", "/nonexistent")) / "extensions"
+    assert Path(path).resolve().is_relative_to(extensions.resolve()), path
+    assert int(version_code) >= 430 and version == "5.13.0"
+
+
+def test_dependency_rule_no_bpy_in_pure_core():
+    offenders = []
+    for package in PURE_PACKAGES:
+        for path in (ROOT / package).rglob("*.py"):
+            tree = ast.parse(path.read_text(), str(path))
+            for node in ast.walk(tree):
+                names = []
+                if isinstance(node, ast.Import):
+                    names = [a.name for a in node.names]
+                elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                    names = [node.module]
+                offenders += [f"{path.relative_to(ROOT)}: {n}" for n in names if n.split(".")[0] in FORBIDDEN]
+    assert not offenders
+    # And they really import with bpy unavailable.
+    code = (
+        "import sys; sys.modules.update(bpy=None, bmesh=None, mathutils=None);"
+        f"sys.path.insert(0, {str(ROOT)!r}); from tools import repo_package; repo_package.load();"
+        "import voxel_planets.core.settings, voxel_planets.lod, voxel_planets.gpu, voxel_planets.gpu.reference"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
+
+
+def test_register_unregister_register_leaves_nothing_behind(installed, bpy_session):
+    import addon_utils
+
+    bpy = bpy_session
+    module = installed.__name__
+    handlers_before = {name: len(getattr(bpy.app.handlers, name)) for name in dir(bpy.app.handlers)
+                       if not name.startswith("_") and isinstance(getattr(bpy.app.handlers, name), list)}
+    bpy.ops.wm.read_homefile(use_empty=True)
+    bpy.ops.planet.add(radius=300.0, generate=True)  # starts the GPU worker thread
+    assert any(t.name == "voxel-planets-gpu" for t in threading.enumerate())
+
+    addon_utils.disable(module, default_set=True)
+    assert not hasattr(bpy.types, "VIEW3D_PT_planet")
+    assert not hasattr(bpy.ops.planet, "add") or not _op_registered(bpy, "PLANET_OT_add")
+    assert not hasattr(bpy.types.Object, "planet")
+    assert not any(t.name == "voxel-planets-gpu" for t in threading.enumerate())
+    handlers_after = {name: len(getattr(bpy.app.handlers, name)) for name in handlers_before}
+    assert handlers_after == handlers_before
+    assert not bpy.app.timers.is_registered(getattr(installed, "_no_timer", print))
+
+    addon_utils.enable(module, default_set=True)
+    assert bpy.types.VIEW3D_PT_planet.is_registered
+    assert _op_registered(bpy, "PLANET_OT_add")
+
+
+def _op_registered(bpy, idname):
+    return hasattr(bpy.types, idname)
