@@ -11,14 +11,14 @@ import math
 import struct
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..core.chunks import ChunkKey
 from ..core.settings import PlanetSettings
 from . import mc_tables as mc
-from .layout import CELL_COUNT, EDGE_SLOTS, FLOATS_PER_VERTEX, GRID_POINTS
+from .layout import CELL_COUNT, EDGE_SLOTS, FLOATS_PER_VERTEX, GRID, GRID_POINTS
 from .mesh import ChunkMesh
 from .noise_params import noise_params
 from .shader_source import ShaderSource
@@ -77,7 +77,6 @@ class BatchStats:
     reruns: int = 0  # emit passes run again after an output overflow
     vertices: int = 0
     triangles: int = 0
-    history: list = field(default_factory=list)
 
 
 class GlBackend:
@@ -88,15 +87,18 @@ class GlBackend:
         self._programs = {}
         self._buffers: dict[str, object] = {}
         self._tables = self._params = None
-        for name in PASSES:
-            source = ShaderSource(f"{name}.comp")
-            try:
-                self._programs[name] = self.ctx.compute_shader(source.text)
-            except Exception as exc:
-                self.close()
-                raise GlUnavailable(f"{name}.comp failed to compile: {source.describe_error(str(exc))}") from exc
-        self._tables = self.ctx.buffer(_pack_tables())
-        self._params = self.ctx.buffer(reserve=512)
+        with self.ctx:
+            for name in PASSES:
+                source = ShaderSource(f"{name}.comp")
+                try:
+                    self._programs[name] = self.ctx.compute_shader(source.text)
+                except Exception as exc:
+                    self._release_all()
+                    self.ctx.release()
+                    raise GlUnavailable(
+                        f"{name}.comp failed to compile: {source.describe_error(str(exc))}") from exc
+            self._tables = self.ctx.buffer(_pack_tables())
+            self._params = self.ctx.buffer(reserve=512)
         self._vertices_per_chunk = vertices_per_chunk
         self._triangles_per_chunk = triangles_per_chunk
         self.last = BatchStats()
@@ -113,6 +115,14 @@ class GlBackend:
         return buf
 
     def close(self) -> None:
+        if self.ctx is None:
+            return
+        with self.ctx:
+            self._release_all()
+        self.ctx.release()
+        self.ctx = None
+
+    def _release_all(self) -> None:
         for buf in list(self._buffers.values()):
             buf.release()
         self._buffers.clear()
@@ -123,9 +133,6 @@ class GlBackend:
         for prog in self._programs.values():
             prog.release()
         self._programs.clear()
-        if self.ctx is not None:
-            self.ctx.release()
-            self.ctx = None
 
     # -- generation ------------------------------------------------------------------------------
     def generate(self, keys: Sequence[ChunkKey], planet: PlanetSettings, batch_chunks: int = 64):
@@ -135,35 +142,54 @@ class GlBackend:
         return meshes
 
     def generate_batch(self, keys: Sequence[ChunkKey], planet: PlanetSettings) -> list[ChunkMesh]:
-        n = len(keys)
-        if n == 0:
+        """Density and meshing for up to a batch of chunks: one sync, one readback."""
+        if not keys:
             return []
         t0 = time.perf_counter()
-        ctx = self.ctx
+        with self.ctx:  # current for this call only: several backends may share a thread in tests
+            self._upload(keys, planet)
+            self._programs["density"].run(math.ceil(GRID_POINTS / DENSITY_GROUP), len(keys), 1)
+            self.ctx.memory_barrier()
+            return self._mesh(keys, planet, t0)
+
+    def density_grids(self, keys: Sequence[ChunkKey], planet: PlanetSettings) -> np.ndarray:
+        """The density pass alone, read back as float32 [chunk, z, y, x] grids (tests, benchmarks)."""
+        with self.ctx:
+            self._upload(keys, planet)
+            self._programs["density"].run(math.ceil(GRID_POINTS / DENSITY_GROUP), len(keys), 1)
+            self.ctx.memory_barrier()
+            raw = self._buffers["density"].read(size=len(keys) * GRID_POINTS * 4)
+        return np.frombuffer(raw, dtype="<f4").reshape(len(keys), GRID, GRID, GRID).copy()
+
+    def mesh_grids(self, keys: Sequence[ChunkKey], planet: PlanetSettings, grids: np.ndarray) -> list[ChunkMesh]:
+        """The marching-cubes passes alone on given density grids (the MC-stage benchmark)."""
+        with self.ctx:
+            self._upload(keys, planet)
+            self._buffers["density"].write(np.ascontiguousarray(grids, dtype="<f4").tobytes())
+            return self._mesh(keys, planet, time.perf_counter())
+
+    def _upload(self, keys: Sequence[ChunkKey], planet: PlanetSettings) -> None:
+        n = len(keys)
         self._params.write(_pack_params(planet))
         info = np.array([(*k.origin, k.step) for k in keys], dtype=np.int64)
         if np.abs(info).max() >= 2**31:
             raise ValueError("chunk origin outside the int32 lattice the GPU addresses")
         chunks = self._buffer("chunks", n * 16)
         chunks.write(info.astype("<i4").tobytes())
-        density = self._buffer("density", n * GRID_POINTS * 4)
-        edge_vertex = self._buffer("edge_vertex", n * EDGE_SLOTS * 4)
-        cell_first = self._buffer("cell_first", n * CELL_COUNT * 4)
-        meta = self._buffer("meta", 16 + n * 16)
-        vcap = max(self._vertices_per_chunk * n, self._buffer_items("vertices", FLOATS_PER_VERTEX * 4))
-        tcap = max(self._triangles_per_chunk * n, self._buffer_items("indices", 12))
-
         self._params.bind_to_storage_buffer(0)
         chunks.bind_to_storage_buffer(1)
-        density.bind_to_storage_buffer(2)
-        edge_vertex.bind_to_storage_buffer(3)
-        cell_first.bind_to_storage_buffer(4)
-        meta.bind_to_storage_buffer(5)
+        self._buffer("density", n * GRID_POINTS * 4).bind_to_storage_buffer(2)
+        self._buffer("edge_vertex", n * EDGE_SLOTS * 4).bind_to_storage_buffer(3)
+        self._buffer("cell_first", n * CELL_COUNT * 4).bind_to_storage_buffer(4)
+        self._buffer("meta", 16 + n * 16).bind_to_storage_buffer(5)
         self._tables.bind_to_storage_buffer(6)
 
-        p = self._programs
-        p["density"].run(math.ceil(GRID_POINTS / DENSITY_GROUP), n, 1)
-        ctx.memory_barrier()
+    def _mesh(self, keys: Sequence[ChunkKey], planet: PlanetSettings, t0: float) -> list[ChunkMesh]:
+        n = len(keys)
+        ctx, p = self.ctx, self._programs
+        meta = self._buffers["meta"]
+        vcap = max(self._vertices_per_chunk * n, self._buffer_items("vertices", FLOATS_PER_VERTEX * 4))
+        tcap = max(self._triangles_per_chunk * n, self._buffer_items("indices", 12))
         p["classify"].run(n, 1, 1)
         ctx.memory_barrier()
         stats = BatchStats(chunks=n)

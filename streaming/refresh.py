@@ -59,10 +59,9 @@ def refresh_planet(planet_obj, scene, progress=None) -> RefreshReport:
             progress(min(start + BATCH_FOR_PROGRESS, len(todo)) / max(len(todo), 1))
 
     existing = region_objects(planet_obj.planet.uid)
+    touched = {region_of(k).label for k in (*built, *step.to_drop)}
     if state.settings != planet:
-        touched = set(existing)  # refill all: old geometry belongs to other settings
-    else:
-        touched = {region_of(k).label for k in (*built, *step.to_drop)}
+        touched |= set(existing)  # old geometry belongs to other settings (or to a previous session)
     for key in step.to_drop:
         state.chunks.pop(key, None)
     state.chunks.update(built)

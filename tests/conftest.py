@@ -12,6 +12,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tests"))
 from tools import repo_package  # noqa: E402
 
 IN_REAL_BLENDER = "bpy" in sys.modules  # run_in_blender.py imports us from inside Blender

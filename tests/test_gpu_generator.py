@@ -1,0 +1,238 @@
+"""The chunk generator: GPU against the numpy reference, seams, closed surfaces, determinism, limits."""
+
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+from gpu_helpers import area_volume, digest, join, topology
+from voxel_planets.core.chunks import ChunkKey
+from voxel_planets.core.settings import NoiseSettings, PlanetSettings
+from voxel_planets.gpu import ChunkWorker, GeneratorSettings, generate_chunks
+from voxel_planets.gpu.gl_backend import GlBackend
+from voxel_planets.gpu.layout import CELLS
+from voxel_planets.gpu.reference import ReferenceBackend, density_grid
+from voxel_planets.gpu.reference_mc import mesh_from_grid
+
+ROOT = Path(__file__).resolve().parent.parent
+NOISY = PlanetSettings(radius=300.0, voxel_size=4.0,
+                       noise=NoiseSettings(seed=7, frequency=1 / 90, amplitude=40.0, octaves=5, min_height=0.2))
+
+
+@pytest.fixture(scope="module")
+def gl():
+    backend = GlBackend()
+    yield backend
+    backend.close()
+
+
+def surface_keys(planet, level=0, limit=None):
+    """Chunks of one level whose box meets the surface band (cheap stand-in for a LOD plan)."""
+    size = planet.voxel_size * (CELLS << level)
+    n = int(np.ceil(planet.outer_radius / size)) + 1
+    keys = []
+    for x in range(-n, n):
+        for y in range(-n, n):
+            for z in range(-n, n):
+                lo = np.array([x, y, z]) * size
+                near = np.linalg.norm(np.clip(0, lo, lo + size))
+                far = np.linalg.norm(np.maximum(np.abs(lo), np.abs(lo + size)))
+                if near <= planet.outer_radius and far >= planet.inner_radius:
+                    keys.append(ChunkKey(level, x, y, z))
+    return keys[:limit] if limit else keys
+
+
+def test_gpu_density_and_meshes_match_reference(gl):
+    keys = surface_keys(NOISY, 0, 40) + surface_keys(NOISY, 1, 12) + surface_keys(NOISY, 3)
+    grids = gl.density_grids(keys, NOISY)
+    for key, grid in zip(keys, grids):
+        assert np.abs(grid - density_grid(key, NOISY)).max() <= 1e-4 * NOISY.noise.amplitude
+    gpu = gl.generate(keys, NOISY)
+    ref = ReferenceBackend().generate(keys, NOISY)
+    assert sum(m.triangle_count for m in gpu) > 1000
+    for g, r in zip(gpu, ref):
+        assert g.key == r.key and g.triangle_count == r.triangle_count
+        np.testing.assert_array_equal(g.triangles, r.triangles)
+        step = NOISY.voxel_size * g.key.step
+        if g.vertex_count:
+            assert np.abs(g.positions - r.positions).max() <= 1e-4 * step
+            assert np.abs(g.normals - r.normals).max() <= 1e-4
+
+
+@pytest.mark.parametrize("voxel_size", [0.37, 1.0, 8.0, 1000.0])
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_shared_face_vertices_and_normals_are_bitwise_equal(gl, voxel_size, axis):
+    scale = voxel_size / 4.0
+    planet = PlanetSettings(radius=300.0 * scale, voxel_size=voxel_size,
+                            noise=NoiseSettings(seed=3, frequency=1 / (90 * scale), amplitude=40.0 * scale))
+    a = ChunkKey(0, *[0 if i != axis else -1 for i in range(3)])
+    candidates = [k for k in surface_keys(planet) if getattr(k, "xyz"[axis]) == -1]
+    a = max(candidates, key=lambda k: len(gl.generate([k], planet)[0].positions))
+    b = ChunkKey(0, *[c + (1 if i == axis else 0) for i, c in enumerate(a[1:])])
+    ma, mb = gl.generate([a, b], planet)
+    face = np.float32(CELLS * voxel_size)  # 16 * float32(step) is exact: power-of-two multiple
+    on_a = ma.positions[:, axis] == face
+    on_b = mb.positions[:, axis] == 0
+    assert on_a.sum() > 10 and on_a.sum() == on_b.sum()
+    others = [i for i in range(3) if i != axis]
+
+    def ordered(mesh, mask):
+        p, n = mesh.positions[mask], mesh.normals[mask]
+        order = np.lexsort(p[:, others].T)
+        return p[order][:, others], n[order]
+
+    pa, na = ordered(ma, on_a)
+    pb, nb = ordered(mb, on_b)
+    assert pa.tobytes() == pb.tobytes()
+    assert na.tobytes() == nb.tobytes()
+
+
+@pytest.mark.parametrize("backend", ["gpu", "cpu"])
+def test_no_noise_sphere_across_chunks_is_closed(gl, backend):
+    r = 100.0
+    planet = PlanetSettings(radius=r, voxel_size=3.0, noise=NoiseSettings(amplitude=0.0))
+    keys = [ChunkKey(0, x, y, z) for x in range(-3, 3) for y in range(-3, 3) for z in range(-3, 3)]
+    meshes = gl.generate(keys, planet) if backend == "gpu" else ReferenceBackend().generate(keys, planet)
+    vertices, normals, triangles, raw = join(meshes)
+    topo = topology(vertices, triangles)
+    assert topo == {"euler": 2, "boundary_edges": 0, "nonmanifold_edges": 0}
+    area, volume = area_volume(vertices, triangles)
+    assert abs(area / (4 * np.pi * r**2) - 1) < 0.01
+    assert abs(volume / (4 / 3 * np.pi * r**3) - 1) < 0.01  # positive: triangles wind outward
+    assert (np.einsum("ij,ij->i", normals, raw) > 0).all()
+
+
+def test_marching_cubes_matches_scikit_image():
+    skimage = pytest.importorskip("skimage.measure")
+    idx = np.arange(19, dtype=np.float64) - 1
+    z, y, x = np.meshgrid(idx, idx, idx, indexing="ij")
+    # An off-centre ellipsoid: smooth, so no face is ambiguous and every correct MC agrees on topology.
+    grid = (np.sqrt(((x - 8.3) / 7.1) ** 2 + ((y - 7.6) / 6.2) ** 2 + ((z - 8.9) / 5.4) ** 2) - 1.0) * 6
+    grid = grid.astype(np.float32)
+    pos, _, tri = mesh_from_grid(grid, 1.0)
+    verts, faces, _, _ = skimage.marching_cubes(grid[1:-1, 1:-1, 1:-1], level=0.0, method="lorensen")
+    assert len(tri) == len(faces)
+    ours, _ = area_volume(pos.astype(np.float64), tri.astype(np.int64))
+    theirs = skimage.mesh_surface_area(verts, faces)
+    assert abs(ours / theirs - 1) < 1e-3
+
+
+def test_output_is_deterministic_in_and_across_processes(gl):
+    keys = surface_keys(NOISY, 0, 30)
+    first = digest(gl.generate(keys, NOISY))
+    assert digest(gl.generate(keys, NOISY)) == first
+    code = (
+        f"import sys; sys.path[:0] = [{str(ROOT)!r}, {str(ROOT / 'tests')!r}];"
+        "from tools import repo_package; repo_package.load();"
+        "from gpu_helpers import digest; from test_gpu_generator import NOISY, surface_keys;"
+        "from voxel_planets.gpu.gl_backend import GlBackend;"
+        "print(digest(GlBackend().generate(surface_keys(NOISY, 0, 30), NOISY)))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, check=True)
+    assert out.stdout.split()[-1] == first
+
+
+def test_overflowing_output_is_grown_and_rerun_not_truncated(gl):
+    keys = surface_keys(NOISY, 0, 20)
+    tiny = GlBackend(vertices_per_chunk=4, triangles_per_chunk=4)
+    try:
+        meshes = tiny.generate(keys, NOISY)
+        assert tiny.last.reruns >= 1
+    finally:
+        tiny.close()
+    assert digest(meshes) == digest(gl.generate(keys, NOISY))
+
+
+def test_earth_radius_at_one_metre_voxels_has_no_float32_jitter(gl):
+    earth = PlanetSettings(radius=6_371_000.0, voxel_size=1.0, noise=NoiseSettings(amplitude=0.0))
+    # A chunk on the surface, 45 degrees up from the x axis.
+    s = 6_371_000.0 / np.sqrt(2) / CELLS
+    key = ChunkKey(0, int(s), 0, int(s))
+    meshes = gl.generate([key, ChunkKey(0, int(s), 0, int(s) - 1), ChunkKey(0, int(s) - 1, 0, int(s))], earth)
+    p = np.concatenate([m.planet_positions() for m in meshes])
+    assert len(p) > 100
+    radial_error = np.abs(np.linalg.norm(p, axis=1) - earth.radius)
+    assert radial_error.max() < 1e-3  # metres; float32 planet-space coordinates would be off by ~0.5 m
+    ref = ReferenceBackend().generate([key], earth)[0]
+    assert np.abs(ref.positions - meshes[0].positions).max() <= 1e-4
+
+
+@pytest.mark.parametrize(
+    "make, field",
+    [
+        (lambda: PlanetSettings(radius=0.0), "planet.radius"),
+        (lambda: PlanetSettings(radius=-5.0), "planet.radius"),
+        (lambda: PlanetSettings(voxel_size=0.0), "planet.voxel_size"),
+        (lambda: PlanetSettings(radius=float("nan")), "planet.radius"),
+        (lambda: PlanetSettings(voxel_size=float("inf")), "planet.voxel_size"),
+        (lambda: NoiseSettings(octaves=0), "noise.octaves"),
+        (lambda: NoiseSettings(octaves=17), "noise.octaves"),
+        (lambda: NoiseSettings(amplitude=float("nan")), "noise.amplitude"),
+        (lambda: NoiseSettings(frequency=-1.0), "noise.frequency"),
+        (lambda: PlanetSettings(radius=1e9, voxel_size=0.1), "planet.voxel_size"),
+        (lambda: GeneratorSettings(batch_chunks=1024, memory_cap_mb=16), "generator.batch_chunks"),
+        (lambda: GeneratorSettings(batch_chunks=0), "generator.batch_chunks"),
+    ],
+)
+def test_invalid_settings_raise_value_error_naming_the_field(make, field):
+    with pytest.raises(ValueError, match=field.replace(".", r"\.")):
+        make()
+
+
+def test_bad_keys_raise_value_error():
+    with pytest.raises(ValueError, match="ChunkKey"):
+        generate_chunks([(0, 1, 2, 3)], NOISY)
+
+
+def test_worker_start_stop_twenty_times_leaves_no_threads():
+    before = {t.ident for t in threading.enumerate()}
+    keys = surface_keys(NOISY, 2)
+    for _ in range(20):
+        worker = ChunkWorker("gpu").start()
+        backend_thread = worker._thread
+        assert worker.generate(keys, NOISY)
+        worker.stop()
+        assert not backend_thread.is_alive() and not worker.running
+    assert {t.ident for t in threading.enumerate()} <= before
+
+
+def test_worker_batches_arrive_separately_and_cancelled_jobs_are_dropped():
+    keys = surface_keys(NOISY, 0, 24)
+    with ChunkWorker("gpu", GeneratorSettings(batch_chunks=8)) as worker:
+        stale = worker.submit(keys, NOISY, tag="old")
+        worker.cancel(stale)
+        fresh = worker.submit(keys, NOISY, tag="new")
+        results = []
+        while not (results and results[-1].done):
+            results.extend(worker.poll())
+            threading.Event().wait(0.01)
+        assert {r.job_id for r in results} == {fresh} and {r.tag for r in results} == {"new"}
+        assert len(results) == 3 and sum(len(r.meshes) for r in results) == len(keys)
+
+
+def test_cpu_fallback_reports_why_and_computes_the_same(monkeypatch):
+    from voxel_planets.gpu import gl_backend
+
+    def no_gl():
+        raise gl_backend.GlUnavailable("no OpenGL 4.3 compute through EGL (test)")
+
+    monkeypatch.setattr(gl_backend, "create_context", no_gl)
+    keys = surface_keys(NOISY, 2)
+    with ChunkWorker("auto") as worker:
+        assert worker.fallback_reason == "no OpenGL 4.3 compute through EGL (test)"
+        assert worker.backend_name == ReferenceBackend.name
+        cpu = worker.generate(keys, NOISY)
+    monkeypatch.undo()
+    with ChunkWorker("gpu") as worker:
+        gpu = worker.generate(keys, NOISY)
+    assert [m.triangle_count for m in cpu] == [m.triangle_count for m in gpu]
+
+
+def test_worker_survives_a_failing_job():
+    with ChunkWorker("gpu") as worker:
+        too_far = ChunkKey(0, 2**28, 0, 0)  # origin past the GPU's int32 lattice
+        with pytest.raises(RuntimeError, match="int32 lattice"):
+            worker.generate([too_far], NOISY)
+        assert worker.running and worker.generate(surface_keys(NOISY, 2), NOISY)
