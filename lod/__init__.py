@@ -1,0 +1,25 @@
+"""Ring level of detail: which chunks to show around a viewer, and how to switch plans without holes.
+
+Pure python + numpy; never imports bpy, bmesh or mathutils.
+"""
+
+from .cubes import LevelCube, centre_position, level_cubes, snap_centre
+from .diff import Diff, diff, droppable, nearest_first, overlapping, replacements
+from .hysteresis import Planner
+from .planner import plan, plan_at
+
+__all__ = [
+    "Diff",
+    "LevelCube",
+    "Planner",
+    "centre_position",
+    "diff",
+    "droppable",
+    "level_cubes",
+    "nearest_first",
+    "overlapping",
+    "plan",
+    "plan_at",
+    "replacements",
+    "snap_centre",
+]

@@ -1,0 +1,124 @@
+"""Where each LOD level sits: one integer cube per level, snapped so the levels nest into a 2:1 tiling.
+
+Everything here is exact integer arithmetic on chunk coordinates (Python ints), so it holds for any
+planet size; floats only enter when the viewer's position is snapped to the level-0 grid.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import NamedTuple
+
+from ..core.settings import CHUNK_CELLS, LodSettings, PlanetSettings
+
+# Coarser levels need a half-width of at least 3 chunks: the child cube (half-width h/2 in parent chunks)
+# sits up to one chunk off-centre after snapping, and must keep a one-chunk margin on every side so a
+# level never touches the level two steps coarser. Half-width 2 only works for perfectly concentric cubes.
+MIN_COARSE_HALF_WIDTH = 3
+# Relative margin on the radii: culling and coverage decisions err towards keeping chunks.
+RADIUS_MARGIN = 1e-9
+
+
+class LevelCube(NamedTuple):
+    """The cube of chunks covered by levels 0..level, in that level's chunk coordinates.
+
+    Covers chunks lo[i] <= c < lo[i] + width on each axis. Every cube but the coarsest has even lo and
+    width, so it is a whole number of parent chunks.
+    """
+
+    level: int
+    lo: tuple[int, int, int]
+    width: int
+
+    @property
+    def hi(self) -> tuple[int, int, int]:
+        """Exclusive upper chunk coordinate per axis."""
+        return (self.lo[0] + self.width, self.lo[1] + self.width, self.lo[2] + self.width)
+
+    def in_parent(self) -> tuple[tuple[int, int, int], tuple[int, int, int]]:
+        """(lo, hi) of this cube in the next coarser level's chunk coordinates (exact: lo, hi are even)."""
+        lo = tuple(c >> 1 for c in self.lo)
+        hi = tuple(c >> 1 for c in self.hi)
+        return lo, hi  # type: ignore[return-value]
+
+
+def half_width(level: int, rings: int) -> int:
+    """Half-width in chunks of the cube at `level`: rings at level 0, at least 3 above (see above)."""
+    return rings if level == 0 else max(rings, MIN_COARSE_HALF_WIDTH)
+
+
+def chunk_edge(planet: PlanetSettings) -> float:
+    """Edge of a level-0 chunk in Blender units."""
+    return CHUNK_CELLS * planet.voxel_size
+
+
+def snap_centre(viewer: Sequence[float], planet: PlanetSettings, rings: int) -> tuple[int, int, int]:
+    """Level-0 cube centre for a viewer: per axis, the grid vertex of parity rings % 2 nearest to it.
+
+    The parity makes the cube's lower corner even, i.e. aligned to level 1. Those vertices are two
+    chunks apart, so the viewer is at most one level-0 chunk from the centre on each axis. Ties round up.
+    """
+    if len(viewer) != 3:
+        raise ValueError(f"viewer must have 3 coordinates, got {len(viewer)}")
+    edge = chunk_edge(planet)
+    parity = rings & 1
+    centre = []
+    for v in viewer:
+        v = float(v)
+        if not math.isfinite(v):
+            raise ValueError(f"viewer position must be finite, got {tuple(viewer)!r}")
+        centre.append(2 * math.floor((v / edge - parity) / 2.0 + 0.5) + parity)
+    return (centre[0], centre[1], centre[2])
+
+
+def centre_position(centre: Sequence[int], planet: PlanetSettings) -> tuple[float, float, float]:
+    """Planet-space position of a level-0 cube centre returned by snap_centre."""
+    edge = chunk_edge(planet)
+    return (centre[0] * edge, centre[1] * edge, centre[2] * edge)
+
+
+def _parent_centre(child_centre: int, parent_half: int) -> int:
+    """Parent cube centre nearest to the child's centre, with parity of parent_half (lower corner even).
+
+    child_centre is in child chunks, i.e. half parent chunks. The result is within one parent chunk of
+    the child's centre (half a chunk when the child centre is odd), which with half-widths >= 3 leaves a
+    margin of at least one parent chunk around the child cube on every side.
+    """
+    parity = parent_half & 1
+    return 2 * ((child_centre - 2 * parity + 2) // 4) + parity
+
+
+def outer_lattice_radius(planet: PlanetSettings) -> float:
+    """Outer radius in level-0 voxels, enlarged by the margin (keeps borderline chunks)."""
+    return planet.outer_radius / planet.voxel_size * (1.0 + RADIUS_MARGIN)
+
+
+def inner_lattice_radius(planet: PlanetSettings) -> float:
+    """Inner radius in level-0 voxels, shrunk by the margin (keeps borderline chunks)."""
+    return planet.inner_radius / planet.voxel_size * (1.0 - RADIUS_MARGIN)
+
+
+def covers_planet(cube: LevelCube, planet: PlanetSettings) -> bool:
+    """Whether the cube contains the whole outer sphere (so no coarser level is needed)."""
+    r = outer_lattice_radius(planet)
+    s = CHUNK_CELLS << cube.level
+    return all(lo * s <= -r and hi * s >= r for lo, hi in zip(cube.lo, cube.hi))
+
+
+def level_cubes(centre: Sequence[int], planet: PlanetSettings, lod: LodSettings) -> tuple[LevelCube, ...]:
+    """The nested cubes for a level-0 centre (from snap_centre), finest first.
+
+    Levels are added until one contains the outer sphere, or lod.max_levels is reached. Each cube lies
+    inside the next with at least one chunk of the coarser level on every side, which is what makes the
+    tiling 2:1 balanced.
+    """
+    half = half_width(0, lod.rings)
+    cubes = [LevelCube(0, (centre[0] - half, centre[1] - half, centre[2] - half), 2 * half)]
+    c = tuple(int(v) for v in centre)
+    while len(cubes) < lod.max_levels and not covers_planet(cubes[-1], planet):
+        level = len(cubes)
+        half = half_width(level, lod.rings)
+        c = tuple(_parent_centre(v, half) for v in c)
+        cubes.append(LevelCube(level, (c[0] - half, c[1] - half, c[2] - half), 2 * half))
+    return tuple(cubes)

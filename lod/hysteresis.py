@@ -1,0 +1,82 @@
+"""Stateful wrapper around plan() that ignores small viewer moves, so the plan does not thrash when the
+viewer hovers over a chunk border."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+from ..core.chunks import ChunkKey
+from ..core.settings import LodSettings, PlanetSettings
+from .cubes import chunk_edge, snap_centre
+from .planner import Plane, chunk_arrays, cull_frustum, keys_from_arrays
+
+
+class Planner:
+    """Remembers the level-0 cube it planned for and re-plans only past the hysteresis margin.
+
+    Let e be the level-0 chunk edge (16 * voxel_size) and h = lod.hysteresis * e. `update` keeps the
+    current plan while the viewer is in the cube centre's snapping cell (within e on every axis, where
+    plan() would agree) or within e + h of the centre on every axis. Otherwise, or when planet/lod
+    settings differ from the last call, it re-plans for snap_centre(viewer), which is within e of the
+    viewer on every axis. Hence:
+
+      * after a re-plan at viewer position q (`anchor`), every viewer position within distance h of q
+        (per axis, so also in Euclidean distance) gets the very same plan object back;
+      * a viewer oscillating across a border by less than h changes the plan at most once;
+      * the viewer is always within e + h of the level-0 cube centre per axis, i.e. at least
+        rings - 1 - hysteresis chunks inside the level-0 cube.
+
+    The frustum (when lod.frustum_culling is on) is re-applied whenever it changes; it does not move the
+    anchor. `version` increments on every change of the returned plan.
+    """
+
+    def __init__(self) -> None:
+        self.planet: PlanetSettings | None = None
+        self.lod: LodSettings | None = None
+        self.centre: tuple[int, int, int] | None = None  # level-0 cube centre, level-0 chunk units
+        self.anchor: tuple[float, float, float] | None = None  # viewer position at the last re-plan
+        self.plan: frozenset[ChunkKey] = frozenset()
+        self.version = 0
+        self._chunks = None  # per-level arrays of the un-frustum-culled plan
+        self._frustum: tuple | None = None
+
+    def _needs_replan(self, viewer: Sequence[float], planet: PlanetSettings, lod: LodSettings) -> bool:
+        if self.centre is None or planet != self.planet or lod != self.lod:
+            return True
+        if snap_centre(viewer, planet, lod.rings) == self.centre:
+            return False  # still in the snapping cell: plan() itself would give this plan
+        if lod.hysteresis == 0.0:
+            return True  # keep exactly plan()'s behaviour, without float comparisons at the border
+        edge = chunk_edge(planet)
+        limit = 1.0 + lod.hysteresis
+        return any(abs(float(v) / edge - c) >= limit for v, c in zip(viewer, self.centre))
+
+    def update(
+        self,
+        viewer: Sequence[float],
+        planet: PlanetSettings,
+        lod: LodSettings,
+        frustum: Iterable[Plane] | None = None,
+    ) -> frozenset[ChunkKey]:
+        """The plan for this viewer; the same object as last time unless something had to change."""
+        frustum_key = None
+        if lod.frustum_culling and frustum is not None:
+            frustum_key = tuple(tuple(float(v) for v in p) for p in frustum)
+        changed = False
+        if self._needs_replan(viewer, planet, lod):
+            centre = snap_centre(viewer, planet, lod.rings)
+            if centre != self.centre or planet != self.planet or lod != self.lod:
+                self._chunks = chunk_arrays(centre, planet, lod)
+                self.centre, self.planet, self.lod = centre, planet, lod
+                changed = True
+            self.anchor = tuple(float(v) for v in viewer)
+        if changed or frustum_key != self._frustum:
+            chunks = self._chunks
+            if frustum_key is not None:
+                chunks = cull_frustum(chunks, frustum_key, planet.voxel_size)
+            new = keys_from_arrays(chunks)
+            self._frustum = frustum_key
+            if new != self.plan:
+                self.plan = new
+                self.version += 1
+        return self.plan
