@@ -1,13 +1,14 @@
-"""The GPU backend: five compute passes per batch on a moderngl context, one sync and readback.
+"""The GPU backend: seven compute passes per batch on a moderngl context, one sync and readback.
 
-Passes (shaders in gpu/shaders/): density -> classify (per-chunk prefix sums) -> offsets (per-batch
-prefix) -> emit vertices -> emit triangles. Only the compacted vertices and indices come back.
+Passes (shaders in gpu/shaders/): density -> signs (packed inside bits) -> classify (per row of samples) -> group_offsets (per chunk)
+-> offsets (per batch) -> compact (work lists) -> emit_vertices, emit_triangles (indirect, one
+invocation per output item). The prefix sums run in a fixed order (no atomics), so output is
+deterministic; only the compacted vertices and indices come back.
 Every method must run on the thread that created the context (gpu/worker.py owns it).
 """
 
 from __future__ import annotations
 
-import math
 import struct
 import time
 from collections.abc import Sequence
@@ -18,18 +19,20 @@ import numpy as np
 from ..core.chunks import ChunkKey
 from ..core.settings import PlanetSettings
 from . import mc_tables as mc
-from .layout import CELL_COUNT, EDGE_SLOTS, FLOATS_PER_VERTEX, GRID, GRID_POINTS
+from .layout import FLOATS_PER_VERTEX, GRID, GRID_POINTS, GRID_ROWS, ROWS, SAMPLE_COUNT
 from .mesh import ChunkMesh
 from .noise_params import noise_params
 from .shader_source import ShaderSource
 
-PASSES = ("density", "classify", "offsets", "emit_vertices", "emit_triangles")
-DENSITY_GROUP = 64
-EMIT_GROUP = 64
+PASSES = ("density", "signs", "classify", "group_offsets", "offsets", "compact", "emit_vertices", "emit_triangles")
+# Work-group size of the per-sample passes. Large groups matter on llvmpipe, which pays a fixed cost per
+# work group; on GPUs 256 is a good size too.
+LOCAL_SIZE = 64
+META_HEADER = 48  # totals, vertex_dispatch, cell_dispatch (meta.glsl)
 INITIAL_VERTICES_PER_CHUNK = 1024
 INITIAL_TRIANGLES_PER_CHUNK = 2048
 # Scratch memory one chunk needs on the GPU besides its output: densities, edge map, cell offsets.
-SCRATCH_BYTES_PER_CHUNK = 4 * (GRID_POINTS + EDGE_SLOTS + CELL_COUNT) + 16
+SCRATCH_BYTES_PER_CHUNK = 4 * (GRID_POINTS + GRID_ROWS + 2 * SAMPLE_COUNT + 4 * ROWS) + 32
 
 
 class GlUnavailable(RuntimeError):
@@ -50,22 +53,22 @@ def create_context():
 
 
 def _pack_params(planet: PlanetSettings) -> bytes:
+    """The Params block of params.glsl, std430."""
     p = noise_params(planet)
     return (
-        p.scales.astype("<f8").tobytes()
-        + struct.pack("<dd", p.voxel_size, p.radius)
+        struct.pack("<dd", p.voxel_size, p.radius)
+        + p.scale_fixed.astype("<i4").tobytes()
+        + p.shift.astype("<i4").tobytes()
+        + p.hi_scale.astype("<f4").tobytes()
+        + p.lo_scale.astype("<f4").tobytes()
         + p.seeds.astype("<u4").tobytes()
         + p.weights.astype("<f4").tobytes()
-        + struct.pack("<ffi4x", float(p.amplitude), float(p.min_height), p.octaves)
+        + struct.pack("<fffi", float(p.fbm_base), float(p.amplitude), float(p.min_height), p.octaves)
     )
 
 
 def _pack_tables() -> bytes:
-    edge_info = np.concatenate([mc.EDGE_START, mc.EDGE_AXIS[:, None]], axis=1).astype("<i4")
-    corners = np.concatenate([mc.CORNERS, np.zeros((8, 1), np.int32)], axis=1).astype("<i4")
-    return b"".join(
-        a.astype("<i4").tobytes() for a in (mc.TRI_TABLE.ravel(), mc.TRI_COUNT, edge_info, corners)
-    )
+    return mc.TRI_TABLE.astype("<i4").tobytes() + mc.TRI_COUNT.astype("<i4").tobytes()
 
 
 @dataclass
@@ -75,6 +78,8 @@ class BatchStats:
     readback_s: float = 0.0  # reading the compacted output
     total_s: float = 0.0
     reruns: int = 0  # emit passes run again after an output overflow
+    density_s: float = 0.0  # density pass alone (only measured with profile=True: it adds a sync)
+    mesh_s: float = 0.0  # marching-cubes passes alone, from finished densities to readback (profile=True)
     vertices: int = 0
     triangles: int = 0
 
@@ -89,7 +94,7 @@ class GlBackend:
         self._tables = self._params = None
         with self.ctx:
             for name in PASSES:
-                source = ShaderSource(f"{name}.comp")
+                source = ShaderSource(f"{name}.comp", {"LOCAL_SIZE": LOCAL_SIZE})
                 try:
                     self._programs[name] = self.ctx.compute_shader(source.text)
                 except Exception as exc:
@@ -102,6 +107,7 @@ class GlBackend:
         self._vertices_per_chunk = vertices_per_chunk
         self._triangles_per_chunk = triangles_per_chunk
         self.last = BatchStats()
+        self.profile = False  # sync after the density pass to time the stages apart (benchmarks)
 
     # -- buffers ---------------------------------------------------------------------------------
     def _buffer(self, name: str, nbytes: int):
@@ -148,25 +154,27 @@ class GlBackend:
         t0 = time.perf_counter()
         with self.ctx:  # current for this call only: several backends may share a thread in tests
             self._upload(keys, planet)
-            self._programs["density"].run(math.ceil(GRID_POINTS / DENSITY_GROUP), len(keys), 1)
-            self.ctx.memory_barrier()
-            return self._mesh(keys, planet, t0)
+            self._run_density(len(keys))
+            density_s = 0.0
+            if self.profile:
+                self.ctx.finish()
+                density_s = time.perf_counter() - t0
+            meshes = self._mesh(keys, planet, t0)
+            self.last.density_s = density_s
+            self.last.mesh_s = self.last.total_s - density_s if self.profile else 0.0
+            return meshes
 
     def density_grids(self, keys: Sequence[ChunkKey], planet: PlanetSettings) -> np.ndarray:
         """The density pass alone, read back as float32 [chunk, z, y, x] grids (tests, benchmarks)."""
         with self.ctx:
             self._upload(keys, planet)
-            self._programs["density"].run(math.ceil(GRID_POINTS / DENSITY_GROUP), len(keys), 1)
-            self.ctx.memory_barrier()
+            self._run_density(len(keys))
             raw = self._buffers["density"].read(size=len(keys) * GRID_POINTS * 4)
         return np.frombuffer(raw, dtype="<f4").reshape(len(keys), GRID, GRID, GRID).copy()
 
-    def mesh_grids(self, keys: Sequence[ChunkKey], planet: PlanetSettings, grids: np.ndarray) -> list[ChunkMesh]:
-        """The marching-cubes passes alone on given density grids (the MC-stage benchmark)."""
-        with self.ctx:
-            self._upload(keys, planet)
-            self._buffers["density"].write(np.ascontiguousarray(grids, dtype="<f4").tobytes())
-            return self._mesh(keys, planet, time.perf_counter())
+    def _run_density(self, n: int) -> None:
+        self._programs["density"].run(-(-GRID_POINTS // LOCAL_SIZE), n, 1)
+        self.ctx.memory_barrier()
 
     def _upload(self, keys: Sequence[ChunkKey], planet: PlanetSettings) -> None:
         n = len(keys)
@@ -179,10 +187,12 @@ class GlBackend:
         self._params.bind_to_storage_buffer(0)
         chunks.bind_to_storage_buffer(1)
         self._buffer("density", n * GRID_POINTS * 4).bind_to_storage_buffer(2)
-        self._buffer("edge_vertex", n * EDGE_SLOTS * 4).bind_to_storage_buffer(3)
-        self._buffer("cell_first", n * CELL_COUNT * 4).bind_to_storage_buffer(4)
-        self._buffer("meta", 16 + n * 16).bind_to_storage_buffer(5)
+        self._buffer("signs", n * GRID_ROWS * 4).bind_to_storage_buffer(12)
+        self._buffer("sample_info", n * SAMPLE_COUNT * 4).bind_to_storage_buffer(3)
+        self._buffer("row_sums", n * ROWS * 16).bind_to_storage_buffer(4)
+        self._buffer("meta", META_HEADER + n * 32).bind_to_storage_buffer(5)
         self._tables.bind_to_storage_buffer(6)
+        self._buffer("sample_first", n * SAMPLE_COUNT * 4).bind_to_storage_buffer(9)
 
     def _mesh(self, keys: Sequence[ChunkKey], planet: PlanetSettings, t0: float) -> list[ChunkMesh]:
         n = len(keys)
@@ -190,7 +200,13 @@ class GlBackend:
         meta = self._buffers["meta"]
         vcap = max(self._vertices_per_chunk * n, self._buffer_items("vertices", FLOATS_PER_VERTEX * 4))
         tcap = max(self._triangles_per_chunk * n, self._buffer_items("indices", 12))
-        p["classify"].run(n, 1, 1)
+        p["signs"].run(-(-GRID_ROWS // LOCAL_SIZE), n, 1)
+        ctx.memory_barrier()
+        row_groups = -(-ROWS // LOCAL_SIZE)
+        p["classify"].run(row_groups, n, 1)
+        ctx.memory_barrier()
+        self._set(p["group_offsets"], chunk_count=n)
+        p["group_offsets"].run(-(-n // 64), 1, 1)
         ctx.memory_barrier()
         stats = BatchStats(chunks=n)
         while True:
@@ -198,16 +214,22 @@ class GlBackend:
             indices = self._buffer("indices", tcap * 12)
             vertices.bind_to_storage_buffer(7)
             indices.bind_to_storage_buffer(8)
-            self._set(p["offsets"], chunk_count=n, vertex_capacity=vcap, triangle_capacity=tcap)
+            self._buffer("vertex_items", vcap * 8).bind_to_storage_buffer(10)
+            self._buffer("cell_items", tcap * 16).bind_to_storage_buffer(11)
+            caps = {"vertex_capacity": vcap, "triangle_capacity": tcap}
+            self._set(p["offsets"], chunk_count=n, **caps)
             p["offsets"].run(1, 1, 1)
             ctx.memory_barrier()
-            self._set(p["emit_vertices"], vertex_capacity=vcap)
-            p["emit_vertices"].run(math.ceil(EDGE_SLOTS / EMIT_GROUP), n, 1)
-            self._set(p["emit_triangles"], triangle_capacity=tcap)
-            p["emit_triangles"].run(CELL_COUNT // EMIT_GROUP, n, 1)
+            self._set(p["compact"], **caps)
+            p["compact"].run(row_groups, n, 1)
             ctx.memory_barrier()
-            header = np.frombuffer(meta.read(size=16 + n * 16), dtype="<u4").reshape(-1, 4)
-            total_v, total_t, overflowed = int(header[0, 0]), int(header[0, 1]), bool(header[0, 2])
+            self._set(p["emit_vertices"], **caps)
+            p["emit_vertices"].run_indirect(meta, offset=16)
+            self._set(p["emit_triangles"], **caps)
+            p["emit_triangles"].run_indirect(meta, offset=32)
+            ctx.memory_barrier()
+            header = np.frombuffer(meta.read(size=META_HEADER + n * 32), dtype="<u4")
+            total_v, total_t, overflowed = int(header[0]), int(header[1]), bool(header[2])
             if not overflowed:
                 break
             # Never truncate: grow to what this batch needs (with headroom) and emit again.
@@ -221,8 +243,9 @@ class GlBackend:
         vdata = vdata[: total_v * FLOATS_PER_VERTEX].reshape(-1, FLOATS_PER_VERTEX)
         idata = idata[: total_t * 3].reshape(-1, 3)
 
+        per_chunk = header[META_HEADER // 4 :].reshape(n, 2, 4).astype(np.int64)
         meshes = []
-        for key, (nv, nt, v0, f0) in zip(keys, header[1 : n + 1].astype(np.int64)):
+        for key, ((nv, nt, _, _), (v0, f0, _, _)) in zip(keys, per_chunk):
             block = vdata[v0 : v0 + nv]
             meshes.append(ChunkMesh(key, planet.voxel_size, block[:, :3], block[:, 3:], idata[f0 : f0 + nt]))
         stats.gpu_s, stats.readback_s, stats.total_s = t1 - t0, t2 - t1, time.perf_counter() - t0

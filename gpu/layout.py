@@ -6,6 +6,8 @@ CELLS = CHUNK_CELLS  # 16 cells per edge
 SAMPLES = CELLS + 1  # 17 samples per edge carry the surface
 GRID = SAMPLES + 2  # 19: one apron sample each side, for central-difference gradients at the faces
 GRID_POINTS = GRID**3
-EDGE_SLOTS = 3 * SAMPLES**3  # edge id = ((axis * 17 + k) * 17 + j) * 17 + i
+GRID_ROWS = GRID**2  # the density pass runs one invocation per grid row along x
+SAMPLE_COUNT = SAMPLES**3  # each sample owns its three forward edges and, below the far faces, a cell
 CELL_COUNT = CELLS**3
+ROWS = SAMPLES * SAMPLES  # the meshing passes run one invocation per row of 17 samples along x
 FLOATS_PER_VERTEX = 6  # position xyz, normal xyz

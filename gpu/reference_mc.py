@@ -1,6 +1,6 @@
 """Marching cubes in numpy, step for step what classify.comp and emit.comp do on the GPU.
 
-Vertices are numbered in edge-id order and triangles in cell order, exactly like the GPU's prefix sums,
+Vertices are numbered by sample, then edge axis, and triangles by cell, exactly like the GPU's prefix sums,
 so the two backends' arrays can be compared element by element.
 """
 
@@ -32,14 +32,14 @@ def mesh_from_grid(grid: np.ndarray, step_world: float) -> tuple[np.ndarray, np.
         axis=-1,
     )
 
-    crossed = np.zeros((3, SAMPLES, SAMPLES, SAMPLES), dtype=bool)  # [axis, k, j, i]
-    crossed[0, :, :, :-1] = inside[:, :, :-1] != inside[:, :, 1:]
-    crossed[1, :, :-1, :] = inside[:, :-1, :] != inside[:, 1:, :]
-    crossed[2, :-1, :, :] = inside[:-1, :, :] != inside[1:, :, :]
-    flat = crossed.ravel()
-    vertex_of_edge = np.cumsum(flat, dtype=np.int64) - 1
+    # Vertex numbering: by sample (k, j, i), then by the axis of the sample's forward edge.
+    crossed = np.zeros((SAMPLES, SAMPLES, SAMPLES, 3), dtype=bool)  # [k, j, i, axis]
+    crossed[:, :, :-1, 0] = inside[:, :, :-1] != inside[:, :, 1:]
+    crossed[:, :-1, :, 1] = inside[:, :-1, :] != inside[:, 1:, :]
+    crossed[:-1, :, :, 2] = inside[:-1, :, :] != inside[1:, :, :]
+    vertex_of_edge = np.cumsum(crossed.ravel(), dtype=np.int64) - 1
 
-    axis, k, j, i = np.nonzero(crossed)
+    k, j, i, axis = np.nonzero(crossed)
     di, dj, dk = (axis == 0).astype(int), (axis == 1).astype(int), (axis == 2).astype(int)
     d0 = d[k, j, i]
     d1 = d[k + dk, j + dj, i + di]
@@ -67,6 +67,6 @@ def mesh_from_grid(grid: np.ndarray, step_world: float) -> tuple[np.ndarray, np.
     sx = ci[:, None] + mc.EDGE_START[e, 0]
     sy = cj[:, None] + mc.EDGE_START[e, 1]
     sz = ck[:, None] + mc.EDGE_START[e, 2]
-    edge_id = ((mc.EDGE_AXIS[e] * SAMPLES + sz) * SAMPLES + sy) * SAMPLES + sx
+    edge_id = ((sz * SAMPLES + sy) * SAMPLES + sx) * 3 + mc.EDGE_AXIS[e]
     triangles = vertex_of_edge[edge_id[valid]].astype(np.uint32).reshape(-1, 3)
     return positions.astype(np.float32), normals.astype(np.float32), triangles

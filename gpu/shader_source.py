@@ -1,6 +1,7 @@
 """Load compute shaders from gpu/shaders/, resolving #include "file" with #line directives.
 
-Each file gets a GLSL source-string number, so a compiler message "0:12(3)" or "2:40" can be mapped
+`defines` are inserted right after #version (the work-group sizes come from Python this way, so the
+dispatch arithmetic and the shader can never disagree). Each file gets a GLSL source-string number, so a compiler message "0:12(3)" or "2:40" can be mapped
 back to the file and line by `describe_error`.
 """
 
@@ -14,9 +15,10 @@ _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$')
 
 
 class ShaderSource:
-    def __init__(self, name: str):
+    def __init__(self, name: str, defines: dict[str, object] | None = None):
         self.name = name
         self.files: list[str] = []
+        self._defines = [f"#define {k} {v}" for k, v in (defines or {}).items()]
         self.text = "\n".join(self._expand(name, set())) + "\n"
 
     def _expand(self, name: str, seen: set[str]) -> list[str]:
@@ -34,6 +36,7 @@ class ShaderSource:
             else:
                 out.append(line)
                 if lineno == 1 and line.startswith("#version"):
+                    out.extend(self._defines)
                     out.append(f"#line 2 {number}")
         return out
 

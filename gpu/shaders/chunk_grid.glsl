@@ -1,34 +1,36 @@
 // One chunk's sample grid: 19^3 densities [z][y][x], the 17^3 surface samples plus a one-sample apron.
+// Sample s = (k * 17 + j) * 17 + i owns its three forward edges and, when i, j, k < 16, the cell above.
 const uint CELLS = 16u;
 const uint SAMPLES = 17u;
 const uint GRID = 19u;
 const uint GRID_POINTS = GRID * GRID * GRID;
-const uint EDGE_SLOTS = 3u * SAMPLES * SAMPLES * SAMPLES;  // ((axis * 17 + k) * 17 + j) * 17 + i
-const uint CELL_COUNT = CELLS * CELLS * CELLS;
+const uint SAMPLE_COUNT = SAMPLES * SAMPLES * SAMPLES;
+const uint GRID_ROWS = GRID * GRID;  // rows of the grid along x, row = (z + 1) * 19 + (y + 1)
+
 
 layout(std430, binding = 1) readonly buffer Chunks { ivec4 chunks[]; };  // origin xyz (voxels), step
 layout(std430, binding = 2) buffer Density { float density[]; };
+// Inside bits per grid row: bit b is grid x index b (surface sample i is bit i + 1), written by
+// density.comp so classification works on whole rows with bit operations.
+layout(std430, binding = 12) buffer Signs { uint signs[]; };
+
+uint sign_row(uint chunk, int j, int k) {  // surface-sample row (j, k), -1..17 reaching the apron
+    return signs[chunk * GRID_ROWS + uint((k + 1) * int(GRID) + j + 1)];
+}
 
 // Density at surface sample (i, j, k) in 0..16; -1 and 17 reach into the apron.
 float sample_at(uint chunk, ivec3 s) {
     return density[chunk * GRID_POINTS + uint(((s.z + 1) * int(GRID) + s.y + 1) * int(GRID) + s.x + 1)];
 }
 
+ivec3 sample_coords(uint s) {
+    return ivec3(s % SAMPLES, (s / SAMPLES) % SAMPLES, s / (SAMPLES * SAMPLES));
+}
+
+uint sample_index(ivec3 p) {
+    return (uint(p.z) * SAMPLES + uint(p.y)) * SAMPLES + uint(p.x);
+}
+
 ivec3 axis_unit(uint axis) {
     return ivec3(axis == 0u, axis == 1u, axis == 2u);
-}
-
-// Start sample and axis of an edge id.
-ivec3 edge_start(uint edge, out uint axis) {
-    axis = edge / (SAMPLES * SAMPLES * SAMPLES);
-    uint r = edge % (SAMPLES * SAMPLES * SAMPLES);
-    return ivec3(r % SAMPLES, (r / SAMPLES) % SAMPLES, r / (SAMPLES * SAMPLES));
-}
-
-bool edge_crossed(uint chunk, uint edge) {
-    uint axis;
-    ivec3 s0 = edge_start(edge, axis);
-    ivec3 s1 = s0 + axis_unit(axis);
-    if (s1[axis] > int(CELLS)) return false;  // slot past the far face: no such edge
-    return (sample_at(chunk, s0) < 0.0) != (sample_at(chunk, s1) < 0.0);
 }

@@ -1,6 +1,6 @@
 #version 430
 // Pass 1: the density grid of every chunk in the batch. x: grid point, y (work group): chunk.
-layout(local_size_x = 64) in;
+layout(local_size_x = LOCAL_SIZE) in;
 #include "params.glsl"
 #include "noise.glsl"
 #include "chunk_grid.glsl"

@@ -1,30 +1,32 @@
 #version 430
-// Pass 5: each cell writes its triangles at its prefix-sum slot, as chunk-local vertex indices.
+// Pass 7: one invocation per triangle-producing cell (indirect dispatch over the compacted list)
+// writes its triangles as chunk-local vertex indices. A cell edge's vertex is the owning sample's
+// first vertex plus the number of its crossed edges on lower axes.
 layout(local_size_x = 64) in;
 #include "chunk_grid.glsl"
 #include "mc_tables.glsl"
+#include "sample_info.glsl"
 #include "meta.glsl"
+#include "work_lists.glsl"
 
-layout(std430, binding = 3) readonly buffer EdgeVertex { int edge_vertex[]; };
-layout(std430, binding = 4) readonly buffer CellFirst { uint cell_first_tri[]; };
 layout(std430, binding = 8) writeonly buffer Indices { uint indices[]; };
 
 uniform uint triangle_capacity;
 
 void main() {
-    uint cell = gl_GlobalInvocationID.x;
-    uint chunk = gl_WorkGroupID.y;
-    if (cell >= CELL_COUNT) return;
-    ivec3 c = ivec3(cell % CELLS, (cell / CELLS) % CELLS, cell / (CELLS * CELLS));
-    uint config = cube_config(chunk, c);
+    uint id = item_index();
+    if (id >= min(totals.w, triangle_capacity)) return;
+    uvec4 item = cell_items[id];  // chunk, sample, chunk-local first triangle
+    uint chunk = item.x;
+    uint config = cell_config(sample_info[chunk * SAMPLE_COUNT + item.y]);
     int n = tri_count[config];
-    if (n == 0) return;
-    uint first = chunk_meta[chunk].w + cell_first_tri[chunk * CELL_COUNT + cell];
+    uint first = chunk_meta[2u * chunk + 1u].y + item.z;
     if (first + uint(n) > triangle_capacity) return;
+    ivec3 c = sample_coords(item.y);
     for (int k = 0; k < 3 * n; ++k) {
-        ivec4 info = edge_info[tri_table[config * 16u + uint(k)]];
-        ivec3 s = c + info.xyz;
-        uint edge = ((uint(info.w) * SAMPLES + uint(s.z)) * SAMPLES + uint(s.y)) * SAMPLES + uint(s.x);
-        indices[first * 3u + uint(k)] = uint(edge_vertex[chunk * EDGE_SLOTS + edge]);
+        ivec4 edge = EDGE_INFO[tri_table[config * 16u + uint(k)]];  // start offset xyz, axis
+        uint owner = sample_index(c + edge.xyz);
+        uint lower = edge_mask(sample_info[chunk * SAMPLE_COUNT + owner]) & ((1u << uint(edge.w)) - 1u);
+        indices[first * 3u + uint(k)] = first_vertex(chunk, owner) + uint(bitCount(lower));
     }
 }

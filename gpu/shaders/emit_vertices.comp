@@ -1,13 +1,14 @@
 #version 430
-// Pass 4: one vertex per crossed edge, placed by linear interpolation, with the normal interpolated
-// from central-difference density gradients. Both only read samples the neighbour chunk reads too, so
-// vertices on a shared face come out bit-identical in both chunks.
+// Pass 6: one invocation per output vertex (indirect dispatch over the compacted list): placed by
+// linear interpolation along its edge, with the normal interpolated from central-difference density
+// gradients. Both only read samples the neighbour chunk reads too, so vertices on a shared face are
+// bit-identical in both chunks.
 layout(local_size_x = 64) in;
 #include "params.glsl"
 #include "chunk_grid.glsl"
 #include "meta.glsl"
+#include "work_lists.glsl"
 
-layout(std430, binding = 3) readonly buffer EdgeVertex { int edge_vertex[]; };
 layout(std430, binding = 7) writeonly buffer Vertices { float vertices[]; };  // position xyz, normal xyz
 
 uniform uint vertex_capacity;
@@ -22,16 +23,11 @@ vec3 gradient(uint chunk, ivec3 s) {
 }
 
 void main() {
-    uint edge = gl_GlobalInvocationID.x;
-    uint chunk = gl_WorkGroupID.y;
-    if (edge >= EDGE_SLOTS) return;
-    int local_index = edge_vertex[chunk * EDGE_SLOTS + edge];
-    if (local_index < 0) return;
-    uint v = chunk_meta[chunk].z + uint(local_index);
-    if (v >= vertex_capacity) return;  // overflow: the host grows the buffer and runs this pass again
-
-    uint axis;
-    ivec3 s0 = edge_start(edge, axis);
+    uint v = item_index();
+    if (v >= min(totals.x, vertex_capacity)) return;
+    uvec2 item = vertex_items[v];
+    uint chunk = item.x, axis = item.y & 3u;
+    ivec3 s0 = sample_coords(item.y >> 2u);
     ivec3 s1 = s0 + axis_unit(axis);
     float d0 = sample_at(chunk, s0), d1 = sample_at(chunk, s1);
     float t = clamp(d0 / (d0 - d1), T_MIN, T_MAX);

@@ -1,6 +1,9 @@
 // Planet density: a sphere lifted by seeded simplex fBm. Mirrors gpu/reference_density.py step for
-// step (double where it uses float64, float elsewhere), so the numpy oracle agrees to float32 rounding.
-// Needs the Params block (params.glsl) declared before it.
+// step, so the numpy oracle agrees to float32 rounding. Needs the Params block (params.glsl).
+//
+// Noise space is reached in fixed point (see gpu/noise_params.py): q = g * scale_fixed / 2^F is an
+// exact 64-bit product, split into an integer anchor and a float fraction, so precision does not
+// depend on the distance from the planet centre and no double arithmetic is needed.
 
 uint pcg_hash(uint v) {
     // PCG-RXS-M-XS (O'Neill 2014): a cheap, well-mixed 32-bit hash.
@@ -9,57 +12,77 @@ uint pcg_hash(uint v) {
     return (word >> 22u) ^ word;
 }
 
-uint corner_hash(uvec3 c, uint seed) {
+// One hash per simplex corner: the wrapped cell coordinates are mixed by odd multipliers first.
+uint corner_hash(uvec3 cell, uint seed) {
     const uint mask = 0xFFFFFFu;  // lattice period 2^24 cells
-    uint h = pcg_hash((c.z & mask) + seed);
-    h = pcg_hash((c.y & mask) + h);
-    return pcg_hash((c.x & mask) + h);
+    uvec3 c = cell & mask;
+    return pcg_hash((c.x * 0x8DA6B343u) ^ (c.y * 0xD8163841u) ^ (c.z * 0xCB1AB31Fu) ^ seed);
 }
 
-const vec3 GRADIENTS[12] = vec3[12](
-    vec3(1, 1, 0), vec3(-1, 1, 0), vec3(1, -1, 0), vec3(-1, -1, 0),
-    vec3(1, 0, 1), vec3(-1, 0, 1), vec3(1, 0, -1), vec3(-1, 0, -1),
-    vec3(0, 1, 1), vec3(0, -1, 1), vec3(0, 1, -1), vec3(0, -1, -1));
+// Dot with one of Perlin's 12 cube-edge gradients (16 slots, 4 repeated), picked by the top hash
+// bits with selects rather than a table or a modulo, which vector units do slowly.
+float gradient_dot(uint h, vec3 x) {
+    uint b = h >> 28u;
+    float u = b < 8u ? x.x : x.y;
+    float v = b < 4u ? x.y : ((b == 12u || b == 14u) ? x.x : x.z);
+    return ((b & 1u) == 0u ? u : -u) + ((b & 2u) == 0u ? v : -v);
+}
 
 float corner(vec3 x, uvec3 cell, uint seed) {
-    float t = max(0.5 - (x.x * x.x + x.y * x.y + x.z * x.z), 0.0);
-    vec3 g = GRADIENTS[corner_hash(cell, seed) % 12u];
-    float t2 = t * t;
-    return t2 * t2 * (g.x * x.x + g.y * x.y + g.z * x.z);
+    precise float t = max(0.5 - (x.x * x.x + x.y * x.y + x.z * x.z), 0.0);
+    precise float t2 = t * t;
+    precise float v = t2 * t2 * gradient_dot(corner_hash(cell, seed), x);
+    return v;
 }
 
-// 3D simplex noise in [-1, 1], kernel radius^2 0.5 so it is continuous across simplex cells. The skew and the cell split run in double, so the fraction inside the
-// cell stays exact however far from the origin q lies; the rest runs in float.
-float simplex3(dvec3 q, uint seed) {
-    // precise: no fused multiply-add, so the cell split rounds exactly like the numpy oracle.
-    precise double s = (q.x + q.y + q.z) * (1.0LF / 3.0LF);
-    precise dvec3 f = floor(q + s);
-    precise double t = (f.x + f.y + f.z) * (1.0LF / 6.0LF);
-    precise vec3 x0 = vec3(q - (f - t));
-    uvec3 cell = uvec3(ivec3(f - 16777216.0LF * floor(f / 16777216.0LF)));
+// 3D simplex noise in [-1, 1] at anchor + f (kernel radius^2 0.5: continuous across simplex cells).
+float simplex3(ivec3 anchor, vec3 f, uint seed) {
+    int s = anchor.x + anchor.y + anchor.z;
+    // floor(s / 3) without integer division: multiply-high by 2^32/3, then correct by one.
+    int m, lo;
+    imulExtended(s, 0x55555556, m, lo);
+    int rest = s - 3 * m;
+    m += (rest < 0 ? -1 : 0) + (rest >= 3 ? 1 : 0);
+    float r = float(s - 3 * m);
+    const float F3 = 1.0 / 3.0;
+    const float G3 = 1.0 / 6.0;
+    precise vec3 u = f + (r + (f.x + f.y + f.z)) * F3;
+    vec3 fl = floor(u);
+    precise vec3 x0 = f - fl + (r + (fl.x + fl.y + fl.z)) * G3;
+    uvec3 cell = uvec3(anchor + m + ivec3(fl));
 
     bvec3 g = greaterThanEqual(x0.xyz, x0.yzx);  // (x>=y, y>=z, z>=x)
     bvec3 l = not(g);
     uvec3 i1 = uvec3(g.x && l.z, g.y && l.x, g.z && l.y);
     uvec3 i2 = uvec3(g.x || l.z, g.y || l.x, g.z || l.y);
 
-    const float G3 = 1.0 / 6.0;
-    float n = corner(x0, cell, seed);
+    precise float n = corner(x0, cell, seed);
     n += corner(x0 - vec3(i1) + G3, cell + i1, seed);
     n += corner(x0 - vec3(i2) + 2.0 * G3, cell + i2, seed);
     n += corner(x0 - (1.0 - 3.0 * G3), cell + uvec3(1u), seed);
     return clamp(76.0 * n, -1.0, 1.0);
 }
 
+// Noise-space point of a lattice point for octave o, as integer anchor and fraction in [0, 1).
+void split_fixed(ivec3 lattice, int o, out ivec3 anchor, out vec3 frac) {
+    ivec3 msb, lsb;
+    imulExtended(lattice, ivec3(scale_fixed[o]), msb, lsb);
+    anchor = msb >> shift[o];
+    uint mask = (1u << uint(shift[o])) - 1u;
+    precise vec3 fr = vec3(uvec3(msb) & mask) * hi_scale[o] + vec3(uvec3(lsb)) * lo_scale[o];
+    frac = fr;
+}
+
 // Signed density at an integer lattice point (level-0 voxels); negative inside.
 float planet_density(ivec3 lattice) {
-    dvec3 g = dvec3(lattice);
-    precise dvec3 p = g * voxel_size;
+    precise dvec3 p = dvec3(lattice) * voxel_size;
     float sphere = float(sqrt(p.x * p.x + p.y * p.y + p.z * p.z) - radius);
-    float fbm = 0.0;
+    precise float fbm = fbm_base;
     for (int o = 0; o < octaves; ++o) {
-        precise dvec3 q = g * scales[o];
-        fbm += weights[o] * (0.5 + 0.5 * simplex3(q, seeds[o]));
+        ivec3 anchor;
+        vec3 frac;
+        split_fixed(lattice, o, anchor, frac);
+        fbm += weights[o] * (0.5 + 0.5 * simplex3(anchor, frac, seeds[o]));
     }
     return sphere - amplitude * max(0.0, fbm - min_height);
 }

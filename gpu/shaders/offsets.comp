@@ -1,6 +1,7 @@
 #version 430
-// Pass 3: where each chunk's vertices and triangles start in the batch output, and whether the output
-// buffers are big enough. Batches hold at most a few hundred chunks, so one invocation suffices.
+// Pass 4: where each chunk's vertices, triangles and active cells start in the batch output, whether
+// the output buffers are big enough, and the indirect dispatch sizes of the emit passes.
+// Batches hold at most a thousand chunks, so one invocation suffices.
 layout(local_size_x = 1) in;
 #include "meta.glsl"
 
@@ -8,13 +9,20 @@ uniform uint chunk_count;
 uniform uint vertex_capacity;
 uniform uint triangle_capacity;
 
+uvec4 dispatch_for(uint items) {
+    uint groups = (items + 63u) / 64u;
+    uint y = max(1u, (groups + 65534u) / 65535u);
+    return uvec4((groups + y - 1u) / y, y, 1u, 0u);
+}
+
 void main() {
-    uint vertices = 0u, triangles = 0u;
+    uvec4 running = uvec4(0u);
     for (uint c = 0u; c < chunk_count; ++c) {
-        chunk_meta[c].zw = uvec2(vertices, triangles);
-        vertices += chunk_meta[c].x;
-        triangles += chunk_meta[c].y;
+        chunk_meta[2u * c + 1u] = running;
+        running += chunk_meta[2u * c];
     }
-    bool overflowed = vertices > vertex_capacity || triangles > triangle_capacity;
-    totals = uvec4(vertices, triangles, uint(overflowed), 0u);
+    bool overflowed = running.x > vertex_capacity || running.y > triangle_capacity;
+    totals = uvec4(running.x, running.y, uint(overflowed), running.z);
+    vertex_dispatch = dispatch_for(min(running.x, vertex_capacity));
+    cell_dispatch = dispatch_for(min(running.z, triangle_capacity));
 }

@@ -1,0 +1,144 @@
+"""Chunk generation throughput: GPU batched vs one chunk per dispatch vs the numpy reference, and the
+marching-cubes stage alone against scikit-image, side by side in one run.
+
+Usage: .venv/bin/python benchmarks/chunks.py [--chunks 512]   (last line: JSON)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+from tools import repo_package  # noqa: E402
+
+repo_package.load()
+from voxel_planets.core.chunks import ChunkKey  # noqa: E402
+from voxel_planets.core.settings import NoiseSettings, PlanetSettings  # noqa: E402
+from voxel_planets.gpu.gl_backend import GlBackend  # noqa: E402
+from voxel_planets.gpu.reference import ReferenceBackend  # noqa: E402
+
+
+def report_planet(octaves: int) -> PlanetSettings:
+    """The source report's test planet: radius 50,000, 8-unit voxels, a fixed seed."""
+    return PlanetSettings(radius=50_000.0, voxel_size=8.0,
+                          noise=NoiseSettings(seed=1234, frequency=1 / 4000, amplitude=1500.0, octaves=octaves,
+                                              min_height=0.2))
+
+
+def surface_chunks(planet: PlanetSettings, count: int) -> list[ChunkKey]:
+    """`count` level-0 chunks that the surface passes through, in a patch around the north pole."""
+    size = 16 * planet.voxel_size
+    keys, ring = [], 0
+    while len(keys) < count:
+        for x in range(-ring, ring + 1):
+            for y in range(-ring, ring + 1):
+                if max(abs(x), abs(y)) != ring:
+                    continue
+                z = np.sqrt(max(planet.radius**2 - ((x + 0.5) * size) ** 2 - ((y + 0.5) * size) ** 2, 0))
+                keys.append(ChunkKey(0, x, y, int((z + planet.noise.amplitude * 0.3) // size)))
+        ring += 1
+    return keys[:count]
+
+
+def timed(fn, repeat=3):
+    best = float("inf")
+    result = None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, result
+
+
+def measure(gl: GlBackend, octaves: int, count: int, batch: int, sample: int) -> dict:
+    planet = report_planet(octaves)
+    keys = surface_chunks(planet, count)
+    gl.generate(keys[:batch], planet, batch)  # warm up: first dispatch compiles and allocates
+
+    readback = [0.0]
+
+    def batched():
+        readback[0] = 0.0
+        out = []
+        for start in range(0, len(keys), batch):
+            out += gl.generate_batch(keys[start : start + batch], planet)
+            readback[0] += gl.last.readback_s
+        return out
+
+    batch_s, meshes = timed(batched)
+    readback_s = readback[0]
+    single_s, _ = timed(lambda: [gl.generate_batch([k], planet) for k in keys[:sample]], repeat=1)
+    numpy_s, ref = timed(lambda: ReferenceBackend().generate(keys[:sample], planet), repeat=1)
+    assert [m.triangle_count for m in ref] == [m.triangle_count for m in meshes[:sample]]
+
+    # The marching-cubes stage alone: GPU passes timed from finished densities (a sync after the
+    # density pass), against scikit-image on the very same grids read back.
+    grids = np.concatenate([gl.density_grids(keys[s : s + batch], planet) for s in range(0, len(keys), batch)])
+    gl.profile = True
+
+    def mc_stage():
+        total = 0.0
+        for start in range(0, len(keys), batch):
+            gl.generate_batch(keys[start : start + batch], planet)
+            total += gl.last.mesh_s
+        return total
+
+    mc_gpu_s = min(mc_stage() for _ in range(3))
+    gl.profile = False
+    try:
+        from skimage.measure import marching_cubes
+
+        def skimage_all():
+            for g in grids:
+                inner = g[1:-1, 1:-1, 1:-1]
+                if inner.min() < 0 < inner.max():
+                    marching_cubes(inner, level=0.0, method="lorensen")
+
+        mc_skimage_s, _ = timed(skimage_all)
+    except ImportError:
+        mc_skimage_s = None
+    return {
+        "chunks": len(keys),
+        "batch_chunks": batch,
+        "triangles": int(sum(m.triangle_count for m in meshes)),
+        "gpu_batch_s": batch_s,
+        "gpu_batch_chunks_per_s": len(keys) / batch_s,
+        "gpu_single_chunks_per_s": sample / single_s,
+        "numpy_chunks_per_s": sample / numpy_s,
+        "gpu_vs_numpy": (len(keys) / batch_s) / (sample / numpy_s),
+        "mc_gpu_s": mc_gpu_s,
+        "mc_skimage_s": mc_skimage_s,
+        "readback_share": readback_s / batch_s,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--chunks", type=int, default=512)
+    parser.add_argument("--batch", type=int, default=128)
+    parser.add_argument("--sample", type=int, default=128, help="chunks timed for the single/numpy paths")
+    args = parser.parse_args()
+    gl = GlBackend()
+    try:
+        four = measure(gl, 4, args.chunks, args.batch, args.sample)
+        eight = measure(gl, 8, args.chunks, args.batch, args.sample)
+    finally:
+        device = gl.name
+        gl.close()
+    for name, row in (("4 octaves", four), ("8 octaves", eight)):
+        print(f"{name}: {row['gpu_batch_chunks_per_s']:.0f} chunks/s batched, "
+              f"{row['gpu_single_chunks_per_s']:.0f} single, {row['numpy_chunks_per_s']:.0f} numpy "
+              f"({row['gpu_vs_numpy']:.1f}x); MC stage {row['mc_gpu_s'] * 1e3:.0f} ms GPU vs "
+              f"{(row['mc_skimage_s'] or float('nan')) * 1e3:.0f} ms skimage; readback {row['readback_share']:.1%}")
+    print(json.dumps({"device": device, **four, "octaves_8": eight}))
+
+
+if __name__ == "__main__":
+    main()
