@@ -1,10 +1,10 @@
-"""The GPU backend: seven compute passes per batch on a moderngl context, one sync and readback.
+"""The GPU backend: eight compute passes per batch on a moderngl context, one sync and readback.
 
-Passes (shaders in gpu/shaders/): density -> signs (packed inside bits) -> classify (per row of samples) -> group_offsets (per chunk)
--> offsets (per batch) -> compact (work lists) -> emit_vertices, emit_triangles (indirect, one
-invocation per output item). The prefix sums run in a fixed order (no atomics), so output is
-deterministic; only the compacted vertices and indices come back.
-Every method must run on the thread that created the context (gpu/worker.py owns it).
+Passes (shaders in gpu/shaders/): density -> signs (packed inside bits per row) -> classify (per row
+of samples) -> group_offsets (per chunk) -> offsets (per batch) -> compact (work lists) ->
+emit_vertices and emit_triangles (indirect dispatch, one invocation per output item). The prefix sums
+run in a fixed order (no atomics), so output is deterministic; only the compacted vertices and indices
+come back. Every method must run on the thread that created the context (gpu/worker.py owns it).
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
 """Load compute shaders from gpu/shaders/, resolving #include "file" with #line directives.
 
 `defines` are inserted right after #version (the work-group sizes come from Python this way, so the
-dispatch arithmetic and the shader can never disagree). Each file gets a GLSL source-string number, so a compiler message "0:12(3)" or "2:40" can be mapped
-back to the file and line by `describe_error`.
+dispatch arithmetic and the shader can never disagree). Each file gets a GLSL source-string number,
+so a compiler message "0:12(3)" or "2:40" can be mapped back to the file and line by `describe_error`.
 """
 
 from __future__ import annotations

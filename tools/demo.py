@@ -96,7 +96,8 @@ def setup_scene(scene) -> None:
     scene.collection.objects.link(sun)
 
     world = bpy.data.worlds.new("Space")
-    world.use_nodes = True
+    if not world.use_nodes:
+        world.use_nodes = True
     world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.005, 0.007, 0.015, 1)
     scene.world = world
     scene.render.engine = "CYCLES"
