@@ -23,7 +23,7 @@ def _borrow_venv_packages() -> None:
         site = ROOT / ".venv" / "lib" / version / "site-packages"
         if not site.is_dir():
             raise SystemExit(f"pytest is not installed in Blender's Python and {site} does not exist: "
-                             f"run tools/setup.sh or `{sys.executable} -m pip install pytest hypothesis`")
+                             f"run tools/setup.sh or `{sys.executable} -m pip install pytest hypothesis`") from None
         sys.path.append(str(site))
 
 
@@ -32,7 +32,9 @@ def main() -> int:
     import pytest
 
     args = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
-    return pytest.main(["-c", str(ROOT / "pyproject.toml"), "--rootdir", str(ROOT), *args, str(ROOT / "tests")])
+    if not any(Path(a.split("::")[0]).exists() for a in args if not a.startswith("-")):
+        args.append(str(ROOT / "tests"))
+    return pytest.main(["-c", str(ROOT / "pyproject.toml"), "--rootdir", str(ROOT), *args])
 
 
 if __name__ == "__main__":

@@ -8,6 +8,8 @@ import threading
 import zipfile
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parent.parent
 PURE_PACKAGES = ("core", "lod", "gpu")
 FORBIDDEN = {"bpy", "bmesh", "mathutils"}
@@ -37,6 +39,8 @@ def test_installed_extension_registers_operators_and_panels(installed, bpy_sessi
     assert hasattr(bpy.types.Object, "planet")
 
 
+@pytest.mark.skipif("bpy" in sys.modules and bool(getattr(sys.modules["bpy"].app, "binary_path", "")),
+                    reason="needs a plain Python with the bpy module to start a fresh process")
 def test_bundled_moderngl_creates_an_egl_context(installed):
     """In a fresh process with nothing but bpy and the installed extension, moderngl comes from the
     extension's bundled wheel and gives an EGL context with compute shaders."""
