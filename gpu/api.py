@@ -55,3 +55,11 @@ def backend_status() -> str:
         return "Generator idle (starts on first refresh)"
     w = workers[0]
     return f"CPU fallback: {w.fallback_reason}" if w.fallback_reason else f"GPU: {w.backend_name}"
+
+
+def cancel_all_jobs() -> None:
+    """Drop every queued job of every shared worker (file loads, unregister)."""
+    with _shared_lock:
+        workers = list(_shared.values())
+    for worker in workers:
+        worker.cancel_all()

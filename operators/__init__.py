@@ -2,6 +2,7 @@
 
 from .add_planet import PLANET_OT_add
 from .clear_planet import PLANET_OT_clear
+from .live_toggle import PLANET_OT_live_toggle
 from .refresh_planet import PLANET_OT_refresh
 
-classes = (PLANET_OT_add, PLANET_OT_refresh, PLANET_OT_clear)
+classes = (PLANET_OT_add, PLANET_OT_refresh, PLANET_OT_clear, PLANET_OT_live_toggle)

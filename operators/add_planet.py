@@ -37,6 +37,8 @@ class PLANET_OT_add(bpy.types.Operator):
             self.report({"ERROR"}, f"Invalid planet settings: {exc}")
             return {"CANCELLED"}
         context.collection.objects.link(obj)
+        # Render handlers build chunks for each frame; Blender requires a locked UI for that.
+        context.scene.render.use_lock_interface = True
         for other in context.view_layer.objects.selected:
             other.select_set(False)
         obj.select_set(True)

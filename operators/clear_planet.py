@@ -1,8 +1,9 @@
 import bpy
 
-from ..streaming.planet_state import forget
+from ..gpu.api import shared_worker
 from ..streaming.refresh import is_planet
 from ..streaming.region_objects import remove_planet_chunks
+from ..streaming.stream import existing_stream, forget
 
 
 class PLANET_OT_clear(bpy.types.Operator):
@@ -18,6 +19,10 @@ class PLANET_OT_clear(bpy.types.Operator):
 
     def execute(self, context):
         obj = context.active_object
+        obj.planet.live = False
+        stream = existing_stream(obj.planet.uid)
+        if stream is not None and stream.job_id is not None:
+            shared_worker().cancel(stream.job_id)
         removed = remove_planet_chunks(obj.planet.uid)
         forget(obj.planet.uid)
         self.report({"INFO"}, f"Removed {removed} chunk objects")

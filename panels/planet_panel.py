@@ -1,5 +1,7 @@
 import bpy
 
+from ..gpu.api import backend_status
+from ..streaming import live
 from ..streaming.refresh import is_planet
 
 
@@ -36,9 +38,10 @@ class VIEW3D_PT_planet(_PlanetPanel, bpy.types.Panel):
             layout.label(text=str(exc), icon="ERROR")
         row = layout.row(align=True)
         row.operator("planet.refresh", icon="FILE_REFRESH")
-        row.operator("planet.clear", icon="TRASH")
-        from ..gpu.api import backend_status
-
+        row.operator("planet.live_toggle", text="Live", icon="PLAY" if not props.live else "PAUSE",
+                     depress=props.live)
+        row.operator("planet.clear", icon="TRASH", text="")
+        layout.label(text=live.status_line(obj), icon="MESH_DATA")
         layout.label(text=backend_status(), icon="INFO")
 
 

@@ -1,10 +1,112 @@
-"""Reactions to edits: settings changes mark a planet's built chunks stale."""
+"""Live mode: a timer keeps every live planet's chunks following its viewer while the GPU worker
+generates in the background. Each tick spends at most about TICK_BUDGET_S of main-thread time: it
+re-plans (cheap; hysteresis keeps it still), routes finished batches to their planets, drops old
+chunks whose replacements are in, and rewrites region meshes until the budget is spent.
+"""
 
 from __future__ import annotations
 
-from .planet_state import state_for
+import time
+import traceback
+
+import bpy
+
+from ..gpu.api import shared_worker
+from .refresh import is_planet
+from .scene_writer import write_regions
+from .stream import existing_stream, stream_for
+from .viewer import live_viewer
+
+TICK_INTERVAL_S = 0.05
+TICK_BUDGET_S = 0.008
+
+
+def live_planets(scene) -> list:
+    return [o for o in scene.objects if is_planet(o) and o.planet.live]
 
 
 def settings_changed(planet_obj) -> None:
-    if planet_obj is not None and planet_obj.planet.uid:
-        state_for(planet_obj.planet.uid).dirty = True
+    """Property update callback: live planets pick the change up on the next tick."""
+    if planet_obj is not None and planet_obj.planet.live:
+        ensure_timer()
+
+
+def ensure_timer() -> None:
+    if not bpy.app.background and not bpy.app.timers.is_registered(tick):
+        bpy.app.timers.register(tick, first_interval=0.0)
+
+
+def stop_timer() -> None:
+    if bpy.app.timers.is_registered(tick):
+        bpy.app.timers.unregister(tick)
+
+
+def tick():
+    """The timer callback (also called directly by tests and benchmarks in background mode)."""
+    try:
+        return TICK_INTERVAL_S if step(bpy.context.scene, bpy.context.window_manager) else None
+    except Exception:  # noqa: BLE001 - a failing tick must not kill live mode silently
+        traceback.print_exc()
+        return TICK_INTERVAL_S
+
+
+def step(scene, window_manager, budget_s: float = TICK_BUDGET_S) -> bool:
+    """One tick for the scene's live planets. Returns False when no planet is live any more."""
+    deadline = time.perf_counter() + budget_s
+    planets = live_planets(scene)
+    if not planets:
+        return False
+    worker = shared_worker()
+    for obj in planets:
+        _plan(obj, scene, window_manager, worker)
+    for result in worker.poll():
+        stream = existing_stream(result.tag[0]) if isinstance(result.tag, tuple) else None
+        if stream is None or result.tag != stream.tag:
+            continue  # an old plan or old settings
+        if result.error:
+            stream.error = result.error.strip().splitlines()[-1]
+        else:
+            stream.touched |= stream.arrive(result.meshes)
+        if result.done:
+            stream.job_id = None
+    for obj in planets:
+        stream = stream_for(obj.planet.uid)
+        stream.touched |= stream.drop_ready()
+        if stream.touched or stream.rewrite_all:
+            stream.touched = write_regions(obj, stream, stream.touched, deadline)
+    _redraw_panels(window_manager)
+    return True
+
+
+def _plan(obj, scene, window_manager, worker) -> None:
+    stream = stream_for(obj.planet.uid)
+    try:
+        planet, lod = obj.planet.to_settings()
+    except ValueError as exc:
+        stream.error = str(exc)
+        return
+    stream.error = None
+    viewer = live_viewer(obj, scene, window_manager)
+    plan = stream.planner.update(viewer, planet, lod)
+    if stream.tag == (stream.uid, planet, plan):
+        return
+    if stream.job_id is not None:
+        worker.cancel(stream.job_id)
+    todo = stream.begin(plan, planet, viewer)
+    stream.job_id = worker.submit(todo, planet, tag=stream.tag) if todo else None
+
+
+def status_line(planet_obj) -> str:
+    stream = existing_stream(planet_obj.planet.uid)
+    if stream is None:
+        return "No chunks yet"
+    if stream.error:
+        return f"Error: {stream.error}"
+    return f"{len(stream.pending)} chunks pending · {stream.triangles:,} triangles"
+
+
+def _redraw_panels(window_manager) -> None:
+    for window in getattr(window_manager, "windows", ()):
+        for area in window.screen.areas:
+            if area.type in {"VIEW_3D", "PROPERTIES"}:
+                area.tag_redraw()

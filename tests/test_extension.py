@@ -84,29 +84,40 @@ def test_dependency_rule_no_bpy_in_pure_core():
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
 
 
+def _our_handlers(bpy):
+    """(handler list, function name) of every handler function that comes from this extension."""
+    found = []
+    for name in dir(bpy.app.handlers):
+        handlers = getattr(bpy.app.handlers, name)
+        if not name.startswith("_") and isinstance(handlers, list):
+            found += [(name, fn.__name__) for fn in handlers if "voxel_planets" in getattr(fn, "__module__", "")]
+    return sorted(found)
+
+
 def test_register_unregister_register_leaves_nothing_behind(installed, bpy_session):
     import addon_utils
 
     bpy = bpy_session
     module = installed.__name__
-    handlers_before = {name: len(getattr(bpy.app.handlers, name)) for name in dir(bpy.app.handlers)
-                       if not name.startswith("_") and isinstance(getattr(bpy.app.handlers, name), list)}
+    registered = _our_handlers(bpy)
+    assert ("render_pre", "on_render_pre") in registered and len(registered) == len(set(registered))
     bpy.ops.wm.read_homefile(use_empty=True)
     bpy.ops.planet.add(radius=300.0, generate=True)  # starts the GPU worker thread
     assert any(t.name == "voxel-planets-gpu" for t in threading.enumerate())
+    live = sys.modules[f"{module}.streaming.live"]
 
     addon_utils.disable(module, default_set=True)
     assert not hasattr(bpy.types, "VIEW3D_PT_planet")
-    assert not hasattr(bpy.ops.planet, "add") or not _op_registered(bpy, "PLANET_OT_add")
+    assert not _op_registered(bpy, "PLANET_OT_add")
     assert not hasattr(bpy.types.Object, "planet")
     assert not any(t.name == "voxel-planets-gpu" for t in threading.enumerate())
-    handlers_after = {name: len(getattr(bpy.app.handlers, name)) for name in handlers_before}
-    assert handlers_after == handlers_before
-    assert not bpy.app.timers.is_registered(getattr(installed, "_no_timer", print))
+    assert _our_handlers(bpy) == []
+    assert not bpy.app.timers.is_registered(live.tick)
 
     addon_utils.enable(module, default_set=True)
     assert bpy.types.VIEW3D_PT_planet.is_registered
     assert _op_registered(bpy, "PLANET_OT_add")
+    assert _our_handlers(bpy) == registered
 
 
 def _op_registered(bpy, idname):

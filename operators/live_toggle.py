@@ -1,0 +1,27 @@
+import bpy
+
+from ..streaming import live
+from ..streaming.refresh import is_planet
+
+
+class PLANET_OT_live_toggle(bpy.types.Operator):
+    """Keep the planet's chunks following the viewer (camera or viewport) as it moves"""
+
+    bl_idname = "planet.live_toggle"
+    bl_label = "Live"
+    bl_options = {"REGISTER"}
+
+    @classmethod
+    def poll(cls, context):
+        return is_planet(context.active_object)
+
+    def execute(self, context):
+        props = context.active_object.planet
+        if not props.live and bpy.app.background:
+            self.report({"ERROR"}, "Live mode needs Blender's interface (timers never run in background "
+                                   "mode); use planet.refresh, which completes synchronously")
+            return {"CANCELLED"}
+        props.live = not props.live
+        if props.live:
+            live.ensure_timer()
+        return {"FINISHED"}

@@ -1,0 +1,116 @@
+"""Persistent app handlers: render-time LOD, live re-planning, and cleanup after file loads, undo,
+and deleted planets. All run on the main thread."""
+
+from __future__ import annotations
+
+import bpy
+from bpy.app.handlers import persistent
+
+from ..gpu.api import cancel_all_jobs
+from . import live
+from .refresh import is_planet, refresh_planet
+from .region_objects import UID_PROP, remove_planet_chunks
+from .stream import all_streams, forget, forget_all
+
+_rendering = False
+_object_count = -1
+
+
+def _planets(scene) -> list:
+    return [o for o in scene.objects if is_planet(o)]
+
+
+def _complete_for_frame(scene) -> None:
+    """Build every planet of the scene for this frame's camera, deterministically."""
+    for obj in _planets(scene):
+        try:
+            refresh_planet(obj, scene, deterministic=True)
+        except ValueError as exc:
+            print(f"Voxel Planets: {obj.name} not generated: {exc}")
+
+
+@persistent
+def on_frame_change(scene, depsgraph=None):
+    # frame_change_post: the frame's animation is evaluated, so the camera is where it renders from.
+    if bpy.app.background or _rendering:
+        _complete_for_frame(scene)
+    elif live.live_planets(scene):
+        live.ensure_timer()
+
+
+@persistent
+def on_render_pre(scene, *args):
+    global _rendering
+    _rendering = True
+    _complete_for_frame(scene)
+
+
+@persistent
+def on_render_end(scene, *args):
+    global _rendering
+    _rendering = False
+
+
+@persistent
+def on_depsgraph_update(scene, depsgraph=None):
+    _remove_chunks_of_deleted_planets()
+    if not bpy.app.background and live.live_planets(scene):
+        live.ensure_timer()
+
+
+@persistent
+def on_load_post(*args):
+    """A new file: its chunk objects are data like any other; what we remembered is not."""
+    global _object_count
+    cancel_all_jobs()
+    forget_all()
+    _object_count = -1
+
+
+@persistent
+def on_undo_redo(*args):
+    # Undo restores region meshes to an older state: rewrite them from what each planet shows.
+    for stream in all_streams():
+        stream.rewrite_all = True
+    _remove_chunks_of_deleted_planets()
+
+
+def _remove_chunks_of_deleted_planets() -> None:
+    global _object_count
+    count = len(bpy.data.objects)
+    if count == _object_count:
+        return
+    _object_count = count
+    planets = {o.planet.uid for o in bpy.data.objects if is_planet(o)}
+    orphaned = {o[UID_PROP] for o in bpy.data.objects if UID_PROP in o and o[UID_PROP] not in planets}
+    orphaned |= {c[UID_PROP] for c in bpy.data.collections if UID_PROP in c and c[UID_PROP] not in planets}
+    for uid in orphaned:
+        remove_planet_chunks(uid)
+        forget(uid)
+    if orphaned:
+        _object_count = len(bpy.data.objects)
+
+
+HANDLERS = (
+    ("frame_change_post", on_frame_change),
+    ("render_pre", on_render_pre),
+    ("render_post", on_render_end),
+    ("render_cancel", on_render_end),
+    ("depsgraph_update_post", on_depsgraph_update),
+    ("load_post", on_load_post),
+    ("undo_post", on_undo_redo),
+    ("redo_post", on_undo_redo),
+)
+
+
+def register_handlers() -> None:
+    for name, fn in HANDLERS:
+        getattr(bpy.app.handlers, name).append(fn)
+
+
+def unregister_handlers() -> None:
+    for name, fn in HANDLERS:
+        handlers = getattr(bpy.app.handlers, name)
+        while fn in handlers:
+            handlers.remove(fn)
+    live.stop_timer()

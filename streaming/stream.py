@@ -1,0 +1,99 @@
+"""Per-planet streaming state, pure Python: which chunks are shown, which are valid for the current
+plan and settings, which are still being generated, and which old ones may go without opening a hole.
+
+The synchronous refresh and the live timer both drive this; only scene_writer.py touches Blender.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..core.chunks import ChunkKey
+from ..core.regions import region_of
+from ..core.settings import PlanetSettings
+from ..gpu.mesh import ChunkMesh
+from ..lod import Planner, diff, droppable
+
+
+@dataclass
+class PlanetStream:
+    uid: str
+    planner: Planner = field(default_factory=Planner)
+    settings: PlanetSettings | None = None  # what `valid` chunks were generated with
+    plan: frozenset[ChunkKey] = frozenset()
+    chunks: dict[ChunkKey, ChunkMesh] = field(default_factory=dict)  # shown now (valid or leftover)
+    valid: set[ChunkKey] = field(default_factory=set)  # shown and right for (settings, plan)
+    pending: set[ChunkKey] = field(default_factory=set)  # in the plan, still being generated
+    tag: object = None  # identifies the current job; results with another tag are stale
+    job_id: int | None = None
+    rewrite_all: bool = True  # the scene's region objects may not match `chunks` (new state, undo, load)
+    error: str | None = None  # why the last update failed (shown in the panel)
+    touched: set = field(default_factory=set)  # regions still to rewrite (live mode spreads writes)
+
+    def begin(self, plan: frozenset[ChunkKey], planet: PlanetSettings, viewer) -> list[ChunkKey]:
+        """Start a new job for (plan, planet); returns the chunks to generate, nearest first."""
+        if planet != self.settings:
+            self.valid.clear()  # everything shown was made with other settings
+            self.settings = planet
+        self.valid &= plan
+        self.plan = plan
+        step = diff(frozenset(self.valid), plan, viewer, planet)
+        self.pending = set(step.to_build)
+        self.tag = (self.uid, planet, plan)
+        return list(step.to_build)
+
+    def arrive(self, meshes: list[ChunkMesh]) -> set:
+        """Record generated chunks of the current job; returns the regions to rewrite."""
+        touched = set()
+        for mesh in meshes:
+            if mesh.key not in self.pending:
+                continue  # from an older job with the same tag: already counted
+            self.pending.discard(mesh.key)
+            self.chunks[mesh.key] = mesh
+            self.valid.add(mesh.key)
+            touched.add(region_of(mesh.key))
+        return touched
+
+    def drop_ready(self) -> set:
+        """Remove leftover chunks whose replacements are all in; returns the regions to rewrite."""
+        leftovers = set(self.chunks) - self.valid
+        if not leftovers:
+            return set()
+        gone = droppable(leftovers, self.plan - self.pending, self.plan)
+        for key in gone:
+            del self.chunks[key]
+        return {region_of(k) for k in gone}
+
+    @property
+    def complete(self) -> bool:
+        return not self.pending and not (set(self.chunks) - self.valid)
+
+    @property
+    def triangles(self) -> int:
+        return sum(m.triangle_count for m in self.chunks.values())
+
+
+_streams: dict[str, PlanetStream] = {}
+
+
+def stream_for(uid: str) -> PlanetStream:
+    stream = _streams.get(uid)
+    if stream is None:
+        stream = _streams[uid] = PlanetStream(uid)
+    return stream
+
+
+def existing_stream(uid: str) -> PlanetStream | None:
+    return _streams.get(uid)
+
+
+def forget(uid: str) -> None:
+    _streams.pop(uid, None)
+
+
+def forget_all() -> None:
+    _streams.clear()
+
+
+def all_streams() -> list[PlanetStream]:
+    return list(_streams.values())
