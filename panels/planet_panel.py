@@ -32,10 +32,9 @@ class VIEW3D_PT_planet(_PlanetPanel, bpy.types.Panel):
         col = layout.column(align=True)
         col.prop(props, "radius")
         col.prop(props, "voxel_size")
-        try:
-            props.to_settings()
-        except ValueError as exc:
-            layout.label(text=str(exc), icon="ERROR")
+        error = live.settings_error(obj)
+        if error:
+            layout.label(text=error, icon="ERROR")
         row = layout.row(align=True)
         row.operator("planet.refresh", icon="FILE_REFRESH")
         row.operator("planet.live_toggle", text="Live", icon="PLAY" if not props.live else "PAUSE",

@@ -12,43 +12,49 @@ from .refresh import is_planet, refresh_planet
 from .region_objects import UID_PROP, remove_planet_chunks
 from .stream import all_streams, forget, forget_all
 
-_rendering = False
-_object_count = -1
+_animation_render = False  # an animation render is running: frame_change_post builds each frame
+_object_count = -1  # len(bpy.data.objects) at the last orphan scan
 
 
 def _planets(scene) -> list:
     return [o for o in scene.objects if is_planet(o)]
 
 
-def _complete_for_frame(scene) -> None:
+def _complete_for_frame(scene, depsgraph) -> None:
     """Build every planet of the scene for this frame's camera, deterministically."""
     for obj in _planets(scene):
         try:
-            refresh_planet(obj, scene, deterministic=True)
+            refresh_planet(obj, scene, deterministic=True, depsgraph=depsgraph)
         except ValueError as exc:
             print(f"Voxel Planets: {obj.name} not generated: {exc}")
 
 
 @persistent
 def on_frame_change(scene, depsgraph=None):
-    # frame_change_post: the frame's animation is evaluated, so the camera is where it renders from.
-    if bpy.app.background or _rendering:
-        _complete_for_frame(scene)
+    # frame_change_post hands over the depsgraph evaluated for the new frame: during an animation
+    # render that is the render depsgraph, the only place the camera is already at this frame (it
+    # runs after render_pre and before the frame renders).
+    global _animation_render
+    rendering = depsgraph is not None and depsgraph.mode == "RENDER"
+    _animation_render = _animation_render or rendering
+    if bpy.app.background or rendering:
+        _complete_for_frame(scene, depsgraph)
     elif live.live_planets(scene):
         live.ensure_timer()
 
 
 @persistent
 def on_render_pre(scene, *args):
-    global _rendering
-    _rendering = True
-    _complete_for_frame(scene)
+    # Still renders (F12, -f N) fire no frame change of their own; animation frames are built by
+    # on_frame_change instead, since render_pre comes before the frame is evaluated.
+    if not _animation_render:
+        _complete_for_frame(scene, bpy.context.evaluated_depsgraph_get())
 
 
 @persistent
 def on_render_end(scene, *args):
-    global _rendering
-    _rendering = False
+    global _animation_render
+    _animation_render = False
 
 
 @persistent
@@ -94,7 +100,7 @@ def _remove_chunks_of_deleted_planets() -> None:
 HANDLERS = (
     ("frame_change_post", on_frame_change),
     ("render_pre", on_render_pre),
-    ("render_post", on_render_end),
+    ("render_complete", on_render_end),
     ("render_cancel", on_render_end),
     ("depsgraph_update_post", on_depsgraph_update),
     ("load_post", on_load_post),

@@ -96,6 +96,15 @@ def _plan(obj, scene, window_manager, worker) -> None:
     stream.job_id = worker.submit(todo, planet, tag=stream.tag) if todo else None
 
 
+def settings_error(planet_obj) -> str | None:
+    """Why the planet's settings are invalid, for the panel; None when they are fine."""
+    try:
+        planet_obj.planet.to_settings()
+    except ValueError as exc:
+        return str(exc)
+    return None
+
+
 def status_line(planet_obj) -> str:
     stream = existing_stream(planet_obj.planet.uid)
     if stream is None:

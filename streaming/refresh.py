@@ -34,17 +34,17 @@ def is_planet(obj) -> bool:
     return obj is not None and obj.type == "EMPTY" and obj.planet.is_planet
 
 
-def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False) -> RefreshReport:
+def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False, depsgraph=None) -> RefreshReport:
     """Bring one planet's chunks up to date for the scene camera, completely.
 
     deterministic: plan from the camera alone (no hysteresis, which depends on earlier frames), so two
     processes rendering the same frame build the same geometry. Raises ValueError on bad settings
-    before touching anything.
+    before touching anything. depsgraph: where to read the camera from (see viewer_position).
     """
     t0 = time.perf_counter()
     planet, lod = planet_obj.planet.to_settings()
     stream = stream_for(planet_obj.planet.uid)
-    viewer = viewer_position(planet_obj, scene)
+    viewer = viewer_position(planet_obj, scene, depsgraph)
     plan = pure_plan(viewer, planet, lod) if deterministic else stream.planner.update(viewer, planet, lod)
     worker = shared_worker()
     if stream.job_id is not None:

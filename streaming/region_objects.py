@@ -34,6 +34,10 @@ def region_objects(uid: str) -> dict[str, bpy.types.Object]:
 def region_object(planet_obj, collection, region: RegionKey, existing: dict):
     obj = existing.get(region.label)
     if obj is not None:
+        # The label names lattice coordinates; with another voxel size they sit elsewhere.
+        origin = region.origin(planet_obj.planet.voxel_size)
+        if tuple(obj.location) != tuple(origin):
+            obj.location = origin
         return obj
     name = f"{planet_obj.name}.{region.label}"
     mesh = bpy.data.meshes.new(name)

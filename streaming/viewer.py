@@ -3,12 +3,20 @@
 from __future__ import annotations
 
 
-def viewer_position(planet_obj, scene) -> tuple[float, float, float]:
+def viewer_position(planet_obj, scene, depsgraph=None) -> tuple[float, float, float]:
     """The scene camera in planet space; with no camera, a point three radii above the north pole, so
-    the coarse levels show the whole planet."""
+    the coarse levels show the whole planet.
+
+    depsgraph: read the camera and planet as that depsgraph evaluated them. During an animation
+    render only the render depsgraph has them at the frame being rendered; the original objects
+    still hold the viewport's frame.
+    """
     camera = scene.camera
     if camera is None:
         return (0.0, 0.0, 3.0 * float(planet_obj.planet.radius))
+    if depsgraph is not None:
+        camera = camera.evaluated_get(depsgraph)
+        planet_obj = planet_obj.evaluated_get(depsgraph)
     return _to_planet(planet_obj, camera.matrix_world.translation)
 
 

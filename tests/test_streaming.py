@@ -1,0 +1,399 @@
+"""Planets in Blender through the installed extension: refresh, live streaming, render-time LOD and
+the safety cases (undo, reload, deletion, scene switches, disabling mid-generation)."""
+
+import hashlib
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def ext(installed, name):
+    return sys.modules[f"{installed.__name__}.{name}"]
+
+
+def make_planet(bpy, location=(0, 0, 0), **settings):
+    bpy.ops.planet.add(radius=settings.pop("radius", 300.0), generate=False)
+    obj = bpy.context.active_object
+    obj.location = location
+    props = obj.planet
+    defaults = dict(voxel_size=8.0, amplitude=40.0, frequency=1 / 120, octaves=4, rings=2, min_height=0.2)
+    for name, value in {**defaults, **settings}.items():
+        setattr(props, name, value)
+    return obj
+
+
+def make_camera(bpy, location):
+    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    bpy.context.scene.collection.objects.link(cam)
+    bpy.context.scene.camera = cam
+    cam.location = location
+    bpy.context.view_layer.update()
+    return cam
+
+
+def chunk_objects(bpy, obj):
+    return [o for o in bpy.data.objects if o.get("voxel_planet_uid") == obj.planet.uid]
+
+
+def mesh_digest(objects) -> str:
+    h = hashlib.sha256()
+    for o in sorted(objects, key=lambda o: o.name):
+        me = o.data
+        co = np.zeros(len(me.vertices) * 3, np.float32)
+        me.vertices.foreach_get("co", co)
+        tri = np.zeros(len(me.loops), np.int32)
+        me.loops.foreach_get("vertex_index", tri)
+        h.update(o.name.encode() + co.tobytes() + tri.tobytes() + np.array(o.location, np.float64).tobytes())
+    return h.hexdigest()
+
+
+def orphan_meshes(bpy):
+    return [m for m in bpy.data.meshes if m.users == 0]
+
+
+def test_refresh_builds_exactly_the_planned_chunks(scene, installed, bpy_session):
+    bpy = bpy_session
+    lod, stream_mod = ext(installed, "lod"), ext(installed, "streaming.stream")
+    obj = make_planet(bpy)
+    make_camera(bpy, (0, 0, 380))
+    assert bpy.ops.planet.refresh() == {"FINISHED"}
+    planet, lod_settings = obj.planet.to_settings()
+    expected = lod.plan((0.0, 0.0, 380.0), planet, lod_settings)
+    stream = stream_mod.existing_stream(obj.planet.uid)
+    assert set(stream.chunks) == set(expected) and not stream.pending
+    objects = chunk_objects(bpy, obj)
+    assert 0 < len(objects) <= 1000
+    assert sum(len(o.data.polygons) for o in objects) == stream.triangles > 1000
+    assert all(o.parent == obj and o.data.materials[0].name == "Voxel Planet" for o in objects)
+    assert all("height" in o.data.attributes for o in objects)
+
+
+def test_camera_move_rewrites_only_the_regions_the_diff_touches(scene, installed, bpy_session):
+    bpy = bpy_session
+    lod, regions = ext(installed, "lod"), ext(installed, "core.regions")
+    stream_mod = ext(installed, "streaming.stream")
+    obj = make_planet(bpy, rings=2)
+    cam = make_camera(bpy, (0, 0, 330))
+    bpy.ops.planet.refresh()
+    stream = stream_mod.existing_stream(obj.planet.uid)
+    before_plan = frozenset(stream.chunks)
+    before = {o.name: mesh_digest([o]) for o in chunk_objects(bpy, obj)}
+    cam.location = (260, 0, 180)  # several chunks away: past the hysteresis
+    bpy.context.view_layer.update()
+    bpy.ops.planet.refresh()
+    planet, lod_settings = obj.planet.to_settings()
+    after_plan = lod.plan((260.0, 0.0, 180.0), planet, lod_settings)
+    assert frozenset(stream.chunks) == after_plan != before_plan
+    step = lod.diff(before_plan, after_plan, (260.0, 0.0, 180.0), planet)
+    allowed = {f"{obj.name}.{regions.region_of(k).label}" for k in (*step.to_build, *step.to_drop)}
+    after = {o.name: mesh_digest([o]) for o in chunk_objects(bpy, obj)}
+    changed = {name for name in after if before.get(name) != after[name]} | (set(before) - set(after))
+    assert changed and changed <= allowed
+
+
+def test_moving_rotating_scaling_the_empty_moves_its_chunks(scene, installed, bpy_session):
+    bpy = bpy_session
+    obj = make_planet(bpy)
+    make_camera(bpy, (0, 0, 1200))
+    bpy.ops.planet.refresh()
+    obj.location = (1000, -50, 20)
+    obj.rotation_euler = (0.3, 0.2, 1.0)
+    obj.scale = (2, 2, 2)
+    bpy.context.view_layer.update()
+    for o in chunk_objects(bpy, obj):
+        expected = np.array(obj.matrix_world) @ np.array(o.matrix_local)
+        assert np.allclose(np.array(o.matrix_world), expected, atol=1e-3)
+    centre = np.array(obj.matrix_world.translation)
+    o = chunk_objects(bpy, obj)[0]
+    co = np.array(o.matrix_world @ o.data.vertices[0].co)
+    assert 2 * 300 - 1 <= np.linalg.norm(co - centre) <= 2 * 345
+
+
+def test_two_planets_in_one_scene_keep_their_own_chunks(scene, installed, bpy_session):
+    bpy = bpy_session
+    a = make_planet(bpy, location=(0, 0, 0))
+    b = make_planet(bpy, location=(5000, 0, 0), seed=9)
+    make_camera(bpy, (2500, 0, 2000))
+    for obj in (a, b):
+        bpy.context.view_layer.objects.active = obj
+        assert bpy.ops.planet.refresh() == {"FINISHED"}
+    assert chunk_objects(bpy, a) and chunk_objects(bpy, b)
+    assert not set(chunk_objects(bpy, a)) & set(chunk_objects(bpy, b))
+
+
+def test_invalid_settings_report_an_error_and_create_nothing(scene, installed, bpy_session):
+    bpy = bpy_session
+    obj = make_planet(bpy)
+    make_camera(bpy, (0, 0, 400))
+    obj.planet.radius = 5e6
+    obj.planet.voxel_size = 1e-3  # more than 2^29 voxels from the centre
+    counts = (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.collections))
+    with pytest.raises(RuntimeError, match="voxel_size"):
+        bpy.ops.planet.refresh()  # the operator's ERROR report becomes a RuntimeError in scripts
+    assert (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.collections)) == counts
+    assert "voxel_size" in ext(installed, "streaming.live").settings_error(obj)
+
+
+def test_changing_voxel_size_keeps_every_chunk_on_the_planet(scene, installed, bpy_session):
+    bpy = bpy_session
+    obj = make_planet(bpy, voxel_size=16.0)
+    make_camera(bpy, (0, 0, 900))
+    bpy.ops.planet.refresh()
+    obj.planet.voxel_size = 8.0
+    bpy.ops.planet.refresh()
+    for o in chunk_objects(bpy, obj):
+        co = np.zeros(len(o.data.vertices) * 3, np.float32)
+        o.data.vertices.foreach_get("co", co)
+        r = np.linalg.norm(co.reshape(-1, 3) + np.array(o.location), axis=1)
+        assert r.min() >= 299 and r.max() <= 341, o.name
+
+
+def test_deleting_the_planet_removes_its_chunks_and_leaves_no_orphans(scene, installed, bpy_session):
+    bpy = bpy_session
+    obj = make_planet(bpy)
+    make_camera(bpy, (0, 0, 400))
+    bpy.ops.planet.refresh()
+    uid = obj.planet.uid
+    assert chunk_objects(bpy, obj)
+    bpy.data.objects.remove(obj)
+    bpy.context.view_layer.update()  # depsgraph_update_post cleans up
+    assert not [o for o in bpy.data.objects if o.get("voxel_planet_uid") == uid]
+    assert not [c for c in bpy.data.collections if c.get("voxel_planet_uid") == uid]
+    assert not orphan_meshes(bpy)
+    assert ext(installed, "streaming.stream").existing_stream(uid) is None
+
+
+def test_clear_removes_chunks_and_data(scene, installed, bpy_session):
+    bpy = bpy_session
+    obj = make_planet(bpy)
+    make_camera(bpy, (0, 0, 400))
+    bpy.ops.planet.refresh()
+    assert bpy.ops.planet.clear() == {"FINISHED"}
+    assert not chunk_objects(bpy, obj) and not orphan_meshes(bpy)
+
+
+def run_live_until_complete(installed, bpy, obj, max_ticks=400, check=None):
+    live = ext(installed, "streaming.live")
+    stream_mod = ext(installed, "streaming.stream")
+    obj.planet.live = True
+    for _ in range(max_ticks):
+        live.step(bpy.context.scene, bpy.context.window_manager, budget_s=0.008)
+        stream = stream_mod.existing_stream(obj.planet.uid)
+        if check:
+            check(stream)
+        if stream is not None and stream.complete and not stream.touched and stream.plan:
+            return stream
+        threading.Event().wait(0.01)
+    raise AssertionError("live streaming did not complete")
+
+
+def covers(shown, plan):
+    """Every chunk of the plan lies inside shown chunks (equal, coarser ancestor or finer children)."""
+    shown = set(shown)
+    levels = sorted({k.level for k in shown})
+    for key in plan:
+        if key in shown or any((lv, key.x >> (lv - key.level), key.y >> (lv - key.level),
+                                key.z >> (lv - key.level)) in shown for lv in levels if lv > key.level):
+            continue
+        # Finer old chunks still shown where the new coarse one is not in yet (only the ones with
+        # surface ever existed, so one is enough).
+        if not any(k.level < key.level and (k.x >> (key.level - k.level), k.y >> (key.level - k.level),
+                                            k.z >> (key.level - k.level)) == key[1:] for k in shown):
+            return False
+    return True
+
+
+def test_live_streaming_follows_the_camera_without_holes(scene, installed, bpy_session):
+    bpy = bpy_session
+    obj = make_planet(bpy)
+    cam = make_camera(bpy, (0, 0, 340))
+    first = run_live_until_complete(installed, bpy, obj)
+    planet, lod_settings = obj.planet.to_settings()
+    lod = ext(installed, "lod")
+    assert set(first.chunks) == set(lod.plan((0.0, 0.0, 340.0), planet, lod_settings))
+    shown_before = frozenset(first.chunks)
+    cam.location = (0, 250, 250)
+    bpy.context.view_layer.update()
+
+    partial = []
+
+    def no_hole(stream):
+        # While the new plan streams in, old chunks stay until their replacements are in.
+        assert covers(stream.chunks, stream.plan)
+        partial.append(bool(stream.pending))
+
+    done = run_live_until_complete(installed, bpy, obj, check=no_hole)
+    assert any(partial)  # the check saw the planet mid-refresh, not just before and after
+    assert set(done.chunks) == set(done.plan) != shown_before
+    assert sum(len(o.data.polygons) for o in chunk_objects(bpy, obj)) == done.triangles
+    assert ext(installed, "streaming.live").status_line(obj).startswith("0 chunks pending")
+
+
+def test_live_settings_edit_replaces_chunks_and_discards_old_results(scene, installed, bpy_session):
+    bpy = bpy_session
+    obj = make_planet(bpy)
+    make_camera(bpy, (0, 0, 340))
+    run_live_until_complete(installed, bpy, obj)
+    obj.planet.seed = 77
+    stream = run_live_until_complete(installed, bpy, obj)
+    assert stream.settings.noise.seed == 77
+    assert all(m.key in stream.valid for m in stream.chunks.values())
+
+
+def test_undo_and_redo_during_live_streaming(scene, installed, bpy_session):
+    bpy = bpy_session
+    live = ext(installed, "streaming.live")
+    obj = make_planet(bpy)
+    make_camera(bpy, (0, 0, 340))
+    obj.planet.live = True
+    bpy.ops.ed.undo_push(message="planet")
+    for _ in range(3):
+        live.step(bpy.context.scene, bpy.context.window_manager)
+    bpy.ops.ed.undo_push(message="streaming")
+    bpy.ops.ed.undo()
+    bpy.ops.ed.redo()
+    bpy.ops.ed.undo()
+    obj = next(o for o in bpy.data.objects if o.type == "EMPTY")
+    obj.planet.live = True
+    stream = run_live_until_complete(installed, bpy, obj)
+    objects = chunk_objects(bpy, obj)
+    assert sum(len(o.data.polygons) for o in objects) == stream.triangles
+    assert len({o.name for o in objects}) == len(objects) and not orphan_meshes(bpy)
+
+
+def test_file_reload_mid_generation_reuses_saved_chunks(scene, installed, bpy_session, tmp_path):
+    bpy = bpy_session
+    live = ext(installed, "streaming.live")
+    obj = make_planet(bpy)
+    make_camera(bpy, (0, 0, 340))
+    bpy.ops.planet.refresh()
+    count = len(chunk_objects(bpy, obj))
+    path = tmp_path / "planet.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    obj.planet.live = True
+    live.step(bpy.context.scene, bpy.context.window_manager)  # a job is now in flight
+    bpy.ops.wm.open_mainfile(filepath=str(path))
+    obj = next(o for o in bpy.data.objects if o.type == "EMPTY")
+    assert not obj.planet.live  # live mode is not saved
+    assert ext(installed, "streaming.stream").existing_stream(obj.planet.uid) is None
+    bpy.context.view_layer.objects.active = obj
+    bpy.ops.planet.refresh()
+    assert len(chunk_objects(bpy, obj)) == count and not orphan_meshes(bpy)
+
+
+def test_switching_scenes_leaves_other_scenes_planets_alone(scene, installed, bpy_session):
+    bpy = bpy_session
+    live = ext(installed, "streaming.live")
+    obj = make_planet(bpy)
+    make_camera(bpy, (0, 0, 340))
+    obj.planet.live = True
+    live.step(bpy.context.scene, bpy.context.window_manager)
+    other = bpy.data.scenes.new("Other")
+    bpy.context.window.scene = other
+    assert live.step(other, bpy.context.window_manager) is False  # nothing live there
+    bpy.context.window.scene = scene
+    stream = run_live_until_complete(installed, bpy, obj)
+    assert sum(len(o.data.polygons) for o in chunk_objects(bpy, obj)) == stream.triangles
+
+
+def test_disabling_the_addon_mid_generation(scene, installed, bpy_session):
+    import addon_utils
+
+    bpy = bpy_session
+    live = ext(installed, "streaming.live")
+    obj = make_planet(bpy, rings=4)
+    make_camera(bpy, (0, 0, 320))
+    obj.planet.live = True
+    live.step(bpy.context.scene, bpy.context.window_manager)
+    addon_utils.disable(installed.__name__, default_set=True)
+    try:
+        assert not any(t.name == "voxel-planets-gpu" for t in threading.enumerate())
+        assert not orphan_meshes(bpy)
+    finally:
+        addon_utils.enable(installed.__name__, default_set=True)
+
+
+ANIMATED = """
+import sys, hashlib
+import bpy, addon_utils
+addon_utils.enable({module!r}, default_set=True)
+bpy.ops.wm.open_mainfile(filepath={path!r})
+bpy.context.scene.frame_set({frame})
+h = hashlib.sha256()
+import numpy as np
+for o in sorted((o for o in bpy.data.objects if "voxel_planet_uid" in o), key=lambda o: o.name):
+    co = np.zeros(len(o.data.vertices) * 3, np.float32); o.data.vertices.foreach_get("co", co)
+    h.update(o.name.encode() + co.tobytes())
+print("DIGEST", h.hexdigest(), len(bpy.data.objects))
+"""
+
+
+def animated_scene(bpy, path):
+    obj = make_planet(bpy)
+    cam = make_camera(bpy, (0, 0, 340))
+    cam.keyframe_insert("location", frame=1)
+    cam.location = (0, 300, 150)
+    cam.keyframe_insert("location", frame=2)
+    cam.location = (300, 0, 150)
+    cam.keyframe_insert("location", frame=3)
+    scene = bpy.context.scene
+    scene.frame_start, scene.frame_end = 1, 3
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    return obj
+
+
+def test_two_processes_build_identical_geometry_for_a_frame(scene, installed, bpy_session, tmp_path):
+    bpy = bpy_session
+    path = tmp_path / "animated.blend"
+    animated_scene(bpy, path)
+    digests = []
+    for frame in (2, 2):
+        code = ANIMATED.format(module=installed.__name__, path=str(path), frame=frame)
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
+                             env=_same_user_env())
+        assert out.returncode == 0, out.stderr[-3000:]
+        digests.append(next(line for line in out.stdout.splitlines() if line.startswith("DIGEST")))
+    assert digests[0] == digests[1]
+
+
+def _same_user_env():
+    import os
+
+    return dict(os.environ)
+
+
+def test_animation_render_gets_per_frame_lod(scene, installed, bpy_session, tmp_path):
+    bpy = bpy_session
+    obj = animated_scene(bpy, tmp_path / "animated.blend")
+    scene = bpy.context.scene
+    scene.render.engine = "CYCLES"
+    scene.cycles.samples = 1
+    scene.render.resolution_x = scene.render.resolution_y = 32
+    scene.render.filepath = str(tmp_path / "frame_")
+    seen = {}
+
+    def record(scene_, depsgraph):  # runs after the extension's own frame_change_post handler
+        if depsgraph.mode != "RENDER":
+            return
+        stream = ext(installed, "streaming.stream").existing_stream(obj.planet.uid)
+        camera = scene_.camera.evaluated_get(depsgraph).matrix_world.translation
+        seen[scene_.frame_current] = (frozenset(stream.chunks), tuple(camera))
+
+    bpy.app.handlers.frame_change_post.append(record)
+    try:
+        bpy.ops.render.render(animation=True)
+    finally:
+        bpy.app.handlers.frame_change_post.remove(record)
+    assert sorted(seen) == [1, 2, 3]
+    lod = ext(installed, "lod")
+    planet, lod_settings = obj.planet.to_settings()
+    for frame, (chunks, camera) in seen.items():
+        assert chunks == lod.plan(camera, planet, lod_settings), frame
+    assert len({chunks for chunks, _ in seen.values()}) == 3
+    assert all((tmp_path / f"frame_000{f}.png").exists() for f in (1, 2, 3))
