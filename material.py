@@ -8,12 +8,13 @@ from __future__ import annotations
 import bpy
 
 MATERIAL_NAME = "Voxel Planet"
-GRADIENT = (  # position, RGBA: beach, lowland, highland, rock, snow
-    (0.00, (0.76, 0.70, 0.50, 1.0)),
-    (0.08, (0.20, 0.42, 0.14, 1.0)),
-    (0.45, (0.33, 0.40, 0.18, 1.0)),
-    (0.70, (0.42, 0.36, 0.30, 1.0)),
-    (0.92, (0.95, 0.95, 0.97, 1.0)),
+GRADIENT = (  # position, RGBA: sea-level plains read as shallow seas, then beach, lowland, highland, rock, snow
+    (0.000, (0.015, 0.06, 0.20, 1.0)),
+    (0.015, (0.55, 0.50, 0.34, 1.0)),
+    (0.06, (0.10, 0.26, 0.05, 1.0)),
+    (0.40, (0.24, 0.26, 0.10, 1.0)),
+    (0.65, (0.30, 0.25, 0.21, 1.0)),
+    (0.88, (0.92, 0.92, 0.95, 1.0)),
 )
 
 

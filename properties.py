@@ -24,7 +24,7 @@ class PlanetProperties(bpy.types.PropertyGroup):
         default=2000.0, min=1e-3, soft_min=10.0, soft_max=1e7, unit="LENGTH", update=_settings_changed)
     voxel_size: FloatProperty(
         name="Voxel Size", description="Edge of one finest voxel; chunks near the viewer use this size",
-        default=16.0, min=1e-4, soft_min=0.1, soft_max=1000.0, unit="LENGTH", update=_settings_changed)
+        default=8.0, min=1e-4, soft_min=0.1, soft_max=1000.0, unit="LENGTH", update=_settings_changed)
 
     seed: IntProperty(name="Seed", description="Noise seed: each seed is a different planet",
                       default=0, update=_settings_changed)
@@ -44,8 +44,9 @@ class PlanetProperties(bpy.types.PropertyGroup):
         name="Minimum Height", description="Noise below this fraction stays at sea level (flat plains)",
         default=0.3, min=0.0, max=0.99, subtype="FACTOR", update=_settings_changed)
 
-    rings: IntProperty(name="Rings", description="Half-width of the finest level, in chunks",
-                       default=2, min=1, max=16, update=_settings_changed)
+    rings: IntProperty(name="Rings", description="Half-width of every level's cube, in its chunks: "
+                       "more rings keep detail further out (and cost more chunks)",
+                       default=8, min=1, max=16, update=_settings_changed)
     max_levels: IntProperty(name="Max Levels", description="Most LOD levels; coarser ones cover the planet",
                             default=16, min=1, max=32, update=_settings_changed)
     hysteresis: FloatProperty(

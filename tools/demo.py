@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
-import shutil
 import sys
 import time
 from pathlib import Path
@@ -25,27 +23,13 @@ def main() -> None:
     parser.add_argument("--size", type=int, nargs=2, default=(960, 540))
     args = parser.parse_args()
 
-    shutil.rmtree(USER_DIR, ignore_errors=True)
-    os.environ["BLENDER_USER_RESOURCES"] = str(USER_DIR)  # before bpy is imported
     sys.path.insert(0, str(ROOT))
-    from tools.build_extension import build
+    from tools import blender_session
 
     t0 = time.perf_counter()
-    zips = build()
-    print(f"built {len(zips)} zips in {time.perf_counter() - t0:.1f} s")
-
-    import bpy  # noqa: I001 - bpy first: it puts addon_utils on sys.path
-
-    import addon_utils
-
-    bpy.context.preferences.system.use_online_access = False
-    bpy.context.preferences.use_preferences_save = False
-    linux = next(z for z in zips if "linux_x64" in z.name)
-    bpy.ops.extensions.package_install_files(filepath=str(linux), repo="user_default", enable_on_install=True)
-    module = "bl_ext.user_default.voxel_planets"
-    if not all(addon_utils.check(module)):
-        raise SystemExit(f"the extension did not install/enable from {linux}")
-    print(f"installed {linux.name}")
+    _, linux = blender_session.start(USER_DIR)
+    print(f"built and installed {linux.name} in {time.perf_counter() - t0:.1f} s")
+    import bpy
 
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = bpy.context.scene
@@ -83,16 +67,16 @@ def setup_scene(scene) -> None:
     cam = bpy.data.objects.new("Camera", cam_data)
     scene.collection.objects.link(cam)
     scene.camera = cam
-    distance = radius * 1.9
-    cam.location = (distance * math.cos(math.radians(20)), -distance * math.sin(math.radians(20)) * 0.2,
-                    distance * math.sin(math.radians(35)))
-    direction = -cam.location.copy()
-    cam.rotation_euler = direction.to_track_quat("-Z", "Y").to_euler()
+    from mathutils import Vector
+
+    cam.location = Vector((1.0, -0.3, 0.6)).normalized() * radius * 2.5
+    cam.rotation_euler = (-cam.location).to_track_quat("-Z", "Y").to_euler()
 
     sun_data = bpy.data.lights.new("Sun", "SUN")
-    sun_data.energy = 4.0
+    sun_data.energy = 3.0
     sun = bpy.data.objects.new("Sun", sun_data)
-    sun.rotation_euler = (math.radians(50), math.radians(10), math.radians(-40))
+    sun.rotation_euler = (-cam.location).to_track_quat("-Z", "Y").to_euler()
+    sun.rotation_euler.z += math.radians(40)  # light from the side: the terminator shows the relief
     scene.collection.objects.link(sun)
 
     world = bpy.data.worlds.new("Space")
