@@ -4,7 +4,6 @@ import ast
 import os
 import subprocess
 import sys
-import threading
 import zipfile
 from pathlib import Path
 
@@ -103,14 +102,16 @@ def test_register_unregister_register_leaves_nothing_behind(installed, bpy_sessi
     assert ("render_pre", "on_render_pre") in registered and len(registered) == len(set(registered))
     bpy.ops.wm.read_homefile(use_empty=True)
     bpy.ops.planet.add(radius=300.0, generate=True)  # starts the GPU worker thread
-    assert any(t.name == "voxel-planets-gpu" for t in threading.enumerate())
     live = sys.modules[f"{module}.streaming.live"]
+    api = sys.modules[f"{module}.gpu.api"]
+    threads = [w._thread for w in api._shared.values()]
+    assert threads and all(t.is_alive() for t in threads)
 
     addon_utils.disable(module, default_set=True)
     assert not hasattr(bpy.types, "VIEW3D_PT_planet")
     assert not _op_registered(bpy, "PLANET_OT_add")
     assert not hasattr(bpy.types.Object, "planet")
-    assert not any(t.name == "voxel-planets-gpu" for t in threading.enumerate())
+    assert not any(t.is_alive() for t in threads)
     assert _our_handlers(bpy) == []
     assert not bpy.app.timers.is_registered(live.tick)
 

@@ -311,9 +311,12 @@ def test_disabling_the_addon_mid_generation(scene, installed, bpy_session):
     make_camera(bpy, (0, 0, 320))
     obj.planet.live = True
     live.step(bpy.context.scene, bpy.context.window_manager)
+    api = ext(installed, "gpu.api")
+    threads = [w._thread for w in api._shared.values()]
+    assert threads and all(t.is_alive() for t in threads)  # generating now
     addon_utils.disable(installed.__name__, default_set=True)
     try:
-        assert not any(t.name == "voxel-planets-gpu" for t in threading.enumerate())
+        assert not any(t.is_alive() for t in threads) and not api._shared
         assert not orphan_meshes(bpy)
     finally:
         addon_utils.enable(installed.__name__, default_set=True)
