@@ -24,7 +24,7 @@ if not IN_REAL_BLENDER:
                 "BLENDER_USER_EXTENSIONS"):
         os.environ.pop(var, None)
 
-repo_package.load()
+repo_package.load(offline=True)  # tools/test.sh fetched the wheels: the tests use no network
 EXTENSION_ID = "voxel_planets"
 MODULE = f"bl_ext.user_default.{EXTENSION_ID}"
 
@@ -54,7 +54,7 @@ def bpy_session():
 def zips():
     from tools.build_extension import build
 
-    return build(offline=(ROOT / "wheels").is_dir() and any((ROOT / "wheels").glob("*.whl")))
+    return build(offline=True)
 
 
 @pytest.fixture(scope="session")

@@ -75,7 +75,8 @@ def download_wheels(offline: bool, only: str | None = None) -> dict[str, list[Pa
                     subprocess.run(cmd + [req], check=True)
                     have = [w for w in WHEELS.glob("*.whl") if _wheel_matches(w, req, python, tags)]
                 if not have:
-                    raise SystemExit(f"no wheel for {req} cp{python} {platform}")
+                    hint = " (run tools/build_extension.py once online)" if offline else ""
+                    raise SystemExit(f"no wheel for {req} cp{python} {platform} in {WHEELS}{hint}")
                 found.setdefault(platform, []).append(sorted(have)[-1])
     return found
 

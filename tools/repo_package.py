@@ -17,7 +17,7 @@ NAME = "voxel_planets"
 DEV_SITE = ROOT / "out" / "dev-site"
 
 
-def add_bundled_wheels() -> Path:
+def add_bundled_wheels(offline: bool = False) -> Path:
     """Put this platform's bundled wheels (moderngl, glcontext, xatlas) on sys.path, unpacked from the
     same wheel files the zip bundles, so the dev environment runs exactly what users get."""
     import sysconfig
@@ -29,7 +29,7 @@ def add_bundled_wheels() -> Path:
     if platform is None:
         platform = "macos-arm64" if sysconfig.get_platform().endswith("arm64") else "macos-x64"
     python = f"cp{sys.version_info.major}{sys.version_info.minor}"
-    wheels = [w for w in download_wheels(offline=False, only=platform)[platform] if f"-{python}-" in w.name]
+    wheels = [w for w in download_wheels(offline=offline, only=platform)[platform] if f"-{python}-" in w.name]
     marker = DEV_SITE / ".installed"
     wanted = "\n".join(sorted(w.name for w in wheels))
     if not marker.exists() or marker.read_text() != wanted:
@@ -43,9 +43,10 @@ def add_bundled_wheels() -> Path:
     return DEV_SITE
 
 
-def load(with_wheels: bool = True):
+def load(with_wheels: bool = True, offline: bool = False):
+    """The repository as `voxel_planets`; offline: use only wheels already in wheels/ (tests)."""
     if with_wheels:
-        add_bundled_wheels()
+        add_bundled_wheels(offline)
     if NAME in sys.modules:
         return sys.modules[NAME]
     spec = importlib.util.spec_from_file_location(

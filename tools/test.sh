@@ -5,4 +5,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup.sh
 .venv/bin/ruff check .
+.venv/bin/python tools/build_extension.py >/dev/null  # fetches the bundled wheels; the tests stay offline
 .venv/bin/python -m pytest "$@"
