@@ -62,18 +62,73 @@ class NoiseSettings:
 
 
 @dataclass(frozen=True)
+class TerrainLayers:
+    """Density layers on top of the base fBm; each has its own toggle, seed and settings.
+
+    Lengths are Blender units, frequencies cycles per unit. Ridges reuse the base octaves' noise values
+    (ridged multifractal: sum of weighted (1 - |n|)^2), so they cost almost nothing.
+    """
+
+    continents: bool = False  # a low-frequency mask: land keeps the terrain, sea sinks to the ocean floor
+    continent_seed: int = 11
+    continent_frequency: float = 1.0 / 4000.0
+    continent_threshold: float = 0.0  # -1..1: higher means less land
+    ocean_depth: float = 80.0
+    ridges: bool = False  # ridged multifractal mountains, added to the land
+    ridge_height: float = 120.0
+    warp: bool = False  # domain warping of the terrain noise: folds the surface into overhangs
+    warp_seed: int = 23
+    warp_frequency: float = 1.0 / 400.0
+    warp_amplitude: float = 60.0
+    terraces: bool = False  # flat steps with cliffs between them
+    terrace_step: float = 30.0
+    terrace_sharpness: float = 0.25  # (0, 1]: the fraction of each step that is cliff
+    caves: bool = False  # 3D tunnels and caverns carved between two depths below the local surface
+    cave_seed: int = 37
+    cave_frequency: float = 1.0 / 90.0
+    cave_thickness: float = 0.15  # (0, 1): tunnel width in noise units
+    cave_depth_min: float = 15.0  # the crust above every cave is at least this thick
+    cave_depth_max: float = 150.0
+
+    def __post_init__(self) -> None:
+        for name in ("continent_seed", "warp_seed", "cave_seed"):
+            _check_int("layers", name, getattr(self, name), -(2**31), 2**31 - 1)
+        for name in ("continent_frequency", "continent_threshold", "ocean_depth", "ridge_height",
+                     "warp_frequency", "warp_amplitude", "terrace_step", "terrace_sharpness", "cave_frequency",
+                     "cave_thickness", "cave_depth_min", "cave_depth_max"):
+            _check_finite("layers", name, getattr(self, name))
+        for name in ("continent_frequency", "warp_frequency", "cave_frequency", "terrace_step"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"layers.{name} must be > 0, got {getattr(self, name)}")
+        for name in ("ocean_depth", "ridge_height", "warp_amplitude", "cave_depth_min"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"layers.{name} must be >= 0, got {getattr(self, name)}")
+        if not -1 <= self.continent_threshold <= 1:
+            raise ValueError(f"layers.continent_threshold must be in [-1, 1], got {self.continent_threshold}")
+        if not 0 < self.terrace_sharpness <= 1:
+            raise ValueError(f"layers.terrace_sharpness must be in (0, 1], got {self.terrace_sharpness}")
+        if not 0 < self.cave_thickness < 1:
+            raise ValueError(f"layers.cave_thickness must be in (0, 1), got {self.cave_thickness}")
+        if self.cave_depth_max <= self.cave_depth_min:
+            raise ValueError(f"layers.cave_depth_max must exceed cave_depth_min, got {self.cave_depth_max}")
+
+
+@dataclass(frozen=True)
 class PlanetSettings:
     """A planet centred on the origin of planet space."""
 
     radius: float = 20000.0
     voxel_size: float = 32.0  # edge of one level-0 cell, Blender units
     noise: NoiseSettings = field(default_factory=NoiseSettings)
+    layers: TerrainLayers = field(default_factory=TerrainLayers)
 
     def __post_init__(self) -> None:
         _check_finite("planet", "radius", self.radius)
         _check_finite("planet", "voxel_size", self.voxel_size)
         if not isinstance(self.noise, NoiseSettings):
             raise ValueError(f"planet.noise must be NoiseSettings, got {type(self.noise).__name__}")
+        if not isinstance(self.layers, TerrainLayers):
+            raise ValueError(f"planet.layers must be TerrainLayers, got {type(self.layers).__name__}")
         if self.radius <= 0:
             raise ValueError(f"planet.radius must be > 0, got {self.radius}")
         if self.voxel_size <= 0:
@@ -83,16 +138,32 @@ class PlanetSettings:
                 f"planet.voxel_size {self.voxel_size} is too small for radius {self.radius}: "
                 f"more than {MAX_LATTICE_EXTENT // 2} voxels from the centre"
             )
+        for name, on in (("continent_frequency", self.layers.continents), ("warp_frequency", self.layers.warp),
+                         ("cave_frequency", self.layers.caves)):
+            if on and getattr(self.layers, name) * self.voxel_size >= 0.5:
+                raise ValueError(f"layers.{name} {getattr(self.layers, name):g} is finer than two voxels "
+                                 f"of {self.voxel_size:g}: it would only alias")
+
+    @property
+    def land_bound(self) -> float:
+        """Highest elevation any layer combination reaches above the radius."""
+        layers = self.layers
+        top = self.noise.elevation_bound + (layers.ridge_height if layers.ridges else 0.0)
+        if layers.terraces:
+            top = layers.terrace_step * math.ceil(top / layers.terrace_step)
+        return top
 
     @property
     def outer_radius(self) -> float:
         """No surface lies farther from the centre than this."""
-        return self.radius + self.noise.elevation_bound
+        return self.radius + self.land_bound
 
     @property
     def inner_radius(self) -> float:
-        """No surface lies nearer the centre than this (elevation is never negative)."""
-        return self.radius
+        """No surface lies nearer the centre than this: the ocean floor, then the deepest caves."""
+        layers = self.layers
+        depth = (layers.ocean_depth if layers.continents else 0.0) + (layers.cave_depth_max if layers.caves else 0.0)
+        return self.radius - depth
 
 
 @dataclass(frozen=True)

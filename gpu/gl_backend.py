@@ -21,7 +21,7 @@ from ..core.settings import PlanetSettings
 from . import mc_tables as mc
 from .layout import FLOATS_PER_VERTEX, GRID, GRID_POINTS, GRID_ROWS, ROWS, SAMPLE_COUNT
 from .mesh import ChunkMesh
-from .noise_params import noise_params
+from .noise_params import LAYER_FIELDS, noise_params
 from .shader_source import ShaderSource
 
 PASSES = ("density", "signs", "classify", "group_offsets", "offsets", "compact", "emit_vertices", "emit_triangles")
@@ -61,9 +61,11 @@ def _pack_params(planet: PlanetSettings) -> bytes:
         + p.shift.astype("<i4").tobytes()
         + p.hi_scale.astype("<f4").tobytes()
         + p.lo_scale.astype("<f4").tobytes()
+        + p.cycles.astype("<f4").tobytes()
         + p.seeds.astype("<u4").tobytes()
         + p.weights.astype("<f4").tobytes()
-        + struct.pack("<fffi", float(p.fbm_base), float(p.amplitude), float(p.min_height), p.octaves)
+        + struct.pack("<fffii", float(p.fbm_base), float(p.amplitude), float(p.min_height), p.octaves, p.flags)
+        + np.array([p.layer[name] for name in LAYER_FIELDS], dtype="<f4").tobytes()
     )
 
 
@@ -103,7 +105,7 @@ class GlBackend:
                     raise GlUnavailable(
                         f"{name}.comp failed to compile: {source.describe_error(str(exc))}") from exc
             self._tables = self.ctx.buffer(_pack_tables())
-            self._params = self.ctx.buffer(reserve=512)
+            self._params = self.ctx.buffer(reserve=1024)
         self._vertices_per_chunk = vertices_per_chunk
         self._triangles_per_chunk = triangles_per_chunk
         self.last = BatchStats()

@@ -18,6 +18,14 @@ from ..core.settings import MAX_OCTAVES, PlanetSettings
 
 # Octaves with more than this many cycles per level-0 voxel only alias; they are replaced by their mean.
 MAX_CYCLES_PER_VOXEL = 0.5
+# Noise channels: the 16 octaves, then one each for the continent mask, the warp field and the caves.
+CONTINENT, WARP, CAVE = MAX_OCTAVES, MAX_OCTAVES + 1, MAX_OCTAVES + 2
+CHANNELS = MAX_OCTAVES + 3
+# Seeds: one per octave, then continent, three warp axes, two cave fields.
+SEED_CONTINENT, SEED_WARP, SEED_CAVE = MAX_OCTAVES, MAX_OCTAVES + 1, MAX_OCTAVES + 4
+SEEDS = MAX_OCTAVES + 6
+# Layer flags (bit mask shared with params.glsl).
+FLAG_CONTINENTS, FLAG_RIDGES, FLAG_WARP, FLAG_TERRACES, FLAG_CAVES = 1, 2, 4, 8, 16
 
 
 def pcg_hash(v: np.ndarray) -> np.ndarray:
@@ -31,50 +39,88 @@ def pcg_hash(v: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class NoiseParams:
-    scale_fixed: np.ndarray  # int32 [MAX_OCTAVES]: cycles per voxel * 2**F, in [2**30, 2**31)
+    scale_fixed: np.ndarray  # int32 [CHANNELS]: cycles per voxel * 2**F, in [2**30, 2**31)
     shift: np.ndarray  # int32: F - 32 (F >= 32, since cycles per voxel < 0.5)
     hi_scale: np.ndarray  # float32: 2**(32 - F), weight of the fraction bits above bit 32
     lo_scale: np.ndarray  # float32: 2**-F, weight of the low 32 bits
-    seeds: np.ndarray  # uint32: per-octave hash seed
-    weights: np.ndarray  # float32: persistence**o, normalised so the fBm spans [0, 1]
+    cycles: np.ndarray  # float32: cycles per voxel (scales the warp offset, in voxels)
+    seeds: np.ndarray  # uint32 [SEEDS]
+    weights: np.ndarray  # float32 [MAX_OCTAVES]: persistence**o, normalised so the fBm spans [0, 1]
     octaves: int  # octaves evaluated (the finest, aliasing ones are folded into fbm_base)
     fbm_base: np.float32  # mean contribution of the folded octaves
     voxel_size: float
     radius: float
     amplitude: np.float32
     min_height: np.float32
+    flags: int
+    layer: dict  # float32 layer constants by name (see params.glsl)
+
+
+def _fixed(cycles: float) -> tuple[int, int]:
+    """(scale_fixed, F - 32) with cycles * 2**F in [2**30, 2**31)."""
+    f = 32 + max(0, -math.floor(math.log2(cycles)) - 2)
+    f = min(f, 63)
+    fixed = round(cycles * 2.0**f)
+    while fixed >= 2**31:  # guard against rounding up at the top of the range
+        f -= 1
+        fixed = round(cycles * 2.0**f)
+    return fixed, f - 32
 
 
 def noise_params(planet: PlanetSettings) -> NoiseParams:
-    n = planet.noise
+    n, layers = planet.noise, planet.layers
     raw = np.array([n.persistence**o if o < n.octaves else 0.0 for o in range(MAX_OCTAVES)])
     weights = (raw / raw.sum()).astype(np.float32)
-    scale_fixed = np.zeros(MAX_OCTAVES, np.int64)
-    shift = np.zeros(MAX_OCTAVES, np.int32)
+    cycles = np.zeros(CHANNELS, np.float64)
     active = 0
     for o in range(n.octaves):
-        cycles = planet.voxel_size * n.frequency * n.lacunarity**o
-        if cycles >= MAX_CYCLES_PER_VOXEL:
+        c = planet.voxel_size * n.frequency * n.lacunarity**o
+        if c >= MAX_CYCLES_PER_VOXEL:
             break  # octaves only grow finer from here
-        f = 32 + max(0, -math.floor(math.log2(cycles)) - 2)  # puts cycles * 2**f in [2**30, 2**31)
-        f = min(f, 63)
-        fixed = round(cycles * 2.0**f)
-        while fixed >= 2**31:  # guard against rounding up at the top of the range
-            f -= 1
-            fixed = round(cycles * 2.0**f)
-        scale_fixed[o], shift[o] = fixed, f - 32
+        cycles[o] = c
         active = o + 1
+    # Channels of disabled layers stay 0 (unused; settings validation only checks enabled ones).
+    cycles[CONTINENT] = planet.voxel_size * layers.continent_frequency if layers.continents else 0.0
+    cycles[WARP] = planet.voxel_size * layers.warp_frequency if layers.warp else 0.0
+    cycles[CAVE] = planet.voxel_size * layers.cave_frequency if layers.caves else 0.0
+    scale_fixed = np.zeros(CHANNELS, np.int64)
+    shift = np.zeros(CHANNELS, np.int32)
+    for ch in range(CHANNELS):
+        if cycles[ch] > 0:
+            scale_fixed[ch], shift[ch] = _fixed(float(cycles[ch]))
     with np.errstate(over="ignore"):
-        base = np.uint32(n.seed & 0xFFFFFFFF)
-        seeds = pcg_hash(base + np.arange(MAX_OCTAVES, dtype=np.uint32) * np.uint32(0x9E3779B9))
+        base = np.arange(SEEDS, dtype=np.uint32) * np.uint32(0x9E3779B9)
+        seeds = pcg_hash(np.uint32(n.seed & 0xFFFFFFFF) + base)
+        seeds[SEED_CONTINENT] = pcg_hash(np.uint32(layers.continent_seed & 0xFFFFFFFF) + base[SEED_CONTINENT])
+        for i in range(3):
+            seeds[SEED_WARP + i] = pcg_hash(np.uint32(layers.warp_seed & 0xFFFFFFFF) + base[SEED_WARP + i])
+        for i in range(2):
+            seeds[SEED_CAVE + i] = pcg_hash(np.uint32(layers.cave_seed & 0xFFFFFFFF) + base[SEED_CAVE + i])
     fbm_base = np.float32(0)
     for o in range(active, n.octaves):
         fbm_base += np.float32(0.5) * weights[o]
+    flags = ((FLAG_CONTINENTS if layers.continents else 0) | (FLAG_RIDGES if layers.ridges else 0)
+             | (FLAG_WARP if layers.warp else 0) | (FLAG_TERRACES if layers.terraces else 0)
+             | (FLAG_CAVES if layers.caves else 0))
+    cave_reach = 0.5 / layers.cave_frequency  # Blender units per unit of cave noise (roughly a distance)
+    layer = {name: np.float32(v) for name, v in (
+        ("continent_threshold", layers.continent_threshold),
+        ("ocean_depth", layers.ocean_depth),
+        ("ridge_height", layers.ridge_height),
+        ("warp_voxels", layers.warp_amplitude / planet.voxel_size),
+        ("terrace_step", layers.terrace_step),
+        ("terrace_sharpness", layers.terrace_sharpness),
+        ("cave_thickness", layers.cave_thickness),
+        ("cave_reach", cave_reach),
+        ("cave_depth_min", layers.cave_depth_min),
+        ("cave_depth_max", layers.cave_depth_max),
+    )}
     return NoiseParams(
         scale_fixed=scale_fixed.astype(np.int32),
         shift=shift,
         hi_scale=np.array([2.0 ** (-s) for s in shift], dtype=np.float32),
         lo_scale=np.array([2.0 ** (-(s + 32)) for s in shift], dtype=np.float32),
+        cycles=cycles.astype(np.float32),
         seeds=seeds.astype(np.uint32),
         weights=weights,
         octaves=active,
@@ -83,4 +129,10 @@ def noise_params(planet: PlanetSettings) -> NoiseParams:
         radius=float(planet.radius),
         amplitude=np.float32(n.amplitude),
         min_height=np.float32(n.min_height),
+        flags=flags,
+        layer=layer,
     )
+
+
+LAYER_FIELDS = ("continent_threshold", "ocean_depth", "ridge_height", "warp_voxels", "terrace_step",
+                "terrace_sharpness", "cave_thickness", "cave_reach", "cave_depth_min", "cave_depth_max")

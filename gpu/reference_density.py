@@ -8,7 +8,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from .noise_params import NoiseParams, pcg_hash
+from .noise_params import (
+    CAVE,
+    CONTINENT,
+    FLAG_CAVES,
+    FLAG_CONTINENTS,
+    FLAG_RIDGES,
+    FLAG_TERRACES,
+    FLAG_WARP,
+    SEED_CAVE,
+    SEED_CONTINENT,
+    SEED_WARP,
+    WARP,
+    NoiseParams,
+    pcg_hash,
+)
 
 F3 = np.float32(1.0 / 3.0)
 G3 = np.float32(1.0 / 6.0)
@@ -45,7 +59,7 @@ def _corner(x: np.ndarray, cell: np.ndarray, seed: np.uint32) -> np.ndarray:
 
 
 def split_fixed(lattice: np.ndarray, p: NoiseParams, o: int) -> tuple[np.ndarray, np.ndarray]:
-    """Noise-space point of lattice points for octave o, as (integer cell anchor, float32 fraction)."""
+    """Noise-space point of lattice points for channel o, as (integer cell anchor, float32 fraction)."""
     q = lattice.astype(np.int64) * np.int64(p.scale_fixed[o])  # exact: |q| < 2**61
     shift = int(p.shift[o])
     anchor = q >> (32 + shift)
@@ -66,8 +80,10 @@ def simplex3(anchor: np.ndarray, f: np.ndarray, seed: np.uint32) -> np.ndarray:
     x0 = f - fl + ((r + (fl[..., 0] + fl[..., 1] + fl[..., 2])) * G3)[..., None]
     cell = (anchor + m[..., None] + fl.astype(np.int64)).astype(np.uint32)
 
-    # Simplex corner order, as Ashima's branch-free form: g = (x>=y, y>=z, z>=x), l = not g.
-    gx, gy, gz = x0[..., 0] >= x0[..., 1], x0[..., 1] >= x0[..., 2], x0[..., 2] >= x0[..., 0]
+    # Simplex corner order in Ashima's branch-free form, g = (x>=y, y>=z, z>x), l = not g. The one strict
+    # comparison breaks ties: with x>=y, y>=z, z>=x a point with x = y = z (every lattice point, here)
+    # gets a degenerate simplex and the noise jumps there.
+    gx, gy, gz = x0[..., 0] >= x0[..., 1], x0[..., 1] >= x0[..., 2], x0[..., 2] > x0[..., 0]
     lx, ly, lz = ~gx, ~gy, ~gz
     i1 = np.stack([gx & lz, gy & lx, gz & ly], axis=-1)
     i2 = np.stack([gx | lz, gy | lx, gz | ly], axis=-1)
@@ -79,14 +95,68 @@ def simplex3(anchor: np.ndarray, f: np.ndarray, seed: np.uint32) -> np.ndarray:
     return np.clip(NOISE_SCALE * n, np.float32(-1), np.float32(1))
 
 
+def smoothstep(e0, e1, x):
+    """GLSL's smoothstep, written out so both backends round alike."""
+    t = np.clip((x - np.float32(e0)) / np.float32(e1 - e0), np.float32(0), np.float32(1))
+    return t * t * (np.float32(3) - np.float32(2) * t)
+
+
+def noise_at(lattice, p: NoiseParams, channel: int, seed, warp=None) -> np.ndarray:
+    """Simplex noise of a channel at lattice points, optionally displaced by `warp` (float32 voxels)."""
+    anchor, frac = split_fixed(lattice, p, channel)
+    if warp is not None:
+        frac = frac + warp * p.cycles[channel]
+        whole = np.floor(frac)
+        anchor = anchor + whole.astype(np.int64)
+        frac = frac - whole
+    return simplex3(anchor, frac, seed)
+
+
 def density(lattice: np.ndarray, p: NoiseParams) -> np.ndarray:
     """Signed density at integer lattice points (int64 [..., 3]); negative inside the planet."""
     g = lattice.astype(np.float64) * p.voxel_size
     sphere = (np.sqrt(g[..., 0] * g[..., 0] + g[..., 1] * g[..., 1] + g[..., 2] * g[..., 2])
               - p.radius).astype(np.float32)
+    layer = p.layer
+    warp = None
+    if p.flags & FLAG_WARP:
+        warp = np.stack([noise_at(lattice, p, WARP, p.seeds[SEED_WARP + i]) for i in range(3)], axis=-1)
+        warp = warp * layer["warp_voxels"]
     fbm = np.full(sphere.shape, p.fbm_base, dtype=np.float32)
+    ridge = np.zeros(sphere.shape, dtype=np.float32)
     for o in range(p.octaves):
-        anchor, frac = split_fixed(lattice, p, o)
-        fbm += p.weights[o] * (np.float32(0.5) + np.float32(0.5) * simplex3(anchor, frac, p.seeds[o]))
+        n = noise_at(lattice, p, o, p.seeds[o], warp)
+        fbm += p.weights[o] * (np.float32(0.5) + np.float32(0.5) * n)
+        r = np.float32(1) - np.abs(n)
+        ridge += p.weights[o] * (r * r)
     elevation = p.amplitude * np.maximum(np.float32(0), fbm - p.min_height)
-    return sphere - elevation
+    if p.flags & FLAG_RIDGES:
+        elevation = elevation + layer["ridge_height"] * ridge
+    if p.flags & FLAG_CONTINENTS:
+        c = noise_at(lattice, p, CONTINENT, p.seeds[SEED_CONTINENT])
+        th = layer["continent_threshold"]
+        land = smoothstep(th - np.float32(0.15), th + np.float32(0.15), c)
+        elevation = land * elevation - (np.float32(1) - land) * layer["ocean_depth"]
+    if p.flags & FLAG_TERRACES:
+        step, sharp = layer["terrace_step"], layer["terrace_sharpness"]
+        t = elevation / step
+        whole = np.floor(t)
+        k = np.clip((t - whole - np.float32(1) + sharp) / sharp, np.float32(0), np.float32(1))
+        terraced = step * (whole + k * k * (np.float32(3) - np.float32(2) * k))
+        elevation = np.where(elevation > 0, terraced, elevation)
+    d = sphere - elevation
+    if p.flags & FLAG_CAVES:
+        depth = -d
+        lo, hi = layer["cave_depth_min"], layer["cave_depth_max"]
+        ramp = np.float32(0.25) * (hi - lo)
+        fade = smoothstep(lo, lo + ramp, depth) * (np.float32(1) - smoothstep(hi - ramp, hi, depth))
+        n1 = noise_at(lattice, p, CAVE, p.seeds[SEED_CAVE])
+        n2 = noise_at(lattice, p, CAVE, p.seeds[SEED_CAVE + 1])
+        tunnel = np.maximum(np.abs(n1), np.abs(n2))  # small along the crossing of two noise zero sets
+        thick, reach = layer["cave_thickness"], layer["cave_reach"]
+        # Continuous in depth: where fade is 0 the cave term sits below any density in the cave band,
+        # so skipping it there (as the shader does above the band) changes nothing.
+        floor_ = hi + thick * reach
+        cave = fade * ((thick - tunnel) * reach) - (np.float32(1) - fade) * floor_
+        d = np.where(depth > lo, np.maximum(d, cave), d)
+    return d

@@ -51,7 +51,9 @@ float simplex3(ivec3 anchor, vec3 f, uint seed) {
     precise vec3 x0 = f - fl + (r + (fl.x + fl.y + fl.z)) * G3;
     uvec3 cell = uvec3(anchor + m + ivec3(fl));
 
-    bvec3 g = greaterThanEqual(x0.xyz, x0.yzx);  // (x>=y, y>=z, z>=x)
+    // (x>=y, y>=z, z>x): the strict third comparison breaks ties (x = y = z at every lattice point),
+    // which would otherwise pick a degenerate simplex (see gpu/reference_density.py).
+    bvec3 g = bvec3(x0.x >= x0.y, x0.y >= x0.z, x0.z > x0.x);
     bvec3 l = not(g);
     uvec3 i1 = uvec3(g.x && l.z, g.y && l.x, g.z && l.y);
     uvec3 i2 = uvec3(g.x || l.z, g.y || l.x, g.z || l.y);
@@ -63,7 +65,7 @@ float simplex3(ivec3 anchor, vec3 f, uint seed) {
     return clamp(76.0 * n, -1.0, 1.0);
 }
 
-// Noise-space point of a lattice point for octave o, as integer anchor and fraction in [0, 1).
+// Noise-space point of a lattice point for channel o, as integer anchor and fraction in [0, 1).
 void split_fixed(ivec3 lattice, int o, out ivec3 anchor, out vec3 frac) {
     ivec3 msb, lsb;
     imulExtended(lattice, ivec3(scale_fixed[o]), msb, lsb);
@@ -73,16 +75,68 @@ void split_fixed(ivec3 lattice, int o, out ivec3 anchor, out vec3 frac) {
     frac = fr;
 }
 
-// Signed density at an integer lattice point (level-0 voxels); negative inside.
+// Simplex noise of a channel at a lattice point displaced by `warp` voxels (zero for none).
+float noise_at(ivec3 lattice, int channel, uint seed, vec3 warp) {
+    ivec3 anchor;
+    vec3 frac;
+    split_fixed(lattice, channel, anchor, frac);
+    precise vec3 moved = frac + warp * cycles[channel];
+    vec3 whole = floor(moved);
+    precise vec3 rest = moved - whole;
+    return simplex3(anchor + ivec3(whole), rest, seed);
+}
+
+float smooth_step(float e0, float e1, float x) {  // written out, as gpu/reference_density.py does
+    precise float t = clamp((x - e0) / (e1 - e0), 0.0, 1.0);
+    precise float v = t * t * (3.0 - 2.0 * t);
+    return v;
+}
+
+// Signed density at an integer lattice point (level-0 voxels); negative inside. The layers follow
+// gpu/reference_density.py density() line for line.
 float planet_density(ivec3 lattice) {
     precise dvec3 p = dvec3(lattice) * voxel_size;
     float sphere = float(sqrt(p.x * p.x + p.y * p.y + p.z * p.z) - radius);
-    precise float fbm = fbm_base;
-    for (int o = 0; o < octaves; ++o) {
-        ivec3 anchor;
-        vec3 frac;
-        split_fixed(lattice, o, anchor, frac);
-        fbm += weights[o] * (0.5 + 0.5 * simplex3(anchor, frac, seeds[o]));
+    vec3 warp = vec3(0.0);
+    if ((flags & FLAG_WARP) != 0) {
+        for (int i = 0; i < 3; ++i) warp[i] = noise_at(lattice, WARP, seeds[SEED_WARP + i], vec3(0.0));
+        warp *= warp_voxels;
     }
-    return sphere - amplitude * max(0.0, fbm - min_height);
+    precise float fbm = fbm_base;
+    precise float ridge = 0.0;
+    for (int o = 0; o < octaves; ++o) {
+        float n = noise_at(lattice, o, seeds[o], warp);
+        fbm += weights[o] * (0.5 + 0.5 * n);
+        float r = 1.0 - abs(n);
+        ridge += weights[o] * (r * r);
+    }
+    precise float elevation = amplitude * max(0.0, fbm - min_height);
+    if ((flags & FLAG_RIDGES) != 0) elevation = elevation + ridge_height * ridge;
+    if ((flags & FLAG_CONTINENTS) != 0) {
+        float c = noise_at(lattice, CONTINENT, seeds[SEED_CONTINENT], vec3(0.0));
+        float land = smooth_step(continent_threshold - 0.15, continent_threshold + 0.15, c);
+        elevation = land * elevation - (1.0 - land) * ocean_depth;
+    }
+    if ((flags & FLAG_TERRACES) != 0 && elevation > 0.0) {
+        precise float t = elevation / terrace_step;
+        float whole = floor(t);
+        precise float k = clamp((t - whole - 1.0 + terrace_sharpness) / terrace_sharpness, 0.0, 1.0);
+        elevation = terrace_step * (whole + k * k * (3.0 - 2.0 * k));
+    }
+    precise float d = sphere - elevation;
+    if ((flags & FLAG_CAVES) != 0 && -d > cave_depth_min) {
+        float depth = -d;
+        float ramp = 0.25 * (cave_depth_max - cave_depth_min);
+        float fade = smooth_step(cave_depth_min, cave_depth_min + ramp, depth)
+                   * (1.0 - smooth_step(cave_depth_max - ramp, cave_depth_max, depth));
+        float n1 = noise_at(lattice, CAVE, seeds[SEED_CAVE], vec3(0.0));
+        float n2 = noise_at(lattice, CAVE, seeds[SEED_CAVE + 1], vec3(0.0));
+        float tunnel = max(abs(n1), abs(n2));  // small along the crossing of two noise zero sets
+        // Continuous in depth: where fade is 0 the cave term is below any density of the band, so
+        // skipping it above the band (the branch) changes nothing.
+        float floor_ = cave_depth_max + cave_thickness * cave_reach;
+        precise float cave = fade * ((cave_thickness - tunnel) * cave_reach) - (1.0 - fade) * floor_;
+        d = max(d, cave);
+    }
+    return d;
 }

@@ -1,16 +1,33 @@
 // Planet and noise constants for one batch; packed by gpu/gl_backend.py (_pack_params) from
-// gpu/noise_params.py, which documents each field.
+// gpu/noise_params.py, which documents each field. Channels 0-15 are the octaves, then the continent
+// mask (16), the warp field (17) and the caves (18).
 layout(std430, binding = 0) readonly buffer Params {
     double voxel_size;
     double radius;
-    int scale_fixed[16];
-    int shift[16];
-    float hi_scale[16];
-    float lo_scale[16];
-    uint seeds[16];
+    int scale_fixed[19];
+    int shift[19];
+    float hi_scale[19];
+    float lo_scale[19];
+    float cycles[19];
+    uint seeds[22];  // octaves, continent, warp x/y/z, cave a/b
     float weights[16];
     float fbm_base;
     float amplitude;
     float min_height;
     int octaves;
+    int flags;  // FLAG_* below
+    float continent_threshold;
+    float ocean_depth;
+    float ridge_height;
+    float warp_voxels;
+    float terrace_step;
+    float terrace_sharpness;
+    float cave_thickness;
+    float cave_reach;
+    float cave_depth_min;
+    float cave_depth_max;
 };
+
+const int CONTINENT = 16, WARP = 17, CAVE = 18;
+const int SEED_CONTINENT = 16, SEED_WARP = 17, SEED_CAVE = 20;
+const int FLAG_CONTINENTS = 1, FLAG_RIDGES = 2, FLAG_WARP = 4, FLAG_TERRACES = 8, FLAG_CAVES = 16;

@@ -1,0 +1,142 @@
+"""Terrain layers: continents, ridges, domain warping (overhangs), terraces and caves, in both backends."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from test_gpu_generator import surface_keys
+from voxel_planets.core.chunks import ChunkKey
+from voxel_planets.core.settings import NoiseSettings, PlanetSettings, TerrainLayers
+from voxel_planets.gpu.gl_backend import GlBackend
+from voxel_planets.gpu.noise_params import noise_params
+from voxel_planets.gpu.reference import ReferenceBackend, density_grid
+from voxel_planets.gpu.reference_density import density
+
+BASE = PlanetSettings(radius=300.0, voxel_size=4.0,
+                      noise=NoiseSettings(seed=5, frequency=1 / 200, amplitude=20.0, octaves=4))
+LAYERS = TerrainLayers(
+    continent_frequency=1 / 300, ocean_depth=25.0, ridge_height=15.0, warp_frequency=1 / 80,
+    warp_amplitude=60.0, terrace_step=6.0, cave_frequency=1 / 40, cave_thickness=0.2,
+    cave_depth_min=8.0, cave_depth_max=60.0,
+)
+ALL = dict(continents=True, ridges=True, warp=True, terraces=True, caves=True)
+
+
+def with_layers(**on) -> PlanetSettings:
+    return replace(BASE, layers=replace(LAYERS, **on))
+
+
+@pytest.fixture(scope="module")
+def gl():
+    backend = GlBackend()
+    yield backend
+    backend.close()
+
+
+@pytest.mark.parametrize("layer", ["continents", "ridges", "warp", "terraces", "caves", "all"])
+def test_gpu_and_reference_agree_for_every_layer(gl, layer):
+    planet = with_layers(**(ALL if layer == "all" else {layer: True}))
+    keys = surface_keys(planet, 0, 24) + surface_keys(planet, 2)
+    tolerance = 1e-4 * planet.land_bound
+    for key, grid in zip(keys, gl.density_grids(keys, planet)):
+        assert np.abs(grid - density_grid(key, planet)).max() <= tolerance, key
+    gpu, ref = gl.generate(keys, planet), ReferenceBackend().generate(keys, planet)
+    assert sum(m.triangle_count for m in gpu) > 500
+    for g, r in zip(gpu, ref):
+        assert g.triangle_count == r.triangle_count, g.key
+        if g.vertex_count:
+            assert np.abs(g.positions - r.positions).max() <= 1e-4 * planet.voxel_size * g.key.step
+
+
+def crossings_along_rays(planet, rays=600, step=0.25):
+    """Sign changes of the density along rays from the centre through the whole surface band."""
+    rng = np.random.default_rng(1)
+    d = rng.normal(size=(rays, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    radii = np.arange(planet.inner_radius - 2, planet.outer_radius + 2, step * planet.voxel_size)
+    points = d[:, None, :] * radii[None, :, None] / planet.voxel_size
+    # Density is defined on the integer lattice; sample it there (nearest lattice point along the ray).
+    values = density(np.round(points).astype(np.int64), noise_params(planet))
+    return (np.diff(np.sign(values), axis=1) != 0).sum(axis=1)
+
+
+def test_warping_makes_overhangs_and_without_it_every_ray_crosses_once():
+    # Gentle terrain: radially it changes slower than the radius, so without warping it is a heightfield.
+    hills = replace(BASE, noise=replace(BASE.noise, frequency=1 / 300, amplitude=40.0))
+    plain = crossings_along_rays(hills)
+    warped = crossings_along_rays(replace(hills, layers=replace(LAYERS, warp=True, warp_frequency=1 / 60,
+                                                                 warp_amplitude=80.0)))
+    assert (plain == 1).all()
+    overhangs = int((warped > 1).sum())
+    assert overhangs > 10, overhangs  # rays that leave the ground, cross air under an overhang, re-enter
+
+
+def test_caves_carve_tunnels_below_the_surface_and_never_break_the_crust():
+    from scipy import ndimage
+
+    idx = np.arange(-20, 21)
+    x, y = np.meshgrid(idx, idx, indexing="ij")
+    z = np.arange(50, 82)  # 200 .. 328 units: from the deepest caves up through the surface
+    lattice = np.stack(np.broadcast_arrays(x[..., None], y[..., None], z[None, None, :]), axis=-1)
+    solid = density(lattice, noise_params(with_layers()))
+    caved = density(lattice, noise_params(with_layers(caves=True)))
+    carved = (caved > 0) & (solid < 0)
+    labels, caves = ndimage.label(carved)
+    assert caves >= 3 and carved.sum() > 200, (caves, carved.sum())
+    assert (-solid[carved]).min() > LAYERS.cave_depth_min  # the crust above every cave stays whole
+    assert (-solid[carved]).max() < LAYERS.cave_depth_max
+    assert not ((density(lattice, noise_params(with_layers(caves=False))) > 0) & (solid < 0)).any()
+
+
+def elevation(planet, count=20000):
+    """Elevation (density = distance from the centre - radius - elevation) at random lattice points."""
+    rng = np.random.default_rng(2)
+    lattice = rng.integers(-90, 90, size=(count, 3))
+    p = lattice * planet.voxel_size
+    return np.linalg.norm(p, axis=1) - planet.radius - density(lattice, noise_params(planet))
+
+
+def test_continents_make_ocean_floors_and_terraces_make_steps():
+    plain, sea = elevation(with_layers()), elevation(with_layers(continents=True))
+    assert plain.min() >= -1e-3 and (sea < -0.8 * LAYERS.ocean_depth).mean() > 0.1 and (sea > 1).mean() > 0.1
+    assert sea.min() >= -LAYERS.ocean_depth - 1e-3
+    ridged = elevation(with_layers(ridges=True))
+    assert ridged.mean() > plain.mean() + 0.3 * LAYERS.ridge_height
+    assert ridged.max() <= with_layers(ridges=True).land_bound
+    terraced = elevation(with_layers(terraces=True))
+    land = terraced > 0.5
+    flat = np.abs(terraced / LAYERS.terrace_step - np.round(terraced / LAYERS.terrace_step)) < 1e-3
+    assert flat[land].mean() > 0.6  # most of the land sits exactly on the steps...
+    plain_flat = np.abs(plain / LAYERS.terrace_step - np.round(plain / LAYERS.terrace_step)) < 1e-3
+    assert plain_flat[plain > 0.5].mean() < 0.05
+    assert terraced.max() <= with_layers(terraces=True).land_bound  # ...and the bound still holds
+
+
+@pytest.mark.parametrize("layers", [ALL, {"caves": True}, {"continents": True, "warp": True}])
+def test_band_culling_keeps_every_chunk_with_surface(layers):
+    planet = with_layers(**layers)
+    size = 16 * planet.voxel_size
+    n = int(np.ceil(planet.outer_radius / size)) + 1
+    for x in range(-n, n):
+        for y in range(-n, n):
+            for z in range(-n, n):
+                lo = np.array([x, y, z]) * size
+                near = np.linalg.norm(np.clip(0, lo, lo + size))
+                far = np.linalg.norm(np.maximum(np.abs(lo), np.abs(lo + size)))
+                in_band = near <= planet.outer_radius and far >= planet.inner_radius
+                # Chunks more than a chunk away from the band are skipped: there the density is
+                # dominated by the sphere term by construction (and brute force gets slow).
+                near_band = near <= planet.outer_radius + size and far >= planet.inner_radius - size
+                if in_band or not near_band:
+                    continue
+                grid = density_grid(ChunkKey(0, x, y, z), planet)[1:-1, 1:-1, 1:-1]
+                assert grid.min() >= 0 or grid.max() < 0, (x, y, z)  # no surface outside the band
+
+
+def test_layer_settings_are_validated():
+    with pytest.raises(ValueError, match="layers.cave_depth_max"):
+        TerrainLayers(cave_depth_min=50, cave_depth_max=40)
+    with pytest.raises(ValueError, match="layers.terrace_sharpness"):
+        TerrainLayers(terrace_sharpness=0)
+    with pytest.raises(ValueError, match="layers.cave_frequency"):
+        PlanetSettings(voxel_size=10.0, layers=TerrainLayers(caves=True, cave_frequency=0.1))
