@@ -5,7 +5,14 @@ from __future__ import annotations
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from .core.settings import MAX_OCTAVES, LodSettings, NoiseSettings, PlanetSettings
+from .core.settings import MAX_OCTAVES, LodSettings, NoiseSettings, PlanetSettings, TerrainLayers
+
+LAYER_PROPERTIES = tuple(TerrainLayers.__dataclass_fields__)
+
+
+def _plain(value):
+    """Blender property values as the plain Python types the dataclasses validate."""
+    return value if isinstance(value, (bool, int)) else float(value)
 
 
 def _settings_changed(self, context):
@@ -44,6 +51,49 @@ class PlanetProperties(bpy.types.PropertyGroup):
         name="Minimum Height", description="Noise below this fraction stays at sea level (flat plains)",
         default=0.3, min=0.0, max=0.99, subtype="FACTOR", update=_settings_changed)
 
+    # Terrain layers (core.settings.TerrainLayers documents each).
+    continents: BoolProperty(name="Continents", description="Low-frequency land/sea mask: seas sink to an "
+                             "ocean floor", default=False, update=_settings_changed)
+    continent_seed: IntProperty(name="Seed", description="Seed of the continent mask", default=11,
+                                update=_settings_changed)
+    continent_frequency: FloatProperty(name="Frequency", description="Cycles per unit of the continent mask",
+                                       default=1.0 / 4000.0, min=1e-9, precision=6, update=_settings_changed)
+    continent_threshold: FloatProperty(name="Sea Level", description="Higher means less land (-1 to 1)",
+                                       default=0.0, min=-1.0, max=1.0, update=_settings_changed)
+    ocean_depth: FloatProperty(name="Ocean Depth", description="How far the sea floor sinks below sea level",
+                               default=80.0, min=0.0, unit="LENGTH", update=_settings_changed)
+    ridges: BoolProperty(name="Ridged Mountains", description="Sharp mountain crests from ridged multifractal "
+                         "noise", default=False, update=_settings_changed)
+    ridge_height: FloatProperty(name="Ridge Height", description="Height the ridges add at their crests",
+                                default=120.0, min=0.0, unit="LENGTH", update=_settings_changed)
+    warp: BoolProperty(name="Domain Warp", description="Warp the terrain noise sideways: folds the surface "
+                       "into overhangs and arches", default=False, update=_settings_changed)
+    warp_seed: IntProperty(name="Seed", description="Seed of the warp field", default=23,
+                           update=_settings_changed)
+    warp_frequency: FloatProperty(name="Frequency", description="Cycles per unit of the warp field",
+                                  default=1.0 / 400.0, min=1e-9, precision=6, update=_settings_changed)
+    warp_amplitude: FloatProperty(name="Strength", description="How far the terrain is pushed sideways",
+                                  default=60.0, min=0.0, unit="LENGTH", update=_settings_changed)
+    terraces: BoolProperty(name="Terraces", description="Flat steps with cliffs between them", default=False,
+                           update=_settings_changed)
+    terrace_step: FloatProperty(name="Step", description="Height of one terrace", default=30.0, min=1e-3,
+                                unit="LENGTH", update=_settings_changed)
+    terrace_sharpness: FloatProperty(name="Cliff", description="Fraction of each step that is cliff",
+                                     default=0.25, min=0.01, max=1.0, subtype="FACTOR", update=_settings_changed)
+    caves: BoolProperty(name="Caves", description="Tunnels and caverns carved below the surface",
+                        default=False, update=_settings_changed)
+    cave_seed: IntProperty(name="Seed", description="Seed of the cave noise", default=37,
+                           update=_settings_changed)
+    cave_frequency: FloatProperty(name="Frequency", description="Cycles per unit of the cave noise "
+                                  "(tunnel spacing)", default=1.0 / 90.0, min=1e-9, precision=5,
+                                  update=_settings_changed)
+    cave_thickness: FloatProperty(name="Width", description="Tunnel width, in noise units", default=0.15,
+                                  min=0.01, max=0.99, update=_settings_changed)
+    cave_depth_min: FloatProperty(name="Crust", description="Rock kept above every cave", default=15.0,
+                                  min=0.0, unit="LENGTH", update=_settings_changed)
+    cave_depth_max: FloatProperty(name="Depth", description="Deepest the caves reach below the surface",
+                                  default=150.0, min=0.0, unit="LENGTH", update=_settings_changed)
+
     rings: IntProperty(name="Rings", description="Half-width of every level's cube, in its chunks: "
                        "more rings keep detail further out (and cost more chunks)",
                        default=8, min=1, max=16, update=_settings_changed)
@@ -66,7 +116,9 @@ class PlanetProperties(bpy.types.PropertyGroup):
                               amplitude=float(self.amplitude), octaves=int(self.octaves),
                               lacunarity=float(self.lacunarity), persistence=float(self.persistence),
                               min_height=float(self.min_height))
-        planet = PlanetSettings(radius=float(self.radius), voxel_size=float(self.voxel_size), noise=noise)
+        layers = TerrainLayers(**{name: _plain(getattr(self, name)) for name in LAYER_PROPERTIES})
+        planet = PlanetSettings(radius=float(self.radius), voxel_size=float(self.voxel_size), noise=noise,
+                                layers=layers)
         lod = LodSettings(rings=int(self.rings), max_levels=int(self.max_levels),
                           hysteresis=float(self.hysteresis))
         return planet, lod

@@ -64,3 +64,27 @@ class VIEW3D_PT_planet_lod(_PlanetPanel, bpy.types.Panel):
         col = self.layout.column(align=True)
         for name in ("viewer", "rings", "max_levels", "hysteresis"):
             col.prop(props, name)
+
+
+class VIEW3D_PT_planet_layers(_PlanetPanel, bpy.types.Panel):
+    bl_label = "Terrain Layers"
+    bl_parent_id = "VIEW3D_PT_planet"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    LAYERS = (
+        ("continents", ("continent_seed", "continent_frequency", "continent_threshold", "ocean_depth")),
+        ("ridges", ("ridge_height",)),
+        ("warp", ("warp_seed", "warp_frequency", "warp_amplitude")),
+        ("terraces", ("terrace_step", "terrace_sharpness")),
+        ("caves", ("cave_seed", "cave_frequency", "cave_thickness", "cave_depth_min", "cave_depth_max")),
+    )
+
+    def draw(self, context):
+        props = context.active_object.planet
+        for toggle, names in self.LAYERS:
+            box = self.layout.box()
+            box.prop(props, toggle)
+            col = box.column(align=True)
+            col.active = getattr(props, toggle)
+            for name in names:
+                col.prop(props, name)

@@ -400,3 +400,20 @@ def test_animation_render_gets_per_frame_lod(scene, installed, bpy_session, tmp_
         assert chunks == lod.plan(camera, planet, lod_settings), frame
     assert len({chunks for chunks, _ in seen.values()}) == 3
     assert all((tmp_path / f"frame_000{f}.png").exists() for f in (1, 2, 3))
+
+
+def test_layer_properties_reach_the_generator(scene, installed, bpy_session):
+    bpy = bpy_session
+    obj = make_planet(bpy, cave_frequency=1 / 40, cave_depth_min=8.0, cave_depth_max=60.0)
+    make_camera(bpy, (0, 0, 400))
+    bpy.ops.planet.refresh()
+    plain = ext(installed, "streaming.stream").existing_stream(obj.planet.uid).triangles
+    for name in ("continents", "ridges", "warp", "terraces", "caves"):
+        setattr(obj.planet, name, True)
+    planet, _ = obj.planet.to_settings()
+    layers = planet.layers
+    assert (layers.continents, layers.ridges, layers.warp, layers.terraces, layers.caves) == (True,) * 5
+    assert abs(layers.cave_frequency - 1 / 40) < 1e-9 and planet.inner_radius < 300 - 60
+    bpy.ops.planet.refresh()
+    stream = ext(installed, "streaming.stream").existing_stream(obj.planet.uid)
+    assert stream.settings == planet and stream.triangles > plain  # cave walls add surface
