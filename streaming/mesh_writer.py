@@ -3,7 +3,12 @@
 
 from __future__ import annotations
 
+import bpy
 import numpy as np
+
+# Blender 4.5 reads a float point attribute "custom_normal" as custom normals ("free" normals): a plain
+# attribute write. Before that, normals_split_custom_set_from_vertices does it, several times slower.
+FREE_NORMALS = bpy.app.version >= (4, 5, 0)
 
 
 def fill_mesh(mesh, positions: np.ndarray, normals: np.ndarray, triangles: np.ndarray,
@@ -23,5 +28,11 @@ def fill_mesh(mesh, positions: np.ndarray, normals: np.ndarray, triangles: np.nd
     for name, values in (point_floats or {}).items():
         attr = mesh.attributes.get(name) or mesh.attributes.new(name, "FLOAT", "POINT")
         attr.data.foreach_set("value", np.ascontiguousarray(values, np.float32))
-    mesh.update()
-    mesh.normals_split_custom_set_from_vertices(np.ascontiguousarray(normals, np.float32))
+    normals = np.ascontiguousarray(normals, np.float32)
+    if FREE_NORMALS:
+        attr = mesh.attributes.new("custom_normal", "FLOAT_VECTOR", "POINT")
+        attr.data.foreach_set("vector", normals.ravel())
+        mesh.update()
+    else:
+        mesh.update()
+        mesh.normals_split_custom_set_from_vertices(normals)

@@ -24,6 +24,8 @@ class RefreshReport:
     objects: int
     seconds: float
     backend: str
+    generate_s: float = 0.0  # waiting for the generator
+    write_s: float = 0.0  # writing region meshes
 
     def message(self) -> str:
         return (f"{self.chunks} chunks ({self.built} built), {self.triangles:,} triangles in "
@@ -52,12 +54,15 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
         stream.job_id = None
     todo = stream.begin(plan, planet, viewer)
     touched = set()
+    t1 = time.perf_counter()
     for start in range(0, len(todo), BATCH_FOR_PROGRESS):
         touched |= stream.arrive(worker.generate(todo[start : start + BATCH_FOR_PROGRESS], planet))
         if progress:
             progress(min(start + BATCH_FOR_PROGRESS, len(todo)) / max(len(todo), 1))
     touched |= stream.drop_ready()
+    t2 = time.perf_counter()
     write_regions(planet_obj, stream, touched)
+    t3 = time.perf_counter()
     stream.error = None
     return RefreshReport(len(todo), len(stream.chunks), stream.triangles, len(region_objects(stream.uid)),
-                         time.perf_counter() - t0, worker.backend_name)
+                         t3 - t0, worker.backend_name, t2 - t1, t3 - t2)

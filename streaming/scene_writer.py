@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 
 from ..core.attributes import surface_height
-from ..core.regions import group_by_region, merge_meshes
+from ..core.regions import merge_meshes
 from .mesh_writer import fill_mesh
 from .region_objects import chunk_collection, region_object, region_objects, remove_objects
 
@@ -13,31 +13,32 @@ from .region_objects import chunk_collection, region_object, region_objects, rem
 def write_regions(planet_obj, stream, touched: set, deadline: float | None = None) -> set:
     """Rewrite the touched regions (all of them after a reset); returns the ones left for later when
     the deadline (a perf_counter time) passed."""
+    if not touched and not stream.rewrite_all:
+        return set()
     existing = region_objects(stream.uid)
-    regions = group_by_region(k for k, m in stream.chunks.items() if m.triangle_count)
-    wanted = {r.label: (r, keys) for r, keys in regions.items()}
-    labels = {r.label for r in touched}
+    wanted = stream.by_region
+    regions = set(touched)
     if stream.rewrite_all:
-        labels |= set(existing) | set(wanted)
+        regions |= set(wanted)
+    labels = {r.label for r in regions}
+    if stream.rewrite_all:
+        labels |= set(existing)
         stream.rewrite_all = False
-    stale = [label for label in labels if label in existing and label not in wanted]
+    wanted_labels = {r.label for r in wanted}
+    stale = [label for label in labels if label in existing and label not in wanted_labels]
     remove_objects([existing.pop(label) for label in stale])
-    labels -= set(stale)
     collection = chunk_collection(planet_obj)
     planet = stream.settings
     left = set()
     written = 0
-    for label in sorted(labels):
-        if label not in wanted:
-            continue
-        region, keys = wanted[label]
+    for region in sorted(r for r in regions if r in wanted):
         if deadline is not None and written and time.perf_counter() > deadline:
             left.add(region)  # at least one region per call, so a slow tick still makes progress
             continue
         written += 1
         obj = region_object(planet_obj, collection, region, existing)
         origin = region.origin(planet.voxel_size)
-        pos, nrm, tri = merge_meshes([stream.chunks[k] for k in keys], origin)
+        pos, nrm, tri = merge_meshes([stream.chunks[k] for k in sorted(wanted[region])], origin)
         fill_mesh(obj.data, pos, nrm, tri, {"height": surface_height(pos, origin, planet)})
         _assign_material(obj)
     return left

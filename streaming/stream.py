@@ -29,6 +29,8 @@ class PlanetStream:
     rewrite_all: bool = True  # the scene's region objects may not match `chunks` (new state, undo, load)
     error: str | None = None  # why the last update failed (shown in the panel)
     touched: set = field(default_factory=set)  # regions still to rewrite (live mode spreads writes)
+    by_region: dict = field(default_factory=dict)  # RegionKey -> set of shown keys with triangles
+    triangles: int = 0  # total over shown chunks, kept up to date
 
     def begin(self, plan: frozenset[ChunkKey], planet: PlanetSettings, viewer) -> list[ChunkKey]:
         """Start a new job for (plan, planet); returns the chunks to generate, nearest first."""
@@ -49,10 +51,26 @@ class PlanetStream:
             if mesh.key not in self.pending:
                 continue  # from an older job with the same tag: already counted
             self.pending.discard(mesh.key)
+            self._remove(mesh.key)
             self.chunks[mesh.key] = mesh
+            self.triangles += mesh.triangle_count
+            if mesh.triangle_count:
+                self.by_region.setdefault(region_of(mesh.key), set()).add(mesh.key)
             self.valid.add(mesh.key)
             touched.add(region_of(mesh.key))
         return touched
+
+    def _remove(self, key: ChunkKey) -> None:
+        old = self.chunks.pop(key, None)
+        if old is None:
+            return
+        self.triangles -= old.triangle_count
+        region = region_of(key)
+        keys = self.by_region.get(region)
+        if keys is not None:
+            keys.discard(key)
+            if not keys:
+                del self.by_region[region]
 
     def drop_ready(self) -> set:
         """Remove leftover chunks whose replacements are all in; returns the regions to rewrite."""
@@ -61,16 +79,12 @@ class PlanetStream:
             return set()
         gone = droppable(leftovers, self.plan - self.pending, self.plan)
         for key in gone:
-            del self.chunks[key]
+            self._remove(key)
         return {region_of(k) for k in gone}
 
     @property
     def complete(self) -> bool:
         return not self.pending and not (set(self.chunks) - self.valid)
-
-    @property
-    def triangles(self) -> int:
-        return sum(m.triangle_count for m in self.chunks.values())
 
 
 _streams: dict[str, PlanetStream] = {}

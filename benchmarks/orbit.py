@@ -1,0 +1,167 @@
+"""The source report's orbit test (its section 5), reproduced: planet radius 50,000, 7 octaves, one
+seed; the camera 5,000 above the surface orbits once in 600 frames facing the centre; voxel sizes 8 to
+128, each with LOD off (one level) and on (the report's 4 / 2 / 1 rings, and our default).
+
+Per frame, synchronous mode: plan + generate + stream time. Live mode: main-thread time per tick and
+the latency until the frame's plan is complete. The planet is built once before the orbit starts (the
+report measured a moving viewer, not loading), and that first build is reported apart.
+
+Usage: .venv/bin/python benchmarks/orbit.py [--frames 600] [--live-frames 60] [--voxels 8 16 32 64 128]
+Writes out/orbit/orbit.json and out/orbit/orbit.png; last line: JSON with "rows".
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+from tools import blender_session  # noqa: E402
+
+OUT = ROOT / "out" / "orbit"
+RADIUS, ALTITUDE, ORBIT_FRAMES = 50_000.0, 5_000.0, 600
+LOD_CONFIGS = (("off", 1, 4), ("rings 4", 24, 4), ("rings 2", 24, 2), ("rings 1", 24, 1), ("default", 24, None))
+
+
+def camera_at(cam, frame: int) -> None:
+    from mathutils import Vector
+
+    angle = 2 * math.pi * frame / ORBIT_FRAMES
+    r = RADIUS + ALTITUDE
+    cam.location = (r * math.cos(angle), r * math.sin(angle), 0.0)
+    cam.rotation_euler = (-Vector(cam.location)).to_track_quat("-Z", "Y").to_euler()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=ORBIT_FRAMES, help="frames of the orbit to run")
+    parser.add_argument("--live-frames", type=int, default=60, help="frames also run in live mode")
+    parser.add_argument("--voxels", type=float, nargs="+", default=[8, 16, 32, 64, 128])
+    args = parser.parse_args()
+    ext, _ = blender_session.start(ROOT / "out" / "orbit-user")
+    import bpy
+
+    refresh = sys.modules[f"{ext.__name__}.streaming.refresh"]
+    live = sys.modules[f"{ext.__name__}.streaming.live"]
+    stream_mod = sys.modules[f"{ext.__name__}.streaming.stream"]
+    api = sys.modules[f"{ext.__name__}.gpu.api"]
+    default_rings = bpy.types.Object.bl_rna.properties["planet"].fixed_type.properties["rings"].default
+
+    rows, traces = [], {}
+    for voxel in args.voxels:
+        for name, max_levels, rings in LOD_CONFIGS:
+            rings = rings or default_rings
+            bpy.ops.wm.read_homefile(use_empty=True)
+            scene = bpy.context.scene
+            cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+            scene.collection.objects.link(cam)
+            scene.camera = cam
+            bpy.ops.planet.add(radius=RADIUS, generate=False)
+            obj = bpy.context.active_object
+            p = obj.planet
+            p.voxel_size, p.seed, p.octaves, p.frequency = voxel, 1234, 7, 1 / 4000
+            p.amplitude, p.min_height, p.rings, p.max_levels = 1500.0, 0.2, rings, max_levels
+            camera_at(cam, 0)
+            bpy.context.view_layer.update()
+            t0 = time.perf_counter()
+            refresh.refresh_planet(obj, scene)
+            initial_ms = (time.perf_counter() - t0) * 1e3
+
+            frame_ms, chunks, tris, objects = [], [], [], []
+            for frame in range(1, args.frames + 1):
+                camera_at(cam, frame)
+                bpy.context.view_layer.update()
+                t0 = time.perf_counter()
+                report = refresh.refresh_planet(obj, scene)
+                frame_ms.append((time.perf_counter() - t0) * 1e3)
+                chunks.append(report.chunks)
+                tris.append(report.triangles)
+                objects.append(report.objects)
+
+            tick_ms, latency_ms = [], []
+            p.live = True
+            for frame in range(args.frames + 1, args.frames + 1 + args.live_frames):
+                camera_at(cam, frame)
+                bpy.context.view_layer.update()
+                start = time.perf_counter()
+                while True:
+                    t0 = time.perf_counter()
+                    live.step(scene, bpy.context.window_manager)
+                    tick_ms.append((time.perf_counter() - t0) * 1e3)
+                    stream = stream_mod.existing_stream(p.uid)
+                    if stream.complete and not stream.touched:
+                        break
+                    time.sleep(0.001)
+                latency_ms.append((time.perf_counter() - start) * 1e3)
+            p.live = False
+
+            avg = statistics.fmean(frame_ms)
+            row = {
+                "voxel_size": voxel, "lod": name, "rings": rings, "max_levels": max_levels,
+                "avg_ms": avg, "max_ms": max(frame_ms), "min_ms": min(frame_ms),
+                "avg_fps": 1000 / avg if avg else float("inf"),
+                "min_fps": 1000 / max(frame_ms) if max(frame_ms) else float("inf"),
+                "max_fps": 1000 / min(frame_ms) if min(frame_ms) else float("inf"),
+                "initial_ms": initial_ms,
+                "live_tick_avg_ms": statistics.fmean(tick_ms) if tick_ms else 0.0,
+                "live_tick_max_ms": max(tick_ms, default=0.0),
+                "live_latency_avg_ms": statistics.fmean(latency_ms) if latency_ms else 0.0,
+                "live_latency_max_ms": max(latency_ms, default=0.0),
+                "chunks_avg": statistics.fmean(chunks), "triangles_avg": statistics.fmean(tris),
+                "objects_max": max(objects),
+            }
+            rows.append(row)
+            traces[f"{voxel:g}/{name}"] = frame_ms
+            print(f"voxel {voxel:>5g}  LOD {name:<8}  avg {avg:7.2f} ms  max {row['max_ms']:7.1f} ms  "
+                  f"min fps {row['min_fps']:7.1f}  avg fps {row['avg_fps']:7.1f}  tick {row['live_tick_avg_ms']:5.2f}"
+                  f"/{row['live_tick_max_ms']:5.1f} ms  latency {row['live_latency_avg_ms']:6.1f} ms  "
+                  f"{row['chunks_avg']:7.0f} chunks {row['triangles_avg']:9.0f} tris {row['objects_max']:4d} obj",
+                  flush=True)
+    device = api.backend_status()
+    OUT.mkdir(parents=True, exist_ok=True)
+    (OUT / "orbit.json").write_text(json.dumps({"device": device, "rows": rows, "frame_ms": traces}, indent=1))
+    plot(traces, OUT / "orbit.png", device)
+    print_table(rows, device)
+    print(json.dumps({"device": device, "frames": args.frames, "live_frames": args.live_frames, "rows": rows}))
+
+
+def print_table(rows, device) -> None:
+    print(f"\n| voxel | LOD | min fps | avg fps | max fps | avg ms | max ms | live tick avg / max ms | "
+          f"live latency avg / max ms | chunks | triangles |   ({device})")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['voxel_size']:g} | {r['lod']} | {r['min_fps']:.1f} | {r['avg_fps']:.1f} | {r['max_fps']:.0f} | "
+              f"{r['avg_ms']:.2f} | {r['max_ms']:.1f} | {r['live_tick_avg_ms']:.2f} / {r['live_tick_max_ms']:.1f} | "
+              f"{r['live_latency_avg_ms']:.0f} / {r['live_latency_max_ms']:.0f} | {r['chunks_avg']:.0f} | "
+              f"{r['triangles_avg']:,.0f} |")
+
+
+def plot(traces, path: Path, device: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(9, 4.5), dpi=110)
+    for label, ms in traces.items():
+        voxel, lod = label.split("/")
+        if lod in ("off", "default", "rings 4"):
+            ax.plot(range(1, len(ms) + 1), ms, lw=0.9, label=f"voxel {voxel}, LOD {lod}")
+    ax.axhline(1000 / 60, color="k", ls="--", lw=0.8, label="60 fps")
+    ax.set_yscale("symlog", linthresh=1)
+    ax.set_xlabel("frame of the orbit")
+    ax.set_ylabel("plan + generate + stream (ms)")
+    ax.set_title(f"Orbit test, synchronous refresh per frame ({device})", fontsize=9)
+    ax.legend(fontsize=6, ncol=3)
+    fig.tight_layout()
+    fig.savefig(path)
+
+
+if __name__ == "__main__":
+    main()
