@@ -19,6 +19,7 @@ import numpy as np
 from ..core.chunks import ChunkKey
 from ..core.settings import PlanetSettings
 from . import mc_tables as mc
+from . import native_gl
 from .layout import FLOATS_PER_VERTEX, GRID, GRID_POINTS, GRID_ROWS, ROWS, SAMPLE_COUNT
 from .mesh import ChunkMesh
 from .noise_params import LAYER_FIELDS, noise_params
@@ -108,6 +109,7 @@ class GlBackend:
             self._params = self.ctx.buffer(reserve=1024)
         self._vertices_per_chunk = vertices_per_chunk
         self._triangles_per_chunk = triangles_per_chunk
+        self.native = native_gl.load() if self.ctx.info.get("GL_VENDOR") else None
         self.last = BatchStats()
         self.profile = False  # sync after the density pass to time the stages apart (benchmarks)
 
@@ -159,7 +161,7 @@ class GlBackend:
             self._run_density(len(keys))
             density_s = 0.0
             if self.profile:
-                self.ctx.finish()
+                self._finish()
                 density_s = time.perf_counter() - t0
             meshes = self._mesh(keys, planet, t0)
             self.last.density_s = density_s
@@ -175,8 +177,8 @@ class GlBackend:
         return np.frombuffer(raw, dtype="<f4").reshape(len(keys), GRID, GRID, GRID).copy()
 
     def _run_density(self, n: int) -> None:
-        self._programs["density"].run(-(-GRID_POINTS // LOCAL_SIZE), n, 1)
-        self.ctx.memory_barrier()
+        self._run(self._programs["density"], -(-GRID_POINTS // LOCAL_SIZE), n, 1)
+        self._barrier()
 
     def _upload(self, keys: Sequence[ChunkKey], planet: PlanetSettings) -> None:
         n = len(keys)
@@ -198,18 +200,18 @@ class GlBackend:
 
     def _mesh(self, keys: Sequence[ChunkKey], planet: PlanetSettings, t0: float) -> list[ChunkMesh]:
         n = len(keys)
-        ctx, p = self.ctx, self._programs
+        p = self._programs
         meta = self._buffers["meta"]
         vcap = max(self._vertices_per_chunk * n, self._buffer_items("vertices", FLOATS_PER_VERTEX * 4))
         tcap = max(self._triangles_per_chunk * n, self._buffer_items("indices", 12))
-        p["signs"].run(-(-GRID_ROWS // LOCAL_SIZE), n, 1)
-        ctx.memory_barrier()
+        self._run(p["signs"], -(-GRID_ROWS // LOCAL_SIZE), n, 1)
+        self._barrier()
         row_groups = -(-ROWS // LOCAL_SIZE)
-        p["classify"].run(row_groups, n, 1)
-        ctx.memory_barrier()
+        self._run(p["classify"], row_groups, n, 1)
+        self._barrier()
         self._set(p["group_offsets"], chunk_count=n)
-        p["group_offsets"].run(-(-n // 64), 1, 1)
-        ctx.memory_barrier()
+        self._run(p["group_offsets"], -(-n // 64), 1, 1)
+        self._barrier()
         stats = BatchStats(chunks=n)
         while True:
             vertices = self._buffer("vertices", vcap * FLOATS_PER_VERTEX * 4)
@@ -220,16 +222,17 @@ class GlBackend:
             self._buffer("cell_items", tcap * 16).bind_to_storage_buffer(11)
             caps = {"vertex_capacity": vcap, "triangle_capacity": tcap}
             self._set(p["offsets"], chunk_count=n, **caps)
-            p["offsets"].run(1, 1, 1)
-            ctx.memory_barrier()
+            self._run(p["offsets"], 1, 1, 1)
+            self._barrier()
             self._set(p["compact"], **caps)
-            p["compact"].run(row_groups, n, 1)
-            ctx.memory_barrier()
+            self._run(p["compact"], row_groups, n, 1)
+            self._barrier()
             self._set(p["emit_vertices"], **caps)
-            p["emit_vertices"].run_indirect(meta, offset=16)
+            self._run_indirect(p["emit_vertices"], meta, 16)
             self._set(p["emit_triangles"], **caps)
-            p["emit_triangles"].run_indirect(meta, offset=32)
-            ctx.memory_barrier()
+            self._run_indirect(p["emit_triangles"], meta, 32)
+            self._barrier()
+            self._finish()  # wait here with the GIL released, so the reads below do not stall
             header = np.frombuffer(meta.read(size=META_HEADER + n * 32), dtype="<u4")
             total_v, total_t, overflowed = int(header[0]), int(header[1]), bool(header[2])
             if not overflowed:
@@ -254,6 +257,28 @@ class GlBackend:
         stats.vertices, stats.triangles = total_v, total_t
         self.last = stats
         return meshes
+
+    def _run(self, program, x: int, y: int = 1, z: int = 1) -> None:
+        if self.native is not None:
+            self.native.run(program, x, y, z)
+        else:
+            program.run(x, y, z)
+
+    def _run_indirect(self, program, buffer, offset: int) -> None:
+        if self.native is not None:
+            self.native.run_indirect(program, buffer, offset)
+        else:
+            program.run_indirect(buffer, offset=offset)
+
+    def _barrier(self) -> None:
+        if self.native is not None:
+            self.native.barrier()
+        else:
+            self.ctx.memory_barrier()
+
+    def _finish(self) -> None:
+        if self.native is not None:
+            self.native.finish()
 
     def _buffer_items(self, name: str, item_bytes: int) -> int:
         buf = self._buffers.get(name)
