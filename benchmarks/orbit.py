@@ -43,7 +43,12 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=ORBIT_FRAMES, help="frames of the orbit to run")
     parser.add_argument("--live-frames", type=int, default=60, help="frames also run in live mode")
     parser.add_argument("--voxels", type=float, nargs="+", default=[8, 16, 32, 64, 128])
+    parser.add_argument("--replot", action="store_true", help="redraw out/orbit/orbit.png from orbit.json")
     args = parser.parse_args()
+    if args.replot:
+        saved = json.loads((OUT / "orbit.json").read_text())
+        plot(saved["frame_ms"], OUT / "orbit.png", saved["device"])
+        return
     ext, _ = blender_session.start(ROOT / "out" / "orbit-user")
     import bpy
 
@@ -143,22 +148,24 @@ def print_table(rows, device) -> None:
 
 
 def plot(traces, path: Path, device: str) -> None:
+    """Frame time over the orbit for the coarsest voxel size, LOD off against on (the report's fig. 6)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(9, 4.5), dpi=110)
+    voxel = max(float(label.split("/")[0]) for label in traces)
+    fig, ax = plt.subplots(figsize=(9, 4.2), dpi=110)
     for label, ms in traces.items():
-        voxel, lod = label.split("/")
-        if lod in ("off", "default", "rings 4"):
-            ax.plot(range(1, len(ms) + 1), ms, lw=0.9, label=f"voxel {voxel}, LOD {lod}")
-    ax.axhline(1000 / 60, color="k", ls="--", lw=0.8, label="60 fps")
-    ax.set_yscale("symlog", linthresh=1)
-    ax.set_xlabel("frame of the orbit")
+        v, lod = label.split("/")
+        if float(v) == voxel:
+            ax.plot(range(1, len(ms) + 1), ms, lw=0.8, label=f"LOD {lod}")
+    ax.axhline(1000 / 60, color="k", ls="--", lw=0.8, label="16.7 ms (60 fps)")
+    ax.set_yscale("log")
+    ax.set_xlabel("frame of the orbit (600 = one orbit)")
     ax.set_ylabel("plan + generate + stream (ms)")
-    ax.set_title(f"Orbit test, synchronous refresh per frame ({device})", fontsize=9)
-    ax.legend(fontsize=6, ncol=3)
+    ax.set_title(f"Orbit test, voxel size {voxel:g}, synchronous refresh every frame ({device})", fontsize=9)
+    ax.legend(fontsize=7, ncol=5, loc="upper center")
     fig.tight_layout()
     fig.savefig(path)
 

@@ -55,7 +55,7 @@ def main() -> None:
     p.amplitude, p.min_height = 1500.0, 0.2
 
     shots = {
-        "orbit_far": (Vector((1.0, -0.35, 0.45)).normalized() * RADIUS * 2.6, Vector((0, 0, 0))),
+        "orbit_far": (Vector((1.0, -0.35, 0.45)).normalized() * RADIUS * 4.0, Vector((0, 0, 0))),
         "orbit_close": (Vector((RADIUS + 5000.0, 0, 0)),
                         Vector((RADIUS * math.cos(0.14), RADIUS * math.sin(0.14), 2500.0))),
     }

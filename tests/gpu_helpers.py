@@ -44,3 +44,17 @@ def digest(meshes) -> str:
         for arr in (m.positions, m.normals, m.triangles):
             h.update(np.ascontiguousarray(arr).tobytes())
     return h.hexdigest()
+
+
+def chunk_boxes(planet, level=0):
+    """(x, y, z, nearest, farthest distance of the chunk's box from the centre) for every chunk of a
+    level in the planet's bounding cube."""
+    size = planet.voxel_size * (16 << level)
+    n = int(np.ceil(planet.outer_radius / size)) + 1
+    for x in range(-n, n):
+        for y in range(-n, n):
+            for z in range(-n, n):
+                lo = np.array([x, y, z]) * size
+                near = np.linalg.norm(np.clip(0, lo, lo + size))
+                far = np.linalg.norm(np.maximum(np.abs(lo), np.abs(lo + size)))
+                yield x, y, z, near, far

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from gpu_helpers import area_volume, digest, join, topology
+from gpu_helpers import area_volume, chunk_boxes, digest, join, topology
 from voxel_planets.core.chunks import ChunkKey
 from voxel_planets.core.settings import NoiseSettings, PlanetSettings
 from voxel_planets.gpu import ChunkWorker, GeneratorSettings, generate_chunks
@@ -30,17 +30,8 @@ def gl():
 
 def surface_keys(planet, level=0, limit=None):
     """Chunks of one level whose box meets the surface band (cheap stand-in for a LOD plan)."""
-    size = planet.voxel_size * (CELLS << level)
-    n = int(np.ceil(planet.outer_radius / size)) + 1
-    keys = []
-    for x in range(-n, n):
-        for y in range(-n, n):
-            for z in range(-n, n):
-                lo = np.array([x, y, z]) * size
-                near = np.linalg.norm(np.clip(0, lo, lo + size))
-                far = np.linalg.norm(np.maximum(np.abs(lo), np.abs(lo + size)))
-                if near <= planet.outer_radius and far >= planet.inner_radius:
-                    keys.append(ChunkKey(level, x, y, z))
+    keys = [ChunkKey(level, x, y, z) for x, y, z, near, far in chunk_boxes(planet, level)
+            if near <= planet.outer_radius and far >= planet.inner_radius]
     return keys[:limit] if limit else keys
 
 

@@ -4,6 +4,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from gpu_helpers import chunk_boxes
 from test_gpu_generator import surface_keys
 from voxel_planets.core.chunks import ChunkKey
 from voxel_planets.core.settings import NoiseSettings, PlanetSettings, TerrainLayers
@@ -116,21 +117,14 @@ def test_continents_make_ocean_floors_and_terraces_make_steps():
 def test_band_culling_keeps_every_chunk_with_surface(layers):
     planet = with_layers(**layers)
     size = 16 * planet.voxel_size
-    n = int(np.ceil(planet.outer_radius / size)) + 1
-    for x in range(-n, n):
-        for y in range(-n, n):
-            for z in range(-n, n):
-                lo = np.array([x, y, z]) * size
-                near = np.linalg.norm(np.clip(0, lo, lo + size))
-                far = np.linalg.norm(np.maximum(np.abs(lo), np.abs(lo + size)))
-                in_band = near <= planet.outer_radius and far >= planet.inner_radius
-                # Chunks more than a chunk away from the band are skipped: there the density is
-                # dominated by the sphere term by construction (and brute force gets slow).
-                near_band = near <= planet.outer_radius + size and far >= planet.inner_radius - size
-                if in_band or not near_band:
-                    continue
-                grid = density_grid(ChunkKey(0, x, y, z), planet)[1:-1, 1:-1, 1:-1]
-                assert grid.min() >= 0 or grid.max() < 0, (x, y, z)  # no surface outside the band
+    for x, y, z, near, far in chunk_boxes(planet):
+        in_band = near <= planet.outer_radius and far >= planet.inner_radius
+        # Chunks more than a chunk away from the band are skipped: there the density is dominated
+        # by the sphere term by construction (and brute force gets slow).
+        near_band = near <= planet.outer_radius + size and far >= planet.inner_radius - size
+        if not in_band and near_band:
+            grid = density_grid(ChunkKey(0, x, y, z), planet)[1:-1, 1:-1, 1:-1]
+            assert grid.min() >= 0 or grid.max() < 0, (x, y, z)  # no surface outside the band
 
 
 def test_layer_settings_are_validated():
