@@ -1,44 +1,115 @@
-"""The planet material: the vertex `height` attribute through a colour ramp into a Principled BSDF.
-
-Editing the ramp recolours the planet without regenerating any geometry.
+"""Per-planet materials: the surface reads the vertex attributes `height` (0 at sea level, 1 at the
+highest the terrain can reach) and `slope` (radians between the normal and radial up) through Map Range
+nodes, a colour ramp (the gradient) and a blend toward a rock colour on steep ground, into a Principled
+BSDF; the optional ocean is a glassy water shader. Editing any of it recolours the planet without
+regenerating geometry: the attributes are stored on the meshes (so they survive baking and export).
 """
 
 from __future__ import annotations
 
 import bpy
 
-MATERIAL_NAME = "Voxel Planet"
-GRADIENT = (  # position, RGBA: sea-level plains read as shallow seas, then beach, lowland, highland, rock, snow
-    (0.000, (0.015, 0.06, 0.20, 1.0)),
-    (0.015, (0.55, 0.50, 0.34, 1.0)),
-    (0.06, (0.10, 0.26, 0.05, 1.0)),
+UID_PROP = "voxel_planet_uid"
+ROLE_PROP = "voxel_planet_material"
+DEFAULT_GRADIENT = (  # position, RGBA: beach, lowland, highland, rock, snow
+    (0.00, (0.55, 0.50, 0.34, 1.0)),
+    (0.05, (0.10, 0.26, 0.05, 1.0)),
     (0.40, (0.24, 0.26, 0.10, 1.0)),
     (0.65, (0.30, 0.25, 0.21, 1.0)),
     (0.88, (0.92, 0.92, 0.95, 1.0)),
 )
+HEIGHT_RANGE, GRADIENT, SLOPE_RANGE, ROCK_MIX = "Height Range", "Height Gradient", "Slope Range", "Rock Mix"
 
 
-def planet_material() -> bpy.types.Material:
-    mat = bpy.data.materials.get(MATERIAL_NAME)
-    if mat is not None:
-        return mat
-    mat = bpy.data.materials.new(MATERIAL_NAME)
+def _tagged(uid: str, role: str):
+    for mat in bpy.data.materials:
+        if mat.get(UID_PROP) == uid and mat.get(ROLE_PROP) == role:
+            return mat
+    return None
+
+
+def _new_material(planet_obj, role: str, name: str):
+    mat = bpy.data.materials.new(f"{planet_obj.name} {name}")
+    mat[UID_PROP] = planet_obj.planet.uid
+    mat[ROLE_PROP] = role
     if not mat.use_nodes:  # always on from Blender 5.0; needed on 4.2-4.5
         mat.use_nodes = True
+    return mat
+
+
+def surface_material_if_any(planet_obj):
+    """The planet's surface material if it exists (panels must not create data while drawing)."""
+    return _tagged(planet_obj.planet.uid, "surface")
+
+
+def surface_material(planet_obj) -> bpy.types.Material:
+    """The planet's surface material, created on first use."""
+    mat = _tagged(planet_obj.planet.uid, "surface")
+    if mat is not None:
+        return mat
+    mat = _new_material(planet_obj, "surface", "Surface")
     nodes, links = mat.node_tree.nodes, mat.node_tree.links
     bsdf = next(n for n in nodes if n.type == "BSDF_PRINCIPLED")
     bsdf.inputs["Roughness"].default_value = 0.85
-    attr = nodes.new("ShaderNodeAttribute")
-    attr.attribute_name = "height"
-    attr.location = (-700, 300)
+    height = nodes.new("ShaderNodeAttribute")
+    height.attribute_name, height.location = "height", (-1100, 300)
+    height_range = nodes.new("ShaderNodeMapRange")
+    height_range.name = height_range.label = HEIGHT_RANGE
+    height_range.location = (-850, 300)
+    height_range.inputs["From Min"].default_value = 0.0  # sea level, as a fraction of the terrain's reach
+    height_range.inputs["From Max"].default_value = 1.0  # the height the gradient ends at
     ramp = nodes.new("ShaderNodeValToRGB")
-    ramp.name = ramp.label = "Height Gradient"
-    ramp.location = (-450, 300)
-    elements = ramp.color_ramp.elements
-    while len(elements) < len(GRADIENT):
-        elements.new(0.5)
-    for element, (pos, colour) in zip(elements, GRADIENT):
-        element.position, element.color = pos, colour
-    links.new(attr.outputs["Fac"], ramp.inputs["Fac"])
-    links.new(ramp.outputs["Color"], bsdf.inputs["Base Color"])
+    ramp.name = ramp.label = GRADIENT
+    ramp.location = (-600, 300)
+    from .properties import GRADIENTS
+
+    gradient = planet_obj.planet.gradient
+    set_gradient(mat, GRADIENTS.get(gradient, DEFAULT_GRADIENT))
+    slope = nodes.new("ShaderNodeAttribute")
+    slope.attribute_name, slope.location = "slope", (-1100, 0)
+    slope_range = nodes.new("ShaderNodeMapRange")
+    slope_range.name = slope_range.label = SLOPE_RANGE
+    slope_range.location = (-850, 0)
+    slope_range.inputs["From Min"].default_value = 0.55  # radians: rock starts showing
+    slope_range.inputs["From Max"].default_value = 0.95  # all rock
+    mix = nodes.new("ShaderNodeMix")
+    mix.name = mix.label = ROCK_MIX
+    mix.data_type = "RGBA"
+    mix.location = (-300, 200)
+    mix.inputs[7].default_value = (0.22, 0.20, 0.19, 1.0)  # rock colour (B)
+    links.new(height.outputs["Fac"], height_range.inputs["Value"])
+    links.new(height_range.outputs["Result"], ramp.inputs["Fac"])
+    links.new(slope.outputs["Fac"], slope_range.inputs["Value"])
+    links.new(slope_range.outputs["Result"], mix.inputs[0])
+    links.new(ramp.outputs["Color"], mix.inputs[6])
+    links.new(mix.outputs[2], bsdf.inputs["Base Color"])
+    return mat
+
+
+def gradient_node(mat):
+    return mat.node_tree.nodes.get(GRADIENT)
+
+
+def set_gradient(mat, stops) -> None:
+    """Replace the colour ramp's stops with (position, RGBA) pairs."""
+    elements = gradient_node(mat).color_ramp.elements
+    while len(elements) > 1:
+        elements.remove(elements[-1])
+    elements[0].position, elements[0].color = stops[0]
+    for position, colour in stops[1:]:
+        elements.new(position).color = colour
+
+
+def ocean_material(planet_obj, colour=(0.02, 0.10, 0.22, 1.0), emission=0.0) -> bpy.types.Material:
+    mat = _tagged(planet_obj.planet.uid, "ocean")
+    if mat is None:
+        mat = _new_material(planet_obj, "ocean", "Ocean")
+        bsdf = next(n for n in mat.node_tree.nodes if n.type == "BSDF_PRINCIPLED")
+        bsdf.inputs["Roughness"].default_value = 0.04
+        bsdf.inputs["IOR"].default_value = 1.33
+        bsdf.inputs["Transmission Weight"].default_value = 0.85
+    bsdf = next(n for n in mat.node_tree.nodes if n.type == "BSDF_PRINCIPLED")
+    bsdf.inputs["Base Color"].default_value = colour
+    bsdf.inputs["Emission Color"].default_value = colour
+    bsdf.inputs["Emission Strength"].default_value = emission
     return mat

@@ -8,11 +8,39 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, St
 from .core.settings import MAX_OCTAVES, LodSettings, NoiseSettings, PlanetSettings, TerrainLayers
 
 LAYER_PROPERTIES = tuple(TerrainLayers.__dataclass_fields__)
+GRADIENTS = {  # (position, RGBA) stops for the built-in looks
+    "EARTH": ((0.0, (0.55, 0.50, 0.34, 1)), (0.05, (0.10, 0.26, 0.05, 1)), (0.40, (0.24, 0.26, 0.10, 1)),
+              (0.70, (0.30, 0.25, 0.21, 1)), (0.95, (0.92, 0.92, 0.95, 1))),
+    "MOON": ((0.0, (0.16, 0.16, 0.16, 1)), (0.35, (0.32, 0.32, 0.31, 1)), (0.75, (0.55, 0.55, 0.53, 1)),
+             (1.0, (0.75, 0.75, 0.73, 1))),
+    "ICE": ((0.0, (0.55, 0.70, 0.85, 1)), (0.2, (0.80, 0.88, 0.95, 1)), (0.6, (0.95, 0.97, 1.0, 1)),
+            (1.0, (1.0, 1.0, 1.0, 1))),
+    "DESERT": ((0.0, (0.70, 0.45, 0.22, 1)), (0.3, (0.80, 0.58, 0.32, 1)), (0.6, (0.62, 0.33, 0.16, 1)),
+               (1.0, (0.45, 0.22, 0.12, 1))),
+    "LAVA": ((0.0, (0.90, 0.25, 0.02, 1)), (0.08, (0.12, 0.05, 0.04, 1)), (0.5, (0.07, 0.06, 0.06, 1)),
+             (1.0, (0.18, 0.16, 0.15, 1))),
+}
+# Every setting a preset stores (everything but the planet's identity and live state).
+PRESET_PROPERTIES = (
+    "radius", "voxel_size", "seed", "frequency", "amplitude", "octaves", "lacunarity", "persistence",
+    "min_height", *LAYER_PROPERTIES, "gradient", "ocean", "ocean_level", "ocean_color", "ocean_emission",
+    "rings", "max_levels", "hysteresis",
+)
 
 
 def _plain(value):
     """Blender property values as the plain Python types the dataclasses validate."""
     return value if isinstance(value, (bool, int)) else float(value)
+
+
+def _look_changed(self, context):
+    # Material and ocean only: nothing to regenerate.
+    from . import material, ocean
+
+    obj = self.id_data
+    if self.gradient != "CUSTOM":
+        material.set_gradient(material.surface_material(obj), GRADIENTS[self.gradient])
+    ocean.update_ocean(obj)
 
 
 def _settings_changed(self, context):
@@ -93,6 +121,22 @@ class PlanetProperties(bpy.types.PropertyGroup):
                                   min=0.0, unit="LENGTH", update=_settings_changed)
     cave_depth_max: FloatProperty(name="Depth", description="Deepest the caves reach below the surface",
                                   default=150.0, min=0.0, unit="LENGTH", update=_settings_changed)
+
+    # Look: material and ocean (never regenerates geometry).
+    gradient: EnumProperty(
+        name="Gradient", description="Colours by height; edit the ramp below for your own",
+        items=[("EARTH", "Earth", ""), ("MOON", "Moon", ""), ("ICE", "Ice", ""), ("DESERT", "Desert", ""),
+               ("LAVA", "Lava", ""), ("CUSTOM", "Custom", "Keep the ramp as edited")],
+        default="EARTH", update=_look_changed)
+    ocean: BoolProperty(name="Ocean", description="A water sphere at sea level", default=False,
+                        update=_look_changed)
+    ocean_level: FloatProperty(name="Sea Level", description="Ocean surface above the planet radius",
+                               default=0.0, unit="LENGTH", update=_look_changed)
+    ocean_color: bpy.props.FloatVectorProperty(name="Water", description="Colour of the water",
+                                               subtype="COLOR", size=4, min=0.0, max=1.0,
+                                               default=(0.02, 0.10, 0.22, 1.0), update=_look_changed)
+    ocean_emission: FloatProperty(name="Glow", description="Emission strength of the ocean (lava seas)",
+                                  default=0.0, min=0.0, soft_max=20.0, update=_look_changed)
 
     rings: IntProperty(name="Rings", description="Half-width of every level's cube, in its chunks: "
                        "more rings keep detail further out (and cost more chunks)",

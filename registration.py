@@ -7,6 +7,7 @@ import bpy
 from . import operators, panels, properties
 from .gpu.api import stop_shared_workers
 from .operators.add_planet import menu_func
+from .operators.planet_presets import install_shipped_presets
 from .streaming.handlers import register_handlers, unregister_handlers
 from .streaming.stream import forget_all
 
@@ -19,6 +20,7 @@ def register() -> None:
     properties.register_properties()
     bpy.types.VIEW3D_MT_add.append(menu_func)
     register_handlers()
+    install_shipped_presets()
 
 
 def unregister() -> None:

@@ -12,3 +12,11 @@ def surface_height(positions: np.ndarray, origin: np.ndarray, planet: PlanetSett
     p = origin[None, :] + positions.astype(np.float64)
     top = max(planet.noise.elevation_bound, 1e-9)
     return ((np.sqrt(np.einsum("ij,ij->i", p, p)) - planet.radius) / top).astype(np.float32)
+
+
+def surface_slope(positions: np.ndarray, normals: np.ndarray, origin: np.ndarray) -> np.ndarray:
+    """Angle in radians between each vertex normal and radial up (0 on flat ground); float32."""
+    p = origin[None, :] + positions.astype(np.float64)
+    up = p / np.maximum(np.linalg.norm(p, axis=1, keepdims=True), 1e-12)
+    cos = np.clip(np.einsum("ij,ij->i", up, normals.astype(np.float64)), -1.0, 1.0)
+    return np.arccos(cos).astype(np.float32)

@@ -3,6 +3,8 @@
 from .add_planet import PLANET_OT_add
 from .clear_planet import PLANET_OT_clear
 from .live_toggle import PLANET_OT_live_toggle
+from .planet_presets import PLANET_MT_presets, PLANET_OT_preset_add
 from .refresh_planet import PLANET_OT_refresh
 
-classes = (PLANET_OT_add, PLANET_OT_refresh, PLANET_OT_clear, PLANET_OT_live_toggle)
+classes = (PLANET_OT_add, PLANET_OT_refresh, PLANET_OT_clear, PLANET_OT_live_toggle, PLANET_MT_presets,
+           PLANET_OT_preset_add)

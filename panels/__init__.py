@@ -1,5 +1,5 @@
-"""Sidebar panels (3D viewport, tab "Planet")."""
+"""The planet's panels: 3D viewport sidebar (tab "Planet") and the object's properties."""
 
-from .planet_panel import VIEW3D_PT_planet, VIEW3D_PT_planet_layers, VIEW3D_PT_planet_lod, VIEW3D_PT_planet_noise
+from .planet_panel import OBJECT_PANELS, VIEW3D_PANELS, VIEW3D_PT_planet_add
 
-classes = (VIEW3D_PT_planet, VIEW3D_PT_planet_noise, VIEW3D_PT_planet_layers, VIEW3D_PT_planet_lod)
+classes = (VIEW3D_PT_planet_add, *VIEW3D_PANELS, *OBJECT_PANELS)

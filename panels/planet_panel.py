@@ -1,90 +1,141 @@
+"""The planet's panels, in the 3D viewport sidebar (tab "Planet") and in the object's properties.
+
+Each panel's content is drawn by one function; panel classes for both places are made from it.
+"""
+
 import bpy
 
+from .. import material
 from ..gpu.api import backend_status
 from ..streaming import live
 from ..streaming.refresh import is_planet
 
+SLOW_CHUNKS = 3000  # plans bigger than this take many seconds on a CPU renderer
 
-class _PlanetPanel:
+
+def draw_planet(layout, obj) -> None:
+    props = obj.planet
+    row = layout.row(align=True)
+    row.menu("PLANET_MT_presets", text="Presets")
+    row.operator("planet.preset_add", text="", icon="ADD")
+    row.operator("planet.preset_add", text="", icon="REMOVE").remove_active = True
+    col = layout.column(align=True)
+    col.prop(props, "radius")
+    col.prop(props, "voxel_size")
+    error = live.settings_error(obj)
+    if error:
+        layout.label(text=error, icon="ERROR")
+    else:
+        chunks = live.estimated_chunks(obj)
+        if chunks > SLOW_CHUNKS:
+            layout.label(text=f"About {chunks:,} chunks: generating will take a while", icon="INFO")
+    row = layout.row(align=True)
+    row.operator("planet.refresh", icon="FILE_REFRESH")
+    row.operator("planet.live_toggle", text="Live", icon="PAUSE" if props.live else "PLAY", depress=props.live)
+    row.operator("planet.clear", icon="TRASH", text="")
+    layout.label(text=live.status_line(obj), icon="MESH_DATA")
+    layout.label(text=backend_status(), icon="INFO")
+
+
+def draw_noise(layout, obj) -> None:
+    col = layout.column(align=True)
+    for name in ("seed", "frequency", "amplitude", "octaves", "lacunarity", "persistence", "min_height"):
+        col.prop(obj.planet, name)
+
+
+LAYERS = (
+    ("continents", ("continent_seed", "continent_frequency", "continent_threshold", "ocean_depth")),
+    ("ridges", ("ridge_height",)),
+    ("warp", ("warp_seed", "warp_frequency", "warp_amplitude")),
+    ("terraces", ("terrace_step", "terrace_sharpness")),
+    ("caves", ("cave_seed", "cave_frequency", "cave_thickness", "cave_depth_min", "cave_depth_max")),
+)
+
+
+def draw_layers(layout, obj) -> None:
+    for toggle, names in LAYERS:
+        box = layout.box()
+        box.prop(obj.planet, toggle)
+        col = box.column(align=True)
+        col.active = getattr(obj.planet, toggle)
+        for name in names:
+            col.prop(obj.planet, name)
+
+
+def draw_gradient(layout, obj) -> None:
+    props = obj.planet
+    mat = material.surface_material_if_any(obj)
+    layout.prop(props, "gradient")
+    if mat is None:
+        layout.label(text="Refresh the planet to create its material", icon="INFO")
+    else:
+        nodes = mat.node_tree.nodes
+        layout.template_color_ramp(nodes[material.GRADIENT], "color_ramp", expand=True)
+        col = layout.column(align=True)
+        height = nodes[material.HEIGHT_RANGE]
+        col.prop(height.inputs["From Min"], "default_value", text="Gradient Start")
+        col.prop(height.inputs["From Max"], "default_value", text="Gradient End")
+        slope = nodes[material.SLOPE_RANGE]
+        col.prop(slope.inputs["From Min"], "default_value", text="Rock From Slope")
+        col.prop(slope.inputs["From Max"], "default_value", text="All Rock At")
+        col.prop(nodes[material.ROCK_MIX].inputs[7], "default_value", text="Rock")
+    box = layout.box()
+    box.prop(props, "ocean")
+    col = box.column(align=True)
+    col.active = props.ocean
+    for name in ("ocean_level", "ocean_color", "ocean_emission"):
+        col.prop(props, name)
+
+
+def draw_lod(layout, obj) -> None:
+    col = layout.column(align=True)
+    for name in ("viewer", "rings", "max_levels", "hysteresis"):
+        col.prop(obj.planet, name)
+
+
+CONTENT = (  # (suffix, label, draw, parent?)
+    ("", "Voxel Planet", draw_planet),
+    ("_noise", "Noise", draw_noise),
+    ("_layers", "Terrain Layers", draw_layers),
+    ("_gradient", "Gradient", draw_gradient),
+    ("_lod", "Level of Detail", draw_lod),
+)
+
+
+def _make(prefix: str, space: str, region: str, extra: dict):
+    classes = []
+    for suffix, label, draw in CONTENT:
+        attrs = {
+            "bl_idname": f"{prefix}_PT_planet{suffix}",
+            "bl_label": label,
+            "bl_space_type": space,
+            "bl_region_type": region,
+            "poll": classmethod(lambda cls, context: is_planet(context.active_object)),
+            "draw": (lambda draw_fn: lambda self, context: draw_fn(self.layout, context.active_object))(draw),
+            **extra,
+        }
+        if suffix:
+            attrs["bl_parent_id"] = f"{prefix}_PT_planet"
+            attrs["bl_options"] = {"DEFAULT_CLOSED"} if suffix == "_layers" else set()
+        classes.append(type(attrs["bl_idname"], (bpy.types.Panel,), attrs))
+    return classes
+
+
+class VIEW3D_PT_planet_add(bpy.types.Panel):
+    """Shown in the sidebar when no planet is active."""
+
+    bl_label = "Voxel Planet"
     bl_space_type = "VIEW_3D"
     bl_region_type = "UI"
     bl_category = "Planet"
 
     @classmethod
     def poll(cls, context):
-        return is_planet(context.active_object)
-
-
-class VIEW3D_PT_planet(_PlanetPanel, bpy.types.Panel):
-    bl_label = "Voxel Planet"
-
-    @classmethod
-    def poll(cls, context):
-        return True
+        return not is_planet(context.active_object)
 
     def draw(self, context):
-        layout = self.layout
-        obj = context.active_object
-        if not is_planet(obj):
-            layout.operator("planet.add", icon="WORLD")
-            return
-        props = obj.planet
-        col = layout.column(align=True)
-        col.prop(props, "radius")
-        col.prop(props, "voxel_size")
-        error = live.settings_error(obj)
-        if error:
-            layout.label(text=error, icon="ERROR")
-        row = layout.row(align=True)
-        row.operator("planet.refresh", icon="FILE_REFRESH")
-        row.operator("planet.live_toggle", text="Live", icon="PLAY" if not props.live else "PAUSE",
-                     depress=props.live)
-        row.operator("planet.clear", icon="TRASH", text="")
-        layout.label(text=live.status_line(obj), icon="MESH_DATA")
-        layout.label(text=backend_status(), icon="INFO")
+        self.layout.operator("planet.add", icon="WORLD")
 
 
-class VIEW3D_PT_planet_noise(_PlanetPanel, bpy.types.Panel):
-    bl_label = "Noise"
-    bl_parent_id = "VIEW3D_PT_planet"
-
-    def draw(self, context):
-        props = context.active_object.planet
-        col = self.layout.column(align=True)
-        for name in ("seed", "frequency", "amplitude", "octaves", "lacunarity", "persistence", "min_height"):
-            col.prop(props, name)
-
-
-class VIEW3D_PT_planet_lod(_PlanetPanel, bpy.types.Panel):
-    bl_label = "Level of Detail"
-    bl_parent_id = "VIEW3D_PT_planet"
-
-    def draw(self, context):
-        props = context.active_object.planet
-        col = self.layout.column(align=True)
-        for name in ("viewer", "rings", "max_levels", "hysteresis"):
-            col.prop(props, name)
-
-
-class VIEW3D_PT_planet_layers(_PlanetPanel, bpy.types.Panel):
-    bl_label = "Terrain Layers"
-    bl_parent_id = "VIEW3D_PT_planet"
-    bl_options = {"DEFAULT_CLOSED"}
-
-    LAYERS = (
-        ("continents", ("continent_seed", "continent_frequency", "continent_threshold", "ocean_depth")),
-        ("ridges", ("ridge_height",)),
-        ("warp", ("warp_seed", "warp_frequency", "warp_amplitude")),
-        ("terraces", ("terrace_step", "terrace_sharpness")),
-        ("caves", ("cave_seed", "cave_frequency", "cave_thickness", "cave_depth_min", "cave_depth_max")),
-    )
-
-    def draw(self, context):
-        props = context.active_object.planet
-        for toggle, names in self.LAYERS:
-            box = self.layout.box()
-            box.prop(props, toggle)
-            col = box.column(align=True)
-            col.active = getattr(props, toggle)
-            for name in names:
-                col.prop(props, name)
+VIEW3D_PANELS = _make("VIEW3D", "VIEW_3D", "UI", {"bl_category": "Planet"})
+OBJECT_PANELS = _make("OBJECT", "PROPERTIES", "WINDOW", {"bl_context": "object"})

@@ -7,9 +7,10 @@ import bpy
 from bpy.app.handlers import persistent
 
 from ..gpu.api import cancel_all_jobs
+from ..ocean import OCEAN_PROP
 from . import live
 from .refresh import is_planet, refresh_planet
-from .region_objects import UID_PROP, remove_planet_chunks
+from .region_objects import UID_PROP, remove_planet_data
 from .stream import all_streams, forget, forget_all
 
 _animation_render = False  # an animation render is running: frame_change_post builds each frame
@@ -90,8 +91,9 @@ def _remove_chunks_of_deleted_planets() -> None:
     planets = {o.planet.uid for o in bpy.data.objects if is_planet(o)}
     orphaned = {o[UID_PROP] for o in bpy.data.objects if UID_PROP in o and o[UID_PROP] not in planets}
     orphaned |= {c[UID_PROP] for c in bpy.data.collections if UID_PROP in c and c[UID_PROP] not in planets}
+    orphaned |= {o[OCEAN_PROP] for o in bpy.data.objects if OCEAN_PROP in o and o[OCEAN_PROP] not in planets}
     for uid in orphaned:
-        remove_planet_chunks(uid)
+        remove_planet_data(uid)
         forget(uid)
     if orphaned:
         _object_count = len(bpy.data.objects)

@@ -105,6 +105,32 @@ def settings_error(planet_obj) -> str | None:
     return None
 
 
+_estimates: dict = {}
+
+
+def estimated_chunks(planet_obj) -> int:
+    """Chunks the planet's plan holds for the scene camera (cached per settings and camera cell)."""
+    from ..lod import plan
+
+    stream = existing_stream(planet_obj.planet.uid)
+    if stream is not None and stream.plan:
+        return len(stream.plan)
+    try:
+        planet, lod = planet_obj.planet.to_settings()
+    except ValueError:
+        return 0
+    scene = bpy.context.scene
+    from .viewer import viewer_position
+
+    viewer = viewer_position(planet_obj, scene)
+    key = (planet, lod, tuple(round(v / (planet.voxel_size * 16)) for v in viewer))
+    if key not in _estimates:
+        if len(_estimates) > 64:
+            _estimates.clear()
+        _estimates[key] = len(plan(viewer, planet, lod))
+    return _estimates[key]
+
+
 def status_line(planet_obj) -> str:
     stream = existing_stream(planet_obj.planet.uid)
     if stream is None:

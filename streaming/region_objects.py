@@ -69,3 +69,15 @@ def remove_planet_chunks(uid: str) -> int:
     if stray or colls:
         bpy.data.batch_remove(stray + colls)
     return len(objects)
+
+
+def remove_planet_data(uid: str) -> None:
+    """Everything a deleted planet left behind: chunks, its ocean, its materials."""
+    from ..ocean import OCEAN_PROP
+
+    remove_planet_chunks(uid)
+    oceans = [o for o in bpy.data.objects if o.get(OCEAN_PROP) == uid]
+    meshes = [o.data for o in oceans if o.data is not None and o.data.users <= 1]
+    materials = [m for m in bpy.data.materials if m.get(UID_PROP) == uid]
+    if oceans or meshes or materials:
+        bpy.data.batch_remove(oceans + meshes + materials)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 
-from ..core.attributes import surface_height
+from ..core.attributes import surface_height, surface_slope
 from ..core.regions import merge_meshes
 from .mesh_writer import fill_mesh
 from .region_objects import chunk_collection, region_object, region_objects, remove_objects
@@ -13,6 +13,9 @@ from .region_objects import chunk_collection, region_object, region_objects, rem
 def write_regions(planet_obj, stream, touched: set, deadline: float | None = None) -> set:
     """Rewrite the touched regions (all of them after a reset); returns the ones left for later when
     the deadline (a perf_counter time) passed."""
+    from .. import ocean
+
+    ocean.update_ocean(planet_obj)
     if not touched and not stream.rewrite_all:
         return set()
     existing = region_objects(stream.uid)
@@ -39,15 +42,16 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
         obj = region_object(planet_obj, collection, region, existing)
         origin = region.origin(planet.voxel_size)
         pos, nrm, tri = merge_meshes([stream.chunks[k] for k in sorted(wanted[region])], origin)
-        fill_mesh(obj.data, pos, nrm, tri, {"height": surface_height(pos, origin, planet)})
-        _assign_material(obj)
+        fill_mesh(obj.data, pos, nrm, tri, {"height": surface_height(pos, origin, planet),
+                                            "slope": surface_slope(pos, nrm, origin)})
+        _assign_material(planet_obj, obj)
     return left
 
 
-def _assign_material(obj) -> None:
+def _assign_material(planet_obj, obj) -> None:
     from .. import material
 
-    mat = material.planet_material()
+    mat = material.surface_material(planet_obj)
     if not obj.data.materials:
         obj.data.materials.append(mat)
     elif obj.data.materials[0] != mat:

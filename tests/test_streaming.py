@@ -70,8 +70,8 @@ def test_refresh_builds_exactly_the_planned_chunks(scene, installed, bpy_session
     objects = chunk_objects(bpy, obj)
     assert 0 < len(objects) <= 1000
     assert sum(len(o.data.polygons) for o in objects) == stream.triangles > 1000
-    assert all(o.parent == obj and o.data.materials[0].name == "Voxel Planet" for o in objects)
-    assert all("height" in o.data.attributes for o in objects)
+    assert all(o.parent == obj and o.data.materials[0].name == f"{obj.name} Surface" for o in objects)
+    assert all("height" in o.data.attributes and "slope" in o.data.attributes for o in objects)
 
 
 def test_camera_move_rewrites_only_the_regions_the_diff_touches(scene, installed, bpy_session):
@@ -156,7 +156,7 @@ def test_changing_voxel_size_keeps_every_chunk_on_the_planet(scene, installed, b
 
 def test_deleting_the_planet_removes_its_chunks_and_leaves_no_orphans(scene, installed, bpy_session):
     bpy = bpy_session
-    obj = make_planet(bpy)
+    obj = make_planet(bpy, ocean=True)
     make_camera(bpy, (0, 0, 400))
     bpy.ops.planet.refresh()
     uid = obj.planet.uid
@@ -166,6 +166,7 @@ def test_deleting_the_planet_removes_its_chunks_and_leaves_no_orphans(scene, ins
     assert not [o for o in bpy.data.objects if o.get("voxel_planet_uid") == uid]
     assert not [c for c in bpy.data.collections if c.get("voxel_planet_uid") == uid]
     assert not orphan_meshes(bpy)
+    assert not [m for m in bpy.data.materials if m.get("voxel_planet_uid") == uid]
     assert ext(installed, "streaming.stream").existing_stream(uid) is None
 
 

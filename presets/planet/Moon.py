@@ -1,0 +1,23 @@
+import bpy
+
+planet = bpy.context.active_object.planet
+
+planet.radius = 1700.0
+planet.voxel_size = 8.0
+planet.seed = 17
+planet.frequency = 0.0033333333333333335
+planet.amplitude = 70.0
+planet.octaves = 7
+planet.lacunarity = 2.1
+planet.persistence = 0.55
+planet.min_height = 0.0
+planet.continents = False
+planet.ridges = False
+planet.warp = False
+planet.terraces = False
+planet.caves = False
+planet.gradient = 'MOON'
+planet.ocean = False
+planet.ocean_level = 0.0
+planet.ocean_color = (0.02, 0.1, 0.22, 1.0)
+planet.ocean_emission = 0.0

@@ -1,0 +1,164 @@
+"""The artist's side: presets with distinct looks, a gradient that recolours without regenerating,
+the ocean, and panels that draw."""
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from test_streaming import chunk_objects, ext, make_camera, make_planet, mesh_digest
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+from tools.render_presets import PRESETS, preset_file, render_preset  # noqa: E402
+
+
+def planet_pixels(path):
+    from PIL import Image
+
+    rgb = np.asarray(Image.open(path).convert("RGB"), dtype=np.float64) / 255.0
+    lit = rgb.sum(axis=2) > 0.06  # the planet: everything brighter than the black background
+    return rgb[lit]
+
+
+def chroma(rgb):
+    rgb = np.atleast_2d(rgb)
+    return rgb / np.maximum(rgb.sum(axis=1, keepdims=True), 1e-6)
+
+
+@pytest.fixture(scope="module")
+def preset_renders(installed, bpy_session, tmp_path_factory):
+    import bpy
+
+    material = ext(installed, "material")
+    out = tmp_path_factory.mktemp("presets")
+    renders = Renders()
+    for name in PRESETS:
+        path = out / f"{name}.png"
+        planet = render_preset(name, path, size=128, samples=4)
+        props = planet.planet
+        renders[name] = (planet_pixels(path), props.gradient, tuple(props.ocean_color)[:3] if props.ocean else None)
+        material.set_gradient(material.surface_material(planet), [(0.0, (0.03, 0.8, 0.03, 1.0))])
+        bpy.context.scene.render.filepath = str(out / f"{name} green.png")
+        bpy.ops.render.render(write_still=True)
+        renders.green[name] = planet_pixels(out / f"{name} green.png")
+    return renders
+
+
+class Renders(dict):
+    def __init__(self):
+        super().__init__()
+        self.green = {}
+
+
+def test_shipped_presets_are_installed_for_the_preset_menu(installed, bpy_session):
+    for name in PRESETS:
+        assert preset_file(name).is_file()
+
+
+def test_each_preset_renders_a_distinct_look_from_its_own_gradient(preset_renders):
+    means = {name: pixels.mean(axis=0) for name, (pixels, _, _) in preset_renders.items()}
+    for name, (pixels, _, _) in preset_renders.items():
+        assert len(pixels) > 128 * 128 * 0.15, name  # the planet fills a good part of the frame
+    names = list(means)
+    for i, a in enumerate(names):
+        for b in names[i + 1 :]:
+            assert np.abs(means[a] - means[b]).max() > 0.05, (a, b, means[a], means[b])
+    # The colours come from the gradient: re-rendered with an all-green ramp (nothing regenerated), every
+    # preset turns green where its land shows.
+    for name, (pixels, _, _) in preset_renders.items():
+        green = preset_renders.green[name]
+        shift = np.median(chroma(green)[:, 1]) - np.median(chroma(pixels)[:, 1])
+        assert shift > 0.1, (name, shift)  # Earth-like the least: its ocean covers half of it
+
+
+def test_editing_the_gradient_and_ocean_leaves_meshes_untouched(scene, installed, bpy_session):
+    bpy = bpy_session
+    material = ext(installed, "material")
+    obj = make_planet(bpy)
+    make_camera(bpy, (0, 0, 450))
+    bpy.ops.planet.refresh()
+    stream = ext(installed, "streaming.stream").existing_stream(obj.planet.uid)
+    meshes_before = dict(stream.chunks)
+    digest = mesh_digest(chunk_objects(bpy, obj))
+    mat = material.surface_material(obj)
+    ramp = material.gradient_node(mat).color_ramp
+    ramp.elements[0].color = (1, 0, 0, 1)
+    mat.node_tree.nodes[material.HEIGHT_RANGE].inputs["From Max"].default_value = 0.5
+    obj.planet.gradient = "LAVA"
+    obj.planet.ocean = True
+    obj.planet.ocean_level = 5.0
+    bpy.context.view_layer.update()
+    assert mesh_digest(chunk_objects(bpy, obj)) == digest
+    assert stream.chunks == meshes_before  # same mesh objects: nothing was regenerated
+    assert tuple(ramp.elements[0].color)[:3] == pytest.approx((0.90, 0.25, 0.02), abs=1e-3)  # LAVA stops
+    ocean = ext(installed, "ocean").ocean_object(obj)
+    assert ocean is not None and ocean.scale[0] == pytest.approx(305.0)
+    obj.planet.ocean = False
+    assert ext(installed, "ocean").ocean_object(obj) is None
+    assert not [m for m in bpy.data.meshes if m.users == 0]
+
+
+def test_saving_a_user_preset(scene, installed, bpy_session):
+    bpy = bpy_session
+    make_planet(bpy, seed=4242)
+    assert bpy.ops.planet.preset_add(name="My World") == {"FINISHED"}
+    saved = list(preset_file("My World").parent.glob("My*World.py"))  # Blender may clean up the name
+    assert len(saved) == 1
+    text = saved[0].read_text()
+    assert "planet.seed = 4242" in text and "planet.caves" in text
+
+
+class Recorder:
+    """A stand-in for bpy's UILayout that checks every property and operator a panel names."""
+
+    def __init__(self, bpy):
+        self.bpy, self.calls = bpy, []
+
+    def _sub(self, *args, **kwargs):
+        return self
+
+    row = column = box = split = _sub
+
+    def prop(self, data, name, **kwargs):
+        assert name in data.bl_rna.properties, f"{type(data).__name__} has no property {name}"
+        self.calls.append(("prop", name))
+
+    def operator(self, idname, **kwargs):
+        category, name = idname.split(".")
+        assert getattr(getattr(self.bpy.ops, category), name).get_rna_type(), idname
+        self.calls.append(("operator", idname))
+        return type("Props", (), {})()
+
+    def menu(self, idname, **kwargs):
+        assert hasattr(self.bpy.types, idname), idname
+        self.calls.append(("menu", idname))
+
+    def label(self, **kwargs):
+        self.calls.append(("label", kwargs.get("text", "")))
+
+    def template_color_ramp(self, data, name, **kwargs):
+        assert name in data.bl_rna.properties
+        self.calls.append(("ramp", name))
+
+
+def test_every_panel_draws(scene, installed, bpy_session):
+    bpy = bpy_session
+    panels = sys.modules[f"{installed.__name__}.panels"]
+    obj = make_planet(bpy)
+    make_camera(bpy, (0, 0, 450))
+    bpy.ops.planet.refresh()
+    drawn = set()
+    for cls in panels.classes:
+        if not cls.poll(bpy.context):
+            continue
+        fake = type("Panel", (), {})()
+        fake.layout = Recorder(bpy)
+        cls.draw(fake, bpy.context)
+        assert fake.layout.calls, cls.__name__
+        drawn.add(cls.__name__)
+    assert {"VIEW3D_PT_planet", "VIEW3D_PT_planet_gradient", "OBJECT_PT_planet_layers"} <= drawn
+    assert len(drawn) == 10
+    obj.select_set(False)
+    bpy.context.view_layer.objects.active = None
+    assert panels.VIEW3D_PT_planet_add.poll(bpy.context)
