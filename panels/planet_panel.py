@@ -93,12 +93,20 @@ def draw_lod(layout, obj) -> None:
         col.prop(obj.planet, name)
 
 
-CONTENT = (  # (suffix, label, draw, parent?)
+def draw_bake(layout, obj) -> None:
+    col = layout.column(align=True)
+    col.operator("planet.bake", text="Bake What It Shows", icon="MESH_ICOSPHERE").source = "SHOWN"
+    col.operator("planet.bake", text="Bake Uniform…", icon="MESH_UVSPHERE").source = "UNIFORM"
+    col.operator("planet.bake", text="Bake Camera Path…", icon="CAMERA_DATA").source = "CAMERA_PATH"
+
+
+CONTENT = (  # (suffix, label, draw)
     ("", "Voxel Planet", draw_planet),
     ("_noise", "Noise", draw_noise),
     ("_layers", "Terrain Layers", draw_layers),
     ("_gradient", "Gradient", draw_gradient),
     ("_lod", "Level of Detail", draw_lod),
+    ("_bake", "Bake", draw_bake),
 )
 
 
@@ -116,7 +124,7 @@ def _make(prefix: str, space: str, region: str, extra: dict):
         }
         if suffix:
             attrs["bl_parent_id"] = f"{prefix}_PT_planet"
-            attrs["bl_options"] = {"DEFAULT_CLOSED"} if suffix == "_layers" else set()
+            attrs["bl_options"] = {"DEFAULT_CLOSED"} if suffix in ("_layers", "_bake") else set()
         classes.append(type(attrs["bl_idname"], (bpy.types.Panel,), attrs))
     return classes
 

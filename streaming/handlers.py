@@ -3,6 +3,8 @@ and deleted planets. All run on the main thread."""
 
 from __future__ import annotations
 
+import contextlib
+
 import bpy
 from bpy.app.handlers import persistent
 
@@ -14,6 +16,7 @@ from .region_objects import UID_PROP, remove_planet_data
 from .stream import all_streams, forget, forget_all
 
 _animation_render = False  # an animation render is running: frame_change_post builds each frame
+_suspended = 0  # > 0 while an operator steps through frames only to read the camera
 _object_count = -1  # len(bpy.data.objects) at the last orphan scan
 
 
@@ -36,12 +39,25 @@ def on_frame_change(scene, depsgraph=None):
     # render that is the render depsgraph, the only place the camera is already at this frame (it
     # runs after render_pre and before the frame renders).
     global _animation_render
+    if _suspended:
+        return
     rendering = depsgraph is not None and depsgraph.mode == "RENDER"
     _animation_render = _animation_render or rendering
     if bpy.app.background or rendering:
         _complete_for_frame(scene, depsgraph)
     elif live.live_planets(scene):
         live.ensure_timer()
+
+
+@contextlib.contextmanager
+def suspended():
+    """Frame changes inside this block build nothing (a camera-path bake reads cameras only)."""
+    global _suspended
+    _suspended += 1
+    try:
+        yield
+    finally:
+        _suspended -= 1
 
 
 @persistent

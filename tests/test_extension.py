@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-PURE_PACKAGES = ("core", "lod", "gpu")
+PURE_PACKAGES = ("core", "lod", "gpu", "bake")
 FORBIDDEN = {"bpy", "bmesh", "mathutils"}
 
 
@@ -78,7 +78,8 @@ def test_dependency_rule_no_bpy_in_pure_core():
     code = (
         "import sys; sys.modules.update(bpy=None, bmesh=None, mathutils=None);"
         f"sys.path.insert(0, {str(ROOT)!r}); from tools import repo_package; repo_package.load();"
-        "import voxel_planets.core.settings, voxel_planets.lod, voxel_planets.gpu, voxel_planets.gpu.reference"
+        "import voxel_planets.core.settings, voxel_planets.lod, voxel_planets.gpu, voxel_planets.gpu.reference,"
+        " voxel_planets.bake"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
 

@@ -158,7 +158,7 @@ def test_every_panel_draws(scene, installed, bpy_session):
         assert fake.layout.calls, cls.__name__
         drawn.add(cls.__name__)
     assert {"VIEW3D_PT_planet", "VIEW3D_PT_planet_gradient", "OBJECT_PT_planet_layers"} <= drawn
-    assert len(drawn) == 10
+    assert len(drawn) == 12
     obj.select_set(False)
     bpy.context.view_layer.objects.active = None
     assert panels.VIEW3D_PT_planet_add.poll(bpy.context)

@@ -1,0 +1,8 @@
+"""Baking chunk meshes into permanent meshes, pure (no bpy): exact welding, tilings, estimates."""
+
+from .estimate import available_memory_bytes, estimate_uniform_bake
+from .tiling import refine_union, uniform_chunks
+from .weld import WeldedMesh, weld_chunks
+
+__all__ = ["WeldedMesh", "available_memory_bytes", "estimate_uniform_bake", "refine_union", "uniform_chunks",
+           "weld_chunks"]

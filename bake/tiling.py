@@ -1,0 +1,55 @@
+"""Chunk sets for baking: every chunk of one level in the surface band, and the union of several LOD
+plans (a camera path) made into one tiling without overlaps or gaps."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from ..core.chunks import ChunkKey
+from ..core.settings import PlanetSettings
+from ..lod.band import Box, band_chunks, planet_range
+from ..lod.cubes import inner_lattice_radius, outer_lattice_radius
+
+
+def uniform_chunks(planet: PlanetSettings, level: int) -> list[ChunkKey]:
+    """Every chunk of `level` that can hold surface: the whole planet at one voxel size."""
+    r_out, r_in = outer_lattice_radius(planet), inner_lattice_radius(planet)
+    lo, hi = planet_range(level, r_out)
+    _, xyz = band_chunks([Box(level, (lo,) * 3, (hi + 1,) * 3)], r_in, r_out)
+    return [ChunkKey(level, *map(int, c)) for c in xyz]
+
+
+def _in_band(key: ChunkKey, r_in: float, r_out: float) -> bool:
+    lo = [c * key.size for c in key[1:]]
+    near = sum(max(a, -(a + key.size), 0) ** 2 for a in lo) ** 0.5
+    far = sum(max(abs(a), abs(a + key.size)) ** 2 for a in lo) ** 0.5
+    return near <= r_out and far >= r_in
+
+
+def refine_union(plans: Iterable[Iterable[ChunkKey]], planet: PlanetSettings) -> frozenset[ChunkKey]:
+    """One tiling as fine everywhere as the finest plan that covered it: a chunk that contains finer
+    chunks of the union is replaced by its children (band-culled), repeatedly. No overlaps, no gaps."""
+    r_out, r_in = outer_lattice_radius(planet), inner_lattice_radius(planet)
+    keys = set()
+    for plan in plans:
+        keys |= set(plan)
+    ancestors = set()
+    for k in keys:
+        for up in range(1, 32 - k.level):
+            ancestors.add((k.level + up, k.x >> up, k.y >> up, k.z >> up))
+    todo = [k for k in keys if tuple(k) in ancestors]
+    while todo:
+        key = todo.pop()
+        if key not in keys:
+            continue
+        keys.discard(key)
+        for dx in (0, 1):
+            for dy in (0, 1):
+                for dz in (0, 1):
+                    child = ChunkKey(key.level - 1, 2 * key.x + dx, 2 * key.y + dy, 2 * key.z + dz)
+                    if child in keys or not _in_band(child, r_in, r_out):
+                        continue
+                    keys.add(child)
+                    if tuple(child) in ancestors:
+                        todo.append(child)
+    return frozenset(keys)

@@ -1,0 +1,169 @@
+"""Baking planets into permanent meshes: welded, closed, with UVs, renderable, exportable, undoable."""
+
+import time
+
+import numpy as np
+import pytest
+from test_streaming import chunk_objects, make_camera, make_planet, orphan_meshes
+
+
+def baked_objects(bpy, planet):
+    return [o for o in bpy.data.objects if o.get("voxel_planet_baked") == planet.planet.uid]
+
+
+def mesh_arrays(obj):
+    me = obj.data
+    co = np.zeros(len(me.vertices) * 3, np.float32)
+    me.vertices.foreach_get("co", co)
+    tri = np.zeros(len(me.loops), np.int32)
+    me.loops.foreach_get("vertex_index", tri)
+    return co.reshape(-1, 3).astype(np.float64), tri.reshape(-1, 3)
+
+
+def edges_of(tri):
+    e = np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]]), axis=1)
+    return np.unique(e, axis=0, return_counts=True)
+
+
+def test_bake_what_it_shows_is_welded_outward_and_hides_the_live_planet(scene, installed, bpy_session):
+    bpy = bpy_session
+    obj = make_planet(bpy)
+    make_camera(bpy, (0, 0, 420))
+    bpy.ops.planet.refresh()
+    shown = sum(len(o.data.polygons) for o in chunk_objects(bpy, obj))
+    assert bpy.ops.planet.bake(source="SHOWN") == {"FINISHED"}
+    (baked,) = baked_objects(bpy, obj)
+    co, tri = mesh_arrays(baked)
+    assert len(tri) == shown
+    assert len(np.unique(co, axis=0)) == len(co)  # no duplicate vertex positions: the weld is exact
+    used, _ = edges_of(tri)
+    assert len(used) == len(baked.data.edges)  # no loose edges
+    a, b, c = co[tri[:, 0]], co[tri[:, 1]], co[tri[:, 2]]
+    outward = np.einsum("ij,ij->i", np.cross(b - a, c - a), (a + b + c) / 3) > 0
+    assert outward.all()  # consistent outward winding (no caves or overhangs on this planet)
+    normals = np.zeros(len(baked.data.loops) * 3, np.float32)
+    baked.data.corner_normals.foreach_get("vector", normals)
+    assert baked.data.has_custom_normals
+    assert {"height", "slope"} <= set(baked.data.attributes.keys())
+    assert baked.data.materials[0].name == f"{obj.name} Surface"
+    chunks = next(c for c in bpy.data.collections if c.get("voxel_planet_uid") == obj.planet.uid)
+    assert chunks.hide_render and chunks.hide_viewport and chunk_objects(bpy, obj)  # hidden, not deleted
+
+
+def test_uniform_bake_is_one_closed_surface(scene, installed, bpy_session):
+    bpy = bpy_session
+    obj = make_planet(bpy)
+    assert bpy.ops.planet.bake(source="UNIFORM", level=1) == {"FINISHED"}
+    (baked,) = baked_objects(bpy, obj)
+    co, tri = mesh_arrays(baked)
+    _, counts = edges_of(tri)
+    assert (counts == 2).all()  # closed and 2-manifold: no boundary edges anywhere
+    assert len(co) - len(counts) + len(tri) == 2  # a sphere
+
+
+def test_too_large_uniform_bake_is_refused_before_allocating(scene, installed, bpy_session):
+    bpy = bpy_session
+    obj = make_planet(bpy, radius=2_000_000.0, voxel_size=1.0)
+    counts = (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.collections))
+    t0 = time.perf_counter()
+    with pytest.raises(RuntimeError, match="needs about .* GB"):
+        bpy.ops.planet.bake(source="UNIFORM", level=0)
+    assert time.perf_counter() - t0 < 2.0  # refused from the estimate, nothing generated
+    assert (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.collections)) == counts
+    assert not baked_objects(bpy, obj)
+
+
+def test_camera_path_bake_covers_every_frame_without_overlaps(scene, installed, bpy_session):
+    bpy = bpy_session
+    import sys
+
+    lod = sys.modules[[m for m in sys.modules if m.endswith("voxel_planets.lod")][-1]]
+    obj = make_planet(bpy)
+    cam = make_camera(bpy, (0, 0, 340))
+    cam.keyframe_insert("location", frame=1)
+    cam.location = (340, 0, 0)
+    cam.keyframe_insert("location", frame=11)
+    assert bpy.ops.planet.bake(source="CAMERA_PATH", frame_start=1, frame_end=11, frame_step=5,
+                               split_levels=True) == {"FINISHED"}
+    baked = baked_objects(bpy, obj)
+    assert len(baked) >= 2  # several levels
+    planet, lod_settings = obj.planet.to_settings()
+    finest = min(k.level for k in lod.plan((340.0, 0.0, 0.0), planet, lod_settings))
+    assert any(o.name.endswith(f"L{finest}") for o in baked)
+    assert bpy.context.scene.frame_current == 1
+
+
+def test_uv_unwrap_packs_charts_without_overlap(scene, installed, bpy_session):
+    bpy = bpy_session
+    obj = make_planet(bpy, radius=120.0, voxel_size=6.0, amplitude=15.0)
+    assert bpy.ops.planet.bake(source="UNIFORM", level=0, uvs=True) == {"FINISHED"}
+    (baked,) = baked_objects(bpy, obj)
+    me = baked.data
+    uv = np.zeros(len(me.loops) * 2, np.float32)
+    me.uv_layers[0].data.foreach_get("uv", uv)
+    uv = uv.reshape(-1, 3, 2).astype(np.float64)
+    assert uv.min() >= 0 and uv.max() <= 1
+    # Rasterise every triangle's interior at 512^2 pixel centres: no pixel may belong to two charts.
+    n = 512
+    hits = np.zeros((n, n), np.int32)
+    for t in uv * n:
+        lo, hi = np.floor(t.min(0)).astype(int), np.ceil(t.max(0)).astype(int)
+        xs, ys = np.meshgrid(np.arange(lo[0], hi[0]) + 0.5, np.arange(lo[1], hi[1]) + 0.5)
+        p = np.stack([xs.ravel(), ys.ravel()], 1)
+        a, b, c = t
+        d = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
+        if abs(d) < 1e-12:
+            continue
+        w1 = ((p[:, 0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (p[:, 1] - a[1])) / d
+        w2 = ((b[0] - a[0]) * (p[:, 1] - a[1]) - (p[:, 0] - a[0]) * (b[1] - a[1])) / d
+        inside = (w1 > 1e-6) & (w2 > 1e-6) & (w1 + w2 < 1 - 1e-6)
+        px = p[inside].astype(int)
+        np.add.at(hits, (px[:, 1].clip(0, n - 1), px[:, 0].clip(0, n - 1)), 1)
+    assert hits.max() <= 1 and (hits > 0).mean() > 0.2
+
+
+def test_baked_planet_renders_and_round_trips_through_gltf(scene, installed, bpy_session, tmp_path):
+    bpy = bpy_session
+    obj = make_planet(bpy)
+    cam = make_camera(bpy, (0, -900, 0))
+    cam.rotation_euler = (np.pi / 2, 0, 0)
+    sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
+    sun.rotation_euler = (np.pi / 2, 0, 0)
+    bpy.context.scene.collection.objects.link(sun)
+    assert bpy.ops.planet.bake(source="UNIFORM", level=1) == {"FINISHED"}
+    (baked,) = baked_objects(bpy, obj)
+    scene = bpy.context.scene
+    scene.render.engine = "CYCLES"
+    scene.cycles.samples = 2
+    scene.render.resolution_x = scene.render.resolution_y = 96
+    scene.render.filepath = str(tmp_path / "baked.png")
+    bpy.ops.render.render(write_still=True)
+    from PIL import Image
+
+    rgb = np.asarray(Image.open(tmp_path / "baked.png").convert("RGB"), np.float64)
+    lit = rgb.sum(axis=2) > 10
+    assert lit[40:56, 40:56].all() and not lit[:4, :4].any()  # the planet in the middle, sky in the corner
+    triangles = len(baked.data.polygons)
+    for o in bpy.context.view_layer.objects:
+        o.select_set(o == baked)
+    bpy.ops.export_scene.gltf(filepath=str(tmp_path / "planet.glb"), use_selection=True)
+    bpy.ops.wm.read_homefile(use_empty=True)
+    bpy.ops.import_scene.gltf(filepath=str(tmp_path / "planet.glb"))
+    imported = [o for o in bpy.data.objects if o.type == "MESH"]
+    assert sum(len(o.data.polygons) for o in imported) == triangles
+
+
+def test_bake_is_undone_cleanly(scene, installed, bpy_session):
+    bpy = bpy_session
+    make_planet(bpy)
+    make_camera(bpy, (0, 0, 420))
+    bpy.ops.planet.refresh()
+    bpy.ops.ed.undo_push(message="before bake")
+    names = {o.name for o in bpy.data.objects}
+    bpy.ops.planet.bake("EXEC_DEFAULT", True, source="SHOWN")  # True: push an undo step, as the UI does
+    assert {o.name for o in bpy.data.objects} != names
+    bpy.ops.ed.undo()
+    assert {o.name for o in bpy.data.objects} == names
+    assert not [c for c in bpy.data.collections if c.get("voxel_planet_baked")]
+    chunks = next(c for c in bpy.data.collections if c.get("voxel_planet_uid"))
+    assert not chunks.hide_render and not orphan_meshes(bpy)
