@@ -5,7 +5,7 @@ from ..bake import available_memory_bytes, estimate_uniform_bake, refine_union, 
 from ..gpu.api import shared_worker
 from ..lod import plan as pure_plan
 from ..streaming import handlers
-from ..streaming.bake_writer import baked_collection, write_baked
+from ..streaming.bake_writer import bake_base_colour, baked_collection, write_baked
 from ..streaming.refresh import is_planet
 from ..streaming.region_objects import chunk_collection
 from ..streaming.stream import existing_stream
@@ -34,6 +34,9 @@ class PLANET_OT_bake(bpy.types.Operator):
     frame_step: IntProperty(name="Step", default=5, min=1)
     uvs: BoolProperty(name="UVs", description="Unwrap with xatlas (charts packed into 0-1) for export",
                       default=False)
+    bake_image: BoolProperty(name="Bake Colour to Image", description="With UVs: Cycles-bake the base colour "
+                             "into a packed image, for game engines", default=False)
+    image_size: IntProperty(name="Image Size", default=1024, min=64, max=16384)
 
     @classmethod
     def poll(cls, context):
@@ -63,6 +66,10 @@ class PLANET_OT_bake(bpy.types.Operator):
         if self.source != "UNIFORM":
             layout.prop(self, "split_levels")
         layout.prop(self, "uvs")
+        if self.uvs:
+            layout.prop(self, "bake_image")
+            if self.bake_image:
+                layout.prop(self, "image_size")
 
     def execute(self, context):
         obj = context.active_object
@@ -100,7 +107,9 @@ class PLANET_OT_bake(bpy.types.Operator):
         for level, group in sorted(groups.items(), key=lambda kv: -1 if kv[0] is None else kv[0]):
             welded = weld_chunks(group)
             name = f"{obj.name} Baked" if level is None else f"{obj.name} Baked L{level}"
-            write_baked(obj, collection, name, welded, planet, self.uvs)
+            baked = write_baked(obj, collection, name, welded, planet, self.uvs)
+            if self.uvs and self.bake_image:
+                bake_base_colour(context, baked, self.image_size)
             triangles += welded.triangle_count
         obj.planet.live = False
         chunks = chunk_collection(obj, create=False)

@@ -44,3 +44,35 @@ def write_baked(planet_obj, collection, name: str, welded, planet, uvs: bool) ->
     obj.parent = planet_obj
     collection.objects.link(obj)
     return obj
+
+
+def bake_base_colour(context, obj, size: int, samples: int = 4) -> bpy.types.Image:
+    """Cycles-bake the object's base colour into a new image through its UVs, for export. The object
+    gets its own copy of the material with the image wired in, so the live planet is untouched."""
+    scene = context.scene
+    mat = obj.data.materials[0].copy()
+    mat.name = f"{obj.name} Material"
+    obj.data.materials[0] = mat
+    image = bpy.data.images.new(f"{obj.name} Base Color", size, size)
+    nodes = mat.node_tree.nodes
+    node = nodes.new("ShaderNodeTexImage")
+    node.image = image
+    nodes.active = node  # Cycles bakes into the active image node
+    engine, old_samples = scene.render.engine, scene.cycles.samples
+    scene.render.engine, scene.cycles.samples = "CYCLES", samples
+    selected = [o for o in context.view_layer.objects if o.select_get()]
+    active = context.view_layer.objects.active
+    try:
+        for o in selected:
+            o.select_set(False)
+        obj.select_set(True)
+        context.view_layer.objects.active = obj
+        bpy.ops.object.bake(type="DIFFUSE", pass_filter={"COLOR"}, margin=4)
+    finally:
+        obj.select_set(False)
+        for o in selected:
+            o.select_set(True)
+        context.view_layer.objects.active = active
+        scene.render.engine, scene.cycles.samples = engine, old_samples
+    image.pack()
+    return image

@@ -167,3 +167,19 @@ def test_bake_is_undone_cleanly(scene, installed, bpy_session):
     assert not [c for c in bpy.data.collections if c.get("voxel_planet_baked")]
     chunks = next(c for c in bpy.data.collections if c.get("voxel_planet_uid"))
     assert not chunks.hide_render and not orphan_meshes(bpy)
+
+
+def test_base_colour_bakes_into_an_image_through_the_uvs(scene, installed, bpy_session):
+    bpy = bpy_session
+    obj = make_planet(bpy, radius=120.0, voxel_size=6.0, amplitude=15.0)
+    obj.planet.gradient = "DESERT"
+    assert bpy.ops.planet.bake(source="UNIFORM", level=0, uvs=True, bake_image=True, image_size=128) == {"FINISHED"}
+    (baked,) = baked_objects(bpy, obj)
+    image = next(n.image for n in baked.data.materials[0].node_tree.nodes if n.type == "TEX_IMAGE")
+    px = np.array(image.pixels[:]).reshape(-1, 4)[:, :3]
+    filled = px.sum(axis=1) > 0.05
+    assert filled.mean() > 0.2 and image.packed_file is not None
+    colour = px[filled].mean(axis=0)
+    assert colour[0] > colour[2]  # desert tones: warm, from the gradient
+    surface = bpy.data.materials[f"{obj.name} Surface"]  # the live planet's material is untouched
+    assert baked.data.materials[0] != surface and not [n for n in surface.node_tree.nodes if n.type == "TEX_IMAGE"]
