@@ -128,10 +128,11 @@ class PlanetProperties(bpy.types.PropertyGroup):
         items=[("EARTH", "Earth", ""), ("MOON", "Moon", ""), ("ICE", "Ice", ""), ("DESERT", "Desert", ""),
                ("LAVA", "Lava", ""), ("CUSTOM", "Custom", "Keep the ramp as edited")],
         default="EARTH", update=_look_changed)
-    ocean: BoolProperty(name="Ocean", description="A water sphere at sea level", default=False,
+    ocean: BoolProperty(name="Ocean", description="A water sphere at sea level", default=True,
                         update=_look_changed)
-    ocean_level: FloatProperty(name="Sea Level", description="Ocean surface above the planet radius",
-                               default=0.0, unit="LENGTH", update=_look_changed)
+    ocean_level: FloatProperty(name="Sea Level", description="Ocean surface above the planet radius (just "
+                               "above it by default, so flat lowlands are under water, not level with it)",
+                               default=2.0, unit="LENGTH", update=_look_changed)
     ocean_color: bpy.props.FloatVectorProperty(name="Water", description="Colour of the water",
                                                subtype="COLOR", size=4, min=0.0, max=1.0,
                                                default=(0.02, 0.10, 0.22, 1.0), update=_look_changed)
