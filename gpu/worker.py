@@ -64,6 +64,7 @@ class ChunkWorker:
         self._jobs: queue.Queue = queue.Queue()
         self._results: queue.Queue = queue.Queue()
         self._cancelled: set[int] = set()
+        self._held: list[BatchResult] = []  # other jobs' results that a synchronous generate() read past
         self._lock = threading.Lock()
         self._ids = itertools.count(1)
         self._ready = threading.Event()
@@ -140,11 +141,15 @@ class ChunkWorker:
     def poll(self) -> list[BatchResult]:
         """Finished batches so far, without waiting; results of cancelled jobs are left out."""
         out = []
+        held, self._held = self._held, []
+        pending = iter(held)
         while True:
-            try:
-                result = self._results.get_nowait()
-            except queue.Empty:
-                return out
+            result = next(pending, None)
+            if result is None:
+                try:
+                    result = self._results.get_nowait()
+                except queue.Empty:
+                    return out
             with self._lock:
                 if result.job_id in self._cancelled:
                     if result.done:
@@ -166,7 +171,8 @@ class ChunkWorker:
                 self.cancel(job_id)
                 raise TimeoutError("chunk generation timed out") from None
             if result.job_id != job_id:
-                continue  # a job submitted before this synchronous call; its caller no longer waits
+                self._held.append(result)  # another job's (a live planet's): poll() hands it on
+                continue
             if result.error:
                 raise RuntimeError(result.error)
             meshes.extend(result.meshes)

@@ -227,3 +227,15 @@ def test_worker_survives_a_failing_job():
         with pytest.raises(RuntimeError, match="int32 lattice"):
             worker.generate([too_far], NOISY)
         assert worker.running and worker.generate(surface_keys(NOISY, 2), NOISY)
+
+
+def test_synchronous_generate_keeps_other_jobs_results_for_poll():
+    keys = surface_keys(NOISY, 1)
+    with ChunkWorker("gpu", GeneratorSettings(batch_chunks=8)) as worker:
+        live_job = worker.submit(keys, NOISY, tag="live planet")
+        assert len(worker.generate(keys[:3], NOISY)) == 3  # reads past the live job's batches
+        results = []
+        while not any(r.done for r in results):
+            results.extend(r for r in worker.poll() if r.job_id == live_job)
+            threading.Event().wait(0.01)
+        assert sum(len(r.meshes) for r in results) == len(keys)
