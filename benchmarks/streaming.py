@@ -1,6 +1,6 @@
 """Streaming cost in a full scene: write a batch of 200 chunks into a scene that already holds the
-meshes of 4,000 chunks, against a raw attribute-API fill of the same triangles into one fresh mesh,
-side by side in one run.
+meshes of 4,000 chunks, against a raw attribute-API fill of the same mesh data (triangles, normals,
+height and slope) into one fresh mesh, side by side in one run.
 
 Usage: .venv/bin/python benchmarks/streaming.py   (last line: JSON)
 """
@@ -66,14 +66,27 @@ def main() -> None:
     writer.write_regions(obj, stream, stream.arrive(bg_meshes))
     objects_before = len(bpy.data.objects)
 
+    import cProfile
+    import pstats
+
+    profile = cProfile.Profile() if "--profile" in sys.argv else None
     t0 = time.perf_counter()
+    if profile:
+        profile.enable()
     writer.write_regions(obj, stream, stream.arrive(batch_meshes))
     stream_s = time.perf_counter() - t0
+    if profile:
+        profile.disable()
+        pstats.Stats(profile).sort_stats("tottime").print_stats(12)
 
-    merged = regions.merge_meshes(batch_meshes, np.zeros(3))
+    # The same mesh data in one fresh mesh: positions, triangles, normals and the two float attributes.
+    attributes = sys.modules[f"{ext.__name__}.core.attributes"]
+    pos, nrm, tri = regions.merge_meshes(batch_meshes, np.zeros(3))
+    floats = {"height": attributes.surface_height(pos, np.zeros(3), planet),
+              "slope": attributes.surface_slope(pos, nrm, np.zeros(3))}
     raw = bpy.data.meshes.new("raw fill")
     t0 = time.perf_counter()
-    mesh_writer.fill_mesh(raw, *merged)
+    mesh_writer.fill_mesh(raw, pos, nrm, tri, floats)
     raw_fill_s = time.perf_counter() - t0
 
     triangles = int(sum(m.triangle_count for m in batch_meshes))

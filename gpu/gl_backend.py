@@ -22,7 +22,7 @@ from . import mc_tables as mc
 from . import native_gl
 from .layout import FLOATS_PER_VERTEX, GRID, GRID_POINTS, GRID_ROWS, ROWS, SAMPLE_COUNT
 from .mesh import ChunkMesh
-from .noise_params import LAYER_FIELDS, noise_params
+from .noise_params import LAYER_FIELDS, NoiseParams, noise_params
 from .shader_source import ShaderSource
 
 PASSES = ("density", "signs", "classify", "group_offsets", "offsets", "compact", "emit_vertices", "emit_triangles")
@@ -53,9 +53,8 @@ def create_context():
         raise GlUnavailable(f"no OpenGL 4.3 compute through EGL ({first})") from exc
 
 
-def _pack_params(planet: PlanetSettings) -> bytes:
+def _pack_params(p: NoiseParams) -> bytes:
     """The Params block of params.glsl, std430."""
-    p = noise_params(planet)
     return (
         struct.pack("<dd", p.voxel_size, p.radius)
         + p.scale_fixed.astype("<i4").tobytes()
@@ -95,16 +94,16 @@ class GlBackend:
         self._programs = {}
         self._buffers: dict[str, object] = {}
         self._tables = self._params = None
+        self._density_variants: dict[int, object] = {}
+        self._layer_flags = 0
         with self.ctx:
             for name in PASSES:
-                source = ShaderSource(f"{name}.comp", {"LOCAL_SIZE": LOCAL_SIZE})
                 try:
-                    self._programs[name] = self.ctx.compute_shader(source.text)
-                except Exception as exc:
+                    self._programs[name] = self._compile(name, LAYER_FLAGS=0)
+                except GlUnavailable:
                     self._release_all()
                     self.ctx.release()
-                    raise GlUnavailable(
-                        f"{name}.comp failed to compile: {source.describe_error(str(exc))}") from exc
+                    raise
             self._tables = self.ctx.buffer(_pack_tables())
             self._params = self.ctx.buffer(reserve=1024)
         self._vertices_per_chunk = vertices_per_chunk
@@ -112,6 +111,21 @@ class GlBackend:
         self.native = native_gl.load() if self.ctx.info.get("GL_VENDOR") else None
         self.last = BatchStats()
         self.profile = False  # sync after the density pass to time the stages apart (benchmarks)
+
+    def _compile(self, name: str, **defines):
+        source = ShaderSource(f"{name}.comp", {"LOCAL_SIZE": LOCAL_SIZE, **defines})
+        try:
+            return self.ctx.compute_shader(source.text)
+        except Exception as exc:
+            raise GlUnavailable(f"{name}.comp failed to compile: {source.describe_error(str(exc))}") from exc
+
+    def _density_program(self, flags: int):
+        """The density pass compiled for this combination of terrain layers (compiled on first use)."""
+        if flags == 0:
+            return self._programs["density"]
+        if flags not in self._density_variants:
+            self._density_variants[flags] = self._compile("density", LAYER_FLAGS=flags)
+        return self._density_variants[flags]
 
     # -- buffers ---------------------------------------------------------------------------------
     def _buffer(self, name: str, nbytes: int):
@@ -140,9 +154,10 @@ class GlBackend:
             if getattr(self, attr, None) is not None:
                 getattr(self, attr).release()
                 setattr(self, attr, None)
-        for prog in self._programs.values():
+        for prog in [*self._programs.values(), *self._density_variants.values()]:
             prog.release()
         self._programs.clear()
+        self._density_variants.clear()
 
     # -- generation ------------------------------------------------------------------------------
     def generate(self, keys: Sequence[ChunkKey], planet: PlanetSettings, batch_chunks: int = 64):
@@ -177,12 +192,14 @@ class GlBackend:
         return np.frombuffer(raw, dtype="<f4").reshape(len(keys), GRID, GRID, GRID).copy()
 
     def _run_density(self, n: int) -> None:
-        self._run(self._programs["density"], -(-GRID_POINTS // LOCAL_SIZE), n, 1)
+        self._run(self._density_program(self._layer_flags), -(-GRID_POINTS // LOCAL_SIZE), n, 1)
         self._barrier()
 
     def _upload(self, keys: Sequence[ChunkKey], planet: PlanetSettings) -> None:
         n = len(keys)
-        self._params.write(_pack_params(planet))
+        params = noise_params(planet)
+        self._params.write(_pack_params(params))
+        self._layer_flags = params.flags
         info = np.array([(*k.origin, k.step) for k in keys], dtype=np.int64)
         if np.abs(info).max() >= 2**31:
             raise ValueError("chunk origin outside the int32 lattice the GPU addresses")

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import os
 
 GL_DISPATCH_INDIRECT_BUFFER = 0x90EE
 GL_ALL_BARRIER_BITS = 0xFFFFFFFF
@@ -52,6 +53,8 @@ class NativeGL:
 
 
 def load() -> NativeGL | None:
+    if os.environ.get("VOXEL_PLANETS_NATIVE_GL", "1") == "0":  # diagnostics: moderngl's own calls only
+        return None
     try:
         return NativeGL()
     except (OSError, AttributeError):

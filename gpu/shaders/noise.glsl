@@ -93,38 +93,55 @@ float smooth_step(float e0, float e1, float x) {  // written out, as gpu/referen
 }
 
 // Signed density at an integer lattice point (level-0 voxels); negative inside. The layers follow
-// gpu/reference_density.py density() line for line.
+// gpu/reference_density.py density() line for line. LAYER_FLAGS (a #define, one compiled variant per
+// combination of layers) leaves the code of disabled layers out: a plain planet runs the plain loop.
 float planet_density(ivec3 lattice) {
     precise dvec3 p = dvec3(lattice) * voxel_size;
     float sphere = float(sqrt(p.x * p.x + p.y * p.y + p.z * p.z) - radius);
-    vec3 warp = vec3(0.0);
-    if ((flags & FLAG_WARP) != 0) {
-        for (int i = 0; i < 3; ++i) warp[i] = noise_at(lattice, WARP, seeds[SEED_WARP + i], vec3(0.0));
-        warp *= warp_voxels;
-    }
+#if (LAYER_FLAGS & 4)
+    vec3 warp;
+    for (int i = 0; i < 3; ++i) warp[i] = noise_at(lattice, WARP, seeds[SEED_WARP + i], vec3(0.0));
+    warp *= warp_voxels;
+#endif
     precise float fbm = fbm_base;
+#if (LAYER_FLAGS & 2)
     precise float ridge = 0.0;
+#endif
     for (int o = 0; o < octaves; ++o) {
+#if (LAYER_FLAGS & 4)
         float n = noise_at(lattice, o, seeds[o], warp);
+#else
+        ivec3 anchor;
+        vec3 frac;
+        split_fixed(lattice, o, anchor, frac);
+        float n = simplex3(anchor, frac, seeds[o]);
+#endif
         fbm += weights[o] * (0.5 + 0.5 * n);
+#if (LAYER_FLAGS & 2)
         float r = 1.0 - abs(n);
         ridge += weights[o] * (r * r);
+#endif
     }
-    precise float elevation = amplitude * max(0.0, fbm - min_height);
-    if ((flags & FLAG_RIDGES) != 0) elevation = elevation + ridge_height * ridge;
-    if ((flags & FLAG_CONTINENTS) != 0) {
-        float c = noise_at(lattice, CONTINENT, seeds[SEED_CONTINENT], vec3(0.0));
-        float land = smooth_step(continent_threshold - 0.15, continent_threshold + 0.15, c);
-        elevation = land * elevation - (1.0 - land) * ocean_depth;
-    }
-    if ((flags & FLAG_TERRACES) != 0 && elevation > 0.0) {
+    float elevation = amplitude * max(0.0, fbm - min_height);
+#if (LAYER_FLAGS & 2)
+    elevation = elevation + ridge_height * ridge;
+#endif
+#if (LAYER_FLAGS & 1)
+    float c = noise_at(lattice, CONTINENT, seeds[SEED_CONTINENT], vec3(0.0));
+    float land = smooth_step(continent_threshold - 0.15, continent_threshold + 0.15, c);
+    elevation = land * elevation - (1.0 - land) * ocean_depth;
+#endif
+#if (LAYER_FLAGS & 8)
+    if (elevation > 0.0) {
         precise float t = elevation / terrace_step;
         float whole = floor(t);
         precise float k = clamp((t - whole - 1.0 + terrace_sharpness) / terrace_sharpness, 0.0, 1.0);
         elevation = terrace_step * (whole + k * k * (3.0 - 2.0 * k));
     }
-    precise float d = sphere - elevation;
-    if ((flags & FLAG_CAVES) != 0 && -d > cave_depth_min) {
+#endif
+    float d = sphere - elevation;
+#if (LAYER_FLAGS & 16)
+    if (-d > cave_depth_min) {
         float depth = -d;
         float ramp = 0.25 * (cave_depth_max - cave_depth_min);
         float fade = smooth_step(cave_depth_min, cave_depth_min + ramp, depth)
@@ -138,5 +155,6 @@ float planet_density(ivec3 lattice) {
         precise float cave = fade * ((cave_thickness - tunnel) * cave_reach) - (1.0 - fade) * floor_;
         d = max(d, cave);
     }
+#endif
     return d;
 }

@@ -15,7 +15,7 @@ layout(std430, binding = 0) readonly buffer Params {
     float amplitude;
     float min_height;
     int octaves;
-    int flags;  // FLAG_* below
+    int flags;  // the layer bit mask; the shader is compiled per mask (LAYER_FLAGS), see noise.glsl
     float continent_threshold;
     float ocean_depth;
     float ridge_height;
@@ -30,4 +30,4 @@ layout(std430, binding = 0) readonly buffer Params {
 
 const int CONTINENT = 16, WARP = 17, CAVE = 18;
 const int SEED_CONTINENT = 16, SEED_WARP = 17, SEED_CAVE = 20;
-const int FLAG_CONTINENTS = 1, FLAG_RIDGES = 2, FLAG_WARP = 4, FLAG_TERRACES = 8, FLAG_CAVES = 16;
+// Layer bits (gpu/noise_params.py FLAG_*): continents 1, ridges 2, warp 4, terraces 8, caves 16.
