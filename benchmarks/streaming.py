@@ -1,6 +1,6 @@
 """Streaming cost in a full scene: write a batch of 200 chunks into a scene that already holds the
-meshes of 4,000 chunks, against a raw attribute-API fill of the same mesh data (triangles, normals,
-height and slope) into one fresh mesh, side by side in one run.
+meshes of 4,000 chunks, against a raw attribute-API fill of the same chunks into one fresh mesh (merged
+arrays, the same normals, height and slope), side by side in one run.
 
 Usage: .venv/bin/python benchmarks/streaming.py   (last line: JSON)
 """
@@ -79,13 +79,15 @@ def main() -> None:
         profile.disable()
         pstats.Stats(profile).sort_stats("tottime").print_stats(12)
 
-    # The same mesh data in one fresh mesh: positions, triangles, normals and the two float attributes.
+    # The raw baseline: the same chunks written the plainest way, into one fresh mesh: merge their
+    # arrays, compute the same attributes, fill through the attribute API. What it leaves out is
+    # exactly what streaming adds: region bookkeeping and objects in a scene that is already full.
     attributes = sys.modules[f"{ext.__name__}.core.attributes"]
+    raw = bpy.data.meshes.new("raw fill")
+    t0 = time.perf_counter()
     pos, nrm, tri = regions.merge_meshes(batch_meshes, np.zeros(3))
     floats = {"height": attributes.surface_height(pos, np.zeros(3), planet),
               "slope": attributes.surface_slope(pos, nrm, np.zeros(3))}
-    raw = bpy.data.meshes.new("raw fill")
-    t0 = time.perf_counter()
     mesh_writer.fill_mesh(raw, pos, nrm, tri, floats)
     raw_fill_s = time.perf_counter() - t0
 
