@@ -41,16 +41,26 @@ class GlUnavailable(RuntimeError):
 
 
 def create_context():
-    """A standalone headless EGL context with compute shaders, or GlUnavailable saying why not."""
+    """A standalone headless context with compute shaders, or GlUnavailable saying why not.
+
+    EGL first (Linux, including NVIDIA's headless drivers); elsewhere the platform's own standalone
+    context (WGL on Windows; macOS stops at OpenGL 4.1 and so ends in the CPU fallback).
+    """
+    import sys
+
     try:
         import moderngl
     except ImportError as exc:  # the wheel for this platform is missing
         raise GlUnavailable(f"moderngl not available ({exc})") from exc
-    try:
-        return moderngl.create_context(standalone=True, backend="egl", require=430)
-    except Exception as exc:  # noqa: BLE001 - any driver failure means "use the CPU"
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise GlUnavailable(f"no OpenGL 4.3 compute through EGL ({first})") from exc
+    attempts = [{"backend": "egl"}] + ([] if sys.platform.startswith("linux") else [{}])
+    reason = ""
+    for options in attempts:
+        try:
+            return moderngl.create_context(standalone=True, require=430, **options)
+        except Exception as exc:  # noqa: BLE001 - any driver failure means "try the next, then the CPU"
+            text = str(exc).strip()
+            reason = reason or (text.splitlines()[0] if text else type(exc).__name__)
+    raise GlUnavailable(f"no OpenGL 4.3 compute ({reason})")
 
 
 def _pack_params(p: NoiseParams) -> bytes:

@@ -98,12 +98,34 @@ def on_undo_redo(*args):
     _remove_chunks_of_deleted_planets()
 
 
+def _give_duplicates_their_own_uid() -> None:
+    """Shift+D copies a planet with its uid: the copy gets a fresh one, so the two never share chunks."""
+    import uuid
+
+    by_uid: dict[str, list] = {}
+    for o in bpy.data.objects:
+        if is_planet(o):
+            by_uid.setdefault(o.planet.uid, []).append(o)
+    for uid, planets in by_uid.items():
+        if len(planets) < 2:
+            continue
+        owners = {o.parent for o in bpy.data.objects if o.get(UID_PROP) == uid and o.parent is not None}
+        keep = next((p for p in planets if p in owners), min(planets, key=lambda p: p.name))
+        for planet in planets:
+            if planet is not keep:
+                copied = [o for o in planet.children if o.get(UID_PROP) == uid or o.get(OCEAN_PROP) == uid]
+                if copied:
+                    bpy.data.batch_remove(copied)
+                planet.planet.uid = uuid.uuid4().hex
+
+
 def _remove_chunks_of_deleted_planets() -> None:
     global _object_count
     count = len(bpy.data.objects)
     if count == _object_count:
         return
-    _object_count = count
+    _give_duplicates_their_own_uid()
+    _object_count = count = len(bpy.data.objects)
     planets = {o.planet.uid for o in bpy.data.objects if is_planet(o)}
     orphaned = {o[UID_PROP] for o in bpy.data.objects if UID_PROP in o and o[UID_PROP] not in planets}
     orphaned |= {c[UID_PROP] for c in bpy.data.collections if UID_PROP in c and c[UID_PROP] not in planets}

@@ -418,3 +418,21 @@ def test_layer_properties_reach_the_generator(scene, installed, bpy_session):
     bpy.ops.planet.refresh()
     stream = ext(installed, "streaming.stream").existing_stream(obj.planet.uid)
     assert stream.settings == planet and stream.triangles > plain  # cave walls add surface
+
+
+def test_a_duplicated_planet_gets_its_own_identity(scene, installed, bpy_session):
+    bpy = bpy_session
+    obj = make_planet(bpy)
+    make_camera(bpy, (0, 0, 420))
+    bpy.ops.planet.refresh()
+    before = {o.name for o in chunk_objects(bpy, obj)}
+    copy = obj.copy()  # what Shift+D does: the settings, uid included, come along
+    copy.location = (2000, 0, 0)
+    bpy.context.scene.collection.objects.link(copy)
+    bpy.context.view_layer.update()
+    assert copy.planet.uid != obj.planet.uid
+    assert {o.name for o in chunk_objects(bpy, obj)} == before  # the original keeps its chunks
+    bpy.context.view_layer.objects.active = copy
+    bpy.ops.planet.refresh()
+    assert chunk_objects(bpy, copy) and not set(chunk_objects(bpy, copy)) & set(chunk_objects(bpy, obj))
+    assert all(o.parent == copy for o in chunk_objects(bpy, copy))
