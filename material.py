@@ -11,13 +11,18 @@ import bpy
 
 UID_PROP = "voxel_planet_uid"
 ROLE_PROP = "voxel_planet_material"
-DEFAULT_GRADIENT = (  # position, RGBA: beach, lowland, highland, rock, snow
-    (0.00, (0.55, 0.50, 0.34, 1.0)),
-    (0.05, (0.10, 0.26, 0.05, 1.0)),
-    (0.40, (0.24, 0.26, 0.10, 1.0)),
-    (0.65, (0.30, 0.25, 0.21, 1.0)),
-    (0.88, (0.92, 0.92, 0.95, 1.0)),
-)
+GRADIENTS = {  # (position, RGBA) stops for the built-in looks
+    "EARTH": ((0.0, (0.55, 0.50, 0.34, 1)), (0.05, (0.10, 0.26, 0.05, 1)), (0.40, (0.24, 0.26, 0.10, 1)),
+              (0.70, (0.30, 0.25, 0.21, 1)), (0.95, (0.92, 0.92, 0.95, 1))),
+    "MOON": ((0.0, (0.16, 0.16, 0.16, 1)), (0.35, (0.32, 0.32, 0.31, 1)), (0.75, (0.55, 0.55, 0.53, 1)),
+             (1.0, (0.75, 0.75, 0.73, 1))),
+    "ICE": ((0.0, (0.55, 0.70, 0.85, 1)), (0.2, (0.80, 0.88, 0.95, 1)), (0.6, (0.95, 0.97, 1.0, 1)),
+            (1.0, (1.0, 1.0, 1.0, 1))),
+    "DESERT": ((0.0, (0.70, 0.45, 0.22, 1)), (0.3, (0.80, 0.58, 0.32, 1)), (0.6, (0.62, 0.33, 0.16, 1)),
+               (1.0, (0.45, 0.22, 0.12, 1))),
+    "LAVA": ((0.0, (0.90, 0.25, 0.02, 1)), (0.08, (0.12, 0.05, 0.04, 1)), (0.5, (0.07, 0.06, 0.06, 1)),
+             (1.0, (0.18, 0.16, 0.15, 1))),
+}
 HEIGHT_RANGE, GRADIENT, SLOPE_RANGE, ROCK_MIX = "Height Range", "Height Gradient", "Slope Range", "Rock Mix"
 
 
@@ -61,10 +66,7 @@ def surface_material(planet_obj) -> bpy.types.Material:
     ramp = nodes.new("ShaderNodeValToRGB")
     ramp.name = ramp.label = GRADIENT
     ramp.location = (-600, 300)
-    from .properties import GRADIENTS
-
-    gradient = planet_obj.planet.gradient
-    set_gradient(mat, GRADIENTS.get(gradient, DEFAULT_GRADIENT))
+    set_gradient(mat, GRADIENTS.get(planet_obj.planet.gradient, GRADIENTS["EARTH"]))
     slope = nodes.new("ShaderNodeAttribute")
     slope.attribute_name, slope.location = "slope", (-1100, 0)
     slope_range = nodes.new("ShaderNodeMapRange")

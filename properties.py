@@ -8,18 +8,6 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, St
 from .core.settings import MAX_OCTAVES, LodSettings, NoiseSettings, PlanetSettings, TerrainLayers
 
 LAYER_PROPERTIES = tuple(TerrainLayers.__dataclass_fields__)
-GRADIENTS = {  # (position, RGBA) stops for the built-in looks
-    "EARTH": ((0.0, (0.55, 0.50, 0.34, 1)), (0.05, (0.10, 0.26, 0.05, 1)), (0.40, (0.24, 0.26, 0.10, 1)),
-              (0.70, (0.30, 0.25, 0.21, 1)), (0.95, (0.92, 0.92, 0.95, 1))),
-    "MOON": ((0.0, (0.16, 0.16, 0.16, 1)), (0.35, (0.32, 0.32, 0.31, 1)), (0.75, (0.55, 0.55, 0.53, 1)),
-             (1.0, (0.75, 0.75, 0.73, 1))),
-    "ICE": ((0.0, (0.55, 0.70, 0.85, 1)), (0.2, (0.80, 0.88, 0.95, 1)), (0.6, (0.95, 0.97, 1.0, 1)),
-            (1.0, (1.0, 1.0, 1.0, 1))),
-    "DESERT": ((0.0, (0.70, 0.45, 0.22, 1)), (0.3, (0.80, 0.58, 0.32, 1)), (0.6, (0.62, 0.33, 0.16, 1)),
-               (1.0, (0.45, 0.22, 0.12, 1))),
-    "LAVA": ((0.0, (0.90, 0.25, 0.02, 1)), (0.08, (0.12, 0.05, 0.04, 1)), (0.5, (0.07, 0.06, 0.06, 1)),
-             (1.0, (0.18, 0.16, 0.15, 1))),
-}
 # Every setting a preset stores (everything but the planet's identity and live state).
 PRESET_PROPERTIES = (
     "radius", "voxel_size", "seed", "frequency", "amplitude", "octaves", "lacunarity", "persistence",
@@ -39,7 +27,7 @@ def _look_changed(self, context):
 
     obj = self.id_data
     if self.gradient != "CUSTOM":
-        material.set_gradient(material.surface_material(obj), GRADIENTS[self.gradient])
+        material.set_gradient(material.surface_material(obj), material.GRADIENTS[self.gradient])
     ocean.update_ocean(obj)
 
 

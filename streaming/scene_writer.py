@@ -13,11 +13,11 @@ from .region_objects import chunk_collection, region_object, region_objects, rem
 def write_regions(planet_obj, stream, touched: set, deadline: float | None = None) -> set:
     """Rewrite the touched regions (all of them after a reset); returns the ones left for later when
     the deadline (a perf_counter time) passed."""
-    from .. import ocean
-
-    ocean.update_ocean(planet_obj)
     if not touched and not stream.rewrite_all:
         return set()
+    from .. import ocean
+
+    ocean.update_ocean(planet_obj)  # follows radius edits, which rebuild (touch) every region
     existing = region_objects(stream.uid)
     wanted = stream.by_region
     regions = set(touched)

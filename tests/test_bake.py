@@ -41,8 +41,6 @@ def test_bake_what_it_shows_is_welded_outward_and_hides_the_live_planet(scene, i
     a, b, c = co[tri[:, 0]], co[tri[:, 1]], co[tri[:, 2]]
     outward = np.einsum("ij,ij->i", np.cross(b - a, c - a), (a + b + c) / 3) > 0
     assert outward.all()  # consistent outward winding (no caves or overhangs on this planet)
-    normals = np.zeros(len(baked.data.loops) * 3, np.float32)
-    baked.data.corner_normals.foreach_get("vector", normals)
     assert baked.data.has_custom_normals
     assert {"height", "slope"} <= set(baked.data.attributes.keys())
     assert baked.data.materials[0].name == f"{obj.name} Surface"
