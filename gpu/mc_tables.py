@@ -2,7 +2,8 @@
 
 For each of the 256 corner sign patterns, the surface crosses the cube's boundary along segments, one
 or two per face. We orient every segment so the inside corners lie on its left seen from outside the
-cube, chain the segments into closed loops and fan-triangulate each loop. On a face with four crossed
+cube, chain the segments into closed loops and triangulate each loop without chords of a face
+(loop_triangulation.py). On a face with four crossed
 edges (the ambiguous case) the two inside corners are always kept apart. That decision depends only on
 the face's own four corners, so two cells sharing a face always agree on it and the surface is closed,
 unlike the classic Lorensen table whose complementary cases disagree and leave holes. Where no face is
@@ -16,6 +17,8 @@ coordinate so an edge shared by several cells is always interpolated in the same
 from __future__ import annotations
 
 import numpy as np
+
+from .loop_triangulation import triangulate_loop
 
 CORNERS = np.array(
     [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)],
@@ -75,6 +78,15 @@ def _face_segments(config: int, axis: int, side: int, ring: list[int]) -> list[t
     return segments
 
 
+def _edge_midpoint(e: int) -> np.ndarray:
+    return (CORNERS[EDGES[e][0]] + CORNERS[EDGES[e][1]]) / 2.0
+
+
+def _edges_share_face(a: int, b: int) -> bool:
+    ends = CORNERS[[*EDGES[a], *EDGES[b]]]
+    return bool(np.any(np.all(ends == ends[0], axis=0)))
+
+
 def _triangulate(config: int) -> list[tuple[int, int, int]]:
     nxt: dict[int, int] = {}
     for axis, side, ring in _FACES:
@@ -92,8 +104,7 @@ def _triangulate(config: int) -> list[tuple[int, int, int]]:
         # Loops run with the inside on their left seen from outside the cube; reversing them gives
         # counter-clockwise triangles seen from the outside region, i.e. normals along +density.
         loop.reverse()
-        for k in range(1, len(loop) - 1):
-            triangles.append((loop[0], loop[k], loop[k + 1]))
+        triangles.extend(triangulate_loop(loop, _edge_midpoint, _edges_share_face))
     return triangles
 
 

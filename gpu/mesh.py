@@ -16,6 +16,7 @@ class ChunkMesh:
     positions: float32 (V, 3), Blender units from the chunk's minimum corner.
     normals:   float32 (V, 3), unit, from the density gradient (outward).
     triangles: uint32 (T, 3), indices into positions, counter-clockwise seen from outside.
+    transitions: the 6-bit mask of faces built with Transvoxel transition cells (lod/transitions.py).
     """
 
     key: ChunkKey
@@ -23,6 +24,7 @@ class ChunkMesh:
     positions: np.ndarray
     normals: np.ndarray
     triangles: np.ndarray
+    transitions: int = 0
 
     @property
     def origin(self) -> np.ndarray:

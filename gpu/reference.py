@@ -26,16 +26,30 @@ def density_grid(key: ChunkKey, planet: PlanetSettings, params=None) -> np.ndarr
     return density(lattice, params)
 
 
+def check_transitions(keys: Sequence[ChunkKey], transitions: Sequence[int] | None) -> list[int]:
+    """The per-key transition masks (all 0 when None), validated."""
+    if transitions is None:
+        return [0] * len(keys)
+    masks = [int(m) for m in transitions]
+    if len(masks) != len(keys):
+        raise ValueError(f"{len(masks)} transition masks for {len(keys)} chunk keys")
+    if any(not 0 <= m < 64 for m in masks):
+        raise ValueError("transition masks are 6-bit face masks (0..63)")
+    return masks
+
+
 class ReferenceBackend:
     name = "CPU (numpy reference)"
 
-    def generate(self, keys: Sequence[ChunkKey], planet: PlanetSettings, batch_chunks: int = 64):
+    def generate(self, keys: Sequence[ChunkKey], planet: PlanetSettings, batch_chunks: int = 64,
+                 transitions: Sequence[int] | None = None):
         params = noise_params(planet)
+        masks = check_transitions(keys, transitions)
         meshes = []
-        for key in keys:
+        for key, mask in zip(keys, masks):
             grid = density_grid(key, planet, params)
-            pos, nrm, tri = mesh_from_grid(grid, planet.voxel_size * key.step)
-            meshes.append(ChunkMesh(key, planet.voxel_size, pos, nrm, tri))
+            pos, nrm, tri = mesh_from_grid(grid, planet.voxel_size * key.step, mask)
+            meshes.append(ChunkMesh(key, planet.voxel_size, pos, nrm, tri, mask))
         return meshes
 
     def close(self) -> None:

@@ -10,13 +10,18 @@ import numpy as np
 
 from . import mc_tables as mc
 from .layout import CELLS, GRID, SAMPLES
+from .reference_transvoxel import secondary_positions, transition_mesh
 
 T_MIN = np.float32(1.0 / 1024.0)
 T_MAX = np.float32(1023.0 / 1024.0)
 
 
-def mesh_from_grid(grid: np.ndarray, step_world: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(positions, normals, triangles) for one chunk's density grid[z, y, x] of GRID**3 float32."""
+def mesh_from_grid(grid: np.ndarray, step_world: float, transitions: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(positions, normals, triangles) for one chunk's density grid[z, y, x] of GRID**3 float32.
+
+    transitions: the chunk's 6-bit mask of faces that meet a coarser chunk (lod/transitions.py); those
+    faces get Transvoxel transition cells, appended after the regular vertices and triangles.
+    """
     assert grid.shape == (GRID, GRID, GRID)
     d = grid[1:-1, 1:-1, 1:-1]  # the 17**3 samples that carry the surface
     inside = d < 0
@@ -49,11 +54,13 @@ def mesh_from_grid(grid: np.ndarray, step_world: float) -> tuple[np.ndarray, np.
     base = np.stack([i, j, k], axis=-1).astype(np.float32)
     along = base[np.arange(len(axis)), axis] + t
     base[np.arange(len(axis)), axis] = along
-    positions = base * step
     g0 = grad[k, j, i]
     g1 = grad[k + dk, j + dj, i + di]
     g = g0 + t[:, None] * (g1 - g0)
     normals = g / np.sqrt(np.sum(g * g, axis=-1, keepdims=True))
+    if transitions:
+        base = secondary_positions(base, normals, np.stack([i, j, k], axis=-1), axis, transitions)
+    positions = base * step
 
     cube = np.zeros((CELLS, CELLS, CELLS), dtype=np.int32)
     for c, (cx, cy, cz) in enumerate(mc.CORNERS):
@@ -69,4 +76,9 @@ def mesh_from_grid(grid: np.ndarray, step_world: float) -> tuple[np.ndarray, np.
     sz = ck[:, None] + mc.EDGE_START[e, 2]
     edge_id = ((sz * SAMPLES + sy) * SAMPLES + sx) * 3 + mc.EDGE_AXIS[e]
     triangles = vertex_of_edge[edge_id[valid]].astype(np.uint32).reshape(-1, 3)
+    if transitions:
+        extra_pos, extra_nrm, extra_tri = transition_mesh(d, grad, vertex_of_edge, len(positions), transitions)
+        positions = np.concatenate([positions, extra_pos * step])
+        normals = np.concatenate([normals, extra_nrm])
+        triangles = np.concatenate([triangles, extra_tri])
     return positions.astype(np.float32), normals.astype(np.float32), triangles

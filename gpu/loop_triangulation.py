@@ -1,0 +1,53 @@
+"""Triangulating one closed loop of crossings inside a cell, for the derived marching-cubes tables.
+
+A loop's diagonals are the only edges a cell invents. A diagonal between two crossings on one face of
+the cell is a chord of that face, which the neighbouring cell across it may invent too: then four
+triangles share the edge and the surface is not a manifold there (a fan from loop[0] does this on
+ambiguous faces). So diagonals that stay on a face are ruled out, and among the rest the triangulation
+with the best-shaped triangles (at the edge midpoints, where crossings sit on average) is chosen by
+dynamic programming over the loop's sub-polygons.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from functools import lru_cache
+
+import numpy as np
+
+FACE_CHORD_PENALTY = 1e6
+
+
+def _shape_cost(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
+    """Sum of squared edges over area: 6.93 for an equilateral triangle, large for slivers."""
+    area = 0.5 * np.linalg.norm(np.cross(b - a, c - a))
+    edges = np.sum((b - a) ** 2) + np.sum((c - b) ** 2) + np.sum((a - c) ** 2)
+    return float(edges / max(area, 1e-9))
+
+
+def triangulate_loop(loop: Sequence[int], position: Callable[[int], np.ndarray],
+                     share_face: Callable[[int, int], bool]) -> list[tuple[int, int, int]]:
+    """Triangles (in the loop's orientation) of the polygon `loop` of crossing ids."""
+    n = len(loop)
+    pts = [np.asarray(position(e), dtype=float) for e in loop]
+
+    def chord(i: int, j: int) -> float:
+        if j - i in (1, n - 1):
+            return 0.0  # a side of the loop (a segment on a face), not a diagonal
+        return FACE_CHORD_PENALTY if share_face(loop[i], loop[j]) else 0.0
+
+    @lru_cache(maxsize=None)
+    def best(i: int, j: int) -> tuple[float, tuple[tuple[int, int, int], ...]]:
+        if j - i < 2:
+            return 0.0, ()
+        choice = None
+        for k in range(i + 1, j):
+            cost_a, tris_a = best(i, k)
+            cost_b, tris_b = best(k, j)
+            cost = cost_a + cost_b + _shape_cost(pts[i], pts[k], pts[j]) + chord(i, k) + chord(k, j)
+            if choice is None or cost < choice[0] - 1e-9:
+                choice = (cost, tris_a + tris_b + ((i, k, j),))
+        return choice
+
+    _, tris = best(0, n - 1)
+    return [(loop[i], loop[k], loop[j]) for i, k, j in tris]

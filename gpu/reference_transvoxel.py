@@ -1,0 +1,147 @@
+"""Transvoxel transition cells in numpy, step for step what transition.comp and emit_vertices.comp do.
+
+Topology and geometry are kept apart so the surface is closed whatever the geometry does:
+  * topology: on a face that meets a coarser chunk, one transition cell per coarse face square joins the
+    fine crossings on the face (the regular cells' vertices) to the coarse crossings on it (exactly the
+    coarse neighbour's vertices: same samples, same interpolation); see transvoxel_tables.py;
+  * geometry: the regular vertices within one cell of that face move inward by up to TRANSITION_WIDTH,
+    projected onto their tangent plane (Lengyel's secondary positions, thesis section 4.4), so the
+    transition cells get room of their own and do not overlap the regular ones. A vertex on any other
+    face of the chunk is shared with a neighbour that knows nothing of this shift, so it stays put.
+
+Output order: coarse vertices by slot (axis, then coarse sample z, y, x), transition triangles by face
+(bit order of the mask), then cell (u fastest), then table order; the GPU writes the same order.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..lod.transitions import FACES, face_bit
+from . import transvoxel_tables as tv
+from .layout import CELLS, SAMPLES
+
+TRANSITION_WIDTH = np.float32(0.5)  # of a fine cell; Lengyel's suggested width
+COARSE = CELLS // 2 + 1  # 9 coarse samples per chunk edge
+COARSE_SLOTS = 3 * COARSE**3
+
+
+def face_axes(axis: int) -> tuple[int, int]:
+    """The face's (u, v) chunk axes, in increasing order."""
+    u, v = (a for a in range(3) if a != axis)
+    return u, v
+
+
+def flips_winding(axis: int, side: int) -> bool:
+    """Whether the cell frame (u, v, inward normal) is left-handed in chunk space."""
+    odd = axis == 1  # (u, v, axis) is (1, 2, 0), (0, 2, 1) or (0, 1, 2)
+    return odd != (side == 1)
+
+
+def secondary_positions(p: np.ndarray, normals: np.ndarray, start: np.ndarray, axis: np.ndarray,
+                        transitions: int) -> np.ndarray:
+    """Regular vertex positions (cell units, float32) moved out of the transition cells' way."""
+    p = p.astype(np.float32)
+    delta = np.zeros_like(p)
+    blocked = np.zeros(len(p), dtype=bool)
+    for a, side in FACES:
+        if transitions & face_bit(a, side):
+            if side == 0:
+                near = p[:, a] < 1
+                delta[near, a] += (np.float32(1) - p[near, a]) * TRANSITION_WIDTH
+            else:
+                near = p[:, a] > CELLS - 1
+                delta[near, a] -= (p[near, a] - np.float32(CELLS - 1)) * TRANSITION_WIDTH
+        else:
+            blocked |= (axis != a) & (start[:, a] == side * CELLS)
+    along = np.sum(delta * normals, axis=-1, dtype=np.float32)
+    shifted = p + (delta - normals * along[:, None])
+    return np.where(blocked[:, None], p, shifted).astype(np.float32)
+
+
+def coarse_slot(start: np.ndarray, axis: np.ndarray) -> np.ndarray:
+    s = start // 2
+    return ((axis * COARSE + s[..., 2]) * COARSE + s[..., 1]) * COARSE + s[..., 0]
+
+
+def _face_points(a: int, side: int, uu: np.ndarray, vv: np.ndarray) -> np.ndarray:
+    """3D sample coordinates (x, y, z) of face points (uu, vv) on face (a, side)."""
+    u_ax, v_ax = face_axes(a)
+    pts = np.zeros(uu.shape + (3,), dtype=np.int64)
+    pts[..., a] = side * CELLS
+    pts[..., u_ax] = uu
+    pts[..., v_ax] = vv
+    return pts
+
+
+def _coarse_edges(d: np.ndarray, transitions: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(slots, starts, axes) of the crossed coarse edges on transition faces, by slot."""
+    starts, axes = [], []
+    even = np.arange(0, SAMPLES, 2)
+    for a, side in FACES:
+        if not transitions & face_bit(a, side):
+            continue
+        u_ax, v_ax = face_axes(a)
+        for along, e in ((0, u_ax), (1, v_ax)):
+            lo = even[:-1]
+            uu, vv = np.meshgrid(lo, even, indexing="xy") if along == 0 else np.meshgrid(even, lo, indexing="xy")
+            pts = _face_points(a, side, uu.ravel(), vv.ravel())
+            starts.append(pts)
+            axes.append(np.full(len(pts), e, dtype=np.int64))
+    start = np.concatenate(starts)
+    axis = np.concatenate(axes)
+    end = start + 2 * np.eye(3, dtype=np.int64)[axis]
+    crossed = (d[start[:, 2], start[:, 1], start[:, 0]] < 0) != (d[end[:, 2], end[:, 1], end[:, 0]] < 0)
+    start, axis = start[crossed], axis[crossed]
+    slots, first = np.unique(coarse_slot(start, axis), return_index=True)
+    return slots, start[first], axis[first]
+
+
+def transition_mesh(d: np.ndarray, grad: np.ndarray, vertex_of_edge: np.ndarray, regular_vertices: int,
+                    transitions: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(coarse vertex positions in cell units, their normals, transition triangles) for one chunk.
+
+    d: the chunk's 17**3 surface samples [z, y, x]; grad: their central-difference gradients;
+    vertex_of_edge: regular vertex index per (sample, axis), as in reference_mc.py.
+    """
+    from .reference_mc import T_MAX, T_MIN  # the same clamp as the regular vertices
+
+    slots, start, axis = _coarse_edges(d, transitions)
+    end = start + 2 * np.eye(3, dtype=np.int64)[axis]
+    d0 = d[start[:, 2], start[:, 1], start[:, 0]]
+    d1 = d[end[:, 2], end[:, 1], end[:, 0]]
+    t = np.clip(d0 / (d0 - d1), T_MIN, T_MAX)
+    pos = start.astype(np.float32)
+    rows = np.arange(len(axis))
+    pos[rows, axis] = pos[rows, axis] + np.float32(2) * t
+    g0 = grad[start[:, 2], start[:, 1], start[:, 0]]
+    g1 = grad[end[:, 2], end[:, 1], end[:, 0]]
+    g = g0 + t[:, None] * (g1 - g0)
+    nrm = g / np.sqrt(np.sum(g * g, axis=-1, keepdims=True))
+
+    cells = np.arange(CELLS // 2)
+    cu, cv = (c.ravel() for c in np.meshgrid(cells, cells, indexing="xy"))  # u fastest
+    triangles = []
+    for a, side in FACES:
+        if not transitions & face_bit(a, side):
+            continue
+        u_ax, v_ax = face_axes(a)
+        case = np.zeros(len(cu), dtype=np.int64)
+        for bit, (i, j) in enumerate(tv.FINE):
+            pts = _face_points(a, side, 2 * cu + i, 2 * cv + j)
+            case |= (d[pts[:, 2], pts[:, 1], pts[:, 0]] < 0).astype(np.int64) << bit
+        edges = tv.TRANSITION_TABLE[case]  # (64, 36), -1 padded
+        valid = edges >= 0
+        e = np.where(valid, edges, 0)
+        su = 2 * cu[:, None] + tv.TEDGE_START[e, 0]
+        sv = 2 * cv[:, None] + tv.TEDGE_START[e, 1]
+        s3 = _face_points(a, side, su, sv)
+        ax3 = np.where(tv.TEDGE_AXIS[e] == 0, u_ax, v_ax)
+        fine = vertex_of_edge[((s3[..., 2] * SAMPLES + s3[..., 1]) * SAMPLES + s3[..., 0]) * 3 + ax3]
+        coarse = regular_vertices + np.searchsorted(slots, coarse_slot(s3, ax3))
+        index = np.where(tv.TEDGE_LENGTH[e] == 1, fine, coarse)[valid].reshape(-1, 3)
+        if flips_winding(a, side):
+            index = index[:, [0, 2, 1]]
+        triangles.append(index)
+    tri = np.concatenate(triangles) if triangles else np.zeros((0, 3), dtype=np.int64)
+    return pos, nrm.astype(np.float32), tri.astype(np.uint32)
