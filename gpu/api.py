@@ -42,9 +42,14 @@ def generate_chunks(
     planet: PlanetSettings,
     generator: GeneratorSettings | None = None,
     backend: str = "auto",
+    transitions: Sequence[int] | None = None,
 ) -> list[ChunkMesh]:
-    """Meshes for `keys` in order, generated on the GPU (or the CPU fallback), synchronously."""
-    return shared_worker(backend, generator).generate(list(keys), planet)
+    """Meshes for `keys` in order, generated on the GPU (or the CPU fallback), synchronously.
+
+    transitions: per key, the 6-bit mask of faces meeting a coarser chunk (lod.transition_masks), which
+    get Transvoxel transition cells so the plan's chunks join without cracks.
+    """
+    return shared_worker(backend, generator).generate(list(keys), planet, transitions=transitions)
 
 
 def backend_status() -> str:

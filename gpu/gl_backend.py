@@ -2,7 +2,10 @@
 
 Passes (shaders in gpu/shaders/): density -> signs (packed inside bits per row) -> classify (per row
 of samples) -> group_offsets (per chunk) -> offsets (per batch) -> compact (work lists) ->
-emit_vertices and emit_triangles (indirect dispatch, one invocation per output item). The prefix sums
+emit_vertices and emit_triangles (indirect dispatch, one invocation per output item). Chunks with faces
+that meet a coarser chunk also get Transvoxel transition cells: transition_count (before offsets) and
+transition_emit (after the emit passes), one invocation per chunk, into output buffers of their own.
+The prefix sums
 run in a fixed order (no atomics), so output is deterministic; only the compacted vertices and indices
 come back. Every method must run on the thread that created the context (gpu/worker.py owns it).
 """
@@ -20,20 +23,27 @@ from ..core.chunks import ChunkKey
 from ..core.settings import PlanetSettings
 from . import mc_tables as mc
 from . import native_gl
+from . import transvoxel_tables as tv
 from .layout import FLOATS_PER_VERTEX, GRID, GRID_POINTS, GRID_ROWS, ROWS, SAMPLE_COUNT
 from .mesh import ChunkMesh
 from .noise_params import LAYER_FIELDS, NoiseParams, noise_params
+from .reference import check_transitions
+from .reference_transvoxel import COARSE_SLOTS
 from .shader_source import ShaderSource
 
-PASSES = ("density", "signs", "classify", "group_offsets", "offsets", "compact", "emit_vertices", "emit_triangles")
+PASSES = ("density", "signs", "classify", "group_offsets", "transition_count", "offsets", "compact", "emit_vertices",
+          "emit_triangles", "transition_emit")
 # Work-group size of the per-sample passes. Large groups matter on llvmpipe, which pays a fixed cost per
 # work group; on GPUs 256 is a good size too.
 LOCAL_SIZE = 64
 META_HEADER = 48  # totals, vertex_dispatch, cell_dispatch (meta.glsl)
 INITIAL_VERTICES_PER_CHUNK = 1024
 INITIAL_TRIANGLES_PER_CHUNK = 2048
-# Scratch memory one chunk needs on the GPU besides its output: densities, edge map, cell offsets.
-SCRATCH_BYTES_PER_CHUNK = 4 * (GRID_POINTS + GRID_ROWS + 2 * SAMPLE_COUNT + 4 * ROWS) + 32
+INITIAL_TRANSITION_VERTICES_PER_CHUNK = 64
+INITIAL_TRANSITION_TRIANGLES_PER_CHUNK = 192
+# Scratch memory one chunk needs on the GPU besides its output: densities, edge map, cell offsets,
+# coarse-edge slots of the transition cells.
+SCRATCH_BYTES_PER_CHUNK = 4 * (GRID_POINTS + GRID_ROWS + 2 * SAMPLE_COUNT + 4 * ROWS + COARSE_SLOTS) + 68
 
 
 class GlUnavailable(RuntimeError):
@@ -83,6 +93,10 @@ def _pack_tables() -> bytes:
     return mc.TRI_TABLE.astype("<i4").tobytes() + mc.TRI_COUNT.astype("<i4").tobytes()
 
 
+def _pack_transition_tables() -> bytes:
+    return tv.TRANSITION_TABLE.astype("<i4").tobytes() + tv.TRANSITION_COUNT.astype("<i4").tobytes()
+
+
 @dataclass
 class BatchStats:
     chunks: int = 0
@@ -103,7 +117,7 @@ class GlBackend:
         self.name = self.ctx.info.get("GL_RENDERER", "OpenGL")
         self._programs = {}
         self._buffers: dict[str, object] = {}
-        self._tables = self._params = None
+        self._tables = self._params = self._transition_tables = None
         self._density_variants: dict[int, object] = {}
         self._layer_flags = 0
         with self.ctx:
@@ -115,6 +129,7 @@ class GlBackend:
                     self.ctx.release()
                     raise
             self._tables = self.ctx.buffer(_pack_tables())
+            self._transition_tables = self.ctx.buffer(_pack_transition_tables())
             self._params = self.ctx.buffer(reserve=1024)
         self._vertices_per_chunk = vertices_per_chunk
         self._triangles_per_chunk = triangles_per_chunk
@@ -160,7 +175,7 @@ class GlBackend:
         for buf in list(self._buffers.values()):
             buf.release()
         self._buffers.clear()
-        for attr in ("_tables", "_params"):
+        for attr in ("_tables", "_params", "_transition_tables"):
             if getattr(self, attr, None) is not None:
                 getattr(self, attr).release()
                 setattr(self, attr, None)
@@ -170,25 +185,30 @@ class GlBackend:
         self._density_variants.clear()
 
     # -- generation ------------------------------------------------------------------------------
-    def generate(self, keys: Sequence[ChunkKey], planet: PlanetSettings, batch_chunks: int = 64):
+    def generate(self, keys: Sequence[ChunkKey], planet: PlanetSettings, batch_chunks: int = 64,
+                 transitions: Sequence[int] | None = None):
+        masks = check_transitions(keys, transitions)
         meshes: list[ChunkMesh] = []
         for start in range(0, len(keys), batch_chunks):
-            meshes.extend(self.generate_batch(keys[start : start + batch_chunks], planet))
+            end = start + batch_chunks
+            meshes.extend(self.generate_batch(keys[start:end], planet, masks[start:end]))
         return meshes
 
-    def generate_batch(self, keys: Sequence[ChunkKey], planet: PlanetSettings) -> list[ChunkMesh]:
+    def generate_batch(self, keys: Sequence[ChunkKey], planet: PlanetSettings,
+                       transitions: Sequence[int] | None = None) -> list[ChunkMesh]:
         """Density and meshing for up to a batch of chunks: one sync, one readback."""
         if not keys:
             return []
+        masks = check_transitions(keys, transitions)
         t0 = time.perf_counter()
         with self.ctx:  # current for this call only: several backends may share a thread in tests
-            self._upload(keys, planet)
+            self._upload(keys, planet, masks)
             self._run_density(len(keys))
             density_s = 0.0
             if self.profile:
                 self._finish()
                 density_s = time.perf_counter() - t0
-            meshes = self._mesh(keys, planet, t0)
+            meshes = self._mesh(keys, planet, masks, t0)
             self.last.density_s = density_s
             self.last.mesh_s = self.last.total_s - density_s if self.profile else 0.0
             return meshes
@@ -205,7 +225,7 @@ class GlBackend:
         self._run(self._density_program(self._layer_flags), -(-GRID_POINTS // LOCAL_SIZE), n, 1)
         self._barrier()
 
-    def _upload(self, keys: Sequence[ChunkKey], planet: PlanetSettings) -> None:
+    def _upload(self, keys: Sequence[ChunkKey], planet: PlanetSettings, masks: Sequence[int] | None = None) -> None:
         n = len(keys)
         params = noise_params(planet)
         self._params.write(_pack_params(params))
@@ -224,13 +244,24 @@ class GlBackend:
         self._buffer("meta", META_HEADER + n * 32).bind_to_storage_buffer(5)
         self._tables.bind_to_storage_buffer(6)
         self._buffer("sample_first", n * SAMPLE_COUNT * 4).bind_to_storage_buffer(9)
+        transition_masks = self._buffer("transition_masks", n * 4)
+        transition_masks.write(np.array(masks or [0] * n, dtype="<u4").tobytes())
+        transition_masks.bind_to_storage_buffer(13)
+        self._buffer("transition_meta", 16 + n * 32).bind_to_storage_buffer(14)
+        self._buffer("transition_slots", n * COARSE_SLOTS * 4).bind_to_storage_buffer(15)
+        self._transition_tables.bind_to_storage_buffer(16)
 
-    def _mesh(self, keys: Sequence[ChunkKey], planet: PlanetSettings, t0: float) -> list[ChunkMesh]:
+    def _mesh(self, keys: Sequence[ChunkKey], planet: PlanetSettings, masks: Sequence[int],
+              t0: float) -> list[ChunkMesh]:
         n = len(keys)
         p = self._programs
         meta = self._buffers["meta"]
+        transition_meta = self._buffers["transition_meta"]
         vcap = max(self._vertices_per_chunk * n, self._buffer_items("vertices", FLOATS_PER_VERTEX * 4))
         tcap = max(self._triangles_per_chunk * n, self._buffer_items("indices", 12))
+        tvcap = max(INITIAL_TRANSITION_VERTICES_PER_CHUNK * n,
+                    self._buffer_items("transition_vertices", FLOATS_PER_VERTEX * 4))
+        ttcap = max(INITIAL_TRANSITION_TRIANGLES_PER_CHUNK * n, self._buffer_items("transition_indices", 12))
         self._run(p["signs"], -(-GRID_ROWS // LOCAL_SIZE), n, 1)
         self._barrier()
         row_groups = -(-ROWS // LOCAL_SIZE)
@@ -238,6 +269,8 @@ class GlBackend:
         self._barrier()
         self._set(p["group_offsets"], chunk_count=n)
         self._run(p["group_offsets"], -(-n // 64), 1, 1)
+        self._set(p["transition_count"], chunk_count=n)
+        self._run(p["transition_count"], -(-n // 64), 1, 1)
         self._barrier()
         stats = BatchStats(chunks=n)
         while True:
@@ -245,10 +278,15 @@ class GlBackend:
             indices = self._buffer("indices", tcap * 12)
             vertices.bind_to_storage_buffer(7)
             indices.bind_to_storage_buffer(8)
+            transition_vertices = self._buffer("transition_vertices", tvcap * FLOATS_PER_VERTEX * 4)
+            transition_indices = self._buffer("transition_indices", ttcap * 12)
+            transition_vertices.bind_to_storage_buffer(17)
+            transition_indices.bind_to_storage_buffer(18)
             self._buffer("vertex_items", vcap * 8).bind_to_storage_buffer(10)
             self._buffer("cell_items", tcap * 16).bind_to_storage_buffer(11)
             caps = {"vertex_capacity": vcap, "triangle_capacity": tcap}
-            self._set(p["offsets"], chunk_count=n, **caps)
+            self._set(p["offsets"], chunk_count=n, transition_vertex_capacity=tvcap,
+                      transition_triangle_capacity=ttcap, **caps)
             self._run(p["offsets"], 1, 1, 1)
             self._barrier()
             self._set(p["compact"], **caps)
@@ -258,28 +296,48 @@ class GlBackend:
             self._run_indirect(p["emit_vertices"], meta, 16)
             self._set(p["emit_triangles"], **caps)
             self._run_indirect(p["emit_triangles"], meta, 32)
+            self._set(p["transition_emit"], chunk_count=n)
+            self._run(p["transition_emit"], -(-n // 64), 1, 1)
             self._barrier()
             self._finish()  # wait here with the GIL released, so the reads below do not stall
             header = np.frombuffer(meta.read(size=META_HEADER + n * 32), dtype="<u4")
             total_v, total_t, overflowed = int(header[0]), int(header[1]), bool(header[2])
+            transition_header = np.frombuffer(transition_meta.read(size=16 + n * 32), dtype="<u4")
+            total_tv, total_tt = int(transition_header[0]), int(transition_header[1])
             if not overflowed:
                 break
             # Never truncate: grow to what this batch needs (with headroom) and emit again.
             stats.reruns += 1
             vcap = max(vcap, int(total_v * 1.25) + 64)
             tcap = max(tcap, int(total_t * 1.25) + 64)
+            tvcap = max(tvcap, int(total_tv * 1.25) + 64)
+            ttcap = max(ttcap, int(total_tt * 1.25) + 64)
         t1 = time.perf_counter()
         vdata = np.frombuffer(vertices.read(size=max(total_v, 1) * FLOATS_PER_VERTEX * 4), dtype="<f4")
         idata = np.frombuffer(indices.read(size=max(total_t, 1) * 12), dtype="<u4")
+        if total_tv or total_tt:
+            tvdata = np.frombuffer(transition_vertices.read(size=max(total_tv, 1) * FLOATS_PER_VERTEX * 4), dtype="<f4")
+            tidata = np.frombuffer(transition_indices.read(size=max(total_tt, 1) * 12), dtype="<u4")
+        else:
+            tvdata = tidata = np.zeros(0, dtype="<f4")
         t2 = time.perf_counter()
         vdata = vdata[: total_v * FLOATS_PER_VERTEX].reshape(-1, FLOATS_PER_VERTEX)
         idata = idata[: total_t * 3].reshape(-1, 3)
+        tvdata = tvdata[: total_tv * FLOATS_PER_VERTEX].reshape(-1, FLOATS_PER_VERTEX)
+        tidata = tidata.view("<u4")[: total_tt * 3].reshape(-1, 3)
 
         per_chunk = header[META_HEADER // 4 :].reshape(n, 2, 4).astype(np.int64)
+        per_chunk_transition = transition_header[4:].reshape(n, 2, 4).astype(np.int64)
         meshes = []
-        for key, ((nv, nt, _, _), (v0, f0, _, _)) in zip(keys, per_chunk):
+        for key, mask, ((nv, nt, _, _), (v0, f0, _, _)), ((ntv, ntt, _, _), (tv0, tf0, _, _)) in zip(
+                keys, masks, per_chunk, per_chunk_transition):
             block = vdata[v0 : v0 + nv]
-            meshes.append(ChunkMesh(key, planet.voxel_size, block[:, :3], block[:, 3:], idata[f0 : f0 + nt]))
+            triangles = idata[f0 : f0 + nt]
+            if mask:
+                block = np.concatenate([block, tvdata[tv0 : tv0 + ntv]])
+                triangles = np.concatenate([triangles, tidata[tf0 : tf0 + ntt]])
+            meshes.append(ChunkMesh(key, planet.voxel_size, block[:, :3], block[:, 3:], triangles, mask,
+                                    int(ntv) if mask else 0))
         stats.gpu_s, stats.readback_s, stats.total_s = t1 - t0, t2 - t1, time.perf_counter() - t0
         stats.vertices, stats.triangles = total_v, total_t
         self.last = stats

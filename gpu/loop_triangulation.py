@@ -10,33 +10,36 @@ dynamic programming over the loop's sub-polygons.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
-from functools import lru_cache
-
-import numpy as np
+from functools import cache
 
 FACE_CHORD_PENALTY = 1e6
 
 
-def _shape_cost(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
+def _shape_cost(a, b, c) -> float:
     """Sum of squared edges over area: 6.93 for an equilateral triangle, large for slivers."""
-    area = 0.5 * np.linalg.norm(np.cross(b - a, c - a))
-    edges = np.sum((b - a) ** 2) + np.sum((c - b) ** 2) + np.sum((a - c) ** 2)
-    return float(edges / max(area, 1e-9))
+    u = (b[0] - a[0], b[1] - a[1], b[2] - a[2])
+    v = (c[0] - a[0], c[1] - a[1], c[2] - a[2])
+    cross = (u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0])
+    area = 0.5 * math.sqrt(cross[0] ** 2 + cross[1] ** 2 + cross[2] ** 2)
+    w = (c[0] - b[0], c[1] - b[1], c[2] - b[2])
+    edges = sum(x * x for x in u) + sum(x * x for x in v) + sum(x * x for x in w)
+    return edges / max(area, 1e-9)
 
 
-def triangulate_loop(loop: Sequence[int], position: Callable[[int], np.ndarray],
+def triangulate_loop(loop: Sequence[int], position: Callable[[int], Sequence[float]],
                      share_face: Callable[[int, int], bool]) -> list[tuple[int, int, int]]:
     """Triangles (in the loop's orientation) of the polygon `loop` of crossing ids."""
     n = len(loop)
-    pts = [np.asarray(position(e), dtype=float) for e in loop]
+    pts = [tuple(float(x) for x in position(e)) for e in loop]
 
     def chord(i: int, j: int) -> float:
         if j - i in (1, n - 1):
             return 0.0  # a side of the loop (a segment on a face), not a diagonal
         return FACE_CHORD_PENALTY if share_face(loop[i], loop[j]) else 0.0
 
-    @lru_cache(maxsize=None)
+    @cache
     def best(i: int, j: int) -> tuple[float, tuple[tuple[int, int, int], ...]]:
         if j - i < 2:
             return 0.0, ()

@@ -16,6 +16,8 @@ coordinate so an edge shared by several cells is always interpolated in the same
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 
 from .loop_triangulation import triangulate_loop
@@ -87,6 +89,11 @@ def _edges_share_face(a: int, b: int) -> bool:
     return bool(np.any(np.all(ends == ends[0], axis=0)))
 
 
+@cache  # many configurations share a loop
+def _triangulate_loop(loop: tuple[int, ...]) -> list[tuple[int, int, int]]:
+    return triangulate_loop(loop, _edge_midpoint, _edges_share_face)
+
+
 def _triangulate(config: int) -> list[tuple[int, int, int]]:
     nxt: dict[int, int] = {}
     for axis, side, ring in _FACES:
@@ -104,7 +111,7 @@ def _triangulate(config: int) -> list[tuple[int, int, int]]:
         # Loops run with the inside on their left seen from outside the cube; reversing them gives
         # counter-clockwise triangles seen from the outside region, i.e. normals along +density.
         loop.reverse()
-        triangles.extend(triangulate_loop(loop, _edge_midpoint, _edges_share_face))
+        triangles.extend(_triangulate_loop(tuple(loop)))
     return triangles
 
 

@@ -17,6 +17,9 @@ class ChunkMesh:
     normals:   float32 (V, 3), unit, from the density gradient (outward).
     triangles: uint32 (T, 3), indices into positions, counter-clockwise seen from outside.
     transitions: the 6-bit mask of faces built with Transvoxel transition cells (lod/transitions.py).
+    coarse_vertices: how many of the last vertices lie on the coarser neighbour's lattice edges (the
+        transition cells' half-resolution faces); the rest lie on this chunk's own lattice edges, or
+        near them where moved to their secondary positions.
     """
 
     key: ChunkKey
@@ -25,6 +28,7 @@ class ChunkMesh:
     normals: np.ndarray
     triangles: np.ndarray
     transitions: int = 0
+    coarse_vertices: int = 0
 
     @property
     def origin(self) -> np.ndarray:

@@ -12,7 +12,7 @@ from .layout import GRID
 from .mesh import ChunkMesh
 from .noise_params import noise_params
 from .reference_density import density
-from .reference_mc import mesh_from_grid
+from .reference_mc import chunk_mesh_arrays
 
 _OFFSETS = np.stack(
     np.meshgrid(np.arange(GRID), np.arange(GRID), np.arange(GRID), indexing="ij")[::-1], axis=-1
@@ -48,8 +48,8 @@ class ReferenceBackend:
         meshes = []
         for key, mask in zip(keys, masks):
             grid = density_grid(key, planet, params)
-            pos, nrm, tri = mesh_from_grid(grid, planet.voxel_size * key.step, mask)
-            meshes.append(ChunkMesh(key, planet.voxel_size, pos, nrm, tri, mask))
+            pos, nrm, tri, coarse = chunk_mesh_arrays(grid, planet.voxel_size * key.step, mask)
+            meshes.append(ChunkMesh(key, planet.voxel_size, pos, nrm, tri, mask, coarse))
         return meshes
 
     def close(self) -> None:

@@ -16,8 +16,17 @@ T_MIN = np.float32(1.0 / 1024.0)
 T_MAX = np.float32(1023.0 / 1024.0)
 
 
-def mesh_from_grid(grid: np.ndarray, step_world: float, transitions: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(positions, normals, triangles) for one chunk's density grid[z, y, x] of GRID**3 float32.
+def mesh_from_grid(grid: np.ndarray, step_world: float,
+                   transitions: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(positions, normals, triangles) for one chunk's density grid[z, y, x] of GRID**3 float32."""
+    return chunk_mesh_arrays(grid, step_world, transitions)[:3]
+
+
+def chunk_mesh_arrays(grid: np.ndarray, step_world: float,
+                      transitions: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """(positions, normals, triangles, coarse vertices) for one chunk's density grid[z, y, x].
+
+    The last `coarse vertices` vertices are the transition cells' (ChunkMesh.coarse_vertices).
 
     transitions: the chunk's 6-bit mask of faces that meet a coarser chunk (lod/transitions.py); those
     faces get Transvoxel transition cells, appended after the regular vertices and triangles.
@@ -59,7 +68,7 @@ def mesh_from_grid(grid: np.ndarray, step_world: float, transitions: int = 0) ->
     g = g0 + t[:, None] * (g1 - g0)
     normals = g / np.sqrt(np.sum(g * g, axis=-1, keepdims=True))
     if transitions:
-        base = secondary_positions(base, normals, np.stack([i, j, k], axis=-1), axis, transitions)
+        base = secondary_positions(base, normals, transitions)
     positions = base * step
 
     cube = np.zeros((CELLS, CELLS, CELLS), dtype=np.int32)
@@ -76,9 +85,11 @@ def mesh_from_grid(grid: np.ndarray, step_world: float, transitions: int = 0) ->
     sz = ck[:, None] + mc.EDGE_START[e, 2]
     edge_id = ((sz * SAMPLES + sy) * SAMPLES + sx) * 3 + mc.EDGE_AXIS[e]
     triangles = vertex_of_edge[edge_id[valid]].astype(np.uint32).reshape(-1, 3)
+    coarse = 0
     if transitions:
         extra_pos, extra_nrm, extra_tri = transition_mesh(d, grad, vertex_of_edge, len(positions), transitions)
         positions = np.concatenate([positions, extra_pos * step])
         normals = np.concatenate([normals, extra_nrm])
         triangles = np.concatenate([triangles, extra_tri])
-    return positions.astype(np.float32), normals.astype(np.float32), triangles
+        coarse = len(extra_pos)
+    return positions.astype(np.float32), normals.astype(np.float32), triangles, coarse

@@ -7,7 +7,8 @@ Topology and geometry are kept apart so the surface is closed whatever the geome
   * geometry: the regular vertices within one cell of that face move inward by up to TRANSITION_WIDTH,
     projected onto their tangent plane (Lengyel's secondary positions, thesis section 4.4), so the
     transition cells get room of their own and do not overlap the regular ones. A vertex on any other
-    face of the chunk is shared with a neighbour that knows nothing of this shift, so it stays put.
+    face of the chunk is shared with a neighbour that knows nothing of this shift, so it stays put, and
+    the shift fades out over the last cell before such a face so no triangle folds over there.
 
 Output order: coarse vertices by slot (axis, then coarse sample z, y, x), transition triangles by face
 (bit order of the mask), then cell (u fastest), then table order; the GPU writes the same order.
@@ -38,25 +39,23 @@ def flips_winding(axis: int, side: int) -> bool:
     return odd != (side == 1)
 
 
-def secondary_positions(p: np.ndarray, normals: np.ndarray, start: np.ndarray, axis: np.ndarray,
-                        transitions: int) -> np.ndarray:
+def secondary_positions(p: np.ndarray, normals: np.ndarray, transitions: int) -> np.ndarray:
     """Regular vertex positions (cell units, float32) moved out of the transition cells' way."""
     p = p.astype(np.float32)
     delta = np.zeros_like(p)
-    blocked = np.zeros(len(p), dtype=bool)
+    fade = np.ones(len(p), dtype=np.float32)
     for a, side in FACES:
-        if transitions & face_bit(a, side):
-            if side == 0:
-                near = p[:, a] < 1
-                delta[near, a] += (np.float32(1) - p[near, a]) * TRANSITION_WIDTH
-            else:
-                near = p[:, a] > CELLS - 1
-                delta[near, a] -= (p[near, a] - np.float32(CELLS - 1)) * TRANSITION_WIDTH
-        else:
-            blocked |= (axis != a) & (start[:, a] == side * CELLS)
+        depth = p[:, a] if side == 0 else np.float32(CELLS) - p[:, a]  # cells from this face
+        if not transitions & face_bit(a, side):
+            fade = np.minimum(fade, depth)
+            continue
+        near = depth < 1
+        sign = np.float32(1 if side == 0 else -1)
+        delta[near, a] += sign * (np.float32(1) - depth[near]) * TRANSITION_WIDTH
+    delta *= fade[:, None]
     along = np.sum(delta * normals, axis=-1, dtype=np.float32)
-    shifted = p + (delta - normals * along[:, None])
-    return np.where(blocked[:, None], p, shifted).astype(np.float32)
+    moved = np.clip(p + (delta - normals * along[:, None]), np.float32(0), np.float32(CELLS))
+    return np.where((fade > 0)[:, None], moved, p).astype(np.float32)
 
 
 def coarse_slot(start: np.ndarray, axis: np.ndarray) -> np.ndarray:

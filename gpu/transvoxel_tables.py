@@ -26,6 +26,8 @@ sample (i, j), its axis (0 = u, 1 = v) and its length in fine cells (1 fine, 2 c
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 
 from .loop_triangulation import triangulate_loop
@@ -124,6 +126,11 @@ def _faces_of(edge: int) -> set[int]:
             if any(_crossing(ring[k - 1], ring[k]) == edge for k in range(len(ring)))}
 
 
+@cache  # many cases share a loop
+def _triangulate_loop(loop: tuple[int, ...]) -> list[tuple[int, int, int]]:
+    return triangulate_loop(loop, _crossing_position, lambda a, b: bool(EDGE_FACES[a] & EDGE_FACES[b]))
+
+
 def _triangulate(case: int) -> list[tuple[int, int, int]]:
     nxt: dict[int, int] = {}
     for ring, _normal in FACES:
@@ -139,7 +146,7 @@ def _triangulate(case: int) -> list[tuple[int, int, int]]:
         for e in loop:
             del nxt[e]
         loop.reverse()  # as in mc_tables.py: counter-clockwise seen from the outside (density > 0)
-        triangles.extend(triangulate_loop(loop, _crossing_position, lambda a, b: bool(EDGE_FACES[a] & EDGE_FACES[b])))
+        triangles.extend(_triangulate_loop(tuple(loop)))
     return triangles
 
 

@@ -19,7 +19,7 @@ from ..core.chunks import ChunkKey
 from ..core.settings import PlanetSettings
 from .generator_settings import GeneratorSettings
 from .mesh import ChunkMesh
-from .reference import ReferenceBackend
+from .reference import ReferenceBackend, check_transitions
 
 BACKENDS = ("auto", "gpu", "cpu")
 _STOP = object()
@@ -31,6 +31,7 @@ class Job:
     keys: list[ChunkKey]
     planet: PlanetSettings
     tag: object = None  # caller's marker (plan id, settings hash) for discarding stale results
+    transitions: list[int] | None = None  # per key: faces meeting a coarser chunk (lod/transitions.py)
 
 
 @dataclass
@@ -112,12 +113,16 @@ class ChunkWorker:
         self.stop()
 
     # -- jobs ------------------------------------------------------------------------------------
-    def submit(self, keys: Sequence[ChunkKey], planet: PlanetSettings, tag=None) -> int:
+    def submit(self, keys: Sequence[ChunkKey], planet: PlanetSettings, tag=None,
+               transitions: Sequence[int] | None = None) -> int:
+        """Queue a job; transitions: per key, the faces that get transition cells (default none)."""
         if not isinstance(planet, PlanetSettings):
             raise ValueError(f"planet must be PlanetSettings, got {type(planet).__name__}")
         if not self.running:
             raise RuntimeError("the generator is not running: call start() first")
-        job = Job(next(self._ids), _validate_keys(keys), planet, tag)
+        keys = _validate_keys(keys)
+        masks = check_transitions(keys, transitions) if transitions is not None else None
+        job = Job(next(self._ids), keys, planet, tag, masks)
         self._jobs.put(job)
         return job.job_id
 
@@ -160,9 +165,10 @@ class ChunkWorker:
     def drain(self) -> None:
         self.poll()
 
-    def generate(self, keys: Sequence[ChunkKey], planet: PlanetSettings, timeout: float = 600.0):
+    def generate(self, keys: Sequence[ChunkKey], planet: PlanetSettings, timeout: float = 600.0,
+                 transitions: Sequence[int] | None = None):
         """Synchronous: submit one job and wait for all its meshes (the headless entry point)."""
-        job_id = self.submit(keys, planet)
+        job_id = self.submit(keys, planet, transitions=transitions)
         meshes: list[ChunkMesh] = []
         while True:
             try:
@@ -224,7 +230,9 @@ class ChunkWorker:
                     return
             t0 = time.perf_counter()
             try:
-                meshes = backend.generate(job.keys[start : start + step], job.planet, batch_chunks=step)
+                masks = job.transitions[start : start + step] if job.transitions else None
+                meshes = backend.generate(job.keys[start : start + step], job.planet, batch_chunks=step,
+                                          transitions=masks)
             except Exception:  # noqa: BLE001 - the worker survives a failed job
                 self._results.put(BatchResult(job.job_id, job.tag, done=True, error=traceback.format_exc()))
                 return

@@ -7,6 +7,7 @@ from .cubes import LevelCube, centre_position, level_cubes, snap_centre
 from .diff import Diff, diff, droppable, nearest_first, overlapping, replacements
 from .hysteresis import Planner
 from .planner import plan, plan_at
+from .transitions import face_bit, transition_masks
 
 __all__ = [
     "Diff",
@@ -14,6 +15,7 @@ __all__ = [
     "Planner",
     "centre_position",
     "diff",
+    "face_bit",
     "droppable",
     "level_cubes",
     "nearest_first",
@@ -22,4 +24,5 @@ __all__ = [
     "plan_at",
     "replacements",
     "snap_centre",
+    "transition_masks",
 ]

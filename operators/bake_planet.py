@@ -4,6 +4,7 @@ from bpy.props import BoolProperty, EnumProperty, IntProperty
 from ..bake import available_memory_bytes, estimate_uniform_bake, refine_union, uniform_chunks, weld_chunks
 from ..gpu.api import shared_worker
 from ..lod import plan as pure_plan
+from ..lod import transition_masks
 from ..streaming import handlers
 from ..streaming.bake_writer import bake_base_colour, baked_collection, write_baked
 from ..streaming.refresh import is_planet
@@ -98,7 +99,9 @@ class PLANET_OT_bake(bpy.types.Operator):
                 self.report({"ERROR"}, "The planet shows no up-to-date chunks: refresh it first")
                 return {"CANCELLED"}
             keys = sorted(stream.chunks)
-        meshes = shared_worker().generate(sorted(keys), planet)
+        keys = sorted(keys)
+        masks = transition_masks(keys)  # mixed levels join through transition cells, without cracks
+        meshes = shared_worker().generate(keys, planet, transitions=[masks[k] for k in keys])
         groups = {}
         for mesh in meshes:
             groups.setdefault(mesh.key.level if self.split_levels else None, []).append(mesh)

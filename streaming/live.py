@@ -93,7 +93,10 @@ def _plan(obj, scene, window_manager, worker) -> None:
     if stream.job_id is not None:
         worker.cancel(stream.job_id)
     todo = stream.begin(plan, planet, viewer)
-    stream.job_id = worker.submit(todo, planet, tag=stream.tag) if todo else None
+    if todo:
+        stream.job_id = worker.submit(todo, planet, tag=stream.tag, transitions=stream.transitions_for(todo))
+    else:
+        stream.job_id = None
 
 
 def settings_error(planet_obj) -> str | None:

@@ -56,7 +56,8 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     touched = set()
     t1 = time.perf_counter()
     for start in range(0, len(todo), BATCH_FOR_PROGRESS):
-        touched |= stream.arrive(worker.generate(todo[start : start + BATCH_FOR_PROGRESS], planet))
+        batch = todo[start : start + BATCH_FOR_PROGRESS]
+        touched |= stream.arrive(worker.generate(batch, planet, transitions=stream.transitions_for(batch)))
         if progress:
             progress(min(start + BATCH_FOR_PROGRESS, len(todo)) / max(len(todo), 1))
     touched |= stream.drop_ready()

@@ -12,7 +12,7 @@ from ..core.chunks import ChunkKey
 from ..core.regions import region_of
 from ..core.settings import PlanetSettings
 from ..gpu.mesh import ChunkMesh
-from ..lod import Planner, diff, droppable
+from ..lod import Planner, diff, droppable, transition_masks
 
 
 @dataclass
@@ -21,6 +21,7 @@ class PlanetStream:
     planner: Planner = field(default_factory=Planner)
     settings: PlanetSettings | None = None  # what `valid` chunks were generated with
     plan: frozenset[ChunkKey] = frozenset()
+    transitions: dict[ChunkKey, int] = field(default_factory=dict)  # the plan's transition-face masks
     chunks: dict[ChunkKey, ChunkMesh] = field(default_factory=dict)  # shown now (valid or leftover)
     valid: set[ChunkKey] = field(default_factory=set)  # shown and right for (settings, plan)
     pending: set[ChunkKey] = field(default_factory=set)  # in the plan, still being generated
@@ -33,16 +34,25 @@ class PlanetStream:
     triangles: int = 0  # total over shown chunks, kept up to date
 
     def begin(self, plan: frozenset[ChunkKey], planet: PlanetSettings, viewer) -> list[ChunkKey]:
-        """Start a new job for (plan, planet); returns the chunks to generate, nearest first."""
+        """Start a new job for (plan, planet); returns the chunks to generate, nearest first.
+
+        A chunk whose neighbours changed level is rebuilt too (its transition faces changed); its old
+        mesh stays shown until the new one arrives.
+        """
         if planet != self.settings:
             self.valid.clear()  # everything shown was made with other settings
             self.settings = planet
-        self.valid &= plan
+        self.transitions = transition_masks(plan)
+        self.valid = {k for k in self.valid & plan if self.chunks[k].transitions == self.transitions[k]}
         self.plan = plan
         step = diff(frozenset(self.valid), plan, viewer, planet)
         self.pending = set(step.to_build)
         self.tag = (self.uid, planet, plan)
         return list(step.to_build)
+
+    def transitions_for(self, keys: list[ChunkKey]) -> list[int]:
+        """The transition masks to generate `keys` with, for the current plan."""
+        return [self.transitions[k] for k in keys]
 
     def arrive(self, meshes: list[ChunkMesh]) -> set:
         """Record generated chunks of the current job; returns the regions to rewrite."""

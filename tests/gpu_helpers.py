@@ -58,3 +58,27 @@ def chunk_boxes(planet, level=0):
                 near = np.linalg.norm(np.clip(0, lo, lo + size))
                 far = np.linalg.norm(np.maximum(np.abs(lo), np.abs(lo + size)))
                 yield x, y, z, near, far
+
+
+def nonmanifold_vertices(triangles) -> int:
+    """Vertices whose surrounding triangles do not form one closed fan (two sheets touching at a point).
+
+    Assumes every edge has exactly two triangles (check topology() first)."""
+    t = np.asarray(triangles, dtype=np.int64)
+    nxt = np.concatenate([t[:, [1, 2]], t[:, [2, 0]], t[:, [0, 1]]], axis=0)
+    centre = np.concatenate([t[:, 0], t[:, 1], t[:, 2]])
+    order = np.argsort(centre, kind="stable")
+    centre, link = centre[order], nxt[order]
+    bounds = np.flatnonzero(np.diff(centre)) + 1
+    bad = 0
+    for block in np.split(np.arange(len(centre)), bounds):
+        following = dict(zip(link[block, 0].tolist(), link[block, 1].tolist()))
+        if len(following) != len(block):
+            bad += 1
+            continue
+        start = next(iter(following))
+        v, steps = following[start], 1
+        while v != start and steps <= len(block):
+            v, steps = following[v], steps + 1
+        bad += steps != len(block)
+    return bad

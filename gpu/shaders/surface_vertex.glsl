@@ -1,0 +1,26 @@
+// Where the surface crosses a lattice edge of `length` samples from sample s0, and its normal: linear
+// interpolation of the density along the edge and of the central-difference gradients at its ends.
+// Shared by emit_vertices.comp (length 1) and transition_emit.comp (coarse edges, length 2), so a coarse
+// vertex is computed exactly as the coarse neighbour computes its own. Needs chunk_grid.glsl.
+const float T_MIN = 1.0 / 1024.0;  // keeps vertices off samples (see gpu/reference_mc.py)
+const float T_MAX = 1023.0 / 1024.0;
+
+vec3 gradient(uint chunk, ivec3 s) {
+    return vec3(sample_at(chunk, s + ivec3(1, 0, 0)) - sample_at(chunk, s - ivec3(1, 0, 0)),
+                sample_at(chunk, s + ivec3(0, 1, 0)) - sample_at(chunk, s - ivec3(0, 1, 0)),
+                sample_at(chunk, s + ivec3(0, 0, 1)) - sample_at(chunk, s - ivec3(0, 0, 1)));
+}
+
+vec3 edge_point(uint chunk, ivec3 s0, uint axis, int length, out float t) {  // in cells of the chunk
+    float d0 = sample_at(chunk, s0), d1 = sample_at(chunk, s0 + length * axis_unit(axis));
+    t = clamp(d0 / (d0 - d1), T_MIN, T_MAX);
+    vec3 p = vec3(s0);
+    p[axis] += float(length) * t;
+    return p;
+}
+
+vec3 edge_normal(uint chunk, ivec3 s0, uint axis, int length, float t) {
+    vec3 g0 = gradient(chunk, s0), g1 = gradient(chunk, s0 + length * axis_unit(axis));
+    vec3 g = g0 + t * (g1 - g0);
+    return g / sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
+}

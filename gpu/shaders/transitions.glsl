@@ -1,0 +1,103 @@
+// Transvoxel transition cells on the faces where a chunk meets a coarser one: the tables come from
+// gpu/transvoxel_tables.py (derived there, Lengyel 2010, ch. 4) and every step mirrors
+// gpu/reference_transvoxel.py. Needs chunk_grid.glsl.
+layout(std430, binding = 13) readonly buffer TransitionMasks { uint transition_masks[]; };  // per chunk
+layout(std430, binding = 14) buffer TransitionMeta {
+    uvec4 transition_totals;  // coarse vertices, transition triangles, 0, 0
+    uvec4 transition_meta[];  // per chunk: [2c] = (coarse vertices, triangles, 0, 0), [2c+1] = first of each
+};
+// Per chunk and coarse edge slot: the chunk-local number of its coarse vertex (written by
+// transition_count.comp for the crossed slots on transition faces only).
+layout(std430, binding = 15) buffer TransitionSlots { uint transition_slots[]; };
+layout(std430, binding = 16) readonly buffer TransitionTables {
+    int transition_table[512 * 36];  // transition edges, three per triangle, -1 padded
+    int transition_count[512];
+};
+
+const uint COARSE = CELLS / 2u + 1u;  // 9 coarse samples per chunk edge
+const uint COARSE_SLOTS = 3u * COARSE * COARSE * COARSE;
+const float TRANSITION_WIDTH = 0.5;  // of a fine cell (reference_transvoxel.py)
+
+// Must match TEDGE_START, TEDGE_AXIS and TEDGE_LENGTH in gpu/transvoxel_tables.py (a test checks).
+const ivec4 TEDGE_INFO[16] = ivec4[16](  // start sample (i, j) in the cell's face frame, axis (0 u, 1 v), length
+    ivec4(0, 0, 0, 1), ivec4(1, 0, 0, 1), ivec4(0, 1, 0, 1), ivec4(1, 1, 0, 1), ivec4(0, 2, 0, 1),
+    ivec4(1, 2, 0, 1), ivec4(0, 0, 1, 1), ivec4(0, 1, 1, 1), ivec4(1, 0, 1, 1), ivec4(1, 1, 1, 1),
+    ivec4(2, 0, 1, 1), ivec4(2, 1, 1, 1), ivec4(0, 0, 0, 2), ivec4(0, 2, 0, 2), ivec4(0, 0, 1, 2),
+    ivec4(2, 0, 1, 2));
+
+bool is_transition_face(uint mask, uint axis, uint side) {
+    return (mask & (1u << (2u * axis + side))) != 0u;
+}
+
+uvec2 face_axes(uint axis) {  // the face's (u, v) chunk axes, in increasing order
+    return axis == 0u ? uvec2(1u, 2u) : (axis == 1u ? uvec2(0u, 2u) : uvec2(0u, 1u));
+}
+
+ivec3 face_point(uint axis, uint side, int u, int v) {
+    uvec2 uv = face_axes(axis);
+    ivec3 p = ivec3(0);
+    p[axis] = int(side * CELLS);
+    p[uv.x] = u;
+    p[uv.y] = v;
+    return p;
+}
+
+bool flips_winding(uint axis, uint side) {  // the cell frame (u, v, inward) is left-handed
+    return (axis == 1u) != (side == 1u);
+}
+
+uint coarse_slot(ivec3 start, uint axis) {
+    uvec3 s = uvec3(start) / 2u;
+    return ((axis * COARSE + s.z) * COARSE + s.y) * COARSE + s.x;
+}
+
+ivec3 slot_start(uint slot, out uint axis) {
+    axis = slot / (COARSE * COARSE * COARSE);
+    uint r = slot % (COARSE * COARSE * COARSE);
+    return 2 * ivec3(r % COARSE, (r / COARSE) % COARSE, r / (COARSE * COARSE));
+}
+
+// A coarse edge gets a vertex when it lies on a transition face and the surface crosses it.
+bool coarse_vertex_at(uint chunk, uint mask, ivec3 start, uint axis) {
+    if (start[axis] >= int(CELLS)) return false;
+    bool on_face = false;
+    for (uint a = 0u; a < 3u; ++a) {
+        if (a == axis) continue;
+        on_face = on_face || (start[a] == 0 && is_transition_face(mask, a, 0u))
+                          || (start[a] == int(CELLS) && is_transition_face(mask, a, 1u));
+    }
+    if (!on_face) return false;
+    return (sample_at(chunk, start) < 0.0) != (sample_at(chunk, start + 2 * axis_unit(axis)) < 0.0);
+}
+
+uint transition_case(uint chunk, uint axis, uint side, int cu, int cv) {
+    uint c = 0u;
+    for (int j = 0; j < 3; ++j) {
+        for (int i = 0; i < 3; ++i) {
+            if (sample_at(chunk, face_point(axis, side, 2 * cu + i, 2 * cv + j)) < 0.0) c |= 1u << uint(i + 3 * j);
+        }
+    }
+    return c;
+}
+
+// Lengyel's secondary position: regular vertices within a cell of a transition face move inward,
+// projected onto their tangent plane. A vertex on any other face is shared with a neighbour that does
+// not move it, so the move fades out over the last cell before such a face (and cannot fold across it).
+vec3 secondary_position(vec3 p, vec3 n, uint mask) {
+    vec3 delta = vec3(0.0);
+    float fade = 1.0;
+    for (uint a = 0u; a < 3u; ++a) {
+        for (uint side = 0u; side < 2u; ++side) {
+            float depth = side == 0u ? p[a] : float(CELLS) - p[a];  // cells from this face
+            if (!is_transition_face(mask, a, side)) {
+                fade = min(fade, depth);
+            } else if (depth < 1.0) {
+                delta[a] += (side == 0u ? 1.0 : -1.0) * (1.0 - depth) * TRANSITION_WIDTH;
+            }
+        }
+    }
+    if (fade <= 0.0) return p;
+    delta *= fade;
+    float along = delta.x * n.x + delta.y * n.y + delta.z * n.z;
+    return clamp(p + (delta - n * along), vec3(0.0), vec3(float(CELLS)));
+}
