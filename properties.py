@@ -12,7 +12,7 @@ LAYER_PROPERTIES = tuple(TerrainLayers.__dataclass_fields__)
 PRESET_PROPERTIES = (
     "radius", "voxel_size", "seed", "frequency", "amplitude", "octaves", "lacunarity", "persistence",
     "min_height", *LAYER_PROPERTIES, "gradient", "ocean", "ocean_level", "ocean_color", "ocean_emission",
-    "rings", "max_levels", "hysteresis",
+    "rings", "max_levels", "hysteresis", "transition_cells",
 )
 
 
@@ -135,6 +135,10 @@ class PlanetProperties(bpy.types.PropertyGroup):
     hysteresis: FloatProperty(
         name="Hysteresis", description="How far (in chunks) the viewer may move before LOD is re-planned",
         default=0.25, min=0.0, max=0.49, update=_settings_changed)
+    transition_cells: BoolProperty(
+        name="Seamless Levels", description="Join chunks of different sizes with Transvoxel transition "
+        "cells, so no cracks open where levels meet (off: plain chunks, for comparison)",
+        default=True, update=_settings_changed)
     viewer: EnumProperty(
         name="Viewer", description="Where LOD is centred",
         items=[("CAMERA", "Scene Camera", "Follow the scene camera (renders, animations)"),
@@ -153,7 +157,7 @@ class PlanetProperties(bpy.types.PropertyGroup):
         planet = PlanetSettings(radius=float(self.radius), voxel_size=float(self.voxel_size), noise=noise,
                                 layers=layers)
         lod = LodSettings(rings=int(self.rings), max_levels=int(self.max_levels),
-                          hysteresis=float(self.hysteresis))
+                          hysteresis=float(self.hysteresis), transition_cells=bool(self.transition_cells))
         return planet, lod
 
 

@@ -174,6 +174,7 @@ class LodSettings:
     max_levels: int = 24
     hysteresis: float = 0.25  # fraction of a level-0 chunk the viewer may stray before a re-plan
     frustum_culling: bool = False
+    transition_cells: bool = True  # Transvoxel cells where levels meet; off shows the cracks between them
 
     def __post_init__(self) -> None:
         _check_int("lod", "rings", self.rings, 1, 64)

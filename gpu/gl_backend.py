@@ -315,6 +315,10 @@ class GlBackend:
         t1 = time.perf_counter()
         vdata = np.frombuffer(vertices.read(size=max(total_v, 1) * FLOATS_PER_VERTEX * 4), dtype="<f4")
         idata = np.frombuffer(indices.read(size=max(total_t, 1) * 12), dtype="<u4")
+        items = None
+        if any(masks):  # which edge each vertex came from: secondary positions hide it (ChunkMesh)
+            raw = self._buffers["vertex_items"].read(size=max(total_v, 1) * 8)
+            items = np.frombuffer(raw, dtype="<u4").reshape(-1, 2)[:total_v, 1]
         if total_tv or total_tt:
             tvdata = np.frombuffer(transition_vertices.read(size=max(total_tv, 1) * FLOATS_PER_VERTEX * 4), dtype="<f4")
             tidata = np.frombuffer(transition_indices.read(size=max(total_tt, 1) * 12), dtype="<u4")
@@ -333,11 +337,12 @@ class GlBackend:
                 keys, masks, per_chunk, per_chunk_transition):
             block = vdata[v0 : v0 + nv]
             triangles = idata[f0 : f0 + nt]
+            edges = items[v0 : v0 + nv].copy() if mask else None
             if mask:
                 block = np.concatenate([block, tvdata[tv0 : tv0 + ntv]])
                 triangles = np.concatenate([triangles, tidata[tf0 : tf0 + ntt]])
             meshes.append(ChunkMesh(key, planet.voxel_size, block[:, :3], block[:, 3:], triangles, mask,
-                                    int(ntv) if mask else 0))
+                                    int(ntv) if mask else 0, edges))
         stats.gpu_s, stats.readback_s, stats.total_s = t1 - t0, t2 - t1, time.perf_counter() - t0
         stats.vertices, stats.triangles = total_v, total_t
         self.last = stats

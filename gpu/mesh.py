@@ -20,6 +20,9 @@ class ChunkMesh:
     coarse_vertices: how many of the last vertices lie on the coarser neighbour's lattice edges (the
         transition cells' half-resolution faces); the rest lie on this chunk's own lattice edges, or
         near them where moved to their secondary positions.
+    regular_edges: with transitions, each regular vertex's lattice edge (uint32 sample << 2 | axis, the
+        sample (k * 17 + j) * 17 + i), since a vertex moved to its secondary position no longer says
+        which edge it came from; None without transitions.
     """
 
     key: ChunkKey
@@ -29,6 +32,7 @@ class ChunkMesh:
     triangles: np.ndarray
     transitions: int = 0
     coarse_vertices: int = 0
+    regular_edges: np.ndarray | None = None
 
     @property
     def origin(self) -> np.ndarray:

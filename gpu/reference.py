@@ -13,6 +13,7 @@ from .mesh import ChunkMesh
 from .noise_params import noise_params
 from .reference_density import density
 from .reference_mc import chunk_mesh_arrays
+from .reference_transvoxel import sibling_faces
 
 _OFFSETS = np.stack(
     np.meshgrid(np.arange(GRID), np.arange(GRID), np.arange(GRID), indexing="ij")[::-1], axis=-1
@@ -48,8 +49,9 @@ class ReferenceBackend:
         meshes = []
         for key, mask in zip(keys, masks):
             grid = density_grid(key, planet, params)
-            pos, nrm, tri, coarse = chunk_mesh_arrays(grid, planet.voxel_size * key.step, mask)
-            meshes.append(ChunkMesh(key, planet.voxel_size, pos, nrm, tri, mask, coarse))
+            pos, nrm, tri, coarse, edges = chunk_mesh_arrays(grid, planet.voxel_size * key.step, mask,
+                                                             sibling_faces(key))
+            meshes.append(ChunkMesh(key, planet.voxel_size, pos, nrm, tri, mask, coarse, edges if mask else None))
         return meshes
 
     def close(self) -> None:

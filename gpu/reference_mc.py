@@ -16,20 +16,19 @@ T_MIN = np.float32(1.0 / 1024.0)
 T_MAX = np.float32(1023.0 / 1024.0)
 
 
-def mesh_from_grid(grid: np.ndarray, step_world: float,
-                   transitions: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def mesh_from_grid(grid: np.ndarray, step_world: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(positions, normals, triangles) for one chunk's density grid[z, y, x] of GRID**3 float32."""
-    return chunk_mesh_arrays(grid, step_world, transitions)[:3]
+    return chunk_mesh_arrays(grid, step_world)[:3]
 
 
-def chunk_mesh_arrays(grid: np.ndarray, step_world: float,
-                      transitions: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
-    """(positions, normals, triangles, coarse vertices) for one chunk's density grid[z, y, x].
-
-    The last `coarse vertices` vertices are the transition cells' (ChunkMesh.coarse_vertices).
+def chunk_mesh_arrays(grid: np.ndarray, step_world: float, transitions: int = 0, siblings: int = 0):
+    """(positions, normals, triangles, coarse vertices, regular edges) for one chunk's grid[z, y, x].
 
     transitions: the chunk's 6-bit mask of faces that meet a coarser chunk (lod/transitions.py); those
-    faces get Transvoxel transition cells, appended after the regular vertices and triangles.
+    faces get Transvoxel transition cells, appended after the regular vertices and triangles, and the
+    last `coarse vertices` vertices are theirs. siblings: the faces towards chunks of the same parent
+    (reference_transvoxel.sibling_faces). regular edges: each regular vertex's lattice edge, sample << 2
+    | axis, as the GPU's vertex_items hold them.
     """
     assert grid.shape == (GRID, GRID, GRID)
     d = grid[1:-1, 1:-1, 1:-1]  # the 17**3 samples that carry the surface
@@ -68,7 +67,7 @@ def chunk_mesh_arrays(grid: np.ndarray, step_world: float,
     g = g0 + t[:, None] * (g1 - g0)
     normals = g / np.sqrt(np.sum(g * g, axis=-1, keepdims=True))
     if transitions:
-        base = secondary_positions(base, normals, transitions)
+        base = secondary_positions(base, normals, transitions, siblings)
     positions = base * step
 
     cube = np.zeros((CELLS, CELLS, CELLS), dtype=np.int32)
@@ -92,4 +91,5 @@ def chunk_mesh_arrays(grid: np.ndarray, step_world: float,
         normals = np.concatenate([normals, extra_nrm])
         triangles = np.concatenate([triangles, extra_tri])
         coarse = len(extra_pos)
-    return positions.astype(np.float32), normals.astype(np.float32), triangles, coarse
+    regular_edges = ((((k * SAMPLES + j) * SAMPLES + i) << 2) | axis).astype(np.uint32)
+    return positions.astype(np.float32), normals.astype(np.float32), triangles, coarse, regular_edges

@@ -6,9 +6,10 @@ Topology and geometry are kept apart so the surface is closed whatever the geome
     coarse neighbour's vertices: same samples, same interpolation); see transvoxel_tables.py;
   * geometry: the regular vertices within one cell of that face move inward by up to TRANSITION_WIDTH,
     projected onto their tangent plane (Lengyel's secondary positions, thesis section 4.4), so the
-    transition cells get room of their own and do not overlap the regular ones. A vertex on any other
-    face of the chunk is shared with a neighbour that knows nothing of this shift, so it stays put, and
-    the shift fades out over the last cell before such a face so no triangle folds over there.
+    transition cells get room of their own and do not overlap the regular ones. A vertex on another face
+    of the chunk stays on that face. Across a face to a sibling (same parent) the neighbour has the same
+    transition faces, so both move a shared vertex alike; across a face to another parent's chunk, which
+    may not move it, the shift fades out over the last cell instead.
 
 Output order: coarse vertices by slot (axis, then coarse sample z, y, x), transition triangles by face
 (bit order of the mask), then cell (u fastest), then table order; the GPU writes the same order.
@@ -18,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.chunks import ChunkKey
 from ..lod.transitions import FACES, face_bit
 from . import transvoxel_tables as tv
 from .layout import CELLS, SAMPLES
@@ -39,22 +41,34 @@ def flips_winding(axis: int, side: int) -> bool:
     return odd != (side == 1)
 
 
-def secondary_positions(p: np.ndarray, normals: np.ndarray, transitions: int) -> np.ndarray:
+def sibling_faces(key: ChunkKey) -> int:
+    """Faces of the chunk that face a sibling (same parent): the neighbour there has the same transition
+    faces wherever it touches this chunk, so shared vertices move the same way in both."""
+    faces = 0
+    for a, coord in enumerate(key[1:]):
+        faces |= face_bit(a, 0 if coord & 1 else 1)
+    return faces
+
+
+def secondary_positions(p: np.ndarray, normals: np.ndarray, transitions: int, siblings: int) -> np.ndarray:
     """Regular vertex positions (cell units, float32) moved out of the transition cells' way."""
     p = p.astype(np.float32)
     delta = np.zeros_like(p)
+    free_axes = np.ones_like(p)
     fade = np.ones(len(p), dtype=np.float32)
     for a, side in FACES:
         depth = p[:, a] if side == 0 else np.float32(CELLS) - p[:, a]  # cells from this face
-        if not transitions & face_bit(a, side):
-            fade = np.minimum(fade, depth)
+        if transitions & face_bit(a, side):
+            near = depth < 1
+            sign = np.float32(1 if side == 0 else -1)
+            delta[near, a] += sign * (np.float32(1) - depth[near]) * TRANSITION_WIDTH
             continue
-        near = depth < 1
-        sign = np.float32(1 if side == 0 else -1)
-        delta[near, a] += sign * (np.float32(1) - depth[near]) * TRANSITION_WIDTH
+        free_axes[depth == 0, a] = 0  # on this face: stay on it
+        if not siblings & face_bit(a, side):
+            fade = np.minimum(fade, depth)
     delta *= fade[:, None]
     along = np.sum(delta * normals, axis=-1, dtype=np.float32)
-    moved = np.clip(p + (delta - normals * along[:, None]), np.float32(0), np.float32(CELLS))
+    moved = np.clip(p + (delta - normals * along[:, None]) * free_axes, np.float32(0), np.float32(CELLS))
     return np.where((fade > 0)[:, None], moved, p).astype(np.float32)
 
 

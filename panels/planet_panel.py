@@ -89,7 +89,7 @@ def draw_gradient(layout, obj) -> None:
 
 def draw_lod(layout, obj) -> None:
     col = layout.column(align=True)
-    for name in ("viewer", "rings", "max_levels", "hysteresis"):
+    for name in ("viewer", "rings", "max_levels", "hysteresis", "transition_cells"):
         col.prop(obj.planet, name)
 
 

@@ -88,11 +88,11 @@ def _plan(obj, scene, window_manager, worker) -> None:
     stream.error = None
     viewer = live_viewer(obj, scene, window_manager)
     plan = stream.planner.update(viewer, planet, lod)
-    if stream.tag == (stream.uid, planet, plan):
+    if stream.tag == stream.tag_for(planet, plan, lod.transition_cells):
         return
     if stream.job_id is not None:
         worker.cancel(stream.job_id)
-    todo = stream.begin(plan, planet, viewer)
+    todo = stream.begin(plan, planet, viewer, lod.transition_cells)
     if todo:
         stream.job_id = worker.submit(todo, planet, tag=stream.tag, transitions=stream.transitions_for(todo))
     else:

@@ -52,7 +52,7 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     if stream.job_id is not None:
         worker.cancel(stream.job_id)  # a live job for an older plan
         stream.job_id = None
-    todo = stream.begin(plan, planet, viewer)
+    todo = stream.begin(plan, planet, viewer, lod.transition_cells)
     touched = set()
     t1 = time.perf_counter()
     for start in range(0, len(todo), BATCH_FOR_PROGRESS):

@@ -33,7 +33,8 @@ class PlanetStream:
     by_region: dict = field(default_factory=dict)  # RegionKey -> set of shown keys with triangles
     triangles: int = 0  # total over shown chunks, kept up to date
 
-    def begin(self, plan: frozenset[ChunkKey], planet: PlanetSettings, viewer) -> list[ChunkKey]:
+    def begin(self, plan: frozenset[ChunkKey], planet: PlanetSettings, viewer,
+              transition_cells: bool = True) -> list[ChunkKey]:
         """Start a new job for (plan, planet); returns the chunks to generate, nearest first.
 
         A chunk whose neighbours changed level is rebuilt too (its transition faces changed); its old
@@ -42,13 +43,17 @@ class PlanetStream:
         if planet != self.settings:
             self.valid.clear()  # everything shown was made with other settings
             self.settings = planet
-        self.transitions = transition_masks(plan)
+        self.transitions = transition_masks(plan) if transition_cells else dict.fromkeys(plan, 0)
         self.valid = {k for k in self.valid & plan if self.chunks[k].transitions == self.transitions[k]}
         self.plan = plan
         step = diff(frozenset(self.valid), plan, viewer, planet)
         self.pending = set(step.to_build)
-        self.tag = (self.uid, planet, plan)
+        self.tag = self.tag_for(planet, plan, transition_cells)
         return list(step.to_build)
+
+    def tag_for(self, planet: PlanetSettings, plan: frozenset[ChunkKey], transition_cells: bool) -> tuple:
+        """The job tag of (settings, plan): results carrying another tag are stale."""
+        return (self.uid, planet, plan, transition_cells)
 
     def transitions_for(self, keys: list[ChunkKey]) -> list[int]:
         """The transition masks to generate `keys` with, for the current plan."""

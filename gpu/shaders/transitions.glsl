@@ -80,24 +80,38 @@ uint transition_case(uint chunk, uint axis, uint side, int cu, int cv) {
     return c;
 }
 
+// Faces of a chunk that face a sibling (a chunk with the same parent): across them the neighbour has the
+// same transition faces wherever it touches this chunk, so vertices there move exactly as its do.
+uint sibling_faces(uint chunk) {
+    ivec4 c = chunks[chunk];
+    uint faces = 0u;
+    for (uint a = 0u; a < 3u; ++a) {
+        bool odd = ((c[a] / (int(CELLS) * c.w)) & 1) != 0;
+        faces |= 1u << (2u * a + (odd ? 0u : 1u));
+    }
+    return faces;
+}
+
 // Lengyel's secondary position: regular vertices within a cell of a transition face move inward,
-// projected onto their tangent plane. A vertex on any other face is shared with a neighbour that does
-// not move it, so the move fades out over the last cell before such a face (and cannot fold across it).
-vec3 secondary_position(vec3 p, vec3 n, uint mask) {
+// projected onto their tangent plane. A vertex on another face stays on it; where that face is shared
+// with a chunk of another parent (which may not move the vertex) the move fades out over the last cell.
+vec3 secondary_position(vec3 p, vec3 n, uint mask, uint siblings) {
     vec3 delta = vec3(0.0);
+    vec3 free_axes = vec3(1.0);
     float fade = 1.0;
     for (uint a = 0u; a < 3u; ++a) {
         for (uint side = 0u; side < 2u; ++side) {
             float depth = side == 0u ? p[a] : float(CELLS) - p[a];  // cells from this face
-            if (!is_transition_face(mask, a, side)) {
-                fade = min(fade, depth);
-            } else if (depth < 1.0) {
-                delta[a] += (side == 0u ? 1.0 : -1.0) * (1.0 - depth) * TRANSITION_WIDTH;
+            if (is_transition_face(mask, a, side)) {
+                if (depth < 1.0) delta[a] += (side == 0u ? 1.0 : -1.0) * (1.0 - depth) * TRANSITION_WIDTH;
+            } else {
+                if (depth == 0.0) free_axes[a] = 0.0;
+                if ((siblings & (1u << (2u * a + side))) == 0u) fade = min(fade, depth);
             }
         }
     }
     if (fade <= 0.0) return p;
     delta *= fade;
     float along = delta.x * n.x + delta.y * n.y + delta.z * n.z;
-    return clamp(p + (delta - n * along), vec3(0.0), vec3(float(CELLS)));
+    return clamp(p + (delta - n * along) * free_axes, vec3(0.0), vec3(float(CELLS)));
 }

@@ -1,0 +1,258 @@
+"""Crack-free LOD: Transvoxel transition cells where chunks of two sizes meet.
+
+The whole-plan checks weld every chunk of a plan into one mesh and ask for a closed 2-manifold; the
+others pin down the parts: the derived tables, the masks from the plan, the coarse vertices, the
+secondary positions, GPU against reference, and the streamer rebuilding a chunk when a neighbour's
+level changes.
+"""
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from gpu_helpers import nonmanifold_vertices, topology
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from voxel_planets.bake import weld_chunks
+from voxel_planets.bake.weld import _edge_keys
+from voxel_planets.core.chunks import ChunkKey
+from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings, TerrainLayers
+from voxel_planets.gpu import transvoxel_tables as tv
+from voxel_planets.gpu.gl_backend import GlBackend
+from voxel_planets.gpu.layout import CELLS
+from voxel_planets.gpu.reference import ReferenceBackend
+from voxel_planets.lod import face_bit, plan, transition_masks
+from voxel_planets.streaming.stream import PlanetStream
+
+ROOT = Path(__file__).resolve().parent.parent
+NOISY = PlanetSettings(radius=300.0, voxel_size=4.0,
+                       noise=NoiseSettings(seed=7, frequency=1 / 90, amplitude=40.0, octaves=5, min_height=0.2))
+CAVES = PlanetSettings(radius=300.0, voxel_size=4.0,
+                       noise=NoiseSettings(seed=3, frequency=1 / 70, amplitude=30.0, octaves=4, min_height=0.2),
+                       layers=TerrainLayers(warp=True, warp_frequency=1 / 150, warp_amplitude=20.0, caves=True,
+                                            cave_frequency=1 / 40, cave_depth_min=6.0))
+
+
+@pytest.fixture(scope="module")
+def gl():
+    backend = GlBackend()
+    yield backend
+    backend.close()
+
+
+def generate(gl, keys, planet, transitions=True):
+    keys = sorted(keys)
+    masks = transition_masks(keys)
+    return gl.generate(keys, planet, transitions=[masks[k] if transitions else 0 for k in keys])
+
+
+def shared_vertex_spread(meshes) -> float:
+    """Largest distance between copies of one vertex emitted by different chunks (planet units)."""
+    keys = np.concatenate([_edge_keys(m) for m in meshes])
+    pos = np.concatenate([m.planet_positions() for m in meshes])
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    return float(np.abs(pos - pos[first][inverse.ravel()]).max())
+
+
+def viewer_at(direction, altitude, planet):
+    d = np.asarray(direction, dtype=float)
+    return tuple(d / np.linalg.norm(d) * (planet.radius + altitude))
+
+
+directions = st.tuples(*[st.floats(-1, 1) for _ in range(3)]).filter(lambda d: np.linalg.norm(d) > 0.2)
+
+
+# -- tables -------------------------------------------------------------------------------------
+
+def test_transition_tables_close_every_case_and_match_the_shader():
+    for case in range(512):
+        tris = tv.TRANSITION_TABLE[case, : 3 * tv.TRANSITION_COUNT[case]].reshape(-1, 3)
+        assert (tv.TRANSITION_TABLE[case, 3 * tv.TRANSITION_COUNT[case]:] == -1).all()
+        # Inside the cell each edge is shared by two triangles wound opposite ways; the open ones are
+        # the segments on the cell's faces, where the neighbouring cell carries the surface on.
+        directed = [e for a, b, c in tris.tolist() for e in ((a, b), (b, c), (c, a))]
+        assert len(set(directed)) == len(directed), case
+        for a, b in directed:
+            assert (b, a) in directed or tv.EDGE_FACES[a] & tv.EDGE_FACES[b], (case, a, b)
+    assert tv.TRANSITION_COUNT[0] == tv.TRANSITION_COUNT[511] == 0
+    assert tv.TRANSITION_COUNT.max() <= tv.MAX_TRIANGLES
+    text = (ROOT / "gpu/shaders/transitions.glsl").read_text()
+    glsl = [tuple(map(int, m)) for m in re.findall(r"ivec4\((\d), (\d), (\d), (\d)\)", text)]
+    python = [(*tv.TEDGE_START[e], tv.TEDGE_AXIS[e], tv.TEDGE_LENGTH[e]) for e in range(16)]
+    assert glsl == python
+
+
+# -- masks --------------------------------------------------------------------------------------
+
+@settings(max_examples=25, deadline=None)
+@given(direction=directions, altitude=st.floats(-30, 600), rings=st.integers(1, 3))
+def test_masks_mark_exactly_the_faces_that_touch_a_coarser_chunk(direction, altitude, rings):
+    keys = plan(viewer_at(direction, altitude, NOISY), NOISY, LodSettings(rings=rings))
+    masks = transition_masks(keys)
+    boxes = {k: (np.array(k[1:]) * k.size, np.array(k[1:]) * k.size + k.size) for k in keys}
+    for key, mask in masks.items():
+        lo, hi = boxes[key]
+        for axis in range(3):
+            for side in (0, 1):
+                # Brute force: the point just outside the face's centre, in whichever chunk holds it.
+                probe = (lo + hi) / 2.0
+                probe[axis] = hi[axis] + 0.5 if side else lo[axis] - 0.5
+                holders = [k for k, (a, b) in boxes.items() if (probe >= a).all() and (probe < b).all()]
+                coarser = bool(holders) and holders[0].level > key.level
+                assert bool(mask & face_bit(axis, side)) == coarser
+                if holders:
+                    assert abs(holders[0].level - key.level) <= 1  # 2:1: one level is all a cell spans
+
+
+# -- the whole planet ---------------------------------------------------------------------------
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(direction=directions, altitude=st.floats(-20, 400), rings=st.integers(1, 3), caves=st.booleans())
+def test_whole_plan_is_closed_and_two_manifold(gl, direction, altitude, rings, caves):
+    planet = CAVES if caves else NOISY
+    keys = plan(viewer_at(direction, altitude, planet), planet, LodSettings(rings=rings))
+    meshes = generate(gl, keys, planet)
+    assert len({k.level for k in keys}) > 1
+    welded = weld_chunks(meshes)
+    topo = topology(welded.positions, welded.triangles)
+    assert topo["boundary_edges"] == 0 and topo["nonmanifold_edges"] == 0
+    assert nonmanifold_vertices(welded.triangles) == 0
+    # Chunks meet on shared positions: every copy of a vertex lies where the others do.
+    assert shared_vertex_spread(meshes) < 1e-6 * planet.radius
+    # Consistently wound: each directed edge once, its reverse once.
+    t = welded.triangles
+    directed = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+    assert len(np.unique(directed, axis=0)) == len(directed)
+
+
+def test_without_transition_cells_the_same_plan_has_cracks(gl):
+    keys = plan(viewer_at((0.3, 0.2, 1.0), 30.0, NOISY), NOISY, LodSettings(rings=2))
+    before = weld_chunks(generate(gl, keys, NOISY, transitions=False))
+    after = weld_chunks(generate(gl, keys, NOISY))
+    assert topology(before.positions, before.triangles)["boundary_edges"] > 100
+    assert topology(after.positions, after.triangles)["boundary_edges"] == 0
+
+
+def fine_and_coarse_neighbours(planet):
+    """A level-0 chunk with surface whose -x face meets a level-1 chunk, from a real plan."""
+    keys = plan(viewer_at((0.3, 0.2, 1.0), 30.0, planet), planet, LodSettings(rings=2))
+    masks = transition_masks(keys)
+    for k in sorted(keys):
+        if k.level == 0 and masks[k] & face_bit(0, 0):
+            coarse = ChunkKey(1, (k.x - 1) >> 1, k.y >> 1, k.z >> 1)
+            yield k, masks[k], coarse
+
+
+def test_coarse_vertices_are_the_coarse_neighbours_and_no_t_junctions(gl):
+    checked = 0
+    for fine_key, mask, coarse_key in fine_and_coarse_neighbours(NOISY):
+        fine, coarse = gl.generate([fine_key, coarse_key], NOISY, transitions=[mask, 0])
+        face_x = fine.origin[0]
+        fp, cp = fine.planet_positions(), coarse.planet_positions()
+        on_face_f = np.abs(fp[:, 0] - face_x) < 1e-9 * NOISY.radius + 1e-7
+        on_face_c = np.abs(cp[:, 0] - face_x) < 1e-9 * NOISY.radius + 1e-7
+        lo, hi = fine.origin, fine.origin + fine.key.size * NOISY.voxel_size
+        inside = ((cp[:, 1:] >= lo[1:]) & (cp[:, 1:] <= hi[1:])).all(axis=1)
+        shared_c = cp[on_face_c & inside]
+        if not len(shared_c):
+            continue
+        coarse_rows = np.arange(fine.vertex_count) >= fine.vertex_count - fine.coarse_vertices
+        face_f = fp[on_face_f & coarse_rows]
+        # The fine chunk's coarse vertices are the coarse chunk's vertices on the shared face, all of them.
+        d_fc = np.linalg.norm(face_f[:, None] - shared_c[None], axis=2).min(axis=1)
+        d_cf = np.linalg.norm(shared_c[:, None] - face_f[None], axis=2).min(axis=1)
+        assert d_fc.max() < 1e-6 * NOISY.radius and d_cf.max() < 1e-6 * NOISY.radius
+        # No T-junctions: the fine lattice's vertices have left the face (secondary positions), except on
+        # the face's rim, where they lie on another face of the chunk and on no coarse edge.
+        local = fine.positions / (NOISY.voxel_size * fine.key.step)
+        rim = ((np.abs(local[:, 1:]) < 1e-6) | (np.abs(local[:, 1:] - CELLS) < 1e-6)).any(axis=1)
+        assert not (on_face_f & ~coarse_rows & ~rim).any()
+        checked += 1
+        if checked >= 3:
+            break
+    assert checked
+
+
+def test_secondary_positions_give_the_transition_cells_their_own_room(gl):
+    fine_key, _, _ = next(fine_and_coarse_neighbours(NOISY))
+    plain, = gl.generate([fine_key], NOISY)
+    shifted, = gl.generate([fine_key], NOISY, transitions=[face_bit(0, 0)])  # the -x face alone
+    step = NOISY.voxel_size * fine_key.step
+    n_regular = shifted.vertex_count - shifted.coarse_vertices
+    assert n_regular == plain.vertex_count and shifted.coarse_vertices > 0
+    before, after = plain.positions / step, shifted.positions[:n_regular] / step
+    normals = plain.normals
+    interior = ((before[:, 1:] >= 1) & (before[:, 1:] <= CELLS - 1)).all(axis=1)  # away from other faces
+    on_face = interior & (before[:, 0] == 0)
+    # Vertices on the transition face move in by the transition width, less what the tangent-plane
+    # projection takes back (Lengyel: (I - n n^T) delta), so the face's cells get a slab of their own.
+    expected = 0.5 * (1 - normals[on_face, 0] ** 2)
+    assert on_face.sum() > 3
+    np.testing.assert_allclose(after[on_face, 0], expected, atol=1e-4)
+    # Beyond one cell from the face nothing moves; nothing leaves the chunk.
+    far = before[:, 0] >= 1
+    np.testing.assert_array_equal(after[far], before[far])
+    assert (after >= 0).all() and (after <= CELLS).all()
+    # The coarse vertices stay on the face itself, where the coarse neighbour has them.
+    assert np.abs(shifted.positions[n_regular:, 0]).max() == 0
+
+
+def test_gpu_matches_reference_with_transition_cells(gl):
+    keys = sorted(plan(viewer_at((-0.5, 0.6, 0.4), 20.0, CAVES), CAVES, LodSettings(rings=1)))
+    masks = transition_masks(keys)
+    chosen = [k for k in keys if masks[k]][:24] + [k for k in keys if not masks[k]][:4]
+    transitions = [masks[k] for k in chosen]
+    gpu = gl.generate(chosen, CAVES, transitions=transitions)
+    ref = ReferenceBackend().generate(chosen, CAVES, transitions=transitions)
+    assert sum(m.coarse_vertices for m in gpu) > 0
+    for g, r in zip(gpu, ref):
+        assert (g.transitions, g.coarse_vertices) == (r.transitions, r.coarse_vertices)
+        np.testing.assert_array_equal(g.triangles, r.triangles)
+        step = CAVES.voxel_size * g.key.step
+        np.testing.assert_allclose(g.positions / step, r.positions / step, atol=1e-4)
+        np.testing.assert_allclose(g.normals, r.normals, atol=1e-3)
+
+
+def test_bad_transition_masks_raise_value_error(gl):
+    key = ChunkKey(0, 0, 0, 4)
+    with pytest.raises(ValueError, match="6-bit"):
+        gl.generate([key], NOISY, transitions=[64])
+    with pytest.raises(ValueError, match="masks for"):
+        ReferenceBackend().generate([key], NOISY, transitions=[0, 0])
+
+
+# -- streaming ----------------------------------------------------------------------------------
+
+def test_streamer_rebuilds_a_chunk_when_a_neighbours_level_changes(gl):
+    lod = LodSettings(rings=1, hysteresis=0.0)
+    stream = PlanetStream("transvoxel")
+    first = viewer_at((0.1, 0.2, 1.0), 40.0, NOISY)
+    plan_a = plan(first, NOISY, lod)
+
+    def run(plan_now, viewer):
+        todo = stream.begin(plan_now, NOISY, viewer)
+        stream.arrive(gl.generate(todo, NOISY, transitions=stream.transitions_for(todo)))
+        stream.drop_ready()
+        return todo
+
+    run(plan_a, first)
+    masks_a = transition_masks(plan_a)
+    # Move until a chunk that stays in the plan sees a neighbour change level.
+    for shift in np.linspace(40, 400, 19):
+        viewer = (first[0] + shift, first[1], first[2])
+        plan_b = plan(viewer, NOISY, lod)
+        masks_b = transition_masks(plan_b)
+        changed = {k for k in plan_a & plan_b if masks_a[k] != masks_b[k]}
+        if changed:
+            break
+    assert changed
+    todo = run(plan_b, viewer)
+    assert changed <= set(todo)  # rebuilt, although the chunk itself stayed in the plan
+    assert stream.complete and set(stream.chunks) == plan_b
+    assert all(stream.chunks[k].transitions == masks_b[k] for k in plan_b)
+    welded = weld_chunks(list(stream.chunks.values()))
+    assert topology(welded.positions, welded.triangles)["boundary_edges"] == 0
+    # Switching the cells off rebuilds the chunks that had them, with plain faces.
+    todo = stream.begin(plan_b, NOISY, viewer, transition_cells=False)
+    assert set(todo) == {k for k in plan_b if masks_b[k]}
