@@ -256,3 +256,43 @@ def test_streamer_rebuilds_a_chunk_when_a_neighbours_level_changes(gl):
     # Switching the cells off rebuilds the chunks that had them, with plain faces.
     todo = stream.begin(plan_b, NOISY, viewer, transition_cells=False)
     assert set(todo) == {k for k in plan_b if masks_b[k]}
+
+
+# -- in Blender -----------------------------------------------------------------------------------
+
+def test_render_across_a_lod_boundary_shows_no_background_through_the_surface(installed, tmp_path):
+    import sys
+
+    sys.path.insert(0, str(ROOT))
+    from tools.render_seams import render_seam
+
+    cracked = render_seam(tmp_path / "off.png", transition_cells=False, width=256, samples=2)
+    sealed = render_seam(tmp_path / "on.png", transition_cells=True, width=256, samples=2)
+    assert cracked > 0.0005  # the view does straddle a boundary: without the cells it shows cracks
+    assert sealed == 0.0
+
+
+def test_refresh_after_a_camera_move_leaves_no_crack_in_the_scene(scene, installed, bpy_session):
+    from test_streaming import chunk_objects, ext, make_camera, make_planet
+
+    bpy = bpy_session
+    obj = make_planet(bpy, voxel_size=4.0, rings=1, amplitude=40.0, frequency=1 / 90, octaves=5)
+    cam = make_camera(bpy, (20.0, -85.0, 370.0))
+    bpy.ops.planet.refresh()
+    stream = ext(installed, "streaming.stream").existing_stream(obj.planet.uid)
+    before = transition_masks(stream.plan)
+    cam.location = (150.0, 60.0, 340.0)
+    bpy.context.view_layer.update()
+    bpy.ops.planet.refresh()
+    after = transition_masks(stream.plan)
+    assert {k for k in set(before) & set(after) if before[k] != after[k]}  # neighbours changed level
+    assert all(stream.chunks[k].transitions == after[k] for k in stream.plan)
+    shown = sum(len(o.data.polygons) for o in chunk_objects(bpy, obj))
+    assert shown == stream.triangles
+    welded = weld_chunks(list(stream.chunks.values()))
+    assert topology(welded.positions, welded.triangles)["boundary_edges"] == 0
+    # Switching the cells off in the panel brings the cracks back (and on again closes them).
+    obj.planet.transition_cells = False
+    bpy.ops.planet.refresh()
+    welded = weld_chunks(list(stream.chunks.values()))
+    assert topology(welded.positions, welded.triangles)["boundary_edges"] > 0
