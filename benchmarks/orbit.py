@@ -43,6 +43,9 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=ORBIT_FRAMES, help="frames of the orbit to run")
     parser.add_argument("--live-frames", type=int, default=60, help="frames also run in live mode")
     parser.add_argument("--voxels", type=float, nargs="+", default=[8, 16, 32, 64, 128])
+    parser.add_argument("--lods", nargs="+", default=[c[0] for c in LOD_CONFIGS],
+                        help="LOD configurations to run (off, 'rings 4', 'rings 2', 'rings 1', default)")
+    parser.add_argument("--no-transition-cells", action="store_true", help="plain chunks, cracks and all")
     parser.add_argument("--replot", action="store_true", help="redraw out/orbit/orbit.png from orbit.json")
     args = parser.parse_args()
     if args.replot:
@@ -61,6 +64,8 @@ def main() -> None:
     rows, traces = [], {}
     for voxel in args.voxels:
         for name, max_levels, rings in LOD_CONFIGS:
+            if name not in args.lods:
+                continue
             rings = rings or default_rings
             bpy.ops.wm.read_homefile(use_empty=True)
             scene = bpy.context.scene
@@ -72,6 +77,7 @@ def main() -> None:
             p = obj.planet
             p.voxel_size, p.seed, p.octaves, p.frequency = voxel, 1234, 7, 1 / 4000
             p.amplitude, p.min_height, p.rings, p.max_levels = 1500.0, 0.2, rings, max_levels
+            p.transition_cells = not args.no_transition_cells
             camera_at(cam, 0)
             bpy.context.view_layer.update()
             t0 = time.perf_counter()

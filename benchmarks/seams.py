@@ -67,7 +67,7 @@ def main() -> None:
             row = {"planet": name, "rings": rings, "chunks": len(keys), "levels": len({k.level for k in keys}),
                    "transition_chunks": sum(1 for m in on if m), "mask_ms": mask_s * 1e3}
             for label, transitions in (("off", None), ("on", on)):
-                seconds, meshes = best_of(lambda t=transitions, k=keys: gl.generate(k, planet, transitions=t))
+                seconds, meshes = best_of(lambda t=transitions, k=keys, p=planet: gl.generate(k, p, transitions=t))
                 welded = weld_chunks(meshes)
                 topo = topology(welded.positions, welded.triangles)
                 row[f"boundary_edges_{label}"] = topo["boundary_edges"]

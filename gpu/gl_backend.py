@@ -5,7 +5,9 @@ of samples) -> group_offsets (per chunk) -> offsets (per batch) -> compact (work
 emit_vertices and emit_triangles (indirect dispatch, one invocation per output item). Chunks with faces
 that meet a coarser chunk also get Transvoxel transition cells: transition_count (before offsets) and
 transition_emit (after the emit passes), one invocation per chunk, into output buffers of their own.
-The prefix sums
+Density grids stay cached on the GPU for the most recent chunks (DENSITY_CACHE_CHUNKS), so a chunk
+rebuilt because a neighbour changed level, or coming back into view, skips the density pass, which is
+most of the cost. The prefix sums
 run in a fixed order (no atomics), so output is deterministic; only the compacted vertices and indices
 come back. Every method must run on the thread that created the context (gpu/worker.py owns it).
 """
@@ -14,6 +16,7 @@ from __future__ import annotations
 
 import struct
 import time
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -39,6 +42,9 @@ LOCAL_SIZE = 64
 META_HEADER = 48  # totals, vertex_dispatch, cell_dispatch (meta.glsl)
 INITIAL_VERTICES_PER_CHUNK = 1024
 INITIAL_TRIANGLES_PER_CHUNK = 2048
+# Recently generated chunks whose density grids are kept on the GPU (27 KB each, 112 MB in all): about
+# twice the default plan, since its coarse chunks stay for long and are rebuilt as finer cubes pass.
+DENSITY_CACHE_CHUNKS = 4096
 INITIAL_TRANSITION_VERTICES_PER_CHUNK = 64
 INITIAL_TRANSITION_TRIANGLES_PER_CHUNK = 192
 # Scratch memory one chunk needs on the GPU besides its output: densities, edge map, cell offsets,
@@ -108,11 +114,12 @@ class BatchStats:
     mesh_s: float = 0.0  # marching-cubes passes alone, from finished densities to readback (profile=True)
     vertices: int = 0
     triangles: int = 0
+    cached: int = 0  # chunks whose density came from the cache
 
 
 class GlBackend:
     def __init__(self, ctx=None, vertices_per_chunk=INITIAL_VERTICES_PER_CHUNK,
-                 triangles_per_chunk=INITIAL_TRIANGLES_PER_CHUNK):
+                 triangles_per_chunk=INITIAL_TRIANGLES_PER_CHUNK, density_cache_chunks=DENSITY_CACHE_CHUNKS):
         self.ctx = ctx or create_context()
         self.name = self.ctx.info.get("GL_RENDERER", "OpenGL")
         self._programs = {}
@@ -120,6 +127,9 @@ class GlBackend:
         self._tables = self._params = self._transition_tables = None
         self._density_variants: dict[int, object] = {}
         self._layer_flags = 0
+        self._cached: OrderedDict[ChunkKey, int] = OrderedDict()  # key -> slot, least recent first
+        self._cached_params: bytes | None = None
+        self._cache_capacity = density_cache_chunks
         with self.ctx:
             for name in PASSES:
                 try:
@@ -202,16 +212,54 @@ class GlBackend:
         masks = check_transitions(keys, transitions)
         t0 = time.perf_counter()
         with self.ctx:  # current for this call only: several backends may share a thread in tests
-            self._upload(keys, planet, masks)
-            self._run_density(len(keys))
+            self._forget_cache_unless(_pack_params(noise_params(planet)))
+            # Chunks without a cached density first: the density pass runs over those alone.
+            order = sorted(range(len(keys)), key=lambda i: keys[i] in self._cached)
+            keys_in, masks_in = [keys[i] for i in order], [masks[i] for i in order]
+            missing = sum(1 for k in keys_in if k not in self._cached)
+            self._upload(keys_in, planet, masks_in)
+            if missing:
+                self._run_density(missing)
+            self._exchange_cache(keys_in, missing)
             density_s = 0.0
             if self.profile:
                 self._finish()
                 density_s = time.perf_counter() - t0
-            meshes = self._mesh(keys, planet, masks, t0)
+            meshes_in = self._mesh(keys_in, planet, masks_in, t0)
             self.last.density_s = density_s
             self.last.mesh_s = self.last.total_s - density_s if self.profile else 0.0
+            self.last.cached = len(keys) - missing
+            meshes: list[ChunkMesh] = [None] * len(keys)  # type: ignore[list-item]
+            for i, mesh in zip(order, meshes_in):
+                meshes[i] = mesh
             return meshes
+
+    def _forget_cache_unless(self, params: bytes) -> None:
+        if params != self._cached_params:
+            self._cached.clear()
+            self._cached_params = params
+
+    def _exchange_cache(self, keys: Sequence[ChunkKey], missing: int) -> None:
+        """Copy cached grids into the batch after its first `missing` chunks, then keep the new ones."""
+        size = GRID_POINTS * 4
+        density = self._buffers["density"]
+        cache = self._buffer("density_cache", max(self._cache_capacity, 1) * size)
+        for i, key in enumerate(keys[missing:], start=missing):
+            self.ctx.copy_buffer(density, cache, size, read_offset=self._cached[key] * size, write_offset=i * size)
+            self._cached.move_to_end(key)
+        if missing:
+            self._barrier()  # the density pass has written the grids about to be copied
+        for i, key in enumerate(keys[:missing]):
+            if key in self._cached:  # the same key twice in one batch
+                continue
+            if not self._cache_capacity:
+                break
+            if len(self._cached) < self._cache_capacity:
+                slot = len(self._cached)
+            else:
+                _, slot = self._cached.popitem(last=False)
+            self._cached[key] = slot
+            self.ctx.copy_buffer(cache, density, size, read_offset=i * size, write_offset=slot * size)
 
     def density_grids(self, keys: Sequence[ChunkKey], planet: PlanetSettings) -> np.ndarray:
         """The density pass alone, read back as float32 [chunk, z, y, x] grids (tests, benchmarks)."""

@@ -20,16 +20,18 @@ def face_bit(axis: int, side: int) -> int:
 
 def transition_masks(plan: Iterable[ChunkKey]) -> dict[ChunkKey, int]:
     """{key: 6-bit transition mask} for every key of the plan (0 where no face meets a coarser chunk)."""
-    plan = frozenset(plan)
+    plan = plan if isinstance(plan, (set, frozenset)) else frozenset(plan)
     masks = {}
     for key in plan:
-        mask = 0
-        cell = (key.x, key.y, key.z)
-        for axis, side in FACES:
-            n = list(cell)
-            n[axis] += 1 if side else -1
-            coarser = ChunkKey(key.level + 1, n[0] >> 1, n[1] >> 1, n[2] >> 1)
-            if coarser in plan:
-                mask |= face_bit(axis, side)
-        masks[key] = mask
+        up, x, y, z = key.level + 1, key.x, key.y, key.z
+        px, py, pz = x >> 1, y >> 1, z >> 1
+        # A face meets a coarser chunk only where it is on the parent's boundary (ChunkKey == tuple).
+        masks[key] = (
+            ((not x & 1) and (up, (x - 1) >> 1, py, pz) in plan)
+            | ((x & 1) and (up, (x + 1) >> 1, py, pz) in plan) << 1
+            | ((not y & 1) and (up, px, (y - 1) >> 1, pz) in plan) << 2
+            | ((y & 1) and (up, px, (y + 1) >> 1, pz) in plan) << 3
+            | ((not z & 1) and (up, px, py, (z - 1) >> 1) in plan) << 4
+            | ((z & 1) and (up, px, py, (z + 1) >> 1) in plan) << 5
+        )
     return masks

@@ -43,7 +43,8 @@ class PlanetStream:
         if planet != self.settings:
             self.valid.clear()  # everything shown was made with other settings
             self.settings = planet
-        self.transitions = transition_masks(plan) if transition_cells else dict.fromkeys(plan, 0)
+        if plan != self.plan or self.tag is None or self.tag[3] != transition_cells or len(self.tag) != 4:
+            self.transitions = transition_masks(plan) if transition_cells else dict.fromkeys(plan, 0)
         self.valid = {k for k in self.valid & plan if self.chunks[k].transitions == self.transitions[k]}
         self.plan = plan
         step = diff(frozenset(self.valid), plan, viewer, planet)

@@ -3,6 +3,7 @@
 import subprocess
 import sys
 import threading
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -134,6 +135,28 @@ def test_overflowing_output_is_grown_and_rerun_not_truncated(gl):
     finally:
         tiny.close()
     assert digest(meshes) == digest(gl.generate(keys, NOISY))
+
+
+def test_density_cache_reuses_grids_and_never_changes_the_output():
+    keys = surface_keys(NOISY, 0, 24)
+    uncached = GlBackend(density_cache_chunks=0)
+    small = GlBackend(density_cache_chunks=10)
+    try:
+        plain = digest(uncached.generate(keys, NOISY, batch_chunks=8))
+        assert digest(small.generate(keys, NOISY, batch_chunks=8)) == plain
+        assert small.last.cached == 0
+        # The last ten are cached; a batch mixing them with evicted ones comes out in the callers' order.
+        mixed = keys[20:] + keys[:4] + keys[14:20]
+        meshes = small.generate(mixed, NOISY, batch_chunks=14)
+        assert small.last.cached == 10 and [m.key for m in meshes] == mixed
+        assert digest(meshes) == digest(uncached.generate(mixed, NOISY, batch_chunks=14))
+        # Other settings: nothing cached may be used.
+        other = replace(NOISY, noise=replace(NOISY.noise, seed=8))
+        assert digest(small.generate(keys[20:], other)) == digest(uncached.generate(keys[20:], other))
+        assert small.last.cached == 0
+    finally:
+        uncached.close()
+        small.close()
 
 
 def test_earth_radius_at_one_metre_voxels_has_no_float32_jitter(gl):
