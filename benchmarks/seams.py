@@ -54,7 +54,7 @@ def main() -> None:
     parser.add_argument("--views", type=int, default=12)
     args = parser.parse_args()
     rng = np.random.default_rng(2026)
-    gl = GlBackend()
+    gl = GlBackend(density_cache_chunks=0)  # repeats must pay for density each time, as a new chunk does
     rows = []
     for name, planet in PLANETS.items():
         for _ in range(args.views):

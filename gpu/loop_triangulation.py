@@ -17,6 +17,26 @@ from functools import cache
 FACE_CHORD_PENALTY = 1e6
 
 
+def closed_loops(segments) -> list[tuple[int, ...]]:
+    """Chain a cell's face segments (start crossing, end crossing) into closed loops, reversed so they
+    run counter-clockwise seen from the outside region (density > 0): the loops come out with the
+    inside on their left seen from outside the cell."""
+    nxt: dict[int, int] = {}
+    for a, b in segments:
+        assert a not in nxt, a  # each crossing starts one segment: the faces agree
+        nxt[a] = b
+    loops = []
+    while nxt:
+        start = min(nxt)
+        loop = [start]
+        while nxt[loop[-1]] != start:
+            loop.append(nxt[loop[-1]])
+        for e in loop:
+            del nxt[e]
+        loops.append(tuple(reversed(loop)))
+    return loops
+
+
 def _shape_cost(a, b, c) -> float:
     """Sum of squared edges over area: 6.93 for an equilateral triangle, large for slivers."""
     u = (b[0] - a[0], b[1] - a[1], b[2] - a[2])

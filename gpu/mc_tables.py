@@ -20,7 +20,7 @@ from functools import cache
 
 import numpy as np
 
-from .loop_triangulation import triangulate_loop
+from .loop_triangulation import closed_loops, triangulate_loop
 
 CORNERS = np.array(
     [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)],
@@ -95,24 +95,9 @@ def _triangulate_loop(loop: tuple[int, ...]) -> list[tuple[int, int, int]]:
 
 
 def _triangulate(config: int) -> list[tuple[int, int, int]]:
-    nxt: dict[int, int] = {}
-    for axis, side, ring in _FACES:
-        for a, b in _face_segments(config, axis, side, ring):
-            assert a not in nxt, (config, a)
-            nxt[a] = b
-    triangles = []
-    while nxt:
-        start = min(nxt)
-        loop = [start]
-        while nxt[loop[-1]] != start:
-            loop.append(nxt[loop[-1]])
-        for e in loop:
-            del nxt[e]
-        # Loops run with the inside on their left seen from outside the cube; reversing them gives
-        # counter-clockwise triangles seen from the outside region, i.e. normals along +density.
-        loop.reverse()
-        triangles.extend(_triangulate_loop(tuple(loop)))
-    return triangles
+    segments = [seg for axis, side, ring in _FACES for seg in _face_segments(config, axis, side, ring)]
+    # Counter-clockwise triangles seen from the outside region, i.e. normals along +density.
+    return [tri for loop in closed_loops(segments) for tri in _triangulate_loop(loop)]
 
 
 def _build() -> tuple[np.ndarray, np.ndarray]:

@@ -30,7 +30,7 @@ from functools import cache
 
 import numpy as np
 
-from .loop_triangulation import triangulate_loop
+from .loop_triangulation import closed_loops, triangulate_loop
 
 FINE = [(i, j) for j in range(3) for i in range(3)]  # sample (i, j) has case bit i + 3 * j
 _edges: list[tuple[int, int, int, int]] = []  # (i, j, axis, length)
@@ -132,22 +132,8 @@ def _triangulate_loop(loop: tuple[int, ...]) -> list[tuple[int, int, int]]:
 
 
 def _triangulate(case: int) -> list[tuple[int, int, int]]:
-    nxt: dict[int, int] = {}
-    for ring, _normal in FACES:
-        for a, b in _face_segments(case, ring):
-            assert a not in nxt, (case, a)
-            nxt[a] = b
-    triangles = []
-    while nxt:
-        start = min(nxt)
-        loop = [start]
-        while nxt[loop[-1]] != start:
-            loop.append(nxt[loop[-1]])
-        for e in loop:
-            del nxt[e]
-        loop.reverse()  # as in mc_tables.py: counter-clockwise seen from the outside (density > 0)
-        triangles.extend(_triangulate_loop(tuple(loop)))
-    return triangles
+    segments = [seg for ring, _normal in FACES for seg in _face_segments(case, ring)]
+    return [tri for loop in closed_loops(segments) for tri in _triangulate_loop(loop)]
 
 
 def _build() -> tuple[np.ndarray, np.ndarray]:
