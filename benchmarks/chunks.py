@@ -125,7 +125,7 @@ def main() -> None:
     parser.add_argument("--batch", type=int, default=128)
     parser.add_argument("--sample", type=int, default=128, help="chunks timed for the single/numpy paths")
     args = parser.parse_args()
-    gl = GlBackend()
+    gl = GlBackend(density_cache_chunks=0)  # repeats must pay for density each time, as a new chunk does
     try:
         four = measure(gl, 4, args.chunks, args.batch, args.sample)
         eight = measure(gl, 8, args.chunks, args.batch, args.sample)

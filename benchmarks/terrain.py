@@ -38,7 +38,7 @@ def main() -> None:
     plain = report_planet(args.octaves)
     layered = replace(plain, layers=ALL_LAYERS)
     keys = surface_chunks(plain, args.chunks)
-    gl = GlBackend()
+    gl = GlBackend(density_cache_chunks=0)  # repeats must pay for density each time, as a new chunk does
     try:
         gl.generate(keys[:64], plain)
         gl.generate(keys[:64], layered)

@@ -45,6 +45,7 @@ INITIAL_TRIANGLES_PER_CHUNK = 2048
 # Recently generated chunks whose density grids are kept on the GPU (27 KB each, 112 MB in all): about
 # twice the default plan, since its coarse chunks stay for long and are rebuilt as finer cubes pass.
 DENSITY_CACHE_CHUNKS = 4096
+DENSITY_CACHE_PAGE = 256  # slots per cache buffer (7 MB)
 INITIAL_TRANSITION_VERTICES_PER_CHUNK = 64
 INITIAL_TRANSITION_TRIANGLES_PER_CHUNK = 192
 # Scratch memory one chunk needs on the GPU besides its output: densities, edge map, cell offsets,
@@ -239,13 +240,22 @@ class GlBackend:
             self._cached.clear()
             self._cached_params = params
 
+    def _cache_page(self, slot: int):
+        """The cache buffer holding `slot`, and the slot's byte offset in it. Pages are allocated as the
+        cache fills: one 112 MB allocation would hold the GIL for tens of milliseconds."""
+        page, index = divmod(slot, DENSITY_CACHE_PAGE)
+        name = f"density_cache_{page}"
+        if name not in self._buffers:
+            self._buffers[name] = self.ctx.buffer(reserve=DENSITY_CACHE_PAGE * GRID_POINTS * 4)
+        return self._buffers[name], index * GRID_POINTS * 4
+
     def _exchange_cache(self, keys: Sequence[ChunkKey], missing: int) -> None:
         """Copy cached grids into the batch after its first `missing` chunks, then keep the new ones."""
         size = GRID_POINTS * 4
         density = self._buffers["density"]
-        cache = self._buffer("density_cache", max(self._cache_capacity, 1) * size)
         for i, key in enumerate(keys[missing:], start=missing):
-            self.ctx.copy_buffer(density, cache, size, read_offset=self._cached[key] * size, write_offset=i * size)
+            cache, offset = self._cache_page(self._cached[key])
+            self.ctx.copy_buffer(density, cache, size, read_offset=offset, write_offset=i * size)
             self._cached.move_to_end(key)
         if missing:
             self._barrier()  # the density pass has written the grids about to be copied
@@ -259,7 +269,8 @@ class GlBackend:
             else:
                 _, slot = self._cached.popitem(last=False)
             self._cached[key] = slot
-            self.ctx.copy_buffer(cache, density, size, read_offset=i * size, write_offset=slot * size)
+            cache, offset = self._cache_page(slot)
+            self.ctx.copy_buffer(cache, density, size, read_offset=i * size, write_offset=offset)
 
     def density_grids(self, keys: Sequence[ChunkKey], planet: PlanetSettings) -> np.ndarray:
         """The density pass alone, read back as float32 [chunk, z, y, x] grids (tests, benchmarks)."""
