@@ -45,7 +45,9 @@ class PlanetStream:
             self.settings = planet
         if plan != self.plan or self.tag is None or self.tag[3] != transition_cells or len(self.tag) != 4:
             self.transitions = transition_masks(plan) if transition_cells else dict.fromkeys(plan, 0)
-        self.valid = {k for k in self.valid & plan if self.chunks[k].transitions == self.transitions[k]}
+        # An empty chunk stays empty whatever its faces: transition cells only read its own samples.
+        self.valid = {k for k in self.valid & plan
+                      if self.chunks[k].transitions == self.transitions[k] or not self.chunks[k].vertex_count}
         self.plan = plan
         step = diff(frozenset(self.valid), plan, viewer, planet)
         self.pending = set(step.to_build)
@@ -67,19 +69,21 @@ class PlanetStream:
             if mesh.key not in self.pending:
                 continue  # from an older job with the same tag: already counted
             self.pending.discard(mesh.key)
-            self._remove(mesh.key)
+            shown_before = self._remove(mesh.key)
             self.chunks[mesh.key] = mesh
             self.triangles += mesh.triangle_count
             if mesh.triangle_count:
                 self.by_region.setdefault(region_of(mesh.key), set()).add(mesh.key)
             self.valid.add(mesh.key)
-            touched.add(region_of(mesh.key))
+            if mesh.triangle_count or shown_before:  # an empty chunk changes nothing in the scene
+                touched.add(region_of(mesh.key))
         return touched
 
-    def _remove(self, key: ChunkKey) -> None:
+    def _remove(self, key: ChunkKey) -> bool:
+        """Forget a chunk; returns whether it had triangles in the scene."""
         old = self.chunks.pop(key, None)
         if old is None:
-            return
+            return False
         self.triangles -= old.triangle_count
         region = region_of(key)
         keys = self.by_region.get(region)
@@ -87,6 +91,7 @@ class PlanetStream:
             keys.discard(key)
             if not keys:
                 del self.by_region[region]
+        return old.triangle_count > 0
 
     def drop_ready(self) -> set:
         """Remove leftover chunks whose replacements are all in; returns the regions to rewrite."""
@@ -94,9 +99,7 @@ class PlanetStream:
         if not leftovers:
             return set()
         gone = droppable(leftovers, self.plan - self.pending, self.plan)
-        for key in gone:
-            self._remove(key)
-        return {region_of(k) for k in gone}
+        return {region_of(k) for k in gone if self._remove(k)}
 
     @property
     def complete(self) -> bool:

@@ -247,15 +247,17 @@ def test_streamer_rebuilds_a_chunk_when_a_neighbours_level_changes(gl):
         if changed:
             break
     assert changed
+    empty = {k for k in plan_a if not stream.chunks[k].vertex_count}  # stay empty whatever their faces
     todo = run(plan_b, viewer)
-    assert changed <= set(todo)  # rebuilt, although the chunk itself stayed in the plan
+    assert changed - empty and changed - empty <= set(todo)  # rebuilt, though they stayed in the plan
+    assert not (changed & empty & set(todo))
     assert stream.complete and set(stream.chunks) == plan_b
-    assert all(stream.chunks[k].transitions == masks_b[k] for k in plan_b)
+    assert all(stream.chunks[k].transitions == masks_b[k] or not stream.chunks[k].vertex_count for k in plan_b)
     welded = weld_chunks(list(stream.chunks.values()))
     assert topology(welded.positions, welded.triangles)["boundary_edges"] == 0
     # Switching the cells off rebuilds the chunks that had them, with plain faces.
     todo = stream.begin(plan_b, NOISY, viewer, transition_cells=False)
-    assert set(todo) == {k for k in plan_b if masks_b[k]}
+    assert set(todo) == {k for k in plan_b if masks_b[k] and stream.chunks[k].vertex_count}
 
 
 # -- in Blender -----------------------------------------------------------------------------------
@@ -286,7 +288,7 @@ def test_refresh_after_a_camera_move_leaves_no_crack_in_the_scene(scene, install
     bpy.ops.planet.refresh()
     after = transition_masks(stream.plan)
     assert {k for k in set(before) & set(after) if before[k] != after[k]}  # neighbours changed level
-    assert all(stream.chunks[k].transitions == after[k] for k in stream.plan)
+    assert all(stream.chunks[k].transitions == after[k] or not stream.chunks[k].vertex_count for k in stream.plan)
     shown = sum(len(o.data.polygons) for o in chunk_objects(bpy, obj))
     assert shown == stream.triangles
     welded = weld_chunks(list(stream.chunks.values()))
