@@ -20,6 +20,12 @@ def mesh_arrays(obj):
     return co.reshape(-1, 3).astype(np.float64), tri.reshape(-1, 3)
 
 
+def ext_stream(installed):
+    import sys
+
+    return sys.modules[f"{installed.__name__}.streaming.stream"]
+
+
 def edges_of(tri):
     e = np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]]), axis=1)
     return np.unique(e, axis=0, return_counts=True)
@@ -36,8 +42,10 @@ def test_bake_what_it_shows_is_welded_outward_and_hides_the_live_planet(scene, i
     co, tri = mesh_arrays(baked)
     assert len(tri) == shown
     assert len(np.unique(co, axis=0)) == len(co)  # no duplicate vertex positions: the weld is exact
-    used, _ = edges_of(tri)
+    used, counts = edges_of(tri)
     assert len(used) == len(baked.data.edges)  # no loose edges
+    levels = {k.level for k in ext_stream(installed).existing_stream(obj.planet.uid).chunks}
+    assert len(levels) > 1 and (counts == 2).all()  # several levels, joined by transition cells: closed
     directed = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
     assert len(np.unique(directed, axis=0)) == len(directed)  # consistent winding: each directed edge once
     assert set(map(tuple, directed.tolist())) == set(map(tuple, directed[:, ::-1].tolist()))  # and closed
@@ -96,6 +104,11 @@ def test_camera_path_bake_covers_every_frame_without_overlaps(scene, installed, 
     finest = min(k.level for k in lod.plan((340.0, 0.0, 0.0), planet, lod_settings))
     assert any(o.name.endswith(f"L{finest}") for o in baked)
     assert bpy.context.scene.frame_current == 1
+    # Baked as one mesh, the camera path's tiling of several levels is one closed surface.
+    assert bpy.ops.planet.bake(source="CAMERA_PATH", frame_start=1, frame_end=11, frame_step=5) == {"FINISHED"}
+    joined = next(o for o in baked_objects(bpy, obj) if o.name.endswith("Baked") or o.name.endswith("Baked.001"))
+    _, counts = edges_of(mesh_arrays(joined)[1])
+    assert (counts == 2).all()
 
 
 def test_uv_unwrap_packs_charts_without_overlap(scene, installed, bpy_session):
