@@ -22,6 +22,7 @@ class PlanetStream:
     settings: PlanetSettings | None = None  # what `valid` chunks were generated with
     plan: frozenset[ChunkKey] = frozenset()
     transitions: dict[ChunkKey, int] = field(default_factory=dict)  # the plan's transition-face masks
+    transitions_of: tuple = ()  # the (plan, transition_cells) they were computed for
     chunks: dict[ChunkKey, ChunkMesh] = field(default_factory=dict)  # shown now (valid or leftover)
     valid: set[ChunkKey] = field(default_factory=set)  # shown and right for (settings, plan)
     pending: set[ChunkKey] = field(default_factory=set)  # in the plan, still being generated
@@ -43,8 +44,9 @@ class PlanetStream:
         if planet != self.settings:
             self.valid.clear()  # everything shown was made with other settings
             self.settings = planet
-        if plan != self.plan or self.tag is None or self.tag[3] != transition_cells or len(self.tag) != 4:
+        if (plan, transition_cells) != self.transitions_of:  # the masks depend on the plan alone
             self.transitions = transition_masks(plan) if transition_cells else dict.fromkeys(plan, 0)
+            self.transitions_of = (plan, transition_cells)
         # An empty chunk stays empty whatever its faces: transition cells only read its own samples.
         self.valid = {k for k in self.valid & plan
                       if self.chunks[k].transitions == self.transitions[k] or not self.chunks[k].vertex_count}
