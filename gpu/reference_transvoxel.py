@@ -1,11 +1,12 @@
-"""Transvoxel transition cells in numpy, step for step what transition.comp and emit_vertices.comp do.
+"""Transvoxel transition cells in numpy, step for step what transition_count.comp, transition_emit.comp and
+emit_vertices.comp do (the shared functions are in transitions.glsl).
 
 Topology and geometry are kept apart so the surface is closed whatever the geometry does:
   * topology: on a face that meets a coarser chunk, one transition cell per coarse face square joins the
     fine crossings on the face (the regular cells' vertices) to the coarse crossings on it (exactly the
     coarse neighbour's vertices: same samples, same interpolation); see transvoxel_tables.py;
   * geometry: the regular vertices within one cell of that face move inward by up to TRANSITION_WIDTH,
-    projected onto their tangent plane (Lengyel's secondary positions, thesis section 4.4), so the
+    projected onto their tangent plane (Lengyel's secondary positions, thesis ch. 4), so the
     transition cells get room of their own and do not overlap the regular ones. A vertex on another face
     of the chunk stays on that face. Across a face to a sibling (same parent) the neighbour has the same
     transition faces, so both move a shared vertex alike; across a face to another parent's chunk, which
@@ -24,7 +25,7 @@ from ..lod.transitions import FACES, face_bit
 from . import transvoxel_tables as tv
 from .layout import CELLS, SAMPLES
 
-TRANSITION_WIDTH = np.float32(0.5)  # of a fine cell; Lengyel's suggested width
+TRANSITION_WIDTH = np.float32(0.5)  # of a fine cell: the slab the transition cells get (a fraction, per Lengyel)
 COARSE = CELLS // 2 + 1  # 9 coarse samples per chunk edge
 COARSE_SLOTS = 3 * COARSE**3
 
