@@ -4,7 +4,7 @@ Passes (shaders in gpu/shaders/): density -> signs (packed inside bits per row) 
 of samples) -> group_offsets (per chunk) -> offsets (per batch) -> compact (work lists) ->
 emit_vertices and emit_triangles (indirect dispatch, one invocation per output item). Chunks with faces
 that meet a coarser chunk also get Transvoxel transition cells: transition_count (before offsets) and
-transition_emit (after the emit passes), one invocation per chunk, into output buffers of their own.
+transition_emit (after the emit passes), one work group per chunk, into output buffers of their own.
 Density grids stay cached on the GPU for the most recent chunks (DENSITY_CACHE_CHUNKS), so a chunk
 rebuilt because a neighbour changed level, or coming back into view, skips the density pass, which is
 most of the cost. The prefix sums
@@ -329,7 +329,7 @@ class GlBackend:
         self._set(p["group_offsets"], chunk_count=n)
         self._run(p["group_offsets"], -(-n // 64), 1, 1)
         self._set(p["transition_count"], chunk_count=n)
-        self._run(p["transition_count"], -(-n // 64), 1, 1)
+        self._run(p["transition_count"], n, 1, 1)  # one work group per chunk
         self._barrier()
         stats = BatchStats(chunks=n)
         while True:
@@ -356,7 +356,7 @@ class GlBackend:
             self._set(p["emit_triangles"], **caps)
             self._run_indirect(p["emit_triangles"], meta, 32)
             self._set(p["transition_emit"], chunk_count=n)
-            self._run(p["transition_emit"], -(-n // 64), 1, 1)
+            self._run(p["transition_emit"], n, 1, 1)
             self._barrier()
             self._finish()  # wait here with the GIL released, so the reads below do not stall
             header = np.frombuffer(meta.read(size=META_HEADER + n * 32), dtype="<u4")

@@ -1,5 +1,5 @@
 #version 430
-// Transition pass 1: one invocation per chunk with transition faces numbers the crossed coarse edges on
+// Transition pass 1: one work group per chunk with transition faces numbers the crossed coarse edges on
 // those faces (by slot, as the reference does) and counts the transition cells' triangles. offsets.comp
 // then places each chunk's transition output in the batch.
 layout(local_size_x = 64) in;
@@ -9,27 +9,36 @@ layout(local_size_x = 64) in;
 uniform uint chunk_count;
 
 void main() {
-    uint chunk = gl_GlobalInvocationID.x;
-    if (chunk >= chunk_count) return;
-    uint mask = transition_masks[chunk];
-    uvec4 counts = uvec4(0u);
-    if (mask != 0u) {
-        for (uint slot = 0u; slot < COARSE_SLOTS; ++slot) {
-            uint axis;
-            ivec3 start = slot_start(slot, axis);
-            if (coarse_vertex_at(chunk, mask, start, axis)) {
-                transition_slots[chunk * COARSE_SLOTS + slot] = counts.x;
-                counts.x += 1u;
-            }
-        }
-        for (uint face = 0u; face < 6u; ++face) {
-            if ((mask & (1u << face)) == 0u) continue;
-            for (int cv = 0; cv < int(CELLS / 2u); ++cv) {
-                for (int cu = 0; cu < int(CELLS / 2u); ++cu) {
-                    counts.y += uint(transition_count[transition_case(chunk, face / 2u, face % 2u, cu, cv)]);
-                }
-            }
+    uint chunk = gl_WorkGroupID.x;
+    uint mask = chunk < chunk_count ? transition_masks[chunk] : 0u;
+    if (mask == 0u) {  // the same for the whole group, so no barrier is skipped by some only
+        if (chunk < chunk_count && gl_LocalInvocationID.x == 0u) transition_meta[2u * chunk] = uvec4(0u);
+        return;
+    }
+    uint first_slot = gl_LocalInvocationID.x * SLOTS_PER_INVOCATION;
+    uint end_slot = min(first_slot + SLOTS_PER_INVOCATION, COARSE_SLOTS);
+    uint vertices = 0u;
+    for (uint slot = first_slot; slot < end_slot; ++slot) {
+        uint axis;
+        ivec3 start = slot_start(slot, axis);
+        if (coarse_vertex_at(chunk, mask, start, axis)) vertices += 1u;
+    }
+    uint triangles = 0u;
+    uint first_cell = gl_LocalInvocationID.x * CELLS_PER_INVOCATION;
+    for (uint q = first_cell; q < first_cell + CELLS_PER_INVOCATION; ++q) {
+        int c = cell_case(chunk, mask, q);
+        if (c >= 0) triangles += uint(transition_count[c]);
+    }
+    uint total_triangles = exclusive_prefix(triangles);
+    uint total_vertices = exclusive_prefix(vertices);
+    uint v = prefix_values[gl_LocalInvocationID.x];
+    for (uint slot = first_slot; slot < end_slot; ++slot) {
+        uint axis;
+        ivec3 start = slot_start(slot, axis);
+        if (coarse_vertex_at(chunk, mask, start, axis)) {
+            transition_slots[chunk * COARSE_SLOTS + slot] = v;
+            v += 1u;
         }
     }
-    transition_meta[2u * chunk] = counts;
+    if (gl_LocalInvocationID.x == 0u) transition_meta[2u * chunk] = uvec4(total_vertices, total_triangles, 0u, 0u);
 }

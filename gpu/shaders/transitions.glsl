@@ -70,6 +70,12 @@ bool coarse_vertex_at(uint chunk, uint mask, ivec3 start, uint axis) {
     return (sample_at(chunk, start) < 0.0) != (sample_at(chunk, start + 2 * axis_unit(axis)) < 0.0);
 }
 
+// The passes run one work group per chunk: each invocation takes a contiguous run of coarse-edge slots
+// and of transition cells, so a prefix over the invocations keeps the reference's order.
+const uint SLOTS_PER_INVOCATION = (COARSE_SLOTS + 63u) / 64u;
+const uint CELLS_PER_FACE = (CELLS / 2u) * (CELLS / 2u);
+const uint CELLS_PER_INVOCATION = 6u * CELLS_PER_FACE / 64u;
+
 uint transition_case(uint chunk, uint axis, uint side, int cu, int cv) {
     uint c = 0u;
     for (int j = 0; j < 3; ++j) {
@@ -90,6 +96,32 @@ uint sibling_faces(uint chunk) {
         faces |= 1u << (2u * a + (odd ? 0u : 1u));
     }
     return faces;
+}
+
+// Cell q (0..383: face bit, then v, then u) of a chunk: its case, or -1 off the transition faces.
+int cell_case(uint chunk, uint mask, uint q) {
+    uint face = q / CELLS_PER_FACE, r = q % CELLS_PER_FACE;
+    if ((mask & (1u << face)) == 0u) return -1;
+    return int(transition_case(chunk, face / 2u, face % 2u, int(r % (CELLS / 2u)), int(r / (CELLS / 2u))));
+}
+
+shared uint prefix_total;
+// Exclusive prefix of one value per invocation, in place; returns the total. Call from all 64.
+shared uint prefix_values[64];
+uint exclusive_prefix(uint value) {
+    prefix_values[gl_LocalInvocationID.x] = value;
+    barrier();
+    if (gl_LocalInvocationID.x == 0u) {
+        uint running = 0u;
+        for (uint i = 0u; i < 64u; ++i) {
+            uint v = prefix_values[i];
+            prefix_values[i] = running;
+            running += v;
+        }
+        prefix_total = running;
+    }
+    barrier();
+    return prefix_total;
 }
 
 // Lengyel's secondary position: regular vertices within a cell of a transition face move inward,
