@@ -128,8 +128,10 @@ class GlBackend:
         self._tables = self._params = self._transition_tables = None
         self._density_variants: dict[int, object] = {}
         self._layer_flags = 0
-        self._cached: OrderedDict[ChunkKey, int] = OrderedDict()  # key -> slot, least recent first
-        self._cached_params: bytes | None = None
+        # (settings id, key) -> slot, least recent first: planets with other settings (several in one
+        # scene share this worker) keep their grids side by side.
+        self._cached: OrderedDict[tuple[int, ChunkKey], int] = OrderedDict()
+        self._settings_ids: dict[bytes, int] = {}
         self._cache_capacity = density_cache_chunks
         with self.ctx:
             for name in PASSES:
@@ -213,15 +215,15 @@ class GlBackend:
         masks = check_transitions(keys, transitions)
         t0 = time.perf_counter()
         with self.ctx:  # current for this call only: several backends may share a thread in tests
-            self._forget_cache_unless(_pack_params(noise_params(planet)))
+            settings = self._settings_ids.setdefault(_pack_params(noise_params(planet)), len(self._settings_ids))
             # Chunks without a cached density first: the density pass runs over those alone.
-            order = sorted(range(len(keys)), key=lambda i: keys[i] in self._cached)
+            order = sorted(range(len(keys)), key=lambda i: (settings, keys[i]) in self._cached)
             keys_in, masks_in = [keys[i] for i in order], [masks[i] for i in order]
-            missing = sum(1 for k in keys_in if k not in self._cached)
+            missing = sum(1 for k in keys_in if (settings, k) not in self._cached)
             self._upload(keys_in, planet, masks_in)
             if missing:
                 self._run_density(missing)
-            self._exchange_cache(keys_in, missing)
+            self._exchange_cache([(settings, k) for k in keys_in], missing)
             density_s = 0.0
             if self.profile:
                 self._finish()
@@ -235,11 +237,6 @@ class GlBackend:
                 meshes[i] = mesh
             return meshes
 
-    def _forget_cache_unless(self, params: bytes) -> None:
-        if params != self._cached_params:
-            self._cached.clear()
-            self._cached_params = params
-
     def _cache_page(self, slot: int):
         """The cache buffer holding `slot`, and the slot's byte offset in it. Pages are allocated as the
         cache fills: one 112 MB allocation would hold the GIL for tens of milliseconds."""
@@ -249,7 +246,7 @@ class GlBackend:
             self._buffers[name] = self.ctx.buffer(reserve=DENSITY_CACHE_PAGE * GRID_POINTS * 4)
         return self._buffers[name], index * GRID_POINTS * 4
 
-    def _exchange_cache(self, keys: Sequence[ChunkKey], missing: int) -> None:
+    def _exchange_cache(self, keys: Sequence[tuple[int, ChunkKey]], missing: int) -> None:
         """Copy cached grids into the batch after its first `missing` chunks, then keep the new ones."""
         size = GRID_POINTS * 4
         density = self._buffers["density"]

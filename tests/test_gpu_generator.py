@@ -154,6 +154,9 @@ def test_density_cache_reuses_grids_and_never_changes_the_output():
         other = replace(NOISY, noise=replace(NOISY.noise, seed=8))
         assert digest(small.generate(keys[20:], other)) == digest(uncached.generate(keys[20:], other))
         assert small.last.cached == 0
+        # ... and the first settings' grids are still there beside them (two planets share a worker).
+        assert digest(small.generate(keys[:4], NOISY)) == digest(uncached.generate(keys[:4], NOISY))
+        assert small.last.cached == 4
     finally:
         uncached.close()
         small.close()
