@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..gpu.layout import SAMPLES
 from ..gpu.mesh import ChunkMesh
 from ..gpu.reference_mc import T_MIN
 
@@ -54,7 +55,7 @@ def _edge_keys(mesh: ChunkMesh) -> np.ndarray:
     # coarse ones lie on the coarser neighbour's edges, where it has the same vertices.
     ids = mesh.regular_edges.astype(np.int64)
     sample, axis = ids >> 2, ids & 3
-    local = np.column_stack([sample % 17, sample // 17 % 17, sample // 289])
+    local = np.column_stack([sample % SAMPLES, sample // SAMPLES % SAMPLES, sample // SAMPLES**2])
     origin = np.array(mesh.key[1:], dtype=np.int64) * 16
     regular = np.column_stack([np.full(len(ids), mesh.key.level), local + origin, axis])
     coarse = _positional_keys(mesh, mesh.positions[len(ids):], mesh.key.level + 1, 8)

@@ -100,6 +100,7 @@ def _triangulate(config: int) -> list[tuple[int, int, int]]:
     return [tri for loop in closed_loops(segments) for tri in _triangulate_loop(loop)]
 
 
+@cache
 def _build() -> tuple[np.ndarray, np.ndarray]:
     table = np.full((256, 16), -1, dtype=np.int32)
     counts = np.zeros(256, dtype=np.int32)
@@ -112,4 +113,9 @@ def _build() -> tuple[np.ndarray, np.ndarray]:
     return table, counts
 
 
-TRI_TABLE, TRI_COUNT = _build()
+def __getattr__(name: str):
+    """TRI_TABLE and TRI_COUNT, derived on first use: registering the add-on imports this module, and
+    Blender's start-up should not pay for the derivation."""
+    if name in ("TRI_TABLE", "TRI_COUNT"):
+        return _build()[name == "TRI_COUNT"]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

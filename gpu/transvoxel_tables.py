@@ -136,6 +136,7 @@ def _triangulate(case: int) -> list[tuple[int, int, int]]:
     return [tri for loop in closed_loops(segments) for tri in _triangulate_loop(loop)]
 
 
+@cache
 def _build() -> tuple[np.ndarray, np.ndarray]:
     table = np.full((512, 3 * MAX_TRIANGLES), -1, dtype=np.int32)
     counts = np.zeros(512, dtype=np.int32)
@@ -150,4 +151,10 @@ def _build() -> tuple[np.ndarray, np.ndarray]:
 
 FACES = _faces()
 EDGE_FACES = [_faces_of(e) for e in range(len(_edges))]
-TRANSITION_TABLE, TRANSITION_COUNT = _build()
+
+
+def __getattr__(name: str):
+    """TRANSITION_TABLE and TRANSITION_COUNT, derived on first use (as in mc_tables.py)."""
+    if name in ("TRANSITION_TABLE", "TRANSITION_COUNT"):
+        return _build()[name == "TRANSITION_COUNT"]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
