@@ -11,7 +11,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .attributes import surface_height, surface_slope
 from .chunks import ChunkKey
+from .settings import PlanetSettings
 
 REGION_SHIFT = 2
 REGION_SPAN = 1 << REGION_SHIFT  # chunks per region edge
@@ -58,3 +60,50 @@ def merge_meshes(meshes, origin: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
         return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32)
     return (np.concatenate(positions), np.concatenate(normals),
             np.concatenate(triangles).astype(np.int32))
+
+
+class RegionPiece(NamedTuple):
+    """One chunk's share of its region mesh, ready to concatenate: positions in the region's frame and
+    the material's attributes. Made once per chunk mesh, so rewriting a region whose other chunks
+    changed costs a concatenation, not a re-derivation (a cube move rewrites each region several times)."""
+
+    source: object  # the ChunkMesh it was made from (identity tells whether it is stale)
+    positions: np.ndarray  # float32 (V, 3), relative to the region origin
+    normals: np.ndarray  # float32 (V, 3)
+    height: np.ndarray  # float32 (V,)
+    slope: np.ndarray  # float32 (V,)
+    triangles: np.ndarray  # int32 (T, 3), indices into this piece
+
+
+def region_pieces(meshes, planet: PlanetSettings) -> list[RegionPiece]:
+    """The pieces of several ChunkMesh in their regions' frames (see RegionPiece), in one vectorised
+    pass: per chunk, numpy's call overhead would cost more than the arithmetic."""
+    if not meshes:
+        return []
+    counts = [m.vertex_count for m in meshes]
+    origins = np.array([region_of(m.key).origin(planet.voxel_size) for m in meshes])
+    shifts = (np.array([m.origin for m in meshes]) - origins).astype(np.float32)
+    positions = np.concatenate([m.positions for m in meshes]) + np.repeat(shifts, counts, axis=0)
+    normals = np.concatenate([m.normals for m in meshes]).astype(np.float32, copy=False)
+    per_vertex_origin = np.repeat(origins, counts, axis=0)
+    height = surface_height(positions, per_vertex_origin, planet)
+    slope = surface_slope(positions, normals, per_vertex_origin)
+    cuts = np.cumsum(counts)[:-1]
+    return [RegionPiece(m, *parts, m.triangles.astype(np.int32))
+            for m, parts in zip(meshes, zip(*(np.split(a, cuts) for a in (positions, normals, height, slope))))]
+
+
+def merge_pieces(pieces) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    """(positions, normals, triangles, {"height", "slope"}) of one region from its chunks' pieces."""
+    pieces = [p for p in pieces if len(p.triangles)]
+    if not pieces:
+        empty = np.zeros((0, 3), np.float32)
+        return empty, empty, np.zeros((0, 3), np.int32), {"height": np.zeros(0, np.float32),
+                                                          "slope": np.zeros(0, np.float32)}
+    counts = np.array([len(p.positions) for p in pieces])
+    bases = np.concatenate(([0], np.cumsum(counts)[:-1])).astype(np.int32)
+    triangles = np.concatenate([p.triangles for p in pieces])
+    triangles += np.repeat(bases, [len(p.triangles) for p in pieces])[:, None]
+    return (np.concatenate([p.positions for p in pieces]), np.concatenate([p.normals for p in pieces]),
+            triangles, {"height": np.concatenate([p.height for p in pieces]),
+                        "slope": np.concatenate([p.slope for p in pieces])})

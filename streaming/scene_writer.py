@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import time
 
-from ..core.attributes import surface_height, surface_slope
-from ..core.regions import merge_meshes
+from ..core.regions import merge_pieces
 from .mesh_writer import fill_mesh
 from .region_objects import chunk_collection, region_object, region_objects, remove_objects
 
@@ -31,19 +30,19 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
     stale = [label for label in labels if label in existing and label not in wanted_labels]
     remove_objects([existing.pop(label) for label in stale])
     collection = chunk_collection(planet_obj)
-    planet = stream.settings
     left = set()
     written = 0
-    for region in sorted(r for r in regions if r in wanted):
+    order = sorted(r for r in regions if r in wanted)
+    if deadline is None:  # all of them now: derive the new chunks' pieces in one pass
+        stream.pieces_of([k for r in order for k in wanted[r]])
+    for region in order:
         if deadline is not None and written and time.perf_counter() > deadline:
             left.add(region)  # at least one region per call, so a slow tick still makes progress
             continue
         written += 1
         obj = region_object(planet_obj, collection, region, existing)
-        origin = region.origin(planet.voxel_size)
-        pos, nrm, tri = merge_meshes([stream.chunks[k] for k in sorted(wanted[region])], origin)
-        fill_mesh(obj.data, pos, nrm, tri, {"height": surface_height(pos, origin, planet),
-                                            "slope": surface_slope(pos, nrm, origin)})
+        pos, nrm, tri, floats = merge_pieces(stream.pieces_of(sorted(wanted[region])))
+        fill_mesh(obj.data, pos, nrm, tri, floats)
         _assign_material(planet_obj, obj)
     return left
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..core.chunks import ChunkKey
-from ..core.regions import region_of
+from ..core.regions import RegionPiece, region_of, region_pieces
 from ..core.settings import PlanetSettings
 from ..gpu.mesh import ChunkMesh
 from ..lod import Planner, diff, droppable, transition_masks
@@ -33,6 +33,7 @@ class PlanetStream:
     touched: set = field(default_factory=set)  # regions still to rewrite (live mode spreads writes)
     by_region: dict = field(default_factory=dict)  # RegionKey -> set of shown keys with triangles
     triangles: int = 0  # total over shown chunks, kept up to date
+    pieces: dict = field(default_factory=dict)  # ChunkKey -> RegionPiece of the shown mesh, made on first write
 
     def begin(self, plan: frozenset[ChunkKey], planet: PlanetSettings, viewer,
               transition_cells: bool = True) -> list[ChunkKey]:
@@ -43,6 +44,7 @@ class PlanetStream:
         """
         if planet != self.settings:
             self.valid.clear()  # everything shown was made with other settings
+            self.pieces.clear()  # their region frames and attributes follow the settings
             self.settings = planet
         if (plan, transition_cells) != self.transitions_of:  # the masks depend on the plan alone
             self.transitions = transition_masks(plan) if transition_cells else dict.fromkeys(plan, 0)
@@ -81,9 +83,16 @@ class PlanetStream:
                 touched.add(region_of(mesh.key))
         return touched
 
+    def pieces_of(self, keys) -> list[RegionPiece]:
+        """The shown chunks' shares of their region meshes, in order (each made once per chunk mesh)."""
+        stale = [k for k in keys if (p := self.pieces.get(k)) is None or p.source is not self.chunks[k]]
+        self.pieces.update(zip(stale, region_pieces([self.chunks[k] for k in stale], self.settings)))
+        return [self.pieces[k] for k in keys]
+
     def _remove(self, key: ChunkKey) -> bool:
         """Forget a chunk; returns whether it had triangles in the scene."""
         old = self.chunks.pop(key, None)
+        self.pieces.pop(key, None)
         if old is None:
             return False
         self.triangles -= old.triangle_count
