@@ -2,7 +2,9 @@
 seed; the camera 5,000 above the surface orbits once in 600 frames facing the centre; voxel sizes 8 to
 128, each with LOD off (one level) and on (the report's 4 / 2 / 1 rings, and our default).
 
-Per frame, synchronous mode: plan + generate + stream time. Live mode: main-thread time per tick and
+Per frame, synchronous mode: plan + generate + stream time, including the look-ahead that generates
+the chunks (and fills the region meshes) of the plans the camera is heading for (--no-lookahead: without).
+Live mode: main-thread time per tick and
 the latency until the frame's plan is complete. The planet is built once before the orbit starts (the
 report measured a moving viewer, not loading), and that first build is reported apart.
 
@@ -46,8 +48,13 @@ def main() -> None:
     parser.add_argument("--lods", nargs="+", default=[c[0] for c in LOD_CONFIGS],
                         help="LOD configurations to run (off, 'rings 4', 'rings 2', 'rings 1', default)")
     parser.add_argument("--no-transition-cells", action="store_true", help="plain chunks, cracks and all")
+    parser.add_argument("--no-lookahead", action="store_true",
+                        help="synchronous refreshes without look-ahead (streaming/lookahead.py)")
     parser.add_argument("--replot", action="store_true", help="redraw out/orbit/orbit.png from orbit.json")
+    parser.add_argument("--out", default="orbit", help="output folder under out/ (orbit.json, orbit.png)")
     args = parser.parse_args()
+    global OUT
+    OUT = ROOT / "out" / args.out
     if args.replot:
         saved = json.loads((OUT / "orbit.json").read_text())
         plot(saved["frame_ms"], OUT / "orbit.png", saved["device"])
@@ -84,16 +91,18 @@ def main() -> None:
             refresh.refresh_planet(obj, scene)
             initial_ms = (time.perf_counter() - t0) * 1e3
 
-            frame_ms, chunks, tris, objects = [], [], [], []
+            frame_ms, chunks, tris, objects, built, prefetched = [], [], [], [], 0, 0
             for frame in range(1, args.frames + 1):
                 camera_at(cam, frame)
                 bpy.context.view_layer.update()
                 t0 = time.perf_counter()
-                report = refresh.refresh_planet(obj, scene)
+                report = refresh.refresh_planet(obj, scene, lookahead=not args.no_lookahead)
                 frame_ms.append((time.perf_counter() - t0) * 1e3)
                 chunks.append(report.chunks)
                 tris.append(report.triangles)
                 objects.append(report.objects)
+                built += report.built
+                prefetched += report.prefetched
 
             tick_ms, latency_ms = [], []
             p.live = True
@@ -125,14 +134,16 @@ def main() -> None:
                 "live_latency_avg_ms": statistics.fmean(latency_ms) if latency_ms else 0.0,
                 "live_latency_max_ms": max(latency_ms, default=0.0),
                 "chunks_avg": statistics.fmean(chunks), "triangles_avg": statistics.fmean(tris),
-                "objects_max": max(objects),
+                "objects_max": max(objects), "built": built, "prefetched": prefetched,
+                "lookahead": not args.no_lookahead, "transition_cells": not args.no_transition_cells,
             }
             rows.append(row)
             traces[f"{voxel:g}/{name}"] = frame_ms
             print(f"voxel {voxel:>5g}  LOD {name:<8}  avg {avg:7.2f} ms  max {row['max_ms']:7.1f} ms  "
                   f"min fps {row['min_fps']:7.1f}  avg fps {row['avg_fps']:7.1f}  tick {row['live_tick_avg_ms']:5.2f}"
                   f"/{row['live_tick_max_ms']:5.1f} ms  latency {row['live_latency_avg_ms']:6.1f} ms  "
-                  f"{row['chunks_avg']:7.0f} chunks {row['triangles_avg']:9.0f} tris {row['objects_max']:4d} obj",
+                  f"{row['chunks_avg']:7.0f} chunks {row['triangles_avg']:9.0f} tris {row['objects_max']:4d} obj  "
+                  f"{prefetched}/{built} built ahead",
                   flush=True)
     device = api.backend_status()
     OUT.mkdir(parents=True, exist_ok=True)

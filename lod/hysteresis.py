@@ -43,13 +43,32 @@ class Planner:
     def _needs_replan(self, viewer: Sequence[float], planet: PlanetSettings, lod: LodSettings) -> bool:
         if self.centre is None or planet != self.planet or lod != self.lod:
             return True
-        if snap_centre(viewer, planet, lod.rings) == self.centre:
-            return False  # still in the snapping cell: plan() itself would give this plan
-        if lod.hysteresis == 0.0:
-            return True  # keep exactly plan()'s behaviour, without float comparisons at the border
-        edge = chunk_edge(planet)
-        limit = 1.0 + lod.hysteresis
-        return any(abs(float(v) / edge - c) >= limit for v, c in zip(viewer, self.centre))
+        return _leaves(self.centre, viewer, planet, lod)
+
+    def forecast(self, viewers: Iterable[Sequence[float]], planet: PlanetSettings, lod: LodSettings,
+                 plans: dict | None = None) -> list[tuple[int, frozenset[ChunkKey]]]:
+        """The plans update() would switch to if called with `viewers` in turn, without changing this
+        planner: [(1-based index of the viewer that switches, plan)], in order. Empty before the first
+        update, for other settings, or with frustum culling (the future frustum is unknown).
+
+        plans: a cache of plans by cube centre, reused across calls so a forecast made every frame
+        plans each centre once.
+        """
+        if self.centre is None or planet != self.planet or lod != self.lod or lod.frustum_culling:
+            return []
+        plans = {} if plans is None else plans
+        centre, switches = self.centre, []
+        for index, viewer in enumerate(viewers, 1):
+            if not _leaves(centre, viewer, planet, lod):
+                continue
+            new_centre = snap_centre(viewer, planet, lod.rings)
+            if new_centre != centre:
+                centre = new_centre
+                key = (planet, lod, centre)
+                if key not in plans:
+                    plans[key] = keys_from_arrays(chunk_arrays(centre, planet, lod))
+                switches.append((index, plans[key]))
+        return switches
 
     def update(
         self,
@@ -80,3 +99,14 @@ class Planner:
                 self.plan = new
                 self.version += 1
         return self.plan
+
+
+def _leaves(centre: tuple[int, int, int], viewer: Sequence[float], planet: PlanetSettings, lod: LodSettings) -> bool:
+    """Whether a viewer is past the hysteresis margin of the cube centred at `centre`."""
+    if snap_centre(viewer, planet, lod.rings) == centre:
+        return False  # still in the snapping cell: plan() itself would give this plan
+    if lod.hysteresis == 0.0:
+        return True  # keep exactly plan()'s behaviour, without float comparisons at the border
+    edge = chunk_edge(planet)
+    limit = 1.0 + lod.hysteresis
+    return any(abs(float(v) / edge - c) >= limit for v, c in zip(viewer, centre))

@@ -12,7 +12,8 @@ from ..gpu.api import cancel_all_jobs
 from ..ocean import OCEAN_PROP
 from . import live
 from .refresh import is_planet, refresh_planet
-from .region_objects import UID_PROP, remove_planet_data
+from .region_objects import STAGED_PROP, UID_PROP, remove_planet_data
+from .scene_writer import discard_staged
 from .stream import all_streams, forget, forget_all
 
 _animation_render = False  # an animation render is running: frame_change_post builds each frame
@@ -81,11 +82,28 @@ def on_depsgraph_update(scene, depsgraph=None):
         live.ensure_timer()
 
 
+def _remove_staged_meshes() -> None:
+    """Meshes the look-ahead filled but did not show yet: never saved, never left behind."""
+    for stream in all_streams():
+        stream.staged.clear()
+    staged = [m for m in bpy.data.meshes if m.get(STAGED_PROP)]
+    if staged:
+        bpy.data.batch_remove(staged)
+
+
+@persistent
+def on_save_pre(*args):
+    for stream in all_streams():
+        discard_staged(stream)
+    _remove_staged_meshes()
+
+
 @persistent
 def on_load_post(*args):
     """A new file: its chunk objects are data like any other; what we remembered is not."""
     global _object_count
     cancel_all_jobs()
+    _remove_staged_meshes()
     forget_all()
     _object_count = -1
 
@@ -93,6 +111,7 @@ def on_load_post(*args):
 @persistent
 def on_undo_redo(*args):
     # Undo restores region meshes to an older state: rewrite them from what each planet shows.
+    _remove_staged_meshes()
     for stream in all_streams():
         stream.rewrite_all = True
     _remove_chunks_of_deleted_planets()
@@ -144,6 +163,7 @@ HANDLERS = (
     ("render_cancel", on_render_end),
     ("depsgraph_update_post", on_depsgraph_update),
     ("load_post", on_load_post),
+    ("save_pre", on_save_pre),
     ("undo_post", on_undo_redo),
     ("redo_post", on_undo_redo),
 )

@@ -9,11 +9,12 @@ from dataclasses import dataclass
 from ..gpu.api import shared_worker
 from ..lod import plan as pure_plan
 from .region_objects import region_objects
-from .scene_writer import write_regions
+from .scene_writer import stage_regions, write_regions
 from .stream import stream_for
 from .viewer import viewer_position
 
 BATCH_FOR_PROGRESS = 64
+LOOKAHEAD_FRAME_S = 1 / 60  # a refresh that finished sooner generates ahead until this much time passed
 
 
 @dataclass
@@ -26,6 +27,7 @@ class RefreshReport:
     backend: str
     generate_s: float = 0.0  # waiting for the generator
     write_s: float = 0.0  # writing region meshes
+    prefetched: int = 0  # of `built`, how many an earlier refresh's look-ahead had made
 
     def message(self) -> str:
         return (f"{self.chunks} chunks ({self.built} built), {self.triangles:,} triangles in "
@@ -36,12 +38,15 @@ def is_planet(obj) -> bool:
     return obj is not None and obj.type == "EMPTY" and obj.planet.is_planet
 
 
-def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False, depsgraph=None) -> RefreshReport:
+def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False, depsgraph=None,
+                   lookahead: bool = True) -> RefreshReport:
     """Bring one planet's chunks up to date for the scene camera, completely.
 
     deterministic: plan from the camera alone (no hysteresis, which depends on earlier frames), so two
     processes rendering the same frame build the same geometry. Raises ValueError on bad settings
     before touching anything. depsgraph: where to read the camera from (see viewer_position).
+    lookahead: when the camera moved since the last refresh, spend what is left of a 60 fps frame
+    generating the chunks of the plans it is heading for (see lookahead.py); never when deterministic.
     """
     t0 = time.perf_counter()
     planet, lod = planet_obj.planet.to_settings()
@@ -53,7 +58,11 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
         worker.cancel(stream.job_id)  # a live job for an older plan
         stream.job_id = None
     todo = stream.begin(plan, planet, viewer, lod.transition_cells)
-    touched = set()
+    ahead = stream.lookahead
+    velocity = ahead.step(viewer)
+    ahead.store.reset_for(planet)
+    ready, todo = ahead.store.take(todo, stream.transitions)
+    touched = stream.arrive(ready)
     t1 = time.perf_counter()
     for start in range(0, len(todo), BATCH_FOR_PROGRESS):
         batch = todo[start : start + BATCH_FOR_PROGRESS]
@@ -64,6 +73,13 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     t2 = time.perf_counter()
     write_regions(planet_obj, stream, touched)
     t3 = time.perf_counter()
+    if lookahead and not deterministic:
+        deadline = t0 + LOOKAHEAD_FRAME_S
+        ahead.forecast(stream, viewer, velocity, planet, lod)
+        if ahead.prefetch(stream, worker, planet, lod, deadline, plans=1):
+            stage_regions(planet_obj, stream, deadline)
+            ahead.prefetch(stream, worker, planet, lod, deadline)
     stream.error = None
-    return RefreshReport(len(todo), len(stream.chunks), stream.triangles, len(region_objects(stream.uid)),
-                         t3 - t0, worker.backend_name, t2 - t1, t3 - t2)
+    return RefreshReport(len(todo) + len(ready), len(stream.chunks), stream.triangles,
+                         len(region_objects(stream.uid)), time.perf_counter() - t0, worker.backend_name,
+                         t2 - t1, t3 - t2, len(ready))

@@ -10,6 +10,7 @@ from ..core.regions import RegionKey
 
 UID_PROP = "voxel_planet_uid"
 REGION_PROP = "voxel_planet_region"
+STAGED_PROP = "voxel_planet_staged"  # a mesh filled ahead for a region, not shown yet (scene_writer.py)
 
 
 def chunk_collection(planet_obj, create: bool = True):

@@ -4,9 +4,18 @@ from __future__ import annotations
 
 import time
 
-from ..core.regions import merge_pieces
+import bpy
+
+from ..core.regions import merge_pieces, region_pieces
 from .mesh_writer import fill_mesh
-from .region_objects import chunk_collection, region_object, region_objects, remove_objects
+from .region_objects import (
+    STAGED_PROP,
+    UID_PROP,
+    chunk_collection,
+    region_object,
+    region_objects,
+    remove_objects,
+)
 
 
 def write_regions(planet_obj, stream, touched: set, deadline: float | None = None) -> set:
@@ -33,18 +42,96 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
     left = set()
     written = 0
     order = sorted(r for r in regions if r in wanted)
+    staged = {r: m for r in order if (m := _take_staged(stream, r)) is not None}
     if deadline is None:  # all of them now: derive the new chunks' pieces in one pass
-        stream.pieces_of([k for r in order for k in wanted[r]])
+        stream.pieces_of([k for r in order if r not in staged for k in wanted[r]])
+    replaced = []
     for region in order:
-        if deadline is not None and written and time.perf_counter() > deadline:
+        if deadline is not None and written and time.perf_counter() > deadline and region not in staged:
             left.add(region)  # at least one region per call, so a slow tick still makes progress
             continue
         written += 1
         obj = region_object(planet_obj, collection, region, existing)
-        pos, nrm, tri, floats = merge_pieces(stream.pieces_of(sorted(wanted[region])))
-        fill_mesh(obj.data, pos, nrm, tri, floats)
+        if region in staged:  # filled ahead by stage_regions: a pointer swap
+            replaced.append(obj.data)
+            obj.data = staged[region]
+            obj.data.use_extra_user = False
+            del obj.data[STAGED_PROP]
+        else:
+            pos, nrm, tri, floats = merge_pieces(stream.pieces_of(sorted(wanted[region])))
+            fill_mesh(obj.data, pos, nrm, tri, floats)
         _assign_material(planet_obj, obj)
+    if replaced:
+        bpy.data.batch_remove([m for m in replaced if m.users == 0])
     return left
+
+
+def _take_staged(stream, region):
+    """The mesh stage_regions filled for `region`, if it holds exactly what the region shows now."""
+    entry = stream.staged.pop(region, None)
+    if entry is None:
+        return None
+    mesh = bpy.data.meshes.get(entry[0])
+    if mesh is None or not mesh.get(STAGED_PROP):
+        return None  # undone, purged or renamed: write the region as usual
+    shown = [stream.chunks[k] for k in sorted(stream.by_region.get(region, ()))]
+    if len(shown) == len(entry[1]) and all(a is b for a, b in zip(shown, entry[1])):
+        return mesh
+    _remove_staged_meshes([entry[0]])
+    return None
+
+
+def stage_regions(planet_obj, stream, deadline: float) -> int:
+    """Fill, ahead of the switch, the meshes of the regions the next forecast plan changes, so the
+    switch frame swaps them in instead of writing them (the write was most of its cost once the
+    look-ahead had made its chunks). Drops staged meshes the forecast no longer wants. Returns how
+    many regions it filled."""
+    future = stream.lookahead.next_regions(stream)
+    if future is None:
+        return 0
+    stale = [name for region, (name, meshes) in stream.staged.items() if future.get(region) != meshes]
+    for region in [r for r, (name, _) in stream.staged.items() if name in stale]:
+        del stream.staged[region]
+    _remove_staged_meshes(stale)
+    todo = [(r, m) for r, m in sorted(future.items()) if r not in stream.staged]
+    quota = -(-len(todo) // max(1, stream.lookahead.switches[0][0]))  # all of them by the switch
+    filled = 0
+    for region, meshes in todo:
+        if filled >= quota and time.perf_counter() > deadline:
+            break
+        mesh = bpy.data.meshes.new(f"{planet_obj.name}.{region.label}")
+        mesh[UID_PROP] = stream.uid
+        mesh[STAGED_PROP] = True
+        mesh.use_extra_user = True  # owned by the stream until swapped in; save_pre drops it
+        pos, nrm, tri, floats = merge_pieces(_pieces(stream, meshes))
+        fill_mesh(mesh, pos, nrm, tri, floats)
+        stream.staged[region] = (mesh.name, meshes)
+        filled += 1
+    return filled
+
+
+def _pieces(stream, meshes) -> list:
+    """Region pieces for meshes shown now (the stream's) or still in the look-ahead store."""
+    shown = [m.key for m in meshes if stream.chunks.get(m.key) is m]
+    have = dict(zip(shown, stream.pieces_of(shown)))
+    staged = stream.lookahead.pieces
+    new = [m for m in meshes if m.key not in have and (m.key not in staged or staged[m.key].source is not m)]
+    staged.update((m.key, piece) for m, piece in zip(new, region_pieces(new, stream.settings)))
+    if len(staged) > 4 * len(stream.plan) + 1024:
+        staged.clear()  # left over from forecasts that did not come true
+    return [have.get(m.key) or staged[m.key] for m in meshes]
+
+
+def discard_staged(stream) -> None:
+    """Remove every mesh filled ahead for this planet (its forecast is void)."""
+    _remove_staged_meshes([name for name, _ in stream.staged.values()])
+    stream.staged.clear()
+
+
+def _remove_staged_meshes(names) -> None:
+    meshes = [m for n in names if (m := bpy.data.meshes.get(n)) is not None and m.get(STAGED_PROP)]
+    if meshes:
+        bpy.data.batch_remove(meshes)
 
 
 def _assign_material(planet_obj, obj) -> None:

@@ -13,6 +13,7 @@ from ..core.regions import RegionPiece, region_of, region_pieces
 from ..core.settings import PlanetSettings
 from ..gpu.mesh import ChunkMesh
 from ..lod import Planner, diff, droppable, transition_masks
+from .lookahead import Lookahead
 
 
 @dataclass
@@ -34,6 +35,8 @@ class PlanetStream:
     by_region: dict = field(default_factory=dict)  # RegionKey -> set of shown keys with triangles
     triangles: int = 0  # total over shown chunks, kept up to date
     pieces: dict = field(default_factory=dict)  # ChunkKey -> RegionPiece of the shown mesh, made on first write
+    lookahead: Lookahead = field(default_factory=Lookahead)  # chunks generated for the plans ahead
+    staged: dict = field(default_factory=dict)  # RegionKey -> (mesh name, the meshes it holds): filled ahead
 
     def begin(self, plan: frozenset[ChunkKey], planet: PlanetSettings, viewer,
               transition_cells: bool = True) -> list[ChunkKey]:
@@ -42,6 +45,9 @@ class PlanetStream:
         A chunk whose neighbours changed level is rebuilt too (its transition faces changed); its old
         mesh stays shown until the new one arrives.
         """
+        if (planet == self.settings and not self.pending and plan == self.plan
+                and (plan, transition_cells) == self.transitions_of):
+            return []  # nothing moved: every chunk of the plan is in (most frames of a moving viewer)
         if planet != self.settings:
             self.valid.clear()  # everything shown was made with other settings
             self.pieces.clear()  # their region frames and attributes follow the settings
@@ -86,7 +92,11 @@ class PlanetStream:
     def pieces_of(self, keys) -> list[RegionPiece]:
         """The shown chunks' shares of their region meshes, in order (each made once per chunk mesh)."""
         stale = [k for k in keys if (p := self.pieces.get(k)) is None or p.source is not self.chunks[k]]
-        self.pieces.update(zip(stale, region_pieces([self.chunks[k] for k in stale], self.settings)))
+        if stale:
+            staged = self.lookahead.pieces  # made when its region was staged
+            self.pieces.update((k, staged.pop(k)) for k in stale if k in staged and staged[k].source is self.chunks[k])
+            stale = [k for k in stale if self.pieces.get(k) is None or self.pieces[k].source is not self.chunks[k]]
+            self.pieces.update(zip(stale, region_pieces([self.chunks[k] for k in stale], self.settings)))
         return [self.pieces[k] for k in keys]
 
     def _remove(self, key: ChunkKey) -> bool:
