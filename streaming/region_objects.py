@@ -65,7 +65,7 @@ def remove_planet_chunks(uid: str) -> int:
     """Remove every region object, mesh and the chunk collection of a planet. Returns objects removed."""
     objects = list(region_objects(uid).values())
     remove_objects(objects)
-    stray = [m for m in bpy.data.meshes if m.get(UID_PROP) == uid and m.users == 0]
+    stray = [m for m in bpy.data.meshes if m.get(UID_PROP) == uid and (m.users == 0 or m.get(STAGED_PROP))]
     colls = [c for c in bpy.data.collections if c.get(UID_PROP) == uid]
     if stray or colls:
         bpy.data.batch_remove(stray + colls)

@@ -57,6 +57,7 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
             obj.data = staged[region]
             obj.data.use_extra_user = False
             del obj.data[STAGED_PROP]
+            stream.swapped += 1
         else:
             pos, nrm, tri, floats = merge_pieces(stream.pieces_of(sorted(wanted[region])))
             fill_mesh(obj.data, pos, nrm, tri, floats)

@@ -37,6 +37,7 @@ class PlanetStream:
     pieces: dict = field(default_factory=dict)  # ChunkKey -> RegionPiece of the shown mesh, made on first write
     lookahead: Lookahead = field(default_factory=Lookahead)  # chunks generated for the plans ahead
     staged: dict = field(default_factory=dict)  # RegionKey -> (mesh name, the meshes it holds): filled ahead
+    swapped: int = 0  # region writes that swapped in a staged mesh, for tests and benchmarks
 
     def begin(self, plan: frozenset[ChunkKey], planet: PlanetSettings, viewer,
               transition_cells: bool = True) -> list[ChunkKey]:

@@ -1,0 +1,95 @@
+"""Look-ahead (streaming/lookahead.py): the forecast agrees with the planner, and a camera moving
+steadily gets exactly the geometry it gets without look-ahead, with its switches served from chunks
+and region meshes made ahead, and no staged mesh left behind or saved."""
+
+import numpy as np
+import pytest
+from test_streaming import chunk_objects, ext, make_camera, make_planet, orphan_meshes
+
+
+def test_forecast_matches_what_the_planner_switches_to(installed):
+    lod = ext(installed, "lod")
+    settings = ext(installed, "core.settings")
+    planet = settings.PlanetSettings(radius=300.0, voxel_size=8.0)
+    lod_settings = settings.LodSettings(rings=2, hysteresis=0.25)
+    planner = lod.Planner()
+    planner.update((0.0, 0.0, 330.0), planet, lod_settings)
+    path = [(37.0 * k, 11.0 * k, 330.0 - 5.0 * k) for k in range(1, 40)]
+    state = (planner.centre, planner.plan, planner.version)
+    forecast = planner.forecast(path, planet, lod_settings)
+    assert (planner.centre, planner.plan, planner.version) == state  # forecasting changes nothing
+    switches, last = [], planner.plan
+    for index, viewer in enumerate(path, 1):
+        plan = planner.update(viewer, planet, lod_settings)
+        if plan is not last:
+            switches.append((index, plan))
+            last = plan
+    assert len(switches) >= 3 and forecast == switches
+    culled = settings.LodSettings(rings=2, frustum_culling=True)
+    assert lod.Planner().forecast(path, planet, lod_settings) == []  # nothing planned yet
+    planner.update(path[-1], planet, culled)
+    assert planner.forecast(path, planet, culled) == []  # the future frustum is unknown
+
+
+def region_digests(bpy, obj) -> dict:
+    out = {}
+    for o in chunk_objects(bpy, obj):
+        me = o.data
+        co = np.zeros(len(me.vertices) * 3, np.float32)
+        me.vertices.foreach_get("co", co)
+        tri = np.zeros(len(me.loops), np.int32)
+        me.loops.foreach_get("vertex_index", tri)
+        height = np.zeros(len(me.vertices), np.float32)
+        me.attributes["height"].data.foreach_get("value", height)
+        out[o["voxel_planet_region"]] = (co.tobytes(), tri.tobytes(), height.tobytes(), tuple(o.location))
+    return out
+
+
+def fly(bpy, installed, lookahead: bool, frames: int = 14):
+    refresh = ext(installed, "streaming.refresh")
+    stream_mod = ext(installed, "streaming.stream")
+    bpy.ops.wm.read_homefile(use_empty=True)
+    obj = make_planet(bpy, rings=2)
+    cam = make_camera(bpy, (0, 0, 330))
+    scene = bpy.context.scene
+    refresh.refresh_planet(obj, scene, lookahead=lookahead)
+    shown, prefetched = [], 0
+    for frame in range(1, frames + 1):
+        cam.location = (30.0 * frame, 0.0, 330.0)
+        bpy.context.view_layer.update()
+        report = refresh.refresh_planet(obj, scene, lookahead=lookahead)
+        prefetched += report.prefetched
+        shown.append(region_digests(bpy, obj))
+        assert not orphan_meshes(bpy)
+    return obj, stream_mod.existing_stream(obj.planet.uid), shown, prefetched
+
+
+def test_a_moving_camera_gets_the_same_geometry_served_ahead(scene, installed, bpy_session, tmp_path):
+    bpy = bpy_session
+    staged_prop = ext(installed, "streaming.region_objects").STAGED_PROP
+    _, _, plain, none_ahead = fly(bpy, installed, lookahead=False)
+    obj, stream, ahead, prefetched = fly(bpy, installed, lookahead=True)
+    assert none_ahead == 0
+    assert len({tuple(sorted(f)) for f in plain}) >= 3  # the plan switched a few times
+    assert ahead == plain  # frame by frame, region by region: positions, triangles, attributes
+    assert prefetched > 0 and stream.swapped > 0  # switches took chunks and region meshes made ahead
+    assert stream.staged and all(bpy.data.meshes.get(name) for name, _ in stream.staged.values())
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "ahead.blend"))
+    assert not [m for m in bpy.data.meshes if m.get(staged_prop)] and not stream.staged  # never saved
+    bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "ahead.blend"))
+    assert not [m for m in bpy.data.meshes if m.get(staged_prop)] and not orphan_meshes(bpy)
+
+
+@pytest.mark.parametrize("how", ["clear", "delete"])
+def test_staged_meshes_go_with_the_planet(scene, installed, bpy_session, how):
+    bpy = bpy_session
+    staged_prop = ext(installed, "streaming.region_objects").STAGED_PROP
+    obj, stream, _, _ = fly(bpy, installed, lookahead=True, frames=10)
+    assert [m for m in bpy.data.meshes if m.get(staged_prop)]
+    if how == "clear":
+        bpy.context.view_layer.objects.active = obj
+        assert bpy.ops.planet.clear() == {"FINISHED"}
+    else:
+        bpy.data.objects.remove(obj)
+        bpy.context.view_layer.update()
+    assert not [m for m in bpy.data.meshes if m.get(staged_prop)] and not orphan_meshes(bpy)
