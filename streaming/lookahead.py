@@ -28,6 +28,7 @@ STORE_CHUNKS = 4096  # meshes the store keeps (about 15 kB each at the orbit tes
 MIN_BATCH = 4  # fewer chunks than this per dispatch is not worth the dispatch
 MAX_BATCH = 32  # more per dispatch overshoots a frame when the time estimate is off
 MIN_LEFT_S = 0.003  # less time than this left in the frame: stop
+MAX_QUOTA = 64  # chunks one frame must make at most, however close a forecast switch (it may not come)
 
 
 class PrefetchStore:
@@ -150,7 +151,7 @@ class Lookahead:
             if n < plans:
                 quota = max(quota, -(-len(order) // max(1, index - 1)))
         self.store.keep_only(wanted)
-        return order, quota
+        return order, min(quota, MAX_QUOTA)
 
     def next_regions(self, stream) -> dict[RegionKey, tuple[ChunkMesh, ...]] | None:
         """Once every chunk of the first forecast plan is at hand: the regions that plan will change,
