@@ -2,8 +2,8 @@
 seed; the camera 5,000 above the surface orbits once in 600 frames facing the centre; voxel sizes 8 to
 128, each with LOD off (one level) and on (the report's 4 / 2 / 1 rings, and our default).
 
-Per frame, synchronous mode: plan + generate + stream time, including the look-ahead that generates
-the chunks (and fills the region meshes) of the plans the camera is heading for (--no-lookahead: without).
+Per frame, synchronous mode: plan + generate + stream time (--lookahead: also the look-ahead, which
+generates the chunks and fills the region meshes of the plans the camera is heading for).
 Live mode: main-thread time per tick and
 the latency until the frame's plan is complete. The planet is built once before the orbit starts (the
 report measured a moving viewer, not loading), and that first build is reported apart.
@@ -48,8 +48,8 @@ def main() -> None:
     parser.add_argument("--lods", nargs="+", default=[c[0] for c in LOD_CONFIGS],
                         help="LOD configurations to run (off, 'rings 4', 'rings 2', 'rings 1', default)")
     parser.add_argument("--no-transition-cells", action="store_true", help="plain chunks, cracks and all")
-    parser.add_argument("--no-lookahead", action="store_true",
-                        help="synchronous refreshes without look-ahead (streaming/lookahead.py)")
+    parser.add_argument("--lookahead", action="store_true",
+                        help="synchronous refreshes with look-ahead (streaming/lookahead.py)")
     parser.add_argument("--replot", action="store_true", help="redraw out/orbit/orbit.png from orbit.json")
     parser.add_argument("--out", default="orbit", help="output folder under out/ (orbit.json, orbit.png)")
     args = parser.parse_args()
@@ -96,7 +96,7 @@ def main() -> None:
                 camera_at(cam, frame)
                 bpy.context.view_layer.update()
                 t0 = time.perf_counter()
-                report = refresh.refresh_planet(obj, scene, lookahead=not args.no_lookahead)
+                report = refresh.refresh_planet(obj, scene, lookahead=args.lookahead)
                 frame_ms.append((time.perf_counter() - t0) * 1e3)
                 chunks.append(report.chunks)
                 tris.append(report.triangles)
@@ -135,7 +135,7 @@ def main() -> None:
                 "live_latency_max_ms": max(latency_ms, default=0.0),
                 "chunks_avg": statistics.fmean(chunks), "triangles_avg": statistics.fmean(tris),
                 "objects_max": max(objects), "built": built, "prefetched": prefetched,
-                "lookahead": not args.no_lookahead, "transition_cells": not args.no_transition_cells,
+                "lookahead": args.lookahead, "transition_cells": not args.no_transition_cells,
             }
             rows.append(row)
             traces[f"{voxel:g}/{name}"] = frame_ms

@@ -39,14 +39,16 @@ def is_planet(obj) -> bool:
 
 
 def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False, depsgraph=None,
-                   lookahead: bool = True) -> RefreshReport:
+                   lookahead: bool = False) -> RefreshReport:
     """Bring one planet's chunks up to date for the scene camera, completely.
 
     deterministic: plan from the camera alone (no hysteresis, which depends on earlier frames), so two
     processes rendering the same frame build the same geometry. Raises ValueError on bad settings
     before touching anything. depsgraph: where to read the camera from (see viewer_position).
-    lookahead: when the camera moved since the last refresh, spend what is left of a 60 fps frame
-    generating the chunks of the plans it is heading for (see lookahead.py); never when deterministic.
+    lookahead: when the camera moved since the last refresh, generate the chunks (and fill the region
+    meshes) of the plans it is heading for, paced to be ready before each switch (see lookahead.py);
+    never when deterministic. Off by default: on llvmpipe it raised the orbit test's average frame
+    more than it lowered its worst (README, "Measured here").
     """
     t0 = time.perf_counter()
     planet, lod = planet_obj.planet.to_settings()
