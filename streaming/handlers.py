@@ -13,7 +13,6 @@ from ..ocean import OCEAN_PROP
 from . import live
 from .refresh import is_planet, refresh_planet
 from .region_objects import STAGED_PROP, UID_PROP, remove_planet_data
-from .scene_writer import discard_staged
 from .stream import all_streams, forget, forget_all
 
 _animation_render = False  # an animation render is running: frame_change_post builds each frame
@@ -93,8 +92,6 @@ def _remove_staged_meshes() -> None:
 
 @persistent
 def on_save_pre(*args):
-    for stream in all_streams():
-        discard_staged(stream)
     _remove_staged_meshes()
 
 

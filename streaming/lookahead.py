@@ -94,9 +94,6 @@ class Lookahead:
         self.pieces: dict = {}  # ChunkKey -> RegionPiece of a stored mesh, made for staging
         self._memo: dict = {}  # (what, id(plan), id(shown plan)) -> result, while both stand
 
-    def forget(self) -> None:
-        self.__init__()
-
     def step(self, viewer: Sequence[float]) -> tuple | None:
         """Record the viewer; returns (its last step, the change of step) for the forecast, or None
         on the first call."""

@@ -123,12 +123,6 @@ def _pieces(stream, meshes) -> list:
     return [have.get(m.key) or staged[m.key] for m in meshes]
 
 
-def discard_staged(stream) -> None:
-    """Remove every mesh filled ahead for this planet (its forecast is void)."""
-    _remove_staged_meshes([name for name, _ in stream.staged.values()])
-    stream.staged.clear()
-
-
 def _remove_staged_meshes(names) -> None:
     meshes = [m for n in names if (m := bpy.data.meshes.get(n)) is not None and m.get(STAGED_PROP)]
     if meshes:

@@ -92,12 +92,17 @@ class PlanetStream:
 
     def pieces_of(self, keys) -> list[RegionPiece]:
         """The shown chunks' shares of their region meshes, in order (each made once per chunk mesh)."""
-        stale = [k for k in keys if (p := self.pieces.get(k)) is None or p.source is not self.chunks[k]]
-        if stale:
-            staged = self.lookahead.pieces  # made when its region was staged
-            self.pieces.update((k, staged.pop(k)) for k in stale if k in staged and staged[k].source is self.chunks[k])
-            stale = [k for k in stale if self.pieces.get(k) is None or self.pieces[k].source is not self.chunks[k]]
-            self.pieces.update(zip(stale, region_pieces([self.chunks[k] for k in stale], self.settings)))
+        stale = []
+        for key in keys:
+            mesh = self.chunks[key]
+            if (piece := self.pieces.get(key)) is not None and piece.source is mesh:
+                continue
+            piece = self.lookahead.pieces.pop(key, None)  # made when its region was staged
+            if piece is not None and piece.source is mesh:
+                self.pieces[key] = piece
+            else:
+                stale.append(key)
+        self.pieces.update(zip(stale, region_pieces([self.chunks[k] for k in stale], self.settings)))
         return [self.pieces[k] for k in keys]
 
     def _remove(self, key: ChunkKey) -> bool:
