@@ -1,5 +1,6 @@
-"""Chunk generation throughput: GPU batched vs one chunk per dispatch vs the numpy reference, and the
-marching-cubes stage alone against scikit-image, side by side in one run.
+"""Chunk generation throughput: GPU batched vs one chunk per dispatch vs the numpy reference, the
+marching-cubes stage alone against scikit-image, and the density pass with and without skipping the noise
+far from the surface shell (on the orbit test's LOD plan), side by side in one run.
 
 Usage: .venv/bin/python benchmarks/chunks.py [--chunks 512]   (last line: JSON)
 """
@@ -7,9 +8,11 @@ Usage: .venv/bin/python benchmarks/chunks.py [--chunks 512]   (last line: JSON)
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -20,9 +23,11 @@ from tools import repo_package  # noqa: E402
 
 repo_package.load()
 from voxel_planets.core.chunks import ChunkKey  # noqa: E402
-from voxel_planets.core.settings import NoiseSettings, PlanetSettings  # noqa: E402
+from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings  # noqa: E402
 from voxel_planets.gpu.gl_backend import GlBackend  # noqa: E402
+from voxel_planets.gpu.noise_params import SHELL_SKIP_STEPS  # noqa: E402
 from voxel_planets.gpu.reference import ReferenceBackend  # noqa: E402
+from voxel_planets.lod import plan  # noqa: E402
 
 
 def report_planet(octaves: int) -> PlanetSettings:
@@ -119,6 +124,44 @@ def measure(gl: GlBackend, octaves: int, count: int, batch: int, sample: int) ->
     }
 
 
+def measure_shell_skip(count: int, batch: int) -> dict:
+    """Density and total time for `count` chunks of the orbit test's plan (voxel 128, 8 rings), the noise
+    evaluated everywhere against skipped far outside the surface shell; the meshes must be identical."""
+    planet = replace(report_planet(7), voxel_size=128.0)
+    keys = sorted(plan((55_000.0, 0.0, 0.0), planet, LodSettings(rings=8, max_levels=24)))
+    keys = [keys[i] for i in np.random.default_rng(1).permutation(len(keys))[:count]]
+    out = {}
+    for name, steps in (("everywhere", None), ("skipped", SHELL_SKIP_STEPS)):
+        gl = GlBackend(density_cache_chunks=0, shell_skip_steps=steps)
+        try:
+            gl.generate(keys[:batch], planet, batch)
+            gl.profile = True
+            total_s, (density_s, meshes) = timed(lambda gl=gl: _batches(gl, keys, planet, batch))
+            out[name] = {"total_s": total_s, "density_s": density_s, "digest": digest(meshes)}
+        finally:
+            gl.close()
+    assert out["everywhere"]["digest"] == out["skipped"]["digest"], "skipping the noise changed a mesh"
+    return {"chunks": len(keys), **{f"{k}_{n}": v[k] for n, v in out.items() for k in ("total_s", "density_s")},
+            "speedup": out["everywhere"]["total_s"] / out["skipped"]["total_s"]}
+
+
+def _batches(gl: GlBackend, keys, planet, batch: int):
+    """(seconds in the density pass, meshes) for keys generated in batches (needs gl.profile)."""
+    density_s, meshes = 0.0, []
+    for start in range(0, len(keys), batch):
+        meshes += gl.generate_batch(keys[start : start + batch], planet)
+        density_s += gl.last.density_s
+    return density_s, meshes
+
+
+def digest(meshes) -> str:
+    h = hashlib.sha256()
+    for m in meshes:
+        for arr in (m.positions, m.normals, m.triangles):
+            h.update(np.ascontiguousarray(arr).tobytes())
+    return h.hexdigest()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--chunks", type=int, default=512)
@@ -132,12 +175,16 @@ def main() -> None:
     finally:
         device = gl.name
         gl.close()
+    skip = measure_shell_skip(args.chunks, 64)
     for name, row in (("4 octaves", four), ("8 octaves", eight)):
         print(f"{name}: {row['gpu_batch_chunks_per_s']:.0f} chunks/s batched, "
               f"{row['gpu_single_chunks_per_s']:.0f} single, {row['numpy_chunks_per_s']:.0f} numpy "
               f"({row['gpu_vs_numpy']:.1f}x); MC stage {row['mc_gpu_s'] * 1e3:.0f} ms GPU vs "
               f"{(row['mc_skimage_s'] or float('nan')) * 1e3:.0f} ms skimage; readback {row['readback_share']:.1%}")
-    print(json.dumps({"device": device, **four, "octaves_8": eight}))
+    print(f"orbit plan, {skip['chunks']} chunks: density {skip['density_s_everywhere'] * 1e3:.0f} ms with the noise "
+          f"everywhere, {skip['density_s_skipped'] * 1e3:.0f} ms skipped far from the shell; total "
+          f"{skip['speedup']:.2f}x faster, identical meshes")
+    print(json.dumps({"device": device, **four, "octaves_8": eight, "shell_skip": skip}))
 
 
 if __name__ == "__main__":

@@ -29,7 +29,7 @@ from . import native_gl
 from . import transvoxel_tables as tv
 from .layout import FLOATS_PER_VERTEX, GRID, GRID_POINTS, GRID_ROWS, ROWS, SAMPLE_COUNT
 from .mesh import ChunkMesh
-from .noise_params import LAYER_FIELDS, NoiseParams, noise_params
+from .noise_params import LAYER_FIELDS, SHELL_SKIP_STEPS, NoiseParams, noise_params
 from .reference import check_transitions
 from .reference_transvoxel import COARSE_SLOTS
 from .shader_source import ShaderSource
@@ -83,7 +83,7 @@ def create_context():
 def _pack_params(p: NoiseParams) -> bytes:
     """The Params block of params.glsl, std430."""
     return (
-        struct.pack("<dd", p.voxel_size, p.radius)
+        struct.pack("<dddd", p.voxel_size, p.radius, p.inner_radius, p.outer_radius)
         + p.scale_fixed.astype("<i4").tobytes()
         + p.shift.astype("<i4").tobytes()
         + p.hi_scale.astype("<f4").tobytes()
@@ -120,7 +120,10 @@ class BatchStats:
 
 class GlBackend:
     def __init__(self, ctx=None, vertices_per_chunk=INITIAL_VERTICES_PER_CHUNK,
-                 triangles_per_chunk=INITIAL_TRIANGLES_PER_CHUNK, density_cache_chunks=DENSITY_CACHE_CHUNKS):
+                 triangles_per_chunk=INITIAL_TRIANGLES_PER_CHUNK, density_cache_chunks=DENSITY_CACHE_CHUNKS,
+                 shell_skip_steps: int | None = SHELL_SKIP_STEPS):
+        # None evaluates the noise at every sample (tests and benchmarks compare against it).
+        self._shell_skip_steps = -1 if shell_skip_steps is None else int(shell_skip_steps)
         self.ctx = ctx or create_context()
         self.name = self.ctx.info.get("GL_RENDERER", "OpenGL")
         self._programs = {}
@@ -151,7 +154,8 @@ class GlBackend:
         self.profile = False  # sync after the density pass to time the stages apart (benchmarks)
 
     def _compile(self, name: str, **defines):
-        source = ShaderSource(f"{name}.comp", {"LOCAL_SIZE": LOCAL_SIZE, **defines})
+        source = ShaderSource(f"{name}.comp", {"LOCAL_SIZE": LOCAL_SIZE, "SHELL_SKIP_STEPS": self._shell_skip_steps,
+                                               **defines})
         try:
             return self.ctx.compute_shader(source.text)
         except Exception as exc:

@@ -18,6 +18,12 @@ from ..core.settings import MAX_OCTAVES, PlanetSettings
 
 # Octaves with more than this many cycles per level-0 voxel only alias; they are replaced by their mean.
 MAX_CYCLES_PER_VOXEL = 0.5
+# A sample farther than this many of its chunk's sample steps outside the shell that holds all surface
+# (inner_radius..outer_radius) skips the noise: no vertex reads its value. A vertex lies on a crossed
+# edge (up to 2 steps long: transition cells' coarse edges) whose zero is inside the shell, and its
+# normal reads one step further (central differences), so 3 steps would do; 4 leaves room for rounding.
+# Such a sample gets its distance to the shell instead, which has the sign of the true density.
+SHELL_SKIP_STEPS = 4
 # Noise channels: the 16 octaves, then one each for the continent mask, the warp field and the caves.
 CONTINENT, WARP, CAVE = MAX_OCTAVES, MAX_OCTAVES + 1, MAX_OCTAVES + 2
 CHANNELS = MAX_OCTAVES + 3
@@ -50,6 +56,8 @@ class NoiseParams:
     fbm_base: np.float32  # mean contribution of the folded octaves
     voxel_size: float
     radius: float
+    inner_radius: float  # no surface nearer the centre (PlanetSettings.inner_radius): solid below
+    outer_radius: float  # no surface farther out: air above
     amplitude: np.float32
     min_height: np.float32
     flags: int
@@ -127,6 +135,8 @@ def noise_params(planet: PlanetSettings) -> NoiseParams:
         fbm_base=fbm_base,
         voxel_size=float(planet.voxel_size),
         radius=float(planet.radius),
+        inner_radius=float(planet.inner_radius),
+        outer_radius=float(planet.outer_radius),
         amplitude=np.float32(n.amplitude),
         min_height=np.float32(n.min_height),
         flags=flags,

@@ -10,7 +10,7 @@ from ..core.chunks import ChunkKey
 from ..core.settings import PlanetSettings
 from .layout import GRID
 from .mesh import ChunkMesh
-from .noise_params import noise_params
+from .noise_params import SHELL_SKIP_STEPS, noise_params
 from .reference_density import density
 from .reference_mc import chunk_mesh_arrays
 from .reference_transvoxel import sibling_faces
@@ -20,11 +20,24 @@ _OFFSETS = np.stack(
 ).astype(np.int64) - 1  # [z, y, x] -> (x, y, z) sample offsets, apron at -1 and 17
 
 
-def density_grid(key: ChunkKey, planet: PlanetSettings, params=None) -> np.ndarray:
-    """The chunk's GRID**3 samples [z, y, x] (float32), apron included."""
+def density_grid(key: ChunkKey, planet: PlanetSettings, params=None,
+                 skip_steps: int | None = SHELL_SKIP_STEPS) -> np.ndarray:
+    """The chunk's GRID**3 samples [z, y, x] (float32), apron included. Samples more than skip_steps
+    sample steps outside the shell that holds all surface get their distance to it instead of the noise,
+    as density.comp does (see noise_params.SHELL_SKIP_STEPS); None evaluates every sample."""
     params = params or noise_params(planet)
     lattice = key.origin_array() + _OFFSETS * key.step
-    return density(lattice, params)
+    if skip_steps is None:
+        return density(lattice, params)
+    g = lattice.astype(np.float64) * params.voxel_size
+    r = np.sqrt(g[..., 0] * g[..., 0] + g[..., 1] * g[..., 1] + g[..., 2] * g[..., 2])
+    margin = float(skip_steps) * float(key.step) * params.voxel_size
+    above, below = r > params.outer_radius + margin, r < params.inner_radius - margin
+    grid = np.where(above, r - params.outer_radius, r - params.inner_radius).astype(np.float32)
+    near = ~(above | below)
+    if near.any():
+        grid[near] = density(lattice[near], params)
+    return grid
 
 
 def check_transitions(keys: Sequence[ChunkKey], transitions: Sequence[int] | None) -> list[int]:

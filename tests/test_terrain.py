@@ -4,7 +4,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from gpu_helpers import chunk_boxes
+from gpu_helpers import chunk_boxes, digest
 from test_gpu_generator import surface_keys
 from voxel_planets.core.chunks import ChunkKey
 from voxel_planets.core.settings import NoiseSettings, PlanetSettings, TerrainLayers
@@ -12,6 +12,8 @@ from voxel_planets.gpu.gl_backend import GlBackend
 from voxel_planets.gpu.noise_params import noise_params
 from voxel_planets.gpu.reference import ReferenceBackend, density_grid
 from voxel_planets.gpu.reference_density import density
+from voxel_planets.gpu.reference_mc import chunk_mesh_arrays
+from voxel_planets.gpu.reference_transvoxel import sibling_faces
 
 BASE = PlanetSettings(radius=300.0, voxel_size=4.0,
                       noise=NoiseSettings(seed=5, frequency=1 / 200, amplitude=20.0, octaves=4))
@@ -47,6 +49,35 @@ def test_gpu_and_reference_agree_for_every_layer(gl, layer):
         assert g.triangle_count == r.triangle_count, g.key
         if g.vertex_count:
             assert np.abs(g.positions - r.positions).max() <= 1e-4 * planet.voxel_size * g.key.step
+
+
+@pytest.mark.parametrize("layer", ["plain", "all"])
+def test_skipping_the_noise_far_from_the_shell_changes_no_mesh(gl, layer):
+    """Samples far outside the shell that holds all surface get their distance to it instead of the
+    noise (noise_params.SHELL_SKIP_STEPS): their sign is the true one and no vertex or normal reads their
+    value, so every mesh is bit-identical to evaluating the noise everywhere, transition cells included."""
+    planet = with_layers(**(ALL if layer == "all" else {}))
+    keys = surface_keys(planet, 0, 48) + surface_keys(planet, 1, 16) + surface_keys(planet, 2)
+    masks = [(i * 37) % 64 for i in range(len(keys))]  # every face pattern, with and without transitions
+    full = GlBackend(shell_skip_steps=None)
+    try:
+        exact = full.generate(keys, planet, transitions=masks)
+    finally:
+        full.close()
+    assert sum(m.triangle_count for m in exact) > 500
+    assert digest(gl.generate(keys, planet, transitions=masks)) == digest(exact)
+
+    skipped = total = 0
+    reference = ReferenceBackend().generate(keys, planet, transitions=masks)
+    for key, mask, mesh in zip(keys, masks, reference):
+        fast, slow = density_grid(key, planet), density_grid(key, planet, skip_steps=None)
+        np.testing.assert_array_equal(fast < 0, slow < 0)
+        skipped, total = skipped + int((fast != slow).sum()), total + fast.size
+        pos, nrm, tri, *_ = chunk_mesh_arrays(slow, planet.voxel_size * key.step, mask, sibling_faces(key))
+        np.testing.assert_array_equal(mesh.positions, pos)
+        np.testing.assert_array_equal(mesh.normals, nrm)
+        np.testing.assert_array_equal(mesh.triangles, tri)
+    assert skipped > 0.2 * total  # the saving is real: these chunks all meet the surface band
 
 
 def crossings_along_rays(planet, rays=600, step=0.25):
@@ -123,7 +154,7 @@ def test_band_culling_keeps_every_chunk_with_surface(layers):
         # by the sphere term by construction (and brute force gets slow).
         near_band = near <= planet.outer_radius + size and far >= planet.inner_radius - size
         if not in_band and near_band:
-            grid = density_grid(ChunkKey(0, x, y, z), planet)[1:-1, 1:-1, 1:-1]
+            grid = density_grid(ChunkKey(0, x, y, z), planet, skip_steps=None)[1:-1, 1:-1, 1:-1]
             assert grid.min() >= 0 or grid.max() < 0, (x, y, z)  # no surface outside the band
 
 

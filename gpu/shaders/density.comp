@@ -5,11 +5,25 @@ layout(local_size_x = LOCAL_SIZE) in;
 #include "noise.glsl"
 #include "chunk_grid.glsl"
 
+// Farther than SHELL_SKIP_STEPS sample steps outside the shell that holds all surface, no vertex reads
+// a sample's value, only its sign: the distance to the shell has that sign and costs no noise
+// (gpu/noise_params.py explains the margin; gpu/reference.py does the same).
+float chunk_density(ivec3 lattice, int step) {
+#if SHELL_SKIP_STEPS >= 0  // -1: noise everywhere (GlBackend(shell_skip_steps=None))
+    precise dvec3 p = dvec3(lattice) * voxel_size;
+    precise double r = sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
+    precise double margin = double(SHELL_SKIP_STEPS) * double(step) * voxel_size;
+    if (r > outer_radius + margin) return float(r - outer_radius);
+    if (r < inner_radius - margin) return float(r - inner_radius);
+#endif
+    return planet_density(lattice);
+}
+
 void main() {
     uint s = gl_GlobalInvocationID.x;
     uint chunk = gl_WorkGroupID.y;
     if (s >= GRID_POINTS) return;
     ivec4 info = chunks[chunk];
     ivec3 offset = ivec3(s % GRID, (s / GRID) % GRID, s / (GRID * GRID)) - 1;
-    density[chunk * GRID_POINTS + s] = planet_density(info.xyz + offset * info.w);
+    density[chunk * GRID_POINTS + s] = chunk_density(info.xyz + offset * info.w, info.w);
 }

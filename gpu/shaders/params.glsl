@@ -4,6 +4,8 @@
 layout(std430, binding = 0) readonly buffer Params {
     double voxel_size;
     double radius;
+    double inner_radius;  // the shell that holds all surface (gpu/noise_params.py, SHELL_SKIP_STEPS)
+    double outer_radius;
     int scale_fixed[19];
     int shift[19];
     float hi_scale[19];
