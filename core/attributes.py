@@ -21,3 +21,16 @@ def surface_slope(positions: np.ndarray, normals: np.ndarray, origin: np.ndarray
     up = p / np.maximum(np.linalg.norm(p, axis=1, keepdims=True), 1e-12)
     cos = np.clip(np.einsum("ij,ij->i", up, normals.astype(np.float64)), -1.0, 1.0)
     return np.arccos(cos).astype(np.float32)
+
+
+def surface_height_slope(planet_positions: np.ndarray, normals: np.ndarray,
+                         planet: PlanetSettings) -> tuple[np.ndarray, np.ndarray]:
+    """surface_height and surface_slope together from planet-space positions (float64 (V, 3)), sharing
+    the one distance per vertex they both need (region writes make these for every new chunk)."""
+    p = planet_positions
+    r = np.sqrt(np.einsum("ij,ij->i", p, p))
+    top = max(planet.noise.elevation_bound, 1e-9)
+    height = ((r - planet.radius) / top).astype(np.float32)
+    cos = np.einsum("ij,ij->i", p, normals) / np.maximum(r, 1e-12)
+    slope = np.arccos(np.clip(cos, -1.0, 1.0).astype(np.float32))
+    return height, slope

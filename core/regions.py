@@ -11,9 +11,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .attributes import surface_height, surface_slope
+from .attributes import surface_height_slope
 from .chunks import ChunkKey
-from .settings import PlanetSettings
+from .settings import CHUNK_CELLS, PlanetSettings
 
 REGION_SHIFT = 2
 REGION_SPAN = 1 << REGION_SHIFT  # chunks per region edge
@@ -80,17 +80,27 @@ def region_pieces(meshes, planet: PlanetSettings) -> list[RegionPiece]:
     pass: per chunk, numpy's call overhead would cost more than the arithmetic."""
     if not meshes:
         return []
-    counts = [m.vertex_count for m in meshes]
-    origins = np.array([region_of(m.key).origin(planet.voxel_size) for m in meshes])
-    shifts = (np.array([m.origin for m in meshes]) - origins).astype(np.float32)
-    positions = np.concatenate([m.positions for m in meshes]) + np.repeat(shifts, counts, axis=0)
+    counts = np.array([m.vertex_count for m in meshes])
+    keys = np.array([m.key for m in meshes], dtype=np.int64)  # (level, x, y, z), exact in the planet's range
+    size = (np.int64(CHUNK_CELLS) << keys[:, :1])  # voxels per chunk edge
+    # A chunk's offset in its region is small and exact; the region origin (as RegionKey.origin) carries
+    # the magnitude.
+    shifts = ((keys[:, 1:] & (REGION_SPAN - 1)) * size).astype(np.float64) * planet.voxel_size
+    origins = (((keys[:, 1:] >> REGION_SHIFT) << REGION_SHIFT) * size).astype(np.float64) * planet.voxel_size
+    positions = np.concatenate([m.positions for m in meshes]) + np.repeat(shifts.astype(np.float32), counts, axis=0)
     normals = np.concatenate([m.normals for m in meshes]).astype(np.float32, copy=False)
-    per_vertex_origin = np.repeat(origins, counts, axis=0)
-    height = surface_height(positions, per_vertex_origin, planet)
-    slope = surface_slope(positions, normals, per_vertex_origin)
-    cuts = np.cumsum(counts)[:-1]
-    return [RegionPiece(m, *parts, m.triangles.astype(np.int32))
-            for m, parts in zip(meshes, zip(*(np.split(a, cuts) for a in (positions, normals, height, slope))))]
+    planet_positions = positions + np.repeat(origins, counts, axis=0)  # float64
+    height, slope = surface_height_slope(planet_positions, normals, planet)
+    ends = np.cumsum(counts).tolist()
+    starts = [0] + ends[:-1]
+    return [RegionPiece(m, positions[a:b], normals[a:b], height[a:b], slope[a:b], _as_int32(m.triangles))
+            for m, a, b in zip(meshes, starts, ends)]
+
+
+def _as_int32(triangles: np.ndarray) -> np.ndarray:
+    """Triangle indices as int32 without a copy where they are uint32 already (indices < 2**31)."""
+    t = np.ascontiguousarray(triangles)
+    return t.view(np.int32) if t.dtype == np.uint32 else t.astype(np.int32)
 
 
 def merge_pieces(pieces) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:

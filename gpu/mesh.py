@@ -9,7 +9,7 @@ import numpy as np
 from ..core.chunks import ChunkKey
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, slots=True)  # slots: one object per mesh for the cycle collector, not two
 class ChunkMesh:
     """Vertices are relative to the chunk origin (float32 stays exact at any planet size).
 

@@ -3,6 +3,7 @@ viewer hovers over a chunk border."""
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Iterable, Sequence
 
 from ..core.chunks import ChunkKey
@@ -28,7 +29,12 @@ class Planner:
 
     The frustum (when lod.frustum_culling is on) is re-applied whenever it changes; it does not move the
     anchor. `version` increments on every change of the returned plan.
+
+    Plans are kept for the last few cube centres (PLANS_KEPT), so a plan that forecast() made is the very
+    object update() returns on reaching it, and plans share their ChunkKey objects (keys_from_arrays).
     """
+
+    PLANS_KEPT = 4
 
     def __init__(self) -> None:
         self.planet: PlanetSettings | None = None
@@ -38,7 +44,23 @@ class Planner:
         self.plan: frozenset[ChunkKey] = frozenset()
         self.version = 0
         self._chunks = None  # per-level arrays of the un-frustum-culled plan
+        self._unculled_plan: frozenset[ChunkKey] = frozenset()  # and that plan
         self._frustum: tuple | None = None
+        self._known: dict = {}  # {key: key} of the current plan: new plans reuse its key objects
+        self._plans: OrderedDict = OrderedDict()  # (planet, lod, centre) -> (arrays, plan), most recent last
+
+    def _unculled(self, centre, planet: PlanetSettings, lod: LodSettings):
+        """(chunk arrays, plan) for a cube centre without frustum culling, from the cache when kept."""
+        key = (planet, lod, centre)
+        entry = self._plans.get(key)
+        if entry is None:
+            chunks = chunk_arrays(centre, planet, lod)
+            entry = self._plans[key] = (chunks, keys_from_arrays(chunks, self._known))
+            while len(self._plans) > self.PLANS_KEPT:
+                self._plans.popitem(last=False)
+        else:
+            self._plans.move_to_end(key)
+        return entry
 
     def _needs_replan(self, viewer: Sequence[float], planet: PlanetSettings, lod: LodSettings) -> bool:
         if self.centre is None or planet != self.planet or lod != self.lod:
@@ -46,28 +68,24 @@ class Planner:
         return _leaves(self.centre, viewer, planet, lod)
 
     def forecast(self, viewers: Iterable[Sequence[float]], planet: PlanetSettings, lod: LodSettings,
-                 plans: dict | None = None) -> list[tuple[int, frozenset[ChunkKey]]]:
+                 limit: int | None = None) -> list[tuple[int, frozenset[ChunkKey]]]:
         """The plans update() would switch to if called with `viewers` in turn, without changing this
-        planner: [(1-based index of the viewer that switches, plan)], in order. Empty before the first
-        update, for other settings, or with frustum culling (the future frustum is unknown).
-
-        plans: a cache of plans by cube centre, reused across calls so a forecast made every frame
-        plans each centre once.
+        planner: [(1-based index of the viewer that switches, plan)], in order, at most `limit` of them.
+        Empty before the first update, for other settings, or with frustum culling (the future frustum
+        is unknown). Each plan is the object update() will return there (see PLANS_KEPT).
         """
         if self.centre is None or planet != self.planet or lod != self.lod or lod.frustum_culling:
             return []
-        plans = {} if plans is None else plans
         centre, switches = self.centre, []
         for index, viewer in enumerate(viewers, 1):
+            if limit is not None and len(switches) >= limit:
+                break
             if not _leaves(centre, viewer, planet, lod):
                 continue
             new_centre = snap_centre(viewer, planet, lod.rings)
             if new_centre != centre:
                 centre = new_centre
-                key = (planet, lod, centre)
-                if key not in plans:
-                    plans[key] = keys_from_arrays(chunk_arrays(centre, planet, lod))
-                switches.append((index, plans[key]))
+                switches.append((index, self._unculled(centre, planet, lod)[1]))
         return switches
 
     def update(
@@ -85,18 +103,19 @@ class Planner:
         if self._needs_replan(viewer, planet, lod):
             centre = snap_centre(viewer, planet, lod.rings)
             if centre != self.centre or planet != self.planet or lod != self.lod:
-                self._chunks = chunk_arrays(centre, planet, lod)
+                self._chunks, self._unculled_plan = self._unculled(centre, planet, lod)
                 self.centre, self.planet, self.lod = centre, planet, lod
                 changed = True
             self.anchor = tuple(float(v) for v in viewer)
         if changed or frustum_key != self._frustum:
-            chunks = self._chunks
-            if frustum_key is not None:
-                chunks = cull_frustum(chunks, frustum_key, planet.voxel_size)
-            new = keys_from_arrays(chunks)
+            if frustum_key is None:
+                new = self._unculled_plan
+            else:
+                new = keys_from_arrays(cull_frustum(self._chunks, frustum_key, planet.voxel_size), self._known)
             self._frustum = frustum_key
             if new != self.plan:
                 self.plan = new
+                self._known = {k: k for k in new}
                 self.version += 1
         return self.plan
 

@@ -51,10 +51,19 @@ def chunk_arrays(centre: Sequence[int], planet: PlanetSettings, lod: LodSettings
     return band_chunks(boxes, inner_lattice_radius(planet), r_out)
 
 
-def keys_from_arrays(chunks: Chunks) -> frozenset[ChunkKey]:
-    """Build the frozenset of ChunkKeys with Python-int fields (tolist converts int64 exactly)."""
+def keys_from_arrays(chunks: Chunks, known: dict | None = None) -> frozenset[ChunkKey]:
+    """Build the frozenset of ChunkKeys with Python-int fields (tolist converts int64 exactly).
+
+    known: {key: key} of an earlier plan, whose key objects are reused. A move changes a few percent of
+    a plan, and every new ChunkKey is one more object for Python's cycle collector to track: without
+    reuse the plans of one orbit add enough of them to set off full collections (50 ms here) mid-frame.
+    """
     levels, xyz = chunks
-    return frozenset(map(tuple.__new__, repeat(ChunkKey), zip(levels.tolist(), *xyz.T.tolist())))
+    rows = zip(levels.tolist(), *xyz.T.tolist())
+    if not known:
+        return frozenset(map(tuple.__new__, repeat(ChunkKey), rows))
+    get, make = known.get, ChunkKey._make
+    return frozenset([get(row) or make(row) for row in rows])
 
 
 def cull_frustum(chunks: Chunks, frustum: Iterable[Plane], voxel_size: float) -> Chunks:

@@ -86,13 +86,14 @@ class Lookahead:
         self.store = PrefetchStore()
         self.last_viewer: tuple[float, float, float] | None = None
         self.last_step: tuple[float, float, float] | None = None
-        self.plans: dict = {}  # cube centre -> plan, shared by successive forecasts
         self.masks: dict = {}  # id(plan) -> (plan, masks)
         self.generated = 0  # chunks generated ahead, for the benchmarks
         self.chunk_s = 1e-3  # seconds a look-ahead chunk took lately (sizes the batches)
         self.switches: list[tuple[int, frozenset[ChunkKey]]] = []  # the last forecast
         self.pieces: dict = {}  # ChunkKey -> RegionPiece of a stored mesh, made for staging
         self._memo: dict = {}  # (what, id(plan), id(shown plan)) -> result, while both stand
+        self._orders: list[list[tuple[ChunkKey, int]]] = []  # per forecast plan: what it still needs
+        self._quota = 0  # chunks this frame must still make (plan_frame)
 
     def step(self, viewer: Sequence[float]) -> tuple | None:
         """Record the viewer; returns (its last step, the change of step) for the forecast, or None
@@ -108,9 +109,10 @@ class Lookahead:
 
     def forecast(self, stream, viewer: Sequence[float], motion, planet: PlanetSettings, lod: LodSettings) -> None:
         """Forecast the next plans (self.switches) from the viewer and its motion (see step()):
-        second order, so an orbiting or turning camera is followed, not left on its tangent."""
+        second order, so an orbiting or turning camera is followed, not left on its tangent. Then
+        plan this frame's work (plan_frame)."""
         self.store.reset_for(planet)
-        self.switches = []
+        self.switches, self._orders, self._quota = [], [], 0
         if motion is None:
             return
         velocity, turn = motion
@@ -121,68 +123,73 @@ class Lookahead:
             turn = (0.0, 0.0, 0.0)  # a jerk, not a steady turn: extrapolate the step alone
         self._viewers = [tuple(p + k * v + 0.5 * k * (k + 1) * a for p, v, a in zip(viewer, velocity, turn))
                          for k in range(1, HORIZON_STEPS + 1)]
-        if len(self.plans) > 64:
-            self.plans.clear()
-        self.switches = stream.planner.forecast(self._viewers, planet, lod, self.plans)[:MAX_PLANS]
+        self.switches = stream.planner.forecast(self._viewers, planet, lod, limit=MAX_PLANS)
+        self.plan_frame(stream, planet, lod)
 
-    def needs(self, stream, planet: PlanetSettings, lod: LodSettings,
-              plans: int = MAX_PLANS) -> tuple[list[tuple[ChunkKey, int]], int]:
-        """(key, mask) the first `plans` forecast plans need that neither the screen nor the store has,
-        the first plan's nearest chunks first, and the quota: how many of them this frame must make
-        for each plan to be ready a frame before its switch (the last frame stages its regions).
-        Drops from the store what no forecast plan needs."""
+    def plan_frame(self, stream, planet: PlanetSettings, lod: LodSettings) -> None:
+        """This frame's work lists: for each forecast plan, the (key, mask) it needs that neither the
+        screen nor the store has (the first plan's nearest chunks first), and the quota: how many of
+        them this frame must make for each plan to be ready a frame before its switch, spread evenly
+        over the frames left (the last one stages regions). Drops from the store what no forecast plan
+        needs."""
         wanted: set[tuple[ChunkKey, int]] = set()
-        order: list[tuple[ChunkKey, int]] = []
-        quota = 0
-        for n, (index, plan) in enumerate(self.switches):
-            masks = self._masks(plan, lod.transition_cells)
+        self._orders, quota, cumulative = [], 0, 0
+        for index, plan in self.switches:
+            masks = self.masks_for(plan, lod.transition_cells)
             viewer = self._viewers[index - 1]
             new = self._remember("new", plan, stream,
                                  lambda plan=plan, viewer=viewer: nearest_first(plan - stream.plan, viewer, planet))
+            order = []
             for key in new + self._changed(stream, plan, masks):
                 item = (key, masks[key])
                 if item not in wanted:
                     wanted.add(item)
-                    if n < plans and not self.store.has(*item):
+                    if not self.store.has(*item):
                         order.append(item)
-            if n < plans:
-                quota = max(quota, -(-len(order) // max(1, index - 1)))
+            self._orders.append(order)
+            cumulative += len(order)
+            quota = max(quota, -(-cumulative // max(1, index - 1)))
         self.store.keep_only(wanted)
-        return order, min(quota, MAX_QUOTA)
+        self._quota = min(quota, MAX_QUOTA)
 
-    def next_regions(self, stream) -> dict[RegionKey, tuple[ChunkMesh, ...]] | None:
-        """Once every chunk of the first forecast plan is at hand: the regions that plan will change,
-        each with the meshes (with triangles, in key order) it will then show. None before that."""
+    def next_regions(self, stream) -> tuple[dict[RegionKey, tuple[ChunkMesh, ...]], int]:
+        """The regions the first forecast plan will change whose chunks are all at hand, each with the
+        meshes (with triangles, in key order) it will then show; and how many more it will change once
+        their chunks are in. ({}, 0) without a forecast."""
         if not self.switches:
-            return None
+            return {}, 0
         plan = self.switches[0][1]
-        found = self._memo.get(("regions", id(plan), id(stream.plan), len(stream.valid)))
-        if found is not None and found[0] is plan and found[1] is stream.plan:
-            return found[2]  # complete once, complete until the switch
-        changed = self._next_regions(stream, plan)
-        if changed is not None:
-            self._remember("regions", plan, stream, lambda: changed)
-        return changed
+        masks = self.masks_for(plan, stream.transitions_of[1] if stream.transitions_of else True)
+        future = self._remember("by_region", plan, stream, lambda: _by_region(plan))
+        regions = self._remember("regions", plan, stream, lambda: self._changing_regions(stream, plan, masks))
+        ready, waiting = {}, 0
+        for region in regions:
+            meshes = []
+            for key in future.get(region, ()):
+                mesh = stream.chunks.get(key) if key in stream.valid else None
+                if mesh is None or (mesh.vertex_count and mesh.transitions != masks[key]):
+                    mesh = self.store.empty.get(key) or self.store.meshes.get((key, masks[key]))
+                    if mesh is None:
+                        waiting += 1
+                        break
+                if mesh.triangle_count:
+                    meshes.append(mesh)
+            else:
+                now = [stream.chunks[k] for k in sorted(stream.by_region.get(region, ()))]
+                if len(now) != len(meshes) or any(a is not b for a, b in zip(now, meshes)):
+                    ready[region] = tuple(meshes)
+        return ready, waiting
 
-    def _next_regions(self, stream, plan):
-        masks = self._masks(plan, stream.transitions_of[1] if stream.transitions_of else True)
-        shown: dict[RegionKey, list] = {}
-        for key in sorted(plan):
-            mesh = stream.chunks.get(key) if key in stream.valid else None
-            if mesh is None or (mesh.vertex_count and mesh.transitions != masks[key]):
-                mesh = self.store.empty.get(key) or self.store.meshes.get((key, masks[key]))
-                if mesh is None:
-                    return None
-            if mesh.triangle_count:
-                shown.setdefault(region_of(key), []).append(mesh)
-        changed = {}
-        for region, meshes in shown.items():
-            now = [stream.chunks[k] for k in sorted(stream.by_region.get(region, ()))]
-            if len(now) != len(meshes) or any(a is not b for a, b in zip(now, meshes)):
-                changed[region] = tuple(meshes)
-        return changed
+    def _changing_regions(self, stream, plan, masks) -> list[RegionKey]:
+        """Regions whose content the switch to `plan` may change: those of chunks it adds, drops or
+        rebuilds with other transition faces, or of leftovers still shown; in order."""
+        keys = (plan - stream.plan) | (stream.plan - plan) | set(self._changed(stream, plan, masks))
+        keys |= set(stream.chunks) - stream.valid
+        return sorted({region_of(k) for k in keys})
 
-    def _masks(self, plan: frozenset[ChunkKey], cells: bool) -> dict[ChunkKey, int]:
+    def masks_for(self, plan: frozenset[ChunkKey], cells: bool) -> dict[ChunkKey, int]:
+        """The plan's transition masks (all 0 without transition cells), computed once per plan object:
+        the stream asks again for the plan a forecast already needed. Read-only."""
         entry = self.masks.get((id(plan), cells))
         if entry is None or entry[0] is not plan:
             if len(self.masks) > 8:
@@ -209,21 +216,22 @@ class Lookahead:
         return self._remember("changed", plan, stream, make)
 
     def prefetch(self, stream, worker, planet: PlanetSettings, lod: LodSettings, deadline: float,
-                 plans: int = MAX_PLANS) -> bool:
-        """Generate the first `plans` forecast plans' chunks: at least the quota that keeps them on
-        time (see needs()), then more until `deadline` (a perf_counter time). Returns whether all of
-        them are at hand."""
-        order, quota = self.needs(stream, planet, lod, plans)
-        while order:
+                 plans: int = MAX_PLANS, top_up: bool = True) -> bool:
+        """Generate the first `plans` forecast plans' chunks (plan_frame's lists, in order): this frame's
+        quota, then with top_up more until `deadline` (a perf_counter time). Returns whether all of them
+        are at hand."""
+        items = [item for order in self._orders[:plans] for item in order if not self.store.has(*item)]
+        while items:
             left = deadline - time.perf_counter()
-            if quota <= 0 and left < MIN_LEFT_S:
+            if self._quota > 0:
+                size = min(self._quota, MAX_BATCH)
+            elif top_up and left >= MIN_LEFT_S:
+                # At least a few chunks even when the estimate says none fit: that keeps it measured.
+                size = max(MIN_BATCH, min(MAX_BATCH, int(left / self.chunk_s)))
+            else:
                 return False
-            # At least a few chunks even when the estimate says none fit: that keeps it measured.
-            # A quota is made in batches of at least MAX_BATCH: small dispatches cost twice per chunk.
-            wanted = max(MAX_BATCH if quota > 0 else MIN_BATCH, quota, int(left / self.chunk_s))
-            batch_size = min(max(MAX_BATCH, quota), 64, len(order), wanted)
-            quota -= batch_size
-            batch, order = order[:batch_size], order[batch_size:]
+            batch, items = items[:size], items[size:]
+            self._quota -= len(batch)
             t0 = time.perf_counter()
             meshes = worker.generate([k for k, _ in batch], planet, transitions=[m for _, m in batch])
             # Rise fast, fall slowly: an underestimate overshoots the frame, an overestimate only waits.
@@ -232,3 +240,11 @@ class Lookahead:
             self.store.put(meshes)
             self.generated += len(meshes)
         return True
+
+
+def _by_region(plan) -> dict[RegionKey, list[ChunkKey]]:
+    """A plan's keys by region, each list in key order."""
+    out: dict[RegionKey, list[ChunkKey]] = {}
+    for key in sorted(plan):
+        out.setdefault(region_of(key), []).append(key)
+    return out

@@ -78,6 +78,11 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     if lookahead and not deterministic:
         deadline = t0 + LOOKAHEAD_FRAME_S
         ahead.forecast(stream, viewer, velocity, planet, lod)
+        # This frame's share first (chunks of the next plan, then regions filled from them), so the
+        # work up to each switch is spread evenly; then, while the frame has time, more of the same,
+        # and the plan after.
+        ahead.prefetch(stream, worker, planet, lod, deadline, plans=1, top_up=False)
+        stage_regions(planet_obj, stream, deadline, top_up=False)
         if ahead.prefetch(stream, worker, planet, lod, deadline, plans=1):
             stage_regions(planet_obj, stream, deadline)
             ahead.prefetch(stream, worker, planet, lod, deadline)

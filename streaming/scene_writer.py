@@ -82,23 +82,25 @@ def _take_staged(stream, region):
     return None
 
 
-def stage_regions(planet_obj, stream, deadline: float) -> int:
+def stage_regions(planet_obj, stream, deadline: float, top_up: bool = True) -> int:
     """Fill, ahead of the switch, the meshes of the regions the next forecast plan changes, so the
     switch frame swaps them in instead of writing them (the write was most of its cost once the
-    look-ahead had made its chunks). Drops staged meshes the forecast no longer wants. Returns how
-    many regions it filled."""
-    future = stream.lookahead.next_regions(stream)
-    if future is None:
-        return 0
-    stale = [name for region, (name, meshes) in stream.staged.items() if future.get(region) != meshes]
+    look-ahead had made its chunks). A region is filled once all its chunks are at hand; this frame
+    fills its share of the regions left (spread evenly up to the switch), then with top_up more until
+    the deadline. Drops staged meshes the forecast no longer wants. Returns how many it filled."""
+    ahead = stream.lookahead
+    ready, waiting = ahead.next_regions(stream)
+    stale = [name for region, (name, meshes) in stream.staged.items() if ready.get(region) != meshes]
     for region in [r for r, (name, _) in stream.staged.items() if name in stale]:
         del stream.staged[region]
     _remove_staged_meshes(stale)
-    todo = [(r, m) for r, m in sorted(future.items()) if r not in stream.staged]
-    quota = -(-len(todo) // max(1, stream.lookahead.switches[0][0]))  # all of them by the switch
+    todo = [(r, m) for r, m in sorted(ready.items()) if r not in stream.staged]
+    if not todo:
+        return 0
+    quota = -(-(len(todo) + waiting) // max(1, ahead.switches[0][0]))  # all of them by the switch
     filled = 0
     for region, meshes in todo:
-        if filled >= quota and time.perf_counter() > deadline:
+        if filled >= quota and (not top_up or time.perf_counter() > deadline):
             break
         mesh = bpy.data.meshes.new(f"{planet_obj.name}.{region.label}")
         mesh[UID_PROP] = stream.uid

@@ -12,7 +12,7 @@ from ..core.chunks import ChunkKey
 from ..core.regions import RegionPiece, region_of, region_pieces
 from ..core.settings import PlanetSettings
 from ..gpu.mesh import ChunkMesh
-from ..lod import Planner, diff, droppable, transition_masks
+from ..lod import Planner, diff, droppable
 from .lookahead import Lookahead
 
 
@@ -54,7 +54,7 @@ class PlanetStream:
             self.pieces.clear()  # their region frames and attributes follow the settings
             self.settings = planet
         if (plan, transition_cells) != self.transitions_of:  # the masks depend on the plan alone
-            self.transitions = transition_masks(plan) if transition_cells else dict.fromkeys(plan, 0)
+            self.transitions = self.lookahead.masks_for(plan, transition_cells)  # shared, read-only
             self.transitions_of = (plan, transition_cells)
         # An empty chunk stays empty whatever its faces: transition cells only read its own samples.
         self.valid = {k for k in self.valid & plan

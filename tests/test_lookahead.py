@@ -16,8 +16,11 @@ def test_forecast_matches_what_the_planner_switches_to(installed):
     planner.update((0.0, 0.0, 330.0), planet, lod_settings)
     path = [(37.0 * k, 11.0 * k, 330.0 - 5.0 * k) for k in range(1, 40)]
     state = (planner.centre, planner.plan, planner.version)
+    first = planner.plan
     forecast = planner.forecast(path, planet, lod_settings)
     assert (planner.centre, planner.plan, planner.version) == state  # forecasting changes nothing
+    soon = planner.forecast(path, planet, lod_settings, limit=2)
+    assert soon == forecast[:2]
     switches, last = [], planner.plan
     for index, viewer in enumerate(path, 1):
         plan = planner.update(viewer, planet, lod_settings)
@@ -25,6 +28,11 @@ def test_forecast_matches_what_the_planner_switches_to(installed):
             switches.append((index, plan))
             last = plan
     assert len(switches) >= 3 and forecast == switches
+    # The plans forecast last are the very objects update() switched to, and plans share key objects
+    # (fewer objects for the cycle collector: see lod/planner.keys_from_arrays).
+    assert all(f is s for (_, f), (_, s) in zip(soon, switches[:2]))
+    shared = {k: k for k in switches[0][1]}
+    assert sum(1 for k in first if shared.get(k) is k) == len(first & switches[0][1]) > 0
     culled = settings.LodSettings(rings=2, frustum_culling=True)
     assert lod.Planner().forecast(path, planet, lod_settings) == []  # nothing planned yet
     planner.update(path[-1], planet, culled)
