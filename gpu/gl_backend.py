@@ -19,6 +19,7 @@ import time
 from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -78,6 +79,12 @@ def create_context():
             text = str(exc).strip()
             reason = reason or (text.splitlines()[0] if text else type(exc).__name__)
     raise GlUnavailable(f"no OpenGL 4.3 compute ({reason})")
+
+
+@lru_cache(maxsize=16)
+def _packed_params(planet: PlanetSettings) -> bytes:
+    """The Params block for a planet (every batch needs it twice)."""
+    return _pack_params(noise_params(planet))
 
 
 def _pack_params(p: NoiseParams) -> bytes:
@@ -219,7 +226,7 @@ class GlBackend:
         masks = check_transitions(keys, transitions)
         t0 = time.perf_counter()
         with self.ctx:  # current for this call only: several backends may share a thread in tests
-            settings = self._settings_ids.setdefault(_pack_params(noise_params(planet)), len(self._settings_ids))
+            settings = self._settings_ids.setdefault(_packed_params(planet), len(self._settings_ids))
             # Chunks without a cached density first: the density pass runs over those alone.
             order = sorted(range(len(keys)), key=lambda i: (settings, keys[i]) in self._cached)
             keys_in, masks_in = [keys[i] for i in order], [masks[i] for i in order]
@@ -288,7 +295,7 @@ class GlBackend:
     def _upload(self, keys: Sequence[ChunkKey], planet: PlanetSettings, masks: Sequence[int] | None = None) -> None:
         n = len(keys)
         params = noise_params(planet)
-        self._params.write(_pack_params(params))
+        self._params.write(_packed_params(planet))
         self._layer_flags = params.flags
         info = np.array([(*k.origin, k.step) for k in keys], dtype=np.int64)
         if np.abs(info).max() >= 2**31:

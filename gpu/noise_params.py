@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -75,7 +76,9 @@ def _fixed(cycles: float) -> tuple[int, int]:
     return fixed, f - 32
 
 
+@lru_cache(maxsize=16)  # settings are frozen and hashable; every batch asks, and deriving costs 0.4 ms
 def noise_params(planet: PlanetSettings) -> NoiseParams:
+    """The shared constants of a planet's density (cached: treat the arrays as read-only)."""
     n, layers = planet.noise, planet.layers
     raw = np.array([n.persistence**o if o < n.octaves else 0.0 for o in range(MAX_OCTAVES)])
     weights = (raw / raw.sum()).astype(np.float32)
@@ -123,7 +126,7 @@ def noise_params(planet: PlanetSettings) -> NoiseParams:
         ("cave_depth_min", layers.cave_depth_min),
         ("cave_depth_max", layers.cave_depth_max),
     )}
-    return NoiseParams(
+    params = NoiseParams(
         scale_fixed=scale_fixed.astype(np.int32),
         shift=shift,
         hi_scale=np.array([2.0 ** (-s) for s in shift], dtype=np.float32),
@@ -142,6 +145,10 @@ def noise_params(planet: PlanetSettings) -> NoiseParams:
         flags=flags,
         layer=layer,
     )
+    for value in vars(params).values():  # shared by every caller (the cache): read-only
+        if isinstance(value, np.ndarray):
+            value.flags.writeable = False
+    return params
 
 
 LAYER_FIELDS = ("continent_threshold", "ocean_depth", "ridge_height", "warp_voxels", "terrace_step",

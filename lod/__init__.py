@@ -3,7 +3,7 @@
 Pure python + numpy; never imports bpy, bmesh or mathutils.
 """
 
-from .cubes import LevelCube, centre_position, level_cubes, snap_centre
+from .cubes import LevelCube, centre_position, level_cubes, snap_centre, snap_step
 from .diff import Diff, diff, droppable, nearest_first, overlapping, replacements
 from .hysteresis import Planner
 from .planner import plan, plan_at
@@ -24,5 +24,6 @@ __all__ = [
     "plan_at",
     "replacements",
     "snap_centre",
+    "snap_step",
     "transition_masks",
 ]

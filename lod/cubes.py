@@ -10,14 +10,18 @@ import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
+from ..core.regions import REGION_SPAN
 from ..core.settings import CHUNK_CELLS, LodSettings, PlanetSettings
 
 # Coarser levels need a half-width of at least 3 chunks: the child cube (half-width h/2 in parent chunks)
-# sits up to one chunk off-centre after snapping, and must keep a one-chunk margin on every side so a
-# level never touches the level two steps coarser. Half-width 2 only works for perfectly concentric cubes.
+# sits up to one chunk off-centre after snapping (two with the wide step, see snap_step), and must keep a
+# one-chunk margin on every side so a level never touches the level two steps coarser. Half-width 2 only
+# works for perfectly concentric cubes.
 MIN_COARSE_HALF_WIDTH = 3
 # Relative margin on the radii: culling and coverage decisions err towards keeping chunks.
 RADIUS_MARGIN = 1e-9
+# From this many rings on, every cube moves REGION_SPAN chunks at a time instead of 2 (see snap_step).
+WIDE_SNAP_RINGS = 6
 
 
 class LevelCube(NamedTuple):
@@ -53,22 +57,38 @@ def chunk_edge(planet: PlanetSettings) -> float:
     return CHUNK_CELLS * planet.voxel_size
 
 
-def snap_centre(viewer: Sequence[float], planet: PlanetSettings, rings: int) -> tuple[int, int, int]:
-    """Level-0 cube centre for a viewer: per axis, the grid vertex of parity rings % 2 nearest to it.
+def snap_step(rings: int) -> int:
+    """Chunks a cube moves at a time, at every level: its lower corner stays a multiple of this.
 
-    The parity makes the cube's lower corner even, i.e. aligned to level 1. Those vertices are two
-    chunks apart, so the viewer is at most one level-0 chunk from the centre on each axis. Ties round up.
+    2 is what nesting needs (a cube must be whole chunks of the next level). With rings enough to keep
+    the wider off-centre inside the margins, cubes move by a region's span (REGION_SPAN, 4): their faces
+    then follow region borders, so a move adds and removes whole region objects and rewrites only those
+    along the faces, instead of rewriting every region it cuts; and half as many moves each rebuild a
+    face's worth of chunks whose neighbours changed level. The viewer is then up to 2 chunks off the
+    level-0 centre, not 1.
+    """
+    return REGION_SPAN if rings >= WIDE_SNAP_RINGS else 2
+
+
+def snap_centre(viewer: Sequence[float], planet: PlanetSettings, rings: int) -> tuple[int, int, int]:
+    """Level-0 cube centre for a viewer: per axis, the grid vertex congruent to rings modulo
+    snap_step(rings) nearest to it.
+
+    That makes the cube's lower corner a multiple of the step (so even, i.e. aligned to level 1).
+    Those vertices are a step apart, so the viewer is at most half a step (in level-0 chunks) from the
+    centre on each axis. Ties round up.
     """
     if len(viewer) != 3:
         raise ValueError(f"viewer must have 3 coordinates, got {len(viewer)}")
     edge = chunk_edge(planet)
-    parity = rings & 1
+    step = snap_step(rings)
+    offset = rings % step
     centre = []
     for v in viewer:
         v = float(v)
         if not math.isfinite(v):
             raise ValueError(f"viewer position must be finite, got {tuple(viewer)!r}")
-        centre.append(2 * math.floor((v / edge - parity) / 2.0 + 0.5) + parity)
+        centre.append(step * math.floor((v / edge - offset) / step + 0.5) + offset)
     return (centre[0], centre[1], centre[2])
 
 
@@ -78,15 +98,18 @@ def centre_position(centre: Sequence[int], planet: PlanetSettings) -> tuple[floa
     return (centre[0] * edge, centre[1] * edge, centre[2] * edge)
 
 
-def _parent_centre(child_centre: int, parent_half: int) -> int:
-    """Parent cube centre nearest to the child's centre, with parity of parent_half (lower corner even).
+def _parent_centre(child_centre: int, parent_half: int, step: int) -> int:
+    """Parent cube centre nearest to the child's centre, congruent to parent_half modulo step (so the
+    parent's lower corner is a multiple of the step). Ties round up.
 
-    child_centre is in child chunks, i.e. half parent chunks. The result is within one parent chunk of
-    the child's centre (half a chunk when the child centre is odd), which with half-widths >= 3 leaves a
-    margin of at least one parent chunk around the child cube on every side.
+    child_centre is in child chunks, i.e. half parent chunks. With step 2 the result is within one
+    parent chunk of the child's centre (half a chunk when the child centre is odd), which with
+    half-widths >= 3 leaves a margin of at least one parent chunk around the child cube on every side.
+    With step 4 it is within two (1.5 for odd rings, 1 for rings = 2 mod 4), which rings >= 5 covers
+    the same way (rings >= WIDE_SNAP_RINGS, to spare more).
     """
-    parity = parent_half & 1
-    return 2 * ((child_centre - 2 * parity + 2) // 4) + parity
+    offset = parent_half % step
+    return step * ((child_centre - 2 * offset + step) // (2 * step)) + offset
 
 
 def outer_lattice_radius(planet: PlanetSettings) -> float:
@@ -116,9 +139,10 @@ def level_cubes(centre: Sequence[int], planet: PlanetSettings, lod: LodSettings)
     half = half_width(0, lod.rings)
     cubes = [LevelCube(0, (centre[0] - half, centre[1] - half, centre[2] - half), 2 * half)]
     c = tuple(int(v) for v in centre)
+    step = snap_step(lod.rings)
     while len(cubes) < lod.max_levels and not covers_planet(cubes[-1], planet):
         level = len(cubes)
         half = half_width(level, lod.rings)
-        c = tuple(_parent_centre(v, half) for v in c)
+        c = tuple(_parent_centre(v, half, step) for v in c)
         cubes.append(LevelCube(level, (c[0] - half, c[1] - half, c[2] - half), 2 * half))
     return tuple(cubes)

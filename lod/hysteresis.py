@@ -8,14 +8,15 @@ from collections.abc import Iterable, Sequence
 
 from ..core.chunks import ChunkKey
 from ..core.settings import LodSettings, PlanetSettings
-from .cubes import chunk_edge, snap_centre
+from .cubes import chunk_edge, snap_centre, snap_step
 from .planner import Plane, chunk_arrays, cull_frustum, keys_from_arrays
 
 
 class Planner:
     """Remembers the level-0 cube it planned for and re-plans only past the hysteresis margin.
 
-    Let e be the level-0 chunk edge (16 * voxel_size) and h = lod.hysteresis * e. `update` keeps the
+    Let e be half a snapping step of level-0 chunks (cubes.snap_step: one chunk edge, 16 * voxel_size,
+    below WIDE_SNAP_RINGS rings, two from there) and h = lod.hysteresis * chunk edge. `update` keeps the
     current plan while the viewer is in the cube centre's snapping cell (within e on every axis, where
     plan() would agree) or within e + h of the centre on every axis. Otherwise, or when planet/lod
     settings differ from the last call, it re-plans for snap_centre(viewer), which is within e of the
@@ -25,7 +26,7 @@ class Planner:
         (per axis, so also in Euclidean distance) gets the very same plan object back;
       * a viewer oscillating across a border by less than h changes the plan at most once;
       * the viewer is always within e + h of the level-0 cube centre per axis, i.e. at least
-        rings - 1 - hysteresis chunks inside the level-0 cube.
+        rings - e / edge - hysteresis chunks inside the level-0 cube.
 
     The frustum (when lod.frustum_culling is on) is re-applied whenever it changes; it does not move the
     anchor. `version` increments on every change of the returned plan.
@@ -127,5 +128,5 @@ def _leaves(centre: tuple[int, int, int], viewer: Sequence[float], planet: Plane
     if lod.hysteresis == 0.0:
         return True  # keep exactly plan()'s behaviour, without float comparisons at the border
     edge = chunk_edge(planet)
-    limit = 1.0 + lod.hysteresis
+    limit = snap_step(lod.rings) / 2 + lod.hysteresis
     return any(abs(float(v) / edge - c) >= limit for v, c in zip(viewer, centre))

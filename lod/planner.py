@@ -95,8 +95,9 @@ def plan(
     """Chunks to show for a viewer at planet-space position `viewer` (Blender units). Pure.
 
     The plan depends on the viewer only through snap_centre(viewer), so it is piecewise constant: it
-    changes only when the viewer crosses a level-0 chunk boundary of the opposite parity to rings (every
-    other boundary). Use Planner for hysteresis on top of that.
+    changes only when the viewer crosses a snapping border, half a snap_step from a cube centre (every
+    other level-0 chunk boundary, or every fourth from WIDE_SNAP_RINGS rings). Use Planner for
+    hysteresis on top of that.
 
     frustum: optional (a, b, c, d) planes in planet space, inside where a*x + b*y + c*z + d >= 0. It is
     applied only when lod.frustum_culling is true; a chunk is kept unless its AABB is fully outside a

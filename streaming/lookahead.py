@@ -22,10 +22,10 @@ from ..gpu.mesh import ChunkMesh
 from ..lod import nearest_first, transition_masks
 
 HORIZON_STEPS = 48  # viewer steps (frames) forecast ahead
-MAX_PLANS = 2  # future plans prefetched at once
+MAX_PLANS = 2  # future plans prefetched at once: switches close together share out their work
 MAX_STEP_CHUNKS = 4.0  # a step longer than this many level-0 chunks is a jump, not motion: no forecast
 STORE_CHUNKS = 4096  # meshes the store keeps (about 15 kB each at the orbit test's sizes)
-MIN_BATCH = 4  # fewer chunks than this per dispatch is not worth the dispatch
+MIN_BATCH = 8  # fewer chunks than this per dispatch is not worth the dispatch (unless due)
 MAX_BATCH = 32  # more per dispatch overshoots a frame when the time estimate is off
 MIN_LEFT_S = 0.003  # less time than this left in the frame: stop
 MAX_QUOTA = 64  # chunks one frame must make at most, however close a forecast switch (it may not come)
@@ -152,10 +152,10 @@ class Lookahead:
         self.store.keep_only(wanted)
         self._quota = min(quota, MAX_QUOTA)
 
-    def next_regions(self, stream) -> tuple[dict[RegionKey, tuple[ChunkMesh, ...]], int]:
+    def next_regions(self, stream, skip=()) -> tuple[dict[RegionKey, tuple[ChunkMesh, ...]], int]:
         """The regions the first forecast plan will change whose chunks are all at hand, each with the
         meshes (with triangles, in key order) it will then show; and how many more it will change once
-        their chunks are in. ({}, 0) without a forecast."""
+        their chunks are in. Regions in `skip` are left out of both. ({}, 0) without a forecast."""
         if not self.switches:
             return {}, 0
         plan = self.switches[0][1]
@@ -164,6 +164,8 @@ class Lookahead:
         regions = self._remember("regions", plan, stream, lambda: self._changing_regions(stream, plan, masks))
         ready, waiting = {}, 0
         for region in regions:
+            if region in skip:
+                continue
             meshes = []
             for key in future.get(region, ()):
                 mesh = stream.chunks.get(key) if key in stream.valid else None
@@ -216,19 +218,16 @@ class Lookahead:
         return self._remember("changed", plan, stream, make)
 
     def prefetch(self, stream, worker, planet: PlanetSettings, lod: LodSettings, deadline: float,
-                 plans: int = MAX_PLANS, top_up: bool = True) -> bool:
-        """Generate the first `plans` forecast plans' chunks (plan_frame's lists, in order): this frame's
-        quota, then with top_up more until `deadline` (a perf_counter time). Returns whether all of them
-        are at hand."""
-        items = [item for order in self._orders[:plans] for item in order if not self.store.has(*item)]
+                 share: float = 1.0) -> bool:
+        """Generate the forecast plans' chunks (plan_frame's lists, the next plan's first): this frame's
+        quota and as many more as fit in `share` of the time left before `deadline` (a perf_counter
+        time), in as few batches as that allows (each dispatch has a fixed cost: about a millisecond on
+        llvmpipe). Returns whether all of them are at hand."""
+        items = [item for order in self._orders for item in order if not self.store.has(*item)]
         while items:
-            left = deadline - time.perf_counter()
-            if self._quota > 0:
-                size = min(self._quota, MAX_BATCH)
-            elif top_up and left >= MIN_LEFT_S:
-                # At least a few chunks even when the estimate says none fit: that keeps it measured.
-                size = max(MIN_BATCH, min(MAX_BATCH, int(left / self.chunk_s)))
-            else:
+            fit = int(share * (deadline - time.perf_counter()) / self.chunk_s)
+            size = min(MAX_BATCH, max(self._quota, fit if fit >= MIN_BATCH else 0))
+            if size <= 0:
                 return False
             batch, items = items[:size], items[size:]
             self._quota -= len(batch)

@@ -15,6 +15,7 @@ from .viewer import viewer_position
 
 BATCH_FOR_PROGRESS = 64
 LOOKAHEAD_FRAME_S = 1 / 60  # a refresh that finished sooner generates ahead until this much time passed
+LOOKAHEAD_CHUNK_SHARE = 0.7  # of that time left, what chunks may take (regions are filled in the rest)
 
 
 @dataclass
@@ -78,14 +79,10 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     if lookahead and not deterministic:
         deadline = t0 + LOOKAHEAD_FRAME_S
         ahead.forecast(stream, viewer, velocity, planet, lod)
-        # This frame's share first (chunks of the next plan, then regions filled from them), so the
-        # work up to each switch is spread evenly; then, while the frame has time, more of the same,
-        # and the plan after.
-        ahead.prefetch(stream, worker, planet, lod, deadline, plans=1, top_up=False)
-        stage_regions(planet_obj, stream, deadline, top_up=False)
-        if ahead.prefetch(stream, worker, planet, lod, deadline, plans=1):
-            stage_regions(planet_obj, stream, deadline)
-            ahead.prefetch(stream, worker, planet, lod, deadline)
+        # This frame's share of the chunks and then of the region fills up to each switch (spread
+        # evenly), and more of both while the frame has time: chunks may take most of it.
+        ahead.prefetch(stream, worker, planet, lod, deadline, share=LOOKAHEAD_CHUNK_SHARE)
+        stage_regions(planet_obj, stream, deadline)
     stream.error = None
     return RefreshReport(len(todo) + len(ready), len(stream.chunks), stream.triangles,
                          len(region_objects(stream.uid)), time.perf_counter() - t0, worker.backend_name,

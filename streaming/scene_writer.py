@@ -89,11 +89,19 @@ def stage_regions(planet_obj, stream, deadline: float, top_up: bool = True) -> i
     fills its share of the regions left (spread evenly up to the switch), then with top_up more until
     the deadline. Drops staged meshes the forecast no longer wants. Returns how many it filled."""
     ahead = stream.lookahead
-    ready, waiting = ahead.next_regions(stream)
-    stale = [name for region, (name, meshes) in stream.staged.items() if ready.get(region) != meshes]
-    for region in [r for r, (name, _) in stream.staged.items() if name in stale]:
-        del stream.staged[region]
-    _remove_staged_meshes(stale)
+    if not ahead.switches:
+        return 0
+    checked = (ahead.switches[0][1], stream.plan, stream.changes)
+    if stream.staged_for and all(a is b for a, b in zip(stream.staged_for, checked[:2])) \
+            and stream.staged_for[2] == checked[2]:
+        ready, waiting = ahead.next_regions(stream, skip=stream.staged)  # those stand: neither plan moved
+    else:
+        ready, waiting = ahead.next_regions(stream)
+        stale = [name for region, (name, meshes) in stream.staged.items() if ready.get(region) != meshes]
+        for region in [r for r, (name, _) in stream.staged.items() if name in stale]:
+            del stream.staged[region]
+        _remove_staged_meshes(stale)
+        stream.staged_for = checked
     todo = [(r, m) for r, m in sorted(ready.items()) if r not in stream.staged]
     if not todo:
         return 0

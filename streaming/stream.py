@@ -38,6 +38,8 @@ class PlanetStream:
     lookahead: Lookahead = field(default_factory=Lookahead)  # chunks generated for the plans ahead
     staged: dict = field(default_factory=dict)  # RegionKey -> (mesh name, the meshes it holds): filled ahead
     swapped: int = 0  # region writes that swapped in a staged mesh, for tests and benchmarks
+    changes: int = 0  # counts changes of `chunks`: what was derived from them stands while it stands
+    staged_for: tuple = ()  # (forecast plan, shown plan, changes) the staged meshes were checked against
 
     def begin(self, plan: frozenset[ChunkKey], planet: PlanetSettings, viewer,
               transition_cells: bool = True) -> list[ChunkKey]:
@@ -82,6 +84,7 @@ class PlanetStream:
             self.pending.discard(mesh.key)
             shown_before = self._remove(mesh.key)
             self.chunks[mesh.key] = mesh
+            self.changes += 1
             self.triangles += mesh.triangle_count
             if mesh.triangle_count:
                 self.by_region.setdefault(region_of(mesh.key), set()).add(mesh.key)
@@ -111,6 +114,7 @@ class PlanetStream:
         self.pieces.pop(key, None)
         if old is None:
             return False
+        self.changes += 1
         self.triangles -= old.triangle_count
         region = region_of(key)
         keys = self.by_region.get(region)

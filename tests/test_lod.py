@@ -28,6 +28,7 @@ from voxel_planets.lod import (
     plan_at,
     replacements,
     snap_centre,
+    snap_step,
 )
 
 SETTINGS = settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -48,7 +49,7 @@ def planets(draw, max_cells: float = 1500.0):
 
 lods = st.builds(
     LodSettings,
-    rings=st.integers(1, 4),
+    rings=st.one_of(st.integers(1, 4), st.integers(5, 9)),  # 6 and more: cubes move 4 chunks at a time
     max_levels=st.one_of(st.just(24), st.integers(1, 8)),
     hysteresis=st.floats(0.0, 0.49),
 )
@@ -215,12 +216,14 @@ def test_cubes_nest_with_margin(scene):
     assert cubes[0].width == 2 * lod.rings
     assert all(c.width == 2 * max(lod.rings, 3) for c in cubes[1:])
     assert [c.level for c in cubes] == list(range(len(cubes)))
-    # The viewer is within one level-0 chunk of the level-0 cube's centre on every axis.
+    # The viewer is within half a snapping step (1 or 2 level-0 chunks) of the level-0 cube's centre.
     edge = CHUNK_CELLS * planet.voxel_size
+    step = snap_step(lod.rings)
     centre = centre_position(snap_centre(viewer, planet, lod.rings), planet)
-    assert all(abs(v - c) <= edge * (1 + 1e-9) for v, c in zip(viewer, centre))
+    assert all(abs(v - c) <= step / 2 * edge * (1 + 1e-9) for v, c in zip(viewer, centre))
     for child, parent in zip(cubes, cubes[1:]):
         assert all(c % 2 == 0 for c in child.lo) and child.width % 2 == 0  # whole parent chunks
+        assert all(c % step == 0 for c in child.lo)  # a cube moves a whole step at a time
         lo, hi = child.in_parent()
         # One parent chunk of margin on every side: level L never touches level L + 2.
         assert all(p + 1 <= c for p, c in zip(parent.lo, lo)), (child, parent)
@@ -487,7 +490,7 @@ def test_planner_hysteresis(scene, steps):
             assert got is current and planner.version == version
             assert planner.anchor == tuple(anchor)
         centre = np.array(centre_position(planner.centre, planet))
-        assert np.max(np.abs(pos - centre)) < edge + margin + 1e-6 * edge
+        assert np.max(np.abs(pos - centre)) < snap_step(lod.rings) / 2 * edge + margin + 1e-6 * edge
         assert got == plan_at(planner.centre, planet, lod)
         if planner.anchor == tuple(pos):  # it re-planned: the plan snaps to the viewer
             assert got == plan(tuple(pos), planet, lod)
@@ -497,14 +500,15 @@ def test_planner_hysteresis(scene, steps):
 
 
 @SETTINGS
-@given(planets(), st.integers(1, 4), st.floats(0.05, 0.49), st.integers(0, 2), st.floats(0.0, 0.99))
+@given(planets(), st.integers(1, 8), st.floats(0.05, 0.49), st.integers(0, 2), st.floats(0.0, 0.99))
 def test_no_thrash_at_a_border(planet, rings, hysteresis, axis, jitter_frac):
     """A viewer jittering across a snapping border by less than the margin re-plans at most once."""
     lod = LodSettings(rings=rings, hysteresis=hysteresis)
     edge = CHUNK_CELLS * planet.voxel_size
-    border = (rings + 1) % 2  # snapping borders sit on level-0 boundaries of the other parity
+    step = snap_step(rings)
+    border = rings % step + step // 2  # snapping borders sit half a step from the cube centres
     base = [planet.radius * 0.3, -planet.radius * 0.2, planet.radius * 0.7]
-    base[axis] = (2 * 5 + border) * edge
+    base[axis] = (step * 5 + border) * edge
     jitter = jitter_frac * hysteresis * edge / 2  # amplitude < margin / 2, so swings < margin
     planner = Planner()
     planner.update(tuple(base), planet, lod)
