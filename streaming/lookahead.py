@@ -93,6 +93,10 @@ class Lookahead:
         self.pieces: dict = {}  # ChunkKey -> RegionPiece of a stored mesh, made for staging
         self._memo: dict = {}  # (what, id(plan), id(shown plan)) -> result, while both stand
         self._orders: list[list[tuple[ChunkKey, int]]] = []  # per forecast plan: what it still needs
+        self._lists: dict = {}  # id(plan) -> (plan, all (key, mask) it needs, state made for): plan_frame
+        self._blocked: dict = {}  # region -> the first (key, mask) it waits for (next_regions)
+        self._by_region_of: tuple = (None, {})  # (plan, its keys by region)
+        self._blocked_for: tuple = ()
         self._quota = 0  # chunks this frame must still make (plan_frame)
 
     def step(self, viewer: Sequence[float]) -> tuple | None:
@@ -107,10 +111,15 @@ class Lookahead:
         turn = (0.0, 0.0, 0.0) if previous is None else tuple(a - b for a, b in zip(step, previous))
         return step, turn
 
-    def forecast(self, stream, viewer: Sequence[float], motion, planet: PlanetSettings, lod: LodSettings) -> None:
+    def forecast(self, stream, viewer: Sequence[float], motion, planet: PlanetSettings, lod: LodSettings,
+                 settle: bool = False) -> None:
         """Forecast the next plans (self.switches) from the viewer and its motion (see step()):
         second order, so an orbiting or turning camera is followed, not left on its tangent. Then
-        plan this frame's work (plan_frame)."""
+        plan this frame's work (plan_frame).
+
+        settle: the plan switched this frame, the costliest of frames: forecast only the next plan and
+        work from its lists as they were made before the switch; the rest waits a frame.
+        """
         self.store.reset_for(planet)
         self.switches, self._orders, self._quota = [], [], 0
         if motion is None:
@@ -123,33 +132,51 @@ class Lookahead:
             turn = (0.0, 0.0, 0.0)  # a jerk, not a steady turn: extrapolate the step alone
         self._viewers = [tuple(p + k * v + 0.5 * k * (k + 1) * a for p, v, a in zip(viewer, velocity, turn))
                          for k in range(1, HORIZON_STEPS + 1)]
-        self.switches = stream.planner.forecast(self._viewers, planet, lod, limit=MAX_PLANS)
-        self.plan_frame(stream, planet, lod)
+        self.switches = stream.planner.forecast(self._viewers, planet, lod, limit=1 if settle else MAX_PLANS)
+        self.plan_frame(stream, planet, lod, settle)
 
-    def plan_frame(self, stream, planet: PlanetSettings, lod: LodSettings) -> None:
+    def plan_frame(self, stream, planet: PlanetSettings, lod: LodSettings, settle: bool = False) -> None:
         """This frame's work lists: for each forecast plan, the (key, mask) it needs that neither the
         screen nor the store has (the first plan's nearest chunks first), and the quota: how many of
         them this frame must make for each plan to be ready a frame before its switch, spread evenly
         over the frames left (the last one stages regions). Drops from the store what no forecast plan
-        needs."""
-        wanted: set[tuple[ChunkKey, int]] = set()
-        self._orders, quota, cumulative = [], 0, 0
+        needs. Each plan's list is made once while the shown chunks stand (see forecast for settle)."""
+        state = (id(stream.plan), stream.changes, lod.transition_cells)
+        lists, remade = [], False
         for index, plan in self.switches:
-            masks = self.masks_for(plan, lod.transition_cells)
-            viewer = self._viewers[index - 1]
-            new = self._remember("new", plan, stream,
-                                 lambda plan=plan, viewer=viewer: nearest_first(plan - stream.plan, viewer, planet))
+            entry = self._lists.get(id(plan))
+            if entry is None or entry[0] is not plan or (entry[2] != state and not settle):
+                if settle:
+                    lists.append(())  # a plan new to the forecast: from the next frame on
+                    continue
+                masks = self.masks_for(plan, lod.transition_cells)
+                keys = nearest_first(plan - stream.plan, self._viewers[index - 1], planet)
+                keys += self._changed(stream, plan, masks)
+                entry = self._lists[id(plan)] = (plan, [(k, masks[k]) for k in keys], state)
+                remade = True
+            lists.append(entry[1])
+        if remade:
+            self._lists = {id(p): self._lists[id(p)] for _, p in self.switches if id(p) in self._lists}
+            self.store.keep_only({item for items in lists for item in items})
+        seen: set = set()
+        empty, stored, valid, chunks = self.store.empty, self.store.meshes, stream.valid, stream.chunks
+        self._orders = []
+        for items in lists:
             order = []
-            for key in new + self._changed(stream, plan, masks):
-                item = (key, masks[key])
-                if item not in wanted:
-                    wanted.add(item)
-                    if not self.store.has(*item):
-                        order.append(item)
+            for item in items:
+                if item in seen or item[0] in empty or item in stored:
+                    continue
+                seen.add(item)
+                if settle and item[0] in valid:  # a list made before the switch: shown since?
+                    mesh = chunks[item[0]]
+                    if mesh.transitions == item[1] or not mesh.vertex_count:
+                        continue
+                order.append(item)
             self._orders.append(order)
+        quota = cumulative = 0
+        for (index, _), order in zip(self.switches, self._orders):
             cumulative += len(order)
             quota = max(quota, -(-cumulative // max(1, index - 1)))
-        self.store.keep_only(wanted)
         self._quota = min(quota, MAX_QUOTA)
 
     def next_regions(self, stream, skip=()) -> tuple[dict[RegionKey, tuple[ChunkMesh, ...]], int]:
@@ -160,23 +187,36 @@ class Lookahead:
             return {}, 0
         plan = self.switches[0][1]
         masks = self.masks_for(plan, stream.transitions_of[1] if stream.transitions_of else True)
-        future = self._remember("by_region", plan, stream, lambda: _by_region(plan))
+        if self._by_region_of[0] is not plan:  # depends on the plan alone
+            self._by_region_of = (plan, _by_region(plan))
+        future = self._by_region_of[1]
         regions = self._remember("regions", plan, stream, lambda: self._changing_regions(stream, plan, masks))
+        state = (id(plan), id(stream.plan), stream.changes)
+        if self._blocked_for != state:
+            self._blocked, self._blocked_for = {}, state
+        blocked, empty, stored = self._blocked, self.store.empty, self.store.meshes
         ready, waiting = {}, 0
         for region in regions:
             if region in skip:
+                continue
+            item = blocked.get(region)
+            if item is not None and item[0] not in empty and item not in stored:
+                waiting += 1  # still waiting for the chunk it waited for last time
                 continue
             meshes = []
             for key in future.get(region, ()):
                 mesh = stream.chunks.get(key) if key in stream.valid else None
                 if mesh is None or (mesh.vertex_count and mesh.transitions != masks[key]):
-                    mesh = self.store.empty.get(key) or self.store.meshes.get((key, masks[key]))
+                    mesh = empty.get(key) or stored.get((key, masks[key]))
                     if mesh is None:
+                        blocked[region] = (key, masks[key])
                         waiting += 1
                         break
                 if mesh.triangle_count:
                     meshes.append(mesh)
             else:
+                if not meshes:
+                    continue  # nothing left to show there: the switch removes the region's object
                 now = [stream.chunks[k] for k in sorted(stream.by_region.get(region, ()))]
                 if len(now) != len(meshes) or any(a is not b for a, b in zip(now, meshes)):
                     ready[region] = tuple(meshes)

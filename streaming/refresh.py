@@ -8,13 +8,12 @@ from dataclasses import dataclass
 
 from ..gpu.api import shared_worker
 from ..lod import plan as pure_plan
-from .region_objects import region_objects
 from .scene_writer import stage_regions, write_regions
 from .stream import stream_for
 from .viewer import viewer_position
 
 BATCH_FOR_PROGRESS = 64
-LOOKAHEAD_FRAME_S = 1 / 60  # a refresh that finished sooner generates ahead until this much time passed
+LOOKAHEAD_FRAME_S = 0.0  # a refresh that finished sooner generates ahead until this much time passed
 LOOKAHEAD_CHUNK_SHARE = 0.7  # of that time left, what chunks may take (regions are filled in the rest)
 
 
@@ -60,6 +59,7 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     if stream.job_id is not None:
         worker.cancel(stream.job_id)  # a live job for an older plan
         stream.job_id = None
+    shown_before = stream.plan
     todo = stream.begin(plan, planet, viewer, lod.transition_cells)
     ahead = stream.lookahead
     velocity = ahead.step(viewer)
@@ -74,16 +74,19 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
             progress(min(start + BATCH_FOR_PROGRESS, len(todo)) / max(len(todo), 1))
     touched |= stream.drop_ready()
     t2 = time.perf_counter()
-    write_regions(planet_obj, stream, touched)
+    if touched or stream.rewrite_all or stream.objects is None:
+        write_regions(planet_obj, stream, touched)  # counts the region objects (stream.objects)
     t3 = time.perf_counter()
     if lookahead and not deterministic:
         deadline = t0 + LOOKAHEAD_FRAME_S
-        ahead.forecast(stream, viewer, velocity, planet, lod)
+        switched = stream.plan is not shown_before  # this frame already paid for a switch
+        ahead.forecast(stream, viewer, velocity, planet, lod, settle=switched)
         # This frame's share of the chunks and then of the region fills up to each switch (spread
         # evenly), and more of both while the frame has time: chunks may take most of it.
         ahead.prefetch(stream, worker, planet, lod, deadline, share=LOOKAHEAD_CHUNK_SHARE)
-        stage_regions(planet_obj, stream, deadline)
+        if not switched:
+            stage_regions(planet_obj, stream, deadline)
     stream.error = None
     return RefreshReport(len(todo) + len(ready), len(stream.chunks), stream.triangles,
-                         len(region_objects(stream.uid)), time.perf_counter() - t0, worker.backend_name,
+                         stream.objects, time.perf_counter() - t0, worker.backend_name,
                          t2 - t1, t3 - t2, len(ready))

@@ -64,6 +64,7 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
         _assign_material(planet_obj, obj)
     if replaced:
         bpy.data.batch_remove([m for m in replaced if m.users == 0])
+    stream.objects = len(existing)
     return left
 
 
@@ -106,6 +107,7 @@ def stage_regions(planet_obj, stream, deadline: float, top_up: bool = True) -> i
     if not todo:
         return 0
     quota = -(-(len(todo) + waiting) // max(1, ahead.switches[0][0]))  # all of them by the switch
+    _pieces(stream, [m for _, meshes in todo[:quota] for m in meshes])  # this frame's share in one pass
     filled = 0
     for region, meshes in todo:
         if filled >= quota and (not top_up or time.perf_counter() > deadline):

@@ -38,6 +38,7 @@ class PlanetStream:
     lookahead: Lookahead = field(default_factory=Lookahead)  # chunks generated for the plans ahead
     staged: dict = field(default_factory=dict)  # RegionKey -> (mesh name, the meshes it holds): filled ahead
     swapped: int = 0  # region writes that swapped in a staged mesh, for tests and benchmarks
+    objects: int | None = None  # region objects in the scene after the last write (refresh reports it)
     changes: int = 0  # counts changes of `chunks`: what was derived from them stands while it stands
     staged_for: tuple = ()  # (forecast plan, shown plan, changes) the staged meshes were checked against
 
@@ -126,9 +127,9 @@ class PlanetStream:
 
     def drop_ready(self) -> set:
         """Remove leftover chunks whose replacements are all in; returns the regions to rewrite."""
-        leftovers = set(self.chunks) - self.valid
-        if not leftovers:
+        if len(self.chunks) == len(self.valid):  # valid is a subset of chunks: nothing left over
             return set()
+        leftovers = set(self.chunks) - self.valid
         gone = droppable(leftovers, self.plan - self.pending, self.plan)
         return {region_of(k) for k in gone if self._remove(k)}
 

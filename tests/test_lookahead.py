@@ -81,6 +81,13 @@ def test_a_moving_camera_gets_the_same_geometry_served_ahead(scene, installed, b
     assert len({tuple(sorted(f)) for f in plain}) >= 3  # the plan switched a few times
     assert ahead == plain  # frame by frame, region by region: positions, triangles, attributes
     assert prefetched > 0 and stream.swapped > 0  # switches took chunks and region meshes made ahead
+    refresh, cam = ext(installed, "streaming.refresh"), bpy.context.scene.camera
+    for frame in range(15, 21):  # a switch frame stages nothing: fly on until something is staged
+        if stream.staged:
+            break
+        cam.location = (30.0 * frame, 0.0, 330.0)
+        bpy.context.view_layer.update()
+        refresh.refresh_planet(obj, bpy.context.scene, lookahead=True)
     assert stream.staged and all(bpy.data.meshes.get(name) for name, _ in stream.staged.values())
     bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "ahead.blend"))
     assert not [m for m in bpy.data.meshes if m.get(staged_prop)] and not stream.staged  # never saved
