@@ -22,7 +22,7 @@ from ..gpu.mesh import ChunkMesh
 from ..lod import nearest_first, transition_masks
 
 HORIZON_STEPS = 48  # viewer steps (frames) forecast ahead
-MAX_PLANS = 2  # future plans prefetched at once: switches close together share out their work
+MAX_PLANS = 2  # future plans prefetched at once
 MAX_STEP_CHUNKS = 4.0  # a step longer than this many level-0 chunks is a jump, not motion: no forecast
 STORE_CHUNKS = 4096  # meshes the store keeps (about 15 kB each at the orbit test's sizes)
 MIN_BATCH = 8  # fewer chunks than this per dispatch is not worth the dispatch (unless due)
@@ -93,10 +93,11 @@ class Lookahead:
         self.pieces: dict = {}  # ChunkKey -> RegionPiece of a stored mesh, made for staging
         self._memo: dict = {}  # (what, id(plan), id(shown plan)) -> result, while both stand
         self._orders: list[list[tuple[ChunkKey, int]]] = []  # per forecast plan: what it still needs
+        self.since_switch = 2  # frames since the shown plan last switched (refresh keeps count)
         self._lists: dict = {}  # id(plan) -> (plan, all (key, mask) it needs, state made for): plan_frame
-        self._blocked: dict = {}  # region -> the first (key, mask) it waits for (next_regions)
-        self._by_region_of: tuple = (None, {})  # (plan, its keys by region)
-        self._blocked_for: tuple = ()
+        self._blocked: dict = {}  # plan number -> region -> the first (key, mask) it waits for (next_regions)
+        self._blocked_for: dict = {}  # plan number -> the state those were found in
+        self._by_region_of: dict = {}  # id(plan) -> (plan, its keys by region)
         self._quota = 0  # chunks this frame must still make (plan_frame)
 
     def step(self, viewer: Sequence[float]) -> tuple | None:
@@ -112,13 +113,14 @@ class Lookahead:
         return step, turn
 
     def forecast(self, stream, viewer: Sequence[float], motion, planet: PlanetSettings, lod: LodSettings,
-                 settle: bool = False) -> None:
+                 since_switch: int = 2) -> None:
         """Forecast the next plans (self.switches) from the viewer and its motion (see step()):
         second order, so an orbiting or turning camera is followed, not left on its tangent. Then
         plan this frame's work (plan_frame).
 
-        settle: the plan switched this frame, the costliest of frames: forecast only the next plan and
-        work from its lists as they were made before the switch; the rest waits a frame.
+        since_switch: frames since the plan last switched. The switch frame is the costliest: it
+        forecasts only the next plan and works from its lists as made before the switch. The frame after
+        remakes those lists (the shown chunks changed) and stages; the plan after next waits one more.
         """
         self.store.reset_for(planet)
         self.switches, self._orders, self._quota = [], [], 0
@@ -132,15 +134,18 @@ class Lookahead:
             turn = (0.0, 0.0, 0.0)  # a jerk, not a steady turn: extrapolate the step alone
         self._viewers = [tuple(p + k * v + 0.5 * k * (k + 1) * a for p, v, a in zip(viewer, velocity, turn))
                          for k in range(1, HORIZON_STEPS + 1)]
-        self.switches = stream.planner.forecast(self._viewers, planet, lod, limit=1 if settle else MAX_PLANS)
-        self.plan_frame(stream, planet, lod, settle)
+        limit = 1 if since_switch < 2 else MAX_PLANS
+        self.switches = stream.planner.forecast(self._viewers, planet, lod, limit=limit)
+        self.plan_frame(stream, planet, lod, settle=since_switch == 0, whole=limit == MAX_PLANS)
 
-    def plan_frame(self, stream, planet: PlanetSettings, lod: LodSettings, settle: bool = False) -> None:
+    def plan_frame(self, stream, planet: PlanetSettings, lod: LodSettings, settle: bool = False,
+                   whole: bool = True) -> None:
         """This frame's work lists: for each forecast plan, the (key, mask) it needs that neither the
         screen nor the store has (the first plan's nearest chunks first), and the quota: how many of
-        them this frame must make for each plan to be ready a frame before its switch, spread evenly
-        over the frames left (the last one stages regions). Drops from the store what no forecast plan
-        needs. Each plan's list is made once while the shown chunks stand (see forecast for settle)."""
+        them this frame must make for each plan to be ready by its switch, spread evenly over the
+        frames left. Drops from the store what no forecast plan needs (only when `whole`: forecast as
+        far as it goes). Each plan's list is made once while the shown chunks stand (see forecast for
+        settle)."""
         state = (id(stream.plan), stream.changes, lod.transition_cells)
         lists, remade = [], False
         for index, plan in self.switches:
@@ -155,7 +160,7 @@ class Lookahead:
                 entry = self._lists[id(plan)] = (plan, [(k, masks[k]) for k in keys], state)
                 remade = True
             lists.append(entry[1])
-        if remade:
+        if remade and whole:
             self._lists = {id(p): self._lists[id(p)] for _, p in self.switches if id(p) in self._lists}
             self.store.keep_only({item for items in lists for item in items})
         seen: set = set()
@@ -176,25 +181,33 @@ class Lookahead:
         quota = cumulative = 0
         for (index, _), order in zip(self.switches, self._orders):
             cumulative += len(order)
-            quota = max(quota, -(-cumulative // max(1, index - 1)))
+            quota = max(quota, -(-cumulative // max(1, index)))  # done by the last frame before it
         self._quota = min(quota, MAX_QUOTA)
 
-    def next_regions(self, stream, skip=()) -> tuple[dict[RegionKey, tuple[ChunkMesh, ...]], int]:
-        """The regions the first forecast plan will change whose chunks are all at hand, each with the
-        meshes (with triangles, in key order) it will then show; and how many more it will change once
-        their chunks are in. Regions in `skip` are left out of both. ({}, 0) without a forecast."""
-        if not self.switches:
+    def next_regions(self, stream, n: int = 0, skip=()) -> tuple[dict[RegionKey, tuple[ChunkMesh, ...]], int]:
+        """For the n-th forecast plan (0: the next, 1: the one after): the regions its switch will
+        change whose chunks are all at hand, each with the meshes (with triangles, in key order) it will
+        then show; and how many more it will change once their chunks are in. The plan after next is
+        compared with the next one (so a region can be filled for both, before either switch). Regions
+        in `skip` are left out of both. ({}, 0) without such a forecast."""
+        if len(self.switches) <= n:
             return {}, 0
-        plan = self.switches[0][1]
-        masks = self.masks_for(plan, stream.transitions_of[1] if stream.transitions_of else True)
-        if self._by_region_of[0] is not plan:  # depends on the plan alone
-            self._by_region_of = (plan, _by_region(plan))
-        future = self._by_region_of[1]
-        regions = self._remember("regions", plan, stream, lambda: self._changing_regions(stream, plan, masks))
-        state = (id(plan), id(stream.plan), stream.changes)
-        if self._blocked_for != state:
-            self._blocked, self._blocked_for = {}, state
-        blocked, empty, stored = self._blocked, self.store.empty, self.store.meshes
+        cells = stream.transitions_of[1] if stream.transitions_of else True
+        plan = self.switches[n][1]
+        masks = self.masks_for(plan, cells)
+        before = self.switches[0][1] if n else None  # the state it switches from: shown, or plan 0's
+        if n:
+            masks_before = self.masks_for(before, cells)
+            regions = self._remember(("regions", id(before)), plan, stream,
+                                     lambda: _changed_between(before, masks_before, plan, masks))
+        else:
+            regions = self._remember("regions", plan, stream, lambda: self._changing_regions(stream, plan, masks))
+        state = (id(plan), id(before), id(stream.plan), stream.changes)
+        blocked = self._blocked.setdefault(n, {})
+        if self._blocked_for.get(n) != state:
+            blocked.clear()
+            self._blocked_for[n] = state
+        empty, stored = self.store.empty, self.store.meshes
         ready, waiting = {}, 0
         for region in regions:
             if region in skip:
@@ -203,24 +216,59 @@ class Lookahead:
             if item is not None and item[0] not in empty and item not in stored:
                 waiting += 1  # still waiting for the chunk it waited for last time
                 continue
-            meshes = []
-            for key in future.get(region, ()):
-                mesh = stream.chunks.get(key) if key in stream.valid else None
-                if mesh is None or (mesh.vertex_count and mesh.transitions != masks[key]):
-                    mesh = empty.get(key) or stored.get((key, masks[key]))
-                    if mesh is None:
-                        blocked[region] = (key, masks[key])
-                        waiting += 1
-                        break
-                if mesh.triangle_count:
-                    meshes.append(mesh)
+            meshes = self._region_meshes(stream, region, plan, masks, before, masks_before if n else None, blocked)
+            if meshes is None:
+                waiting += 1
+                continue
+            if not meshes:
+                continue  # nothing left to show there: the switch removes the region's object
+            if n:
+                now = self._region_meshes(stream, region, before, masks_before, None, None, blocked)
+                if now is None:
+                    waiting += 1
+                    continue
             else:
-                if not meshes:
-                    continue  # nothing left to show there: the switch removes the region's object
                 now = [stream.chunks[k] for k in sorted(stream.by_region.get(region, ()))]
-                if len(now) != len(meshes) or any(a is not b for a, b in zip(now, meshes)):
-                    ready[region] = tuple(meshes)
+            if len(now) != len(meshes) or any(a is not b for a, b in zip(now, meshes)):
+                ready[region] = tuple(meshes)
         return ready, waiting
+
+    def _region_meshes(self, stream, region, plan, masks, before, masks_before, blocked) -> list[ChunkMesh] | None:
+        """The meshes with triangles a region shows once `plan` is shown (after `before`, when given:
+        the next plan, whose meshes it keeps where the faces agree), or None, noting in `blocked` the
+        first chunk it waits for."""
+        if self._by_region_of.get(id(plan), (None,))[0] is not plan:  # depends on the plan alone
+            if len(self._by_region_of) > 4:
+                self._by_region_of.clear()
+            self._by_region_of[id(plan)] = (plan, _by_region(plan))
+        empty, stored, chunks, valid = self.store.empty, self.store.meshes, stream.chunks, stream.valid
+        meshes = []
+        for key in self._by_region_of[id(plan)][1].get(region, ()):
+            mask, mesh = masks[key], None
+            if before is not None and key in before:  # shown after the next switch: that mesh, if alike
+                mesh = self._region_mesh(stream, key, masks_before[key])
+                if mesh is not None and mesh.vertex_count and mesh.transitions != mask:
+                    mesh = None
+            elif before is None and key in valid:
+                mesh = chunks[key]
+                if mesh.vertex_count and mesh.transitions != mask:
+                    mesh = None
+            if mesh is None:
+                mesh = empty.get(key) or stored.get((key, mask))
+                if mesh is None:
+                    blocked[region] = (key, mask)
+                    return None
+            if mesh.triangle_count:
+                meshes.append(mesh)
+        return meshes
+
+    def _region_mesh(self, stream, key, mask) -> ChunkMesh | None:
+        """The mesh a chunk of the next plan will show with `mask`: shown now if alike, else stored."""
+        if key in stream.valid:
+            mesh = stream.chunks[key]
+            if not mesh.vertex_count or mesh.transitions == mask:
+                return mesh
+        return self.store.empty.get(key) or self.store.meshes.get((key, mask))
 
     def _changing_regions(self, stream, plan, masks) -> list[RegionKey]:
         """Regions whose content the switch to `plan` may change: those of chunks it adds, drops or
@@ -279,6 +327,14 @@ class Lookahead:
             self.store.put(meshes)
             self.generated += len(meshes)
         return True
+
+
+def _changed_between(before, masks_before, plan, masks) -> list[RegionKey]:
+    """Regions whose content may differ between two plans: of chunks only one has, or both with other
+    transition faces; in order."""
+    keys = set(plan - before) | (before - plan)
+    keys.update(k for k in plan & before if masks[k] != masks_before[k])
+    return sorted({region_of(k) for k in keys})
 
 
 def _by_region(plan) -> dict[RegionKey, list[ChunkKey]]:

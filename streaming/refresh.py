@@ -80,7 +80,8 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     if lookahead and not deterministic:
         deadline = t0 + LOOKAHEAD_FRAME_S
         switched = stream.plan is not shown_before  # this frame already paid for a switch
-        ahead.forecast(stream, viewer, velocity, planet, lod, settle=switched)
+        ahead.since_switch = 0 if switched else ahead.since_switch + 1
+        ahead.forecast(stream, viewer, velocity, planet, lod, since_switch=ahead.since_switch)
         # This frame's share of the chunks and then of the region fills up to each switch (spread
         # evenly), and more of both while the frame has time: chunks may take most of it.
         ahead.prefetch(stream, worker, planet, lod, deadline, share=LOOKAHEAD_CHUNK_SHARE)

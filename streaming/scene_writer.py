@@ -69,47 +69,56 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
 
 
 def _take_staged(stream, region):
-    """The mesh stage_regions filled for `region`, if it holds exactly what the region shows now."""
-    entry = stream.staged.pop(region, None)
+    """The mesh stage_regions filled for `region` and the plan shown now, if it holds exactly what the
+    region shows now."""
+    entry = stream.staged.pop((region, id(stream.plan)), None)
     if entry is None:
         return None
-    mesh = bpy.data.meshes.get(entry[0])
-    if mesh is None or not mesh.get(STAGED_PROP):
+    name, meshes, plan = entry
+    mesh = bpy.data.meshes.get(name)
+    if plan is not stream.plan or mesh is None or not mesh.get(STAGED_PROP):
         return None  # undone, purged or renamed: write the region as usual
     shown = [stream.chunks[k] for k in sorted(stream.by_region.get(region, ()))]
-    if len(shown) == len(entry[1]) and all(a is b for a, b in zip(shown, entry[1])):
+    if len(shown) == len(meshes) and all(a is b for a, b in zip(shown, meshes)):
         return mesh
-    _remove_staged_meshes([entry[0]])
+    _remove_staged_meshes([name])
     return None
 
 
 def stage_regions(planet_obj, stream, deadline: float, top_up: bool = True) -> int:
-    """Fill, ahead of the switch, the meshes of the regions the next forecast plan changes, so the
+    """Fill, ahead of the switches, the meshes of the regions the next two forecast plans change, so a
     switch frame swaps them in instead of writing them (the write was most of its cost once the
-    look-ahead had made its chunks). A region is filled once all its chunks are at hand; this frame
-    fills its share of the regions left (spread evenly up to the switch), then with top_up more until
-    the deadline. Drops staged meshes the forecast no longer wants. Returns how many it filled."""
+    look-ahead had made its chunks). A region is filled for a plan once all its chunks are at hand;
+    this frame fills its share of what is left (spread evenly up to each switch, the next plan's
+    first), then with top_up more until the deadline. Drops staged meshes the forecast no longer
+    wants. Returns how many it filled."""
     ahead = stream.lookahead
-    if not ahead.switches:
+    # The plan after next from the third frame after a switch on: the two before have work enough.
+    plans = [plan for _, plan in ahead.switches[: 2 if ahead.since_switch > 2 else 1]]
+    if not plans:
         return 0
-    checked = (ahead.switches[0][1], stream.plan, stream.changes)
-    if stream.staged_for and all(a is b for a, b in zip(stream.staged_for, checked[:2])) \
-            and stream.staged_for[2] == checked[2]:
-        ready, waiting = ahead.next_regions(stream, skip=stream.staged)  # those stand: neither plan moved
-    else:
-        ready, waiting = ahead.next_regions(stream)
-        stale = [name for region, (name, meshes) in stream.staged.items() if ready.get(region) != meshes]
-        for region in [r for r, (name, _) in stream.staged.items() if name in stale]:
-            del stream.staged[region]
-        _remove_staged_meshes(stale)
+    checked = (*plans, stream.plan, stream.changes)
+    unchanged = len(checked) == len(stream.staged_for) and all(
+        a is b for a, b in zip(checked[:-1], stream.staged_for[:-1])) and checked[-1] == stream.staged_for[-1]
+    todo, quota, need, wanted = [], 0, 0, {}
+    for n, plan in enumerate(plans):
+        mine = {region for region, pid in stream.staged if pid == id(plan)}
+        ready, waiting = ahead.next_regions(stream, n, skip=mine if unchanged else ())
+        if not unchanged:
+            wanted.update(((region, id(plan)), meshes) for region, meshes in ready.items())
+        new = [(r, plan, m) for r, m in sorted(ready.items()) if (r, id(plan)) not in stream.staged]
+        todo += new
+        need += len(new) + waiting  # regions to fill by this plan's switch
+        quota = max(quota, -(-need // max(1, ahead.switches[n][0])))
+    if not unchanged:  # a plan or the shown chunks moved: keep only what still comes true
+        stale = [key for key, (name, meshes, plan) in stream.staged.items() if wanted.get(key) != meshes]
+        _remove_staged_meshes([stream.staged.pop(key)[0] for key in stale])
         stream.staged_for = checked
-    todo = [(r, m) for r, m in sorted(ready.items()) if r not in stream.staged]
     if not todo:
         return 0
-    quota = -(-(len(todo) + waiting) // max(1, ahead.switches[0][0]))  # all of them by the switch
-    _pieces(stream, [m for _, meshes in todo[:quota] for m in meshes])  # this frame's share in one pass
+    _pieces(stream, [m for _, _, meshes in todo[:quota] for m in meshes])  # this frame's share in one pass
     filled = 0
-    for region, meshes in todo:
+    for region, plan, meshes in todo:
         if filled >= quota and (not top_up or time.perf_counter() > deadline):
             break
         mesh = bpy.data.meshes.new(f"{planet_obj.name}.{region.label}")
@@ -118,7 +127,7 @@ def stage_regions(planet_obj, stream, deadline: float, top_up: bool = True) -> i
         mesh.use_extra_user = True  # owned by the stream until swapped in; save_pre drops it
         pos, nrm, tri, floats = merge_pieces(_pieces(stream, meshes))
         fill_mesh(mesh, pos, nrm, tri, floats)
-        stream.staged[region] = (mesh.name, meshes)
+        stream.staged[(region, id(plan))] = (mesh.name, meshes, plan)
         filled += 1
     return filled
 

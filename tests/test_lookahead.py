@@ -88,7 +88,7 @@ def test_a_moving_camera_gets_the_same_geometry_served_ahead(scene, installed, b
         cam.location = (30.0 * frame, 0.0, 330.0)
         bpy.context.view_layer.update()
         refresh.refresh_planet(obj, bpy.context.scene, lookahead=True)
-    assert stream.staged and all(bpy.data.meshes.get(name) for name, _ in stream.staged.values())
+    assert stream.staged and all(bpy.data.meshes.get(name) for name, *_ in stream.staged.values())
     bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "ahead.blend"))
     assert not [m for m in bpy.data.meshes if m.get(staged_prop)] and not stream.staged  # never saved
     bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "ahead.blend"))
