@@ -19,7 +19,7 @@ from ..core.chunks import ChunkKey
 from ..core.regions import RegionKey, region_of
 from ..core.settings import CHUNK_CELLS, LodSettings, PlanetSettings
 from ..gpu.mesh import ChunkMesh
-from ..lod import nearest_first, transition_masks
+from ..lod import nearest_first, snap_step, transition_masks
 
 HORIZON_STEPS = 48  # viewer steps (frames) forecast ahead
 MAX_PLANS = 2  # future plans prefetched at once
@@ -29,6 +29,11 @@ MIN_BATCH = 8  # fewer chunks than this per dispatch is not worth the dispatch (
 MAX_BATCH = 32  # more per dispatch overshoots a frame when the time estimate is off
 MIN_LEFT_S = 0.003  # less time than this left in the frame: stop
 MAX_QUOTA = 64  # chunks one frame must make at most, however close a forecast switch (it may not come)
+# A switch may wait for its chunks and regions while the viewer is less than this many level-0 chunks
+# past the planner's margin (it stays rings - 3.25 chunks inside level 0 at the defaults), for at most
+# MAX_HOLD_FRAMES frames: the work of a switch then spreads over those frames too.
+GRACE_CHUNKS = 1.0
+MAX_HOLD_FRAMES = 8
 
 
 class PrefetchStore:
@@ -94,6 +99,10 @@ class Lookahead:
         self._memo: dict = {}  # (what, id(plan), id(shown plan)) -> result, while both stand
         self._orders: list[list[tuple[ChunkKey, int]]] = []  # per forecast plan: what it still needs
         self.since_switch = 2  # frames since the shown plan last switched (refresh keeps count)
+        self.held = 0  # frames the current switch has been held back (hold)
+        self.holds = 0  # frames held in all, for tests and benchmarks
+        self.unstaged = 0  # regions the next switch still needs filled (stage_regions)
+        self._grace_frames = 0  # frames the viewer takes to cross GRACE_CHUNKS at its speed
         self._lists: dict = {}  # id(plan) -> (plan, all (key, mask) it needs, state made for): plan_frame
         self._blocked: dict = {}  # plan number -> region -> the first (key, mask) it waits for (next_regions)
         self._blocked_for: dict = {}  # plan number -> the state those were found in
@@ -134,6 +143,7 @@ class Lookahead:
             turn = (0.0, 0.0, 0.0)  # a jerk, not a steady turn: extrapolate the step alone
         self._viewers = [tuple(p + k * v + 0.5 * k * (k + 1) * a for p, v, a in zip(viewer, velocity, turn))
                          for k in range(1, HORIZON_STEPS + 1)]
+        self._grace_frames = int(GRACE_CHUNKS * CHUNK_CELLS * planet.voxel_size / speed)
         limit = 1 if since_switch < 2 else MAX_PLANS
         self.switches = stream.planner.forecast(self._viewers, planet, lod, limit=limit)
         self.plan_frame(stream, planet, lod, settle=since_switch == 0, whole=limit == MAX_PLANS)
@@ -181,8 +191,40 @@ class Lookahead:
         quota = cumulative = 0
         for (index, _), order in zip(self.switches, self._orders):
             cumulative += len(order)
-            quota = max(quota, -(-cumulative // max(1, index)))  # done by the last frame before it
+            quota = max(quota, -(-cumulative // self.frames_to(index)))
         self._quota = min(quota, MAX_QUOTA)
+
+    def frames_to(self, index: int) -> int:
+        """Frames, this one included, to have a forecast switch ready in: up to the switch (index: the
+        viewer step that makes it). The grace a switch may be held for (see hold) is kept for bursts
+        the forecast did not see coming."""
+        return max(1, index)
+
+    def hold(self, stream, viewer: Sequence[float], planet: PlanetSettings, lod: LodSettings) -> bool:
+        """Whether this frame keeps the plan shown although the planner would switch: only while the
+        plan it would switch to is the one the look-ahead prepares and is not ready, the viewer is less
+        than GRACE_CHUNKS past the planner's margin, and for at most MAX_HOLD_FRAMES frames. The viewer
+        stays deep inside the level-0 cube, and the switch frame then only swaps meshes in."""
+        planner = stream.planner
+        held, self.held = self.held, 0
+        if not self.switches or held >= MAX_HOLD_FRAMES or self.ready(stream):
+            return False
+        now = planner.forecast([viewer], planet, lod, limit=1)
+        if not now or now[0][1] is not self.switches[0][1]:
+            return False
+        limit = snap_step(lod.rings) / 2 + lod.hysteresis + GRACE_CHUNKS
+        edge = CHUNK_CELLS * planet.voxel_size
+        if any(abs(float(v) / edge - c) >= limit for v, c in zip(viewer, planner.centre)):
+            return False
+        self.held, self.holds = held + 1, self.holds + 1
+        return True
+
+    def ready(self, stream) -> bool:
+        """Whether the next forecast plan has every chunk at hand and every region it changes filled
+        (as of this frame's work)."""
+        empty, stored = self.store.empty, self.store.meshes
+        chunks_in = all(item[0] in empty or item in stored for item in (self._orders[0] if self._orders else ()))
+        return chunks_in and not self.unstaged
 
     def next_regions(self, stream, n: int = 0, skip=()) -> tuple[dict[RegionKey, tuple[ChunkMesh, ...]], int]:
         """For the n-th forecast plan (0: the next, 1: the one after): the regions its switch will

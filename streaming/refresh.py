@@ -54,14 +54,19 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     planet, lod = planet_obj.planet.to_settings()
     stream = stream_for(planet_obj.planet.uid)
     viewer = viewer_position(planet_obj, scene, depsgraph)
-    plan = pure_plan(viewer, planet, lod) if deterministic else stream.planner.update(viewer, planet, lod)
+    ahead = stream.lookahead
+    if deterministic:
+        plan = pure_plan(viewer, planet, lod)
+    elif lookahead and ahead.hold(stream, viewer, planet, lod):
+        plan = stream.planner.plan  # the switch waits (a frame or a few) for what the look-ahead prepares
+    else:
+        plan = stream.planner.update(viewer, planet, lod)
     worker = shared_worker()
     if stream.job_id is not None:
         worker.cancel(stream.job_id)  # a live job for an older plan
         stream.job_id = None
     shown_before = stream.plan
     todo = stream.begin(plan, planet, viewer, lod.transition_cells)
-    ahead = stream.lookahead
     velocity = ahead.step(viewer)
     ahead.store.reset_for(planet)
     ready, todo = ahead.store.take(todo, stream.transitions)

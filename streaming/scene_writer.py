@@ -109,7 +109,9 @@ def stage_regions(planet_obj, stream, deadline: float, top_up: bool = True) -> i
         new = [(r, plan, m) for r, m in sorted(ready.items()) if (r, id(plan)) not in stream.staged]
         todo += new
         need += len(new) + waiting  # regions to fill by this plan's switch
-        quota = max(quota, -(-need // max(1, ahead.switches[n][0])))
+        quota = max(quota, -(-need // ahead.frames_to(ahead.switches[n][0])))
+        if n == 0:
+            ahead.unstaged = need
     if not unchanged:  # a plan or the shown chunks moved: keep only what still comes true
         stale = [key for key, (name, meshes, plan) in stream.staged.items() if wanted.get(key) != meshes]
         _remove_staged_meshes([stream.staged.pop(key)[0] for key in stale])
@@ -129,6 +131,7 @@ def stage_regions(planet_obj, stream, deadline: float, top_up: bool = True) -> i
         fill_mesh(mesh, pos, nrm, tri, floats)
         stream.staged[(region, id(plan))] = (mesh.name, meshes, plan)
         filled += 1
+        ahead.unstaged -= plan is plans[0]
     return filled
 
 

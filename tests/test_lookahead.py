@@ -72,22 +72,36 @@ def fly(bpy, installed, lookahead: bool, frames: int = 14):
     return obj, stream_mod.existing_stream(obj.planet.uid), shown, prefetched
 
 
-def test_a_moving_camera_gets_the_same_geometry_served_ahead(scene, installed, bpy_session, tmp_path):
-    bpy = bpy_session
-    staged_prop = ext(installed, "streaming.region_objects").STAGED_PROP
-    _, _, plain, none_ahead = fly(bpy, installed, lookahead=False)
-    obj, stream, ahead, prefetched = fly(bpy, installed, lookahead=True)
-    assert none_ahead == 0
-    assert len({tuple(sorted(f)) for f in plain}) >= 3  # the plan switched a few times
-    assert ahead == plain  # frame by frame, region by region: positions, triangles, attributes
-    assert prefetched > 0 and stream.swapped > 0  # switches took chunks and region meshes made ahead
+def fly_on_until_staged(bpy, installed, obj, stream, frame: int) -> None:
+    """Keep flying: a switch frame, or one right after, stages nothing."""
     refresh, cam = ext(installed, "streaming.refresh"), bpy.context.scene.camera
-    for frame in range(15, 21):  # a switch frame stages nothing: fly on until something is staged
+    for frame in range(frame, frame + 8):
         if stream.staged:
-            break
+            return
         cam.location = (30.0 * frame, 0.0, 330.0)
         bpy.context.view_layer.update()
         refresh.refresh_planet(obj, bpy.context.scene, lookahead=True)
+
+
+def test_a_moving_camera_gets_the_same_geometry_served_ahead(scene, installed, bpy_session, tmp_path):
+    bpy = bpy_session
+    staged_prop = ext(installed, "streaming.region_objects").STAGED_PROP
+    _, _, plain, none_ahead = fly(bpy, installed, lookahead=False, frames=24)
+    obj, stream, ahead, prefetched = fly(bpy, installed, lookahead=True, frames=24)
+    assert none_ahead == 0
+    # Region by region (positions, triangles, attributes) the same geometry in the same order; a switch
+    # may come a few frames late while what it needs is still being made (Lookahead.hold).
+    max_hold = ext(installed, "streaming.lookahead").MAX_HOLD_FRAMES
+    switches_plain = [i for i in range(1, len(plain)) if plain[i] != plain[i - 1]]
+    switches_ahead = [i for i in range(1, len(ahead)) if ahead[i] != ahead[i - 1]]
+    assert len(switches_plain) >= 2  # the plan switched a few times
+    settled = [i for i in switches_plain if i < len(plain) - max_hold]  # the look-ahead run made those too
+    assert len(settled) >= 2 and len(switches_ahead) >= len(settled)
+    assert [ahead[i] for i in switches_ahead] == [plain[i] for i in switches_plain[: len(switches_ahead)]]
+    assert ahead[0] == plain[0] and all(0 <= a - p <= max_hold for a, p in zip(switches_ahead, switches_plain))
+    assert all(a in plain for a in ahead)  # nothing shown that the plain run does not show
+    assert prefetched > 0 and stream.swapped > 0  # switches took chunks and region meshes made ahead
+    fly_on_until_staged(bpy, installed, obj, stream, 25)
     assert stream.staged and all(bpy.data.meshes.get(name) for name, *_ in stream.staged.values())
     bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "ahead.blend"))
     assert not [m for m in bpy.data.meshes if m.get(staged_prop)] and not stream.staged  # never saved
@@ -100,6 +114,7 @@ def test_staged_meshes_go_with_the_planet(scene, installed, bpy_session, how):
     bpy = bpy_session
     staged_prop = ext(installed, "streaming.region_objects").STAGED_PROP
     obj, stream, _, _ = fly(bpy, installed, lookahead=True, frames=10)
+    fly_on_until_staged(bpy, installed, obj, stream, 11)
     assert [m for m in bpy.data.meshes if m.get(staged_prop)]
     if how == "clear":
         bpy.context.view_layer.objects.active = obj
