@@ -2,13 +2,14 @@
 seed; the camera 5,000 above the surface orbits once in 600 frames facing the centre; voxel sizes 8 to
 128, each with LOD off (one level) and on (the report's 4 / 2 / 1 rings, and our default).
 
-Per frame, synchronous mode: plan + generate + stream time (--lookahead: also the look-ahead, which
-generates the chunks and fills the region meshes of the plans the camera is heading for).
-Live mode: main-thread time per tick and
-the latency until the frame's plan is complete. The planet is built once before the orbit starts (the
+Per frame, synchronous mode: plan + generate + stream time (with the look-ahead, the default, which
+generates the chunks and fills the region meshes of the plans the camera is heading for;
+--no-lookahead for without). Live mode: main-thread time per tick and the latency until the frame's
+plan is complete. The planet is built once before the orbit starts (the
 report measured a moving viewer, not loading), and that first build is reported apart.
 
 Usage: .venv/bin/python benchmarks/orbit.py [--frames 600] [--live-frames 60] [--voxels 8 16 32 64 128]
+       [--lods off 'rings 4' ...] [--no-lookahead] [--out NAME]
 Writes out/orbit/orbit.json and out/orbit/orbit.png; last line: JSON with "rows".
 """
 
@@ -48,8 +49,8 @@ def main() -> None:
     parser.add_argument("--lods", nargs="+", default=[c[0] for c in LOD_CONFIGS],
                         help="LOD configurations to run (off, 'rings 4', 'rings 2', 'rings 1', default)")
     parser.add_argument("--no-transition-cells", action="store_true", help="plain chunks, cracks and all")
-    parser.add_argument("--lookahead", action="store_true",
-                        help="synchronous refreshes with look-ahead (streaming/lookahead.py)")
+    parser.add_argument("--no-lookahead", dest="lookahead", action="store_false",
+                        help="synchronous refreshes without the look-ahead (streaming/lookahead.py)")
     parser.add_argument("--replot", action="store_true", help="redraw out/orbit/orbit.png from orbit.json")
     parser.add_argument("--out", default="orbit", help="output folder under out/ (orbit.json, orbit.png)")
     args = parser.parse_args()

@@ -3,16 +3,18 @@ the plan stands still, so the frame that switches plans finds them ready. Pure P
 
 A viewer moving steadily (a camera animation, an orbit, a scrubbed timeline) re-plans every few frames,
 and each re-plan needs a whole slab of new chunks at once: without look-ahead those frames cost ten to
-a hundred times the others. The forecast extrapolates the viewer's last step, asks the planner which
-plans it would switch to (lod.Planner.forecast), and fills a store of chunk meshes for them, nearest
-first, within a time budget per frame. Generation is deterministic, so a chunk taken from the store is
-the very mesh the switch frame would have made; a wrong forecast only costs the wasted work.
+a hundred times the others. The forecast extrapolates the viewer's last steps, asks the planner which
+plans it would switch to (lod.Planner.forecast), and fills a store of chunk meshes for the next two,
+nearest first: each frame its share of the work up to each switch, spread evenly over the frames
+before it. scene_writer.stage_regions fills the region meshes those plans change the same way, so a
+switch frame only swaps meshes in; a switch whose work is not ready may be held back a few frames
+(hold). Generation is deterministic, so a chunk taken from the store is the very mesh the switch frame
+would have made; a wrong forecast only costs the wasted work.
 """
 
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Sequence
 
 from ..core.chunks import ChunkKey
@@ -25,9 +27,7 @@ HORIZON_STEPS = 48  # viewer steps (frames) forecast ahead
 MAX_PLANS = 2  # future plans prefetched at once
 MAX_STEP_CHUNKS = 4.0  # a step longer than this many level-0 chunks is a jump, not motion: no forecast
 STORE_CHUNKS = 4096  # meshes the store keeps (about 15 kB each at the orbit test's sizes)
-MIN_BATCH = 8  # fewer chunks than this per dispatch is not worth the dispatch (unless due)
 MAX_BATCH = 32  # more per dispatch overshoots a frame when the time estimate is off
-MIN_LEFT_S = 0.003  # less time than this left in the frame: stop
 MAX_QUOTA = 64  # chunks one frame must make at most, however close a forecast switch (it may not come)
 # A switch may wait for its chunks and regions while the viewer is less than this many level-0 chunks
 # past the planner's margin (it stays rings - 3.25 chunks inside level 0 at the defaults), for at most
@@ -93,7 +93,6 @@ class Lookahead:
         self.last_step: tuple[float, float, float] | None = None
         self.masks: dict = {}  # id(plan) -> (plan, masks)
         self.generated = 0  # chunks generated ahead, for the benchmarks
-        self.chunk_s = 1e-3  # seconds a look-ahead chunk took lately (sizes the batches)
         self.switches: list[tuple[int, frozenset[ChunkKey]]] = []  # the last forecast
         self.pieces: dict = {}  # ChunkKey -> RegionPiece of a stored mesh, made for staging
         self._memo: dict = {}  # (what, id(plan), id(shown plan)) -> result, while both stand
@@ -347,28 +346,20 @@ class Lookahead:
                                 if chunks[k].transitions != masks[k] and len(chunks[k].positions)))
         return self._remember("changed", plan, stream, make)
 
-    def prefetch(self, stream, worker, planet: PlanetSettings, lod: LodSettings, deadline: float,
-                 share: float = 1.0) -> bool:
-        """Generate the forecast plans' chunks (plan_frame's lists, the next plan's first): this frame's
-        quota and as many more as fit in `share` of the time left before `deadline` (a perf_counter
-        time), in as few batches as that allows (each dispatch has a fixed cost: about a millisecond on
-        llvmpipe). Returns whether all of them are at hand."""
+    def prefetch(self, stream, worker, planet: PlanetSettings) -> bool:
+        """Generate this frame's quota of the forecast plans' chunks (plan_frame's lists, the next
+        plan's first), in as few batches as MAX_BATCH allows (each dispatch has a fixed cost: about a
+        millisecond on llvmpipe). Only the quota: making more sooner, in frames that had time, cost more
+        on llvmpipe than it saved (small batches, and chunks for plans that did not come). Returns
+        whether all of them are at hand."""
         items = [item for order in self._orders for item in order if not self.store.has(*item)]
-        while items:
-            fit = int(share * (deadline - time.perf_counter()) / self.chunk_s)
-            size = min(MAX_BATCH, max(self._quota, fit if fit >= MIN_BATCH else 0))
-            if size <= 0:
-                return False
-            batch, items = items[:size], items[size:]
+        while items and self._quota > 0:
+            batch, items = items[: min(self._quota, MAX_BATCH)], items[min(self._quota, MAX_BATCH) :]
             self._quota -= len(batch)
-            t0 = time.perf_counter()
             meshes = worker.generate([k for k, _ in batch], planet, transitions=[m for _, m in batch])
-            # Rise fast, fall slowly: an underestimate overshoots the frame, an overestimate only waits.
-            seconds = (time.perf_counter() - t0) / len(batch)
-            self.chunk_s = max(seconds, 0.7 * self.chunk_s + 0.3 * seconds)
             self.store.put(meshes)
             self.generated += len(meshes)
-        return True
+        return not items
 
 
 def _changed_between(before, masks_before, plan, masks) -> list[RegionKey]:

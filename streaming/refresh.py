@@ -13,8 +13,6 @@ from .stream import stream_for
 from .viewer import viewer_position
 
 BATCH_FOR_PROGRESS = 64
-LOOKAHEAD_FRAME_S = 0.0  # a refresh that finished sooner generates ahead until this much time passed
-LOOKAHEAD_CHUNK_SHARE = 0.7  # of that time left, what chunks may take (regions are filled in the rest)
 
 
 @dataclass
@@ -46,9 +44,12 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     processes rendering the same frame build the same geometry. Raises ValueError on bad settings
     before touching anything. depsgraph: where to read the camera from (see viewer_position).
     lookahead: when the camera moved since the last refresh, generate the chunks (and fill the region
-    meshes) of the plans it is heading for, paced to be ready before each switch (see lookahead.py);
-    never when deterministic. Off by default: on llvmpipe it raised the orbit test's average frame
-    more than it lowered its worst (README, "Measured here").
+    meshes) of the plans it is heading for, each frame its share of the work up to each switch, and
+    hold a switch back a few frames while that is not ready (see lookahead.py); never when
+    deterministic. For frame loops (a script driving a camera, the orbit test): there it keeps the
+    average frame about as it was and makes the worst several times shorter (README, "Measured
+    here"). Off by default, since a held switch would leave a one-off refresh (the Refresh button
+    after a camera move) a plan behind the camera.
     """
     t0 = time.perf_counter()
     planet, lod = planet_obj.planet.to_settings()
@@ -83,15 +84,13 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
         write_regions(planet_obj, stream, touched)  # counts the region objects (stream.objects)
     t3 = time.perf_counter()
     if lookahead and not deterministic:
-        deadline = t0 + LOOKAHEAD_FRAME_S
         switched = stream.plan is not shown_before  # this frame already paid for a switch
         ahead.since_switch = 0 if switched else ahead.since_switch + 1
         ahead.forecast(stream, viewer, velocity, planet, lod, since_switch=ahead.since_switch)
-        # This frame's share of the chunks and then of the region fills up to each switch (spread
-        # evenly), and more of both while the frame has time: chunks may take most of it.
-        ahead.prefetch(stream, worker, planet, lod, deadline, share=LOOKAHEAD_CHUNK_SHARE)
+        # This frame's share of the chunks, then of the region fills, up to each switch (spread evenly).
+        ahead.prefetch(stream, worker, planet)
         if not switched:
-            stage_regions(planet_obj, stream, deadline)
+            stage_regions(planet_obj, stream)
     stream.error = None
     return RefreshReport(len(todo) + len(ready), len(stream.chunks), stream.triangles,
                          stream.objects, time.perf_counter() - t0, worker.backend_name,

@@ -85,13 +85,12 @@ def _take_staged(stream, region):
     return None
 
 
-def stage_regions(planet_obj, stream, deadline: float, top_up: bool = True) -> int:
+def stage_regions(planet_obj, stream) -> int:
     """Fill, ahead of the switches, the meshes of the regions the next two forecast plans change, so a
     switch frame swaps them in instead of writing them (the write was most of its cost once the
     look-ahead had made its chunks). A region is filled for a plan once all its chunks are at hand;
     this frame fills its share of what is left (spread evenly up to each switch, the next plan's
-    first), then with top_up more until the deadline. Drops staged meshes the forecast no longer
-    wants. Returns how many it filled."""
+    first). Drops staged meshes the forecast no longer wants. Returns how many it filled."""
     ahead = stream.lookahead
     # The plan after next from the third frame after a switch on: the two before have work enough.
     plans = [plan for _, plan in ahead.switches[: 2 if ahead.since_switch > 2 else 1]]
@@ -120,9 +119,7 @@ def stage_regions(planet_obj, stream, deadline: float, top_up: bool = True) -> i
         return 0
     _pieces(stream, [m for _, _, meshes in todo[:quota] for m in meshes])  # this frame's share in one pass
     filled = 0
-    for region, plan, meshes in todo:
-        if filled >= quota and (not top_up or time.perf_counter() > deadline):
-            break
+    for region, plan, meshes in todo[:quota]:
         mesh = bpy.data.meshes.new(f"{planet_obj.name}.{region.label}")
         mesh[UID_PROP] = stream.uid
         mesh[STAGED_PROP] = True

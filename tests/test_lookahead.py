@@ -72,10 +72,10 @@ def fly(bpy, installed, lookahead: bool, frames: int = 14):
     return obj, stream_mod.existing_stream(obj.planet.uid), shown, prefetched
 
 
-def fly_on_until_staged(bpy, installed, obj, stream, frame: int) -> None:
+def fly_on_until_staged(bpy, installed, obj, stream, first: int) -> None:
     """Keep flying: a switch frame, or one right after, stages nothing."""
     refresh, cam = ext(installed, "streaming.refresh"), bpy.context.scene.camera
-    for frame in range(frame, frame + 8):
+    for frame in range(first, first + 8):
         if stream.staged:
             return
         cam.location = (30.0 * frame, 0.0, 330.0)
