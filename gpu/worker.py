@@ -168,7 +168,11 @@ class ChunkWorker:
     def generate(self, keys: Sequence[ChunkKey], planet: PlanetSettings, timeout: float = 600.0,
                  transitions: Sequence[int] | None = None):
         """Synchronous: submit one job and wait for all its meshes (the headless entry point)."""
-        job_id = self.submit(keys, planet, transitions=transitions)
+        return self.collect(self.submit(keys, planet, transitions=transitions), timeout)
+
+    def collect(self, job_id: int, timeout: float = 600.0) -> list[ChunkMesh]:
+        """Wait for all the meshes of a submitted job (the caller may work meanwhile: the generator
+        releases the GIL while the GPU runs). Raises RuntimeError when the job failed."""
         meshes: list[ChunkMesh] = []
         while True:
             try:

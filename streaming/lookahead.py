@@ -27,7 +27,6 @@ HORIZON_STEPS = 48  # viewer steps (frames) forecast ahead
 MAX_PLANS = 2  # future plans prefetched at once
 MAX_STEP_CHUNKS = 4.0  # a step longer than this many level-0 chunks is a jump, not motion: no forecast
 STORE_CHUNKS = 4096  # meshes the store keeps (about 15 kB each at the orbit test's sizes)
-MAX_BATCH = 32  # more per dispatch overshoots a frame when the time estimate is off
 MAX_QUOTA = 64  # chunks one frame must make at most, however close a forecast switch (it may not come)
 # A switch may wait for its chunks and regions while the viewer is less than this many level-0 chunks
 # past the planner's margin (it stays rings - 3.25 chunks inside level 0 at the defaults), for at most
@@ -346,20 +345,24 @@ class Lookahead:
                                 if chunks[k].transitions != masks[k] and len(chunks[k].positions)))
         return self._remember("changed", plan, stream, make)
 
-    def prefetch(self, stream, worker, planet: PlanetSettings) -> bool:
-        """Generate this frame's quota of the forecast plans' chunks (plan_frame's lists, the next
-        plan's first), in as few batches as MAX_BATCH allows (each dispatch has a fixed cost: about a
-        millisecond on llvmpipe). Only the quota: making more sooner, in frames that had time, cost more
-        on llvmpipe than it saved (small batches, and chunks for plans that did not come). Returns
-        whether all of them are at hand."""
+    def prefetch(self, stream, worker, planet: PlanetSettings) -> int | None:
+        """Submit this frame's quota of the forecast plans' chunks (plan_frame's lists, the next plan's
+        first) as one job, so the caller can fill regions while it runs; finish_prefetch stores them.
+        Only the quota: making more sooner, in frames that had time, cost more on llvmpipe than it
+        saved (small batches, and chunks for plans that did not come). Returns the job, or None."""
         items = [item for order in self._orders for item in order if not self.store.has(*item)]
-        while items and self._quota > 0:
-            batch, items = items[: min(self._quota, MAX_BATCH)], items[min(self._quota, MAX_BATCH) :]
-            self._quota -= len(batch)
-            meshes = worker.generate([k for k, _ in batch], planet, transitions=[m for _, m in batch])
+        batch = items[: max(0, self._quota)]
+        self._quota -= len(batch)
+        if not batch:
+            return None
+        return worker.submit([k for k, _ in batch], planet, transitions=[m for _, m in batch])
+
+    def finish_prefetch(self, worker, job: int | None) -> None:
+        """Wait for a prefetch job and keep its meshes in the store."""
+        if job is not None:
+            meshes = worker.collect(job)
             self.store.put(meshes)
             self.generated += len(meshes)
-        return not items
 
 
 def _changed_between(before, masks_before, plan, masks) -> list[RegionKey]:

@@ -87,10 +87,14 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
         switched = stream.plan is not shown_before  # this frame already paid for a switch
         ahead.since_switch = 0 if switched else ahead.since_switch + 1
         ahead.forecast(stream, viewer, velocity, planet, lod, since_switch=ahead.since_switch)
-        # This frame's share of the chunks, then of the region fills, up to each switch (spread evenly).
-        ahead.prefetch(stream, worker, planet)
-        if not switched:
-            stage_regions(planet_obj, stream)
+        # This frame's share of the chunks and of the region fills up to each switch (spread evenly):
+        # the regions fill on this thread while the generator makes the chunks on its own.
+        job = ahead.prefetch(stream, worker, planet)
+        try:
+            if not switched:
+                stage_regions(planet_obj, stream)
+        finally:
+            ahead.finish_prefetch(worker, job)
     stream.error = None
     return RefreshReport(len(todo) + len(ready), len(stream.chunks), stream.triangles,
                          stream.objects, time.perf_counter() - t0, worker.backend_name,
