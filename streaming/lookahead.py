@@ -27,7 +27,9 @@ HORIZON_STEPS = 48  # viewer steps (frames) forecast ahead
 MAX_PLANS = 2  # future plans prefetched at once
 MAX_STEP_CHUNKS = 4.0  # a step longer than this many level-0 chunks is a jump, not motion: no forecast
 STORE_CHUNKS = 4096  # meshes the store keeps (about 15 kB each at the orbit test's sizes)
-MAX_QUOTA = 64  # chunks one frame must make at most, however close a forecast switch (it may not come)
+MAX_QUOTA = 40  # chunks one frame must make at most, however close a forecast switch (it may not come;
+# a switch that is not ready waits a few frames instead, see hold)
+MAX_STAGED = 6  # regions one frame fills at most, for the same reason
 # A switch may wait for its chunks and regions while the viewer is less than this many level-0 chunks
 # past the planner's margin (it stays rings - 3.25 chunks inside level 0 at the defaults), for at most
 # MAX_HOLD_FRAMES frames: the work of a switch then spreads over those frames too.
@@ -96,7 +98,8 @@ class Lookahead:
         self.pieces: dict = {}  # ChunkKey -> RegionPiece of a stored mesh, made for staging
         self._memo: dict = {}  # (what, id(plan), id(shown plan)) -> result, while both stand
         self._orders: list[list[tuple[ChunkKey, int]]] = []  # per forecast plan: what it still needs
-        self.since_switch = 2  # frames since the shown plan last switched (refresh keeps count)
+        self.since_switch = 1  # frames since the shown plan last switched (refresh keeps count); the first
+        # forecast, like the frame after a switch, makes only the next plan's lists
         self.held = 0  # frames the current switch has been held back (hold)
         self.holds = 0  # frames held in all, for tests and benchmarks
         self.unstaged = 0  # regions the next switch still needs filled (stage_regions)

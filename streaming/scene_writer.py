@@ -7,6 +7,7 @@ import time
 import bpy
 
 from ..core.regions import merge_pieces, region_pieces
+from .lookahead import MAX_STAGED
 from .mesh_writer import fill_mesh
 from .region_objects import (
     STAGED_PROP,
@@ -94,7 +95,10 @@ def stage_regions(planet_obj, stream) -> int:
     ahead = stream.lookahead
     # The plan after next from the third frame after a switch on: the two before have work enough.
     plans = [plan for _, plan in ahead.switches[: 2 if ahead.since_switch > 2 else 1]]
-    if not plans:
+    if not plans:  # no forecast (the camera stopped or jumped): nothing staged will be swapped in
+        _remove_staged_meshes([name for name, *_ in stream.staged.values()])
+        stream.staged.clear()
+        stream.staged_for = ()
         return 0
     checked = (*plans, stream.plan, stream.changes)
     unchanged = len(checked) == len(stream.staged_for) and all(
@@ -108,7 +112,7 @@ def stage_regions(planet_obj, stream) -> int:
         new = [(r, plan, m) for r, m in sorted(ready.items()) if (r, id(plan)) not in stream.staged]
         todo += new
         need += len(new) + waiting  # regions to fill by this plan's switch
-        quota = max(quota, -(-need // ahead.frames_to(ahead.switches[n][0])))
+        quota = min(MAX_STAGED, max(quota, -(-need // ahead.frames_to(ahead.switches[n][0]))))
         if n == 0:
             ahead.unstaged = need
     if not unchanged:  # a plan or the shown chunks moved: keep only what still comes true

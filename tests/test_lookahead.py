@@ -123,3 +123,16 @@ def test_staged_meshes_go_with_the_planet(scene, installed, bpy_session, how):
         bpy.data.objects.remove(obj)
         bpy.context.view_layer.update()
     assert not [m for m in bpy.data.meshes if m.get(staged_prop)] and not orphan_meshes(bpy)
+
+
+def test_a_camera_that_stops_drops_what_was_staged(scene, installed, bpy_session):
+    bpy = bpy_session
+    staged_prop = ext(installed, "streaming.region_objects").STAGED_PROP
+    refresh = ext(installed, "streaming.refresh")
+    obj, stream, _, _ = fly(bpy, installed, lookahead=True, frames=10)
+    fly_on_until_staged(bpy, installed, obj, stream, 11)
+    assert stream.staged
+    for _ in range(2):  # the camera stands still: no forecast, so nothing staged would be swapped in
+        refresh.refresh_planet(obj, bpy.context.scene, lookahead=True)
+    assert not stream.staged and not [m for m in bpy.data.meshes if m.get(staged_prop)]
+    assert not orphan_meshes(bpy)
