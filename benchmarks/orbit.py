@@ -92,7 +92,7 @@ def main() -> None:
             refresh.refresh_planet(obj, scene)
             initial_ms = (time.perf_counter() - t0) * 1e3
 
-            frame_ms, chunks, tris, objects, built, prefetched = [], [], [], [], 0, 0
+            frame_ms, chunks, tris, objects, built, prefetched, held = [], [], [], [], 0, 0, 0
             for frame in range(1, args.frames + 1):
                 camera_at(cam, frame)
                 bpy.context.view_layer.update()
@@ -104,6 +104,7 @@ def main() -> None:
                 objects.append(report.objects)
                 built += report.built
                 prefetched += report.prefetched
+                held += report.held
 
             tick_ms, latency_ms = [], []
             p.live = True
@@ -135,7 +136,7 @@ def main() -> None:
                 "live_latency_avg_ms": statistics.fmean(latency_ms) if latency_ms else 0.0,
                 "live_latency_max_ms": max(latency_ms, default=0.0),
                 "chunks_avg": statistics.fmean(chunks), "triangles_avg": statistics.fmean(tris),
-                "objects_max": max(objects), "built": built, "prefetched": prefetched,
+                "objects_max": max(objects), "built": built, "prefetched": prefetched, "held": held,
                 "lookahead": args.lookahead, "transition_cells": not args.no_transition_cells,
             }
             rows.append(row)
@@ -144,7 +145,7 @@ def main() -> None:
                   f"min fps {row['min_fps']:7.1f}  avg fps {row['avg_fps']:7.1f}  tick {row['live_tick_avg_ms']:5.2f}"
                   f"/{row['live_tick_max_ms']:5.1f} ms  latency {row['live_latency_avg_ms']:6.1f} ms  "
                   f"{row['chunks_avg']:7.0f} chunks {row['triangles_avg']:9.0f} tris {row['objects_max']:4d} obj  "
-                  f"{prefetched}/{built} built ahead",
+                  f"{prefetched}/{built} built ahead, {held} frames held",
                   flush=True)
     device = api.backend_status()
     OUT.mkdir(parents=True, exist_ok=True)

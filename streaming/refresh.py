@@ -26,6 +26,7 @@ class RefreshReport:
     generate_s: float = 0.0  # waiting for the generator
     write_s: float = 0.0  # writing region meshes
     prefetched: int = 0  # of `built`, how many an earlier refresh's look-ahead had made
+    held: bool = False  # the look-ahead kept the plan one more frame (its switch was not ready)
 
     def message(self) -> str:
         return (f"{self.chunks} chunks ({self.built} built), {self.triangles:,} triangles in "
@@ -56,9 +57,10 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     stream = stream_for(planet_obj.planet.uid)
     viewer = viewer_position(planet_obj, scene, depsgraph)
     ahead = stream.lookahead
+    held = False
     if deterministic:
         plan = pure_plan(viewer, planet, lod)
-    elif lookahead and ahead.hold(stream, viewer, planet, lod):
+    elif held := (lookahead and ahead.hold(stream, viewer, planet, lod)):
         plan = stream.planner.plan  # the switch waits (a frame or a few) for what the look-ahead prepares
     else:
         plan = stream.planner.update(viewer, planet, lod)
@@ -98,4 +100,4 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     stream.error = None
     return RefreshReport(len(todo) + len(ready), len(stream.chunks), stream.triangles,
                          stream.objects, time.perf_counter() - t0, worker.backend_name,
-                         t2 - t1, t3 - t2, len(ready))
+                         t2 - t1, t3 - t2, len(ready), held)

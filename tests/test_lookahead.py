@@ -99,6 +99,7 @@ def test_a_moving_camera_gets_the_same_geometry_served_ahead(scene, installed, b
     assert len(settled) >= 2 and len(switches_ahead) >= len(settled)
     assert [ahead[i] for i in switches_ahead] == [plain[i] for i in switches_plain[: len(switches_ahead)]]
     assert ahead[0] == plain[0] and all(0 <= a - p <= max_hold for a, p in zip(switches_ahead, switches_plain))
+    assert sum(a - p for a, p in zip(switches_ahead, switches_plain)) <= stream.lookahead.holds  # only holds delay
     assert all(a in plain for a in ahead)  # nothing shown that the plain run does not show
     assert prefetched > 0 and stream.swapped > 0  # switches took chunks and region meshes made ahead
     fly_on_until_staged(bpy, installed, obj, stream, 25)
