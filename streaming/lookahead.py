@@ -32,7 +32,7 @@ MAX_QUOTA = 40  # chunks one frame must make at most, however close a forecast s
 MAX_STAGED = 6  # regions one frame fills at most, for the same reason
 # A switch may wait for its chunks and regions while the viewer is less than this many level-0 chunks
 # past the planner's margin (it stays rings - 3.25 chunks inside level 0 at the defaults), for at most
-# MAX_HOLD_FRAMES frames: the work of a switch then spreads over those frames too.
+# MAX_HOLD_FRAMES frames: work the per-frame caps left over then lands in later frames, not in one.
 GRACE_CHUNKS = 1.0
 MAX_HOLD_FRAMES = 8
 
@@ -103,7 +103,6 @@ class Lookahead:
         self.held = 0  # frames the current switch has been held back (hold)
         self.holds = 0  # frames held in all, for tests and benchmarks
         self.unstaged = 0  # regions the next switch still needs filled (stage_regions)
-        self._grace_frames = 0  # frames the viewer takes to cross GRACE_CHUNKS at its speed
         self._lists: dict = {}  # id(plan) -> (plan, all (key, mask) it needs, state made for): plan_frame
         self._blocked: dict = {}  # plan number -> region -> the first (key, mask) it waits for (next_regions)
         self._blocked_for: dict = {}  # plan number -> the state those were found in
@@ -144,7 +143,6 @@ class Lookahead:
             turn = (0.0, 0.0, 0.0)  # a jerk, not a steady turn: extrapolate the step alone
         self._viewers = [tuple(p + k * v + 0.5 * k * (k + 1) * a for p, v, a in zip(viewer, velocity, turn))
                          for k in range(1, HORIZON_STEPS + 1)]
-        self._grace_frames = int(GRACE_CHUNKS * CHUNK_CELLS * planet.voxel_size / speed)
         limit = 1 if since_switch < 2 else MAX_PLANS
         self.switches = stream.planner.forecast(self._viewers, planet, lod, limit=limit)
         self.plan_frame(stream, planet, lod, settle=since_switch == 0, whole=limit == MAX_PLANS)

@@ -13,6 +13,7 @@ from .stream import stream_for
 from .viewer import viewer_position
 
 BATCH_FOR_PROGRESS = 64
+LOOKAHEAD_FILL_UNTIL_S = 0.022  # the look-ahead fills no more regions this long after a refresh began
 
 
 @dataclass
@@ -94,7 +95,7 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
         job = ahead.prefetch(stream, worker, planet)
         try:
             if not switched:
-                stage_regions(planet_obj, stream)
+                stage_regions(planet_obj, stream, t0 + LOOKAHEAD_FILL_UNTIL_S)
         finally:
             ahead.finish_prefetch(worker, job)
     stream.error = None
