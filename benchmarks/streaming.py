@@ -86,8 +86,8 @@ def main() -> None:
     raw = bpy.data.meshes.new("raw fill")
     t0 = time.perf_counter()
     pos, nrm, tri = regions.merge_meshes(batch_meshes, np.zeros(3))
-    floats = {"height": attributes.surface_height(pos, np.zeros(3), planet),
-              "slope": attributes.surface_slope(pos, nrm, np.zeros(3))}
+    height, slope = attributes.surface_height_slope(pos.astype(np.float64), nrm, planet)
+    floats = {"height": height, "slope": slope}
     mesh_writer.fill_mesh(raw, pos, nrm, tri, floats)
     raw_fill_s = time.perf_counter() - t0
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import bpy
 import numpy as np
 
-from ..core.attributes import surface_height, surface_slope
+from ..core.attributes import surface_height_slope
 from .mesh_writer import fill_mesh
 
 BAKED_PROP = "voxel_planet_baked"
@@ -23,7 +23,6 @@ def write_baked(planet_obj, collection, name: str, welded, planet, uvs: bool) ->
     """A mesh object for one welded mesh, parented to the planet, with the planet's material."""
     from .. import material
 
-    origin = np.zeros(3)
     positions = welded.positions.astype(np.float32)
     normals, triangles = welded.normals, welded.triangles
     uv = None
@@ -33,8 +32,8 @@ def write_baked(planet_obj, collection, name: str, welded, planet, uvs: bool) ->
         vmapping, triangles, uv = xatlas.parametrize(positions, triangles.astype(np.uint32))
         positions, normals = positions[vmapping], normals[vmapping]
     mesh = bpy.data.meshes.new(name)
-    fill_mesh(mesh, positions, normals, triangles.astype(np.int32),
-              {"height": surface_height(positions, origin, planet), "slope": surface_slope(positions, normals, origin)})
+    height, slope = surface_height_slope(positions.astype(np.float64), normals, planet)  # planet space
+    fill_mesh(mesh, positions, normals, triangles.astype(np.int32), {"height": height, "slope": slope})
     if uv is not None:
         layer = mesh.uv_layers.new(name="UVMap")
         layer.data.foreach_set("uv", uv[np.asarray(triangles).ravel()].astype(np.float32).ravel())

@@ -48,7 +48,6 @@ class PrefetchStore:
         self.settings: PlanetSettings | None = None
         self.meshes: dict[tuple[ChunkKey, int], ChunkMesh] = {}
         self.empty: dict[ChunkKey, ChunkMesh] = {}
-        self.hits = 0  # meshes handed out, for the benchmarks
 
     def reset_for(self, planet: PlanetSettings) -> None:
         if planet != self.settings:
@@ -75,7 +74,6 @@ class PrefetchStore:
         for key in keys:
             mesh = self.empty.pop(key, None) or self.meshes.pop((key, masks[key]), None)
             (missing if mesh is None else found).append(key if mesh is None else mesh)
-        self.hits += len(found)
         return found, missing
 
     def keep_only(self, wanted: set[tuple[ChunkKey, int]]) -> None:
@@ -93,7 +91,6 @@ class Lookahead:
         self.last_viewer: tuple[float, float, float] | None = None
         self.last_step: tuple[float, float, float] | None = None
         self.masks: dict = {}  # id(plan) -> (plan, masks)
-        self.generated = 0  # chunks generated ahead, for the benchmarks
         self.switches: list[tuple[int, frozenset[ChunkKey]]] = []  # the last forecast
         self.pieces: dict = {}  # ChunkKey -> RegionPiece of a stored mesh, made for staging
         self._memo: dict = {}  # (what, id(plan), id(shown plan)) -> result, while both stand
@@ -361,9 +358,7 @@ class Lookahead:
     def finish_prefetch(self, worker, job: int | None) -> None:
         """Wait for a prefetch job and keep its meshes in the store."""
         if job is not None:
-            meshes = worker.collect(job)
-            self.store.put(meshes)
-            self.generated += len(meshes)
+            self.store.put(worker.collect(job))
 
 
 def _changed_between(before, masks_before, plan, masks) -> list[RegionKey]:
