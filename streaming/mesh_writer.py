@@ -9,6 +9,21 @@ import numpy as np
 # Blender 4.5 reads a float point attribute "custom_normal" as custom normals ("free" normals): a plain
 # attribute write. Before that, normals_split_custom_set_from_vertices does it, several times slower.
 FREE_NORMALS = bpy.app.version >= (4, 5, 0)
+# Face offsets have no attribute: polygons.foreach_set("loop_start") takes a Python list about 4x faster
+# than a numpy array (0.13 against 0.59 ms for 16,000 triangles, bpy 5.0.1), so the starts of every
+# triangle mesh up to this many faces are kept as one list and sliced.
+CACHED_FACES = 1 << 18
+_loop_starts: list[int] = []
+
+
+def triangle_loop_starts(count: int) -> list[int]:
+    """[0, 3, 6, ...]: the first corner of each of `count` triangles, as a list (see CACHED_FACES)."""
+    global _loop_starts
+    if count > CACHED_FACES:
+        return np.arange(0, 3 * count, 3, dtype=np.int64).tolist()
+    if count > len(_loop_starts):
+        _loop_starts = list(range(0, 3 * max(count, 2 * len(_loop_starts), 1024), 3))[:CACHED_FACES]
+    return _loop_starts[:count]
 
 
 def fill_mesh(mesh, positions: np.ndarray, normals: np.ndarray, triangles: np.ndarray,
@@ -24,7 +39,7 @@ def fill_mesh(mesh, positions: np.ndarray, normals: np.ndarray, triangles: np.nd
     mesh.polygons.add(nt)
     mesh.attributes["position"].data.foreach_set("vector", np.ascontiguousarray(positions, np.float32).ravel())
     mesh.attributes[".corner_vert"].data.foreach_set("value", np.ascontiguousarray(triangles, np.int32).ravel())
-    mesh.polygons.foreach_set("loop_start", np.arange(0, 3 * nt, 3, dtype=np.int32))
+    mesh.polygons.foreach_set("loop_start", triangle_loop_starts(nt))
     for name, values in (point_floats or {}).items():
         attr = mesh.attributes.get(name) or mesh.attributes.new(name, "FLOAT", "POINT")
         attr.data.foreach_set("value", np.ascontiguousarray(values, np.float32))

@@ -74,6 +74,39 @@ def test_refresh_builds_exactly_the_planned_chunks(scene, installed, bpy_session
     assert all("height" in o.data.attributes and "slope" in o.data.attributes for o in objects)
 
 
+def test_fill_mesh_writes_triangles_normals_and_point_attributes(scene, installed, bpy_session):
+    bpy = bpy_session
+    writer = ext(installed, "streaming.mesh_writer")
+    rng = np.random.default_rng(3)
+    for faces in (0, 5, 3000, writer.CACHED_FACES + 7):  # the loop starts' cache grows, then is bypassed
+        positions = rng.normal(size=(faces + 2, 3)).astype(np.float32)
+        normals = positions / np.linalg.norm(positions, axis=1, keepdims=True)
+        triangles = np.stack([np.arange(faces), np.arange(faces) + 1, np.arange(faces) + 2], axis=1)
+        height = rng.random(faces + 2).astype(np.float32)
+        mesh = bpy.data.meshes.new("fill test")
+        try:
+            writer.fill_mesh(mesh, positions, normals, triangles, {"height": height})
+            assert len(mesh.polygons) == faces
+            if not faces:
+                continue
+            starts = np.zeros(faces, np.int32)
+            mesh.polygons.foreach_get("loop_start", starts)
+            corners = np.zeros(3 * faces, np.int32)
+            mesh.attributes[".corner_vert"].data.foreach_get("value", corners)
+            assert (starts == np.arange(0, 3 * faces, 3)).all() and (corners == triangles.ravel()).all()
+            got = np.zeros(3 * len(positions), np.float32)
+            mesh.attributes["position"].data.foreach_get("vector", got)
+            assert (got == positions.ravel()).all()
+            values = np.zeros(len(positions), np.float32)
+            mesh.attributes["height"].data.foreach_get("value", values)
+            assert (values == height).all()
+            corner_normals = np.array([n.vector[:] for n in mesh.corner_normals[:30]])
+            assert np.allclose(corner_normals, normals[triangles.ravel()[:30]], atol=1e-5)
+        finally:
+            bpy.data.meshes.remove(mesh)
+    assert writer.triangle_loop_starts(4) == [0, 3, 6, 9]
+
+
 def test_camera_move_rewrites_only_the_regions_the_diff_touches(scene, installed, bpy_session):
     bpy = bpy_session
     lod, regions = ext(installed, "lod"), ext(installed, "core.regions")
