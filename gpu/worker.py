@@ -66,6 +66,7 @@ class ChunkWorker:
         self._results: queue.Queue = queue.Queue()
         self._cancelled: set[int] = set()
         self._held: list[BatchResult] = []  # other jobs' results that a synchronous generate() read past
+        self._owned: dict[int, list[BatchResult]] = {}  # collect=True jobs: results poll() read past
         self._lock = threading.Lock()
         self._ids = itertools.count(1)
         self._ready = threading.Event()
@@ -74,6 +75,7 @@ class ChunkWorker:
         self.fallback_reason: str | None = None
         self.start_error: str | None = None
         self.last_stats = None
+        self.last_job_seconds = 0.0  # generator time of the job collect() returned last (batches summed)
 
     # -- lifecycle -------------------------------------------------------------------------------
     def start(self, timeout: float = 60.0) -> ChunkWorker:
@@ -114,8 +116,10 @@ class ChunkWorker:
 
     # -- jobs ------------------------------------------------------------------------------------
     def submit(self, keys: Sequence[ChunkKey], planet: PlanetSettings, tag=None,
-               transitions: Sequence[int] | None = None) -> int:
-        """Queue a job; transitions: per key, the faces that get transition cells (default none)."""
+               transitions: Sequence[int] | None = None, collect: bool = False) -> int:
+        """Queue a job; transitions: per key, the faces that get transition cells (default none).
+        collect: only collect() takes its results, which poll() (a live planet's) then leaves alone,
+        however long the job stays uncollected."""
         if not isinstance(planet, PlanetSettings):
             raise ValueError(f"planet must be PlanetSettings, got {type(planet).__name__}")
         if not self.running:
@@ -123,6 +127,8 @@ class ChunkWorker:
         keys = _validate_keys(keys)
         masks = check_transitions(keys, transitions) if transitions is not None else None
         job = Job(next(self._ids), keys, planet, tag, masks)
+        if collect:
+            self._owned[job.job_id] = []
         self._jobs.put(job)
         return job.job_id
 
@@ -155,6 +161,9 @@ class ChunkWorker:
                     result = self._results.get_nowait()
                 except queue.Empty:
                     return out
+            if result.job_id in self._owned:
+                self._owned[result.job_id].append(result)  # for its collect()
+                continue
             with self._lock:
                 if result.job_id in self._cancelled:
                     if result.done:
@@ -173,21 +182,28 @@ class ChunkWorker:
     def collect(self, job_id: int, timeout: float = 600.0) -> list[ChunkMesh]:
         """Wait for all the meshes of a submitted job (the caller may work meanwhile: the generator
         releases the GIL while the GPU runs). Raises RuntimeError when the job failed."""
-        meshes: list[ChunkMesh] = []
-        while True:
+        parts = self._owned.pop(job_id, [])
+        while not (parts and parts[-1].done):
             try:
                 result = self._results.get(timeout=timeout)
             except queue.Empty:
                 self.cancel(job_id)
                 raise TimeoutError("chunk generation timed out") from None
-            if result.job_id != job_id:
+            if result.job_id == job_id:
+                parts.append(result)
+            elif result.job_id in self._owned:
+                self._owned[result.job_id].append(result)  # another collect()'s
+            else:
                 self._held.append(result)  # another job's (a live planet's): poll() hands it on
-                continue
+        with self._lock:
+            self._cancelled.discard(job_id)
+        meshes: list[ChunkMesh] = []
+        for result in parts:
             if result.error:
                 raise RuntimeError(result.error)
             meshes.extend(result.meshes)
-            if result.done:
-                return meshes
+        self.last_job_seconds = sum(result.seconds for result in parts)
+        return meshes
 
     # -- the thread ------------------------------------------------------------------------------
     def _make_backend(self):

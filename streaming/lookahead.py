@@ -6,7 +6,8 @@ and each re-plan needs a whole slab of new chunks at once: without look-ahead th
 a hundred times the others. The forecast extrapolates the viewer's last steps, asks the planner which
 plans it would switch to (lod.Planner.forecast), and fills a store of chunk meshes for the next two,
 nearest first: each frame its share of the work up to each switch, spread evenly over the frames
-before it. scene_writer.stage_regions fills the region meshes those plans change the same way, so a
+before it, as one job that runs on into the next frame's planning (prefetch, gather).
+scene_writer.stage_regions fills the region meshes those plans change the same way, so a
 switch frame only swaps meshes in; a switch whose work is not ready may be held back a few frames
 (hold). Generation is deterministic, so a chunk taken from the store is the very mesh the switch frame
 would have made; a wrong forecast only costs the wasted work.
@@ -105,6 +106,10 @@ class Lookahead:
         self._blocked_for: dict = {}  # plan number -> the state those were found in
         self._by_region_of: dict = {}  # id(plan) -> (plan, its keys by region)
         self._quota = 0  # chunks this frame must still make (plan_frame)
+        # The prefetch job in flight: (worker, job id, its (key, mask) items, planet settings). It runs
+        # on while the frame ends and the next one plans (see prefetch).
+        self._job = None
+        self._flying: frozenset = frozenset()
 
     def step(self, viewer: Sequence[float]) -> tuple | None:
         """Record the viewer; returns (its last step, the change of step) for the forecast, or None
@@ -171,11 +176,12 @@ class Lookahead:
             self.store.keep_only({item for items in lists for item in items})
         seen: set = set()
         empty, stored, valid, chunks = self.store.empty, self.store.meshes, stream.valid, stream.chunks
+        flying = self._flying
         self._orders = []
         for items in lists:
             order = []
             for item in items:
-                if item in seen or item[0] in empty or item in stored:
+                if item in seen or item[0] in empty or item in stored or item in flying:
                     continue
                 seen.add(item)
                 if settle and item[0] in valid:  # a list made before the switch: shown since?
@@ -196,17 +202,21 @@ class Lookahead:
         the forecast did not see coming."""
         return max(1, index)
 
-    def hold(self, stream, viewer: Sequence[float], planet: PlanetSettings, lod: LodSettings) -> bool:
+    def hold(self, stream, viewer: Sequence[float], planet: PlanetSettings, lod: LodSettings, worker) -> bool:
         """Whether this frame keeps the plan shown although the planner would switch: only while the
-        plan it would switch to is the one the look-ahead prepares and is not ready, the viewer is less
-        than GRACE_CHUNKS past the planner's margin, and for at most MAX_HOLD_FRAMES frames. The viewer
-        stays deep inside the level-0 cube, and the switch frame then only swaps meshes in."""
+        plan it would switch to is the one the look-ahead prepares and is not ready (with the last
+        frame's job taken in), the viewer is less than GRACE_CHUNKS past the planner's margin, and for
+        at most MAX_HOLD_FRAMES frames. The viewer stays deep inside the level-0 cube, and the switch
+        frame then only swaps meshes in."""
         planner = stream.planner
         held, self.held = self.held, 0
-        if not self.switches or held >= MAX_HOLD_FRAMES or self.ready(stream):
+        if not self.switches or held >= MAX_HOLD_FRAMES:
             return False
         now = planner.forecast([viewer], planet, lod, limit=1)
         if not now or now[0][1] is not self.switches[0][1]:
+            return False
+        self.gather(worker)  # it may hold what the switch waits for
+        if self.ready(stream):
             return False
         limit = snap_step(lod.rings) / 2 + lod.hysteresis + GRACE_CHUNKS
         edge = CHUNK_CELLS * planet.voxel_size
@@ -217,10 +227,10 @@ class Lookahead:
 
     def ready(self, stream) -> bool:
         """Whether the next forecast plan has every chunk at hand and every region it changes filled
-        (as of this frame's work)."""
+        (as of this frame's work; chunks still in the prefetch job are not at hand)."""
         empty, stored = self.store.empty, self.store.meshes
         chunks_in = all(item[0] in empty or item in stored for item in (self._orders[0] if self._orders else ()))
-        return chunks_in and not self.unstaged
+        return chunks_in and not self.unstaged and not self._flying
 
     def next_regions(self, stream, n: int = 0, skip=()) -> tuple[dict[RegionKey, tuple[ChunkMesh, ...]], int]:
         """For the n-th forecast plan (0: the next, 1: the one after): the regions its switch will
@@ -343,22 +353,32 @@ class Lookahead:
                                 if chunks[k].transitions != masks[k] and len(chunks[k].positions)))
         return self._remember("changed", plan, stream, make)
 
-    def prefetch(self, stream, worker, planet: PlanetSettings) -> int | None:
+    def prefetch(self, stream, worker, planet: PlanetSettings) -> None:
         """Submit this frame's quota of the forecast plans' chunks (plan_frame's lists, the next plan's
-        first) as one job, so the caller can fill regions while it runs; finish_prefetch stores them.
-        Only the quota: making more sooner, in frames that had time, cost more on llvmpipe than it
-        saved (small batches, and chunks for plans that did not come). Returns the job, or None."""
-        items = [item for order in self._orders for item in order if not self.store.has(*item)]
-        batch = items[: max(0, self._quota)]
+        first) as one job, after taking in the last frame's (gather). The job runs while this frame
+        fills regions, and on while the frame ends and the next one plans and forecasts: the next
+        prefetch, or a switch that needs its chunks, waits for it. Only the quota: making more sooner,
+        in frames that had time, cost more on llvmpipe than it saved (small batches, and chunks for
+        plans that did not come)."""
+        self.gather(worker)
+        batch = [item for order in self._orders for item in order if not self.store.has(*item)]
+        batch = batch[: max(0, self._quota)]
         self._quota -= len(batch)
-        if not batch:
-            return None
-        return worker.submit([k for k, _ in batch], planet, transitions=[m for _, m in batch])
+        if batch:
+            job = worker.submit([k for k, _ in batch], planet, transitions=[m for _, m in batch], collect=True)
+            self._job, self._flying = (worker, job, planet), frozenset(batch)
 
-    def finish_prefetch(self, worker, job: int | None) -> None:
-        """Wait for a prefetch job and keep its meshes in the store."""
-        if job is not None:
-            self.store.put(worker.collect(job))
+    def gather(self, worker) -> None:
+        """Wait for the prefetch job in flight, if any, and keep its meshes in the store (unless the
+        planet's settings changed meanwhile)."""
+        if self._job is None:
+            return
+        submitted_to, job, planet = self._job
+        self._job, self._flying = None, frozenset()
+        if submitted_to is worker:  # else the generator was restarted, and the job is gone with it
+            meshes = worker.collect(job)
+            if planet == self.store.settings:
+                self.store.put(meshes)
 
 
 def _changed_between(before, masks_before, plan, masks) -> list[RegionKey]:

@@ -58,20 +58,22 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     stream = stream_for(planet_obj.planet.uid)
     viewer = viewer_position(planet_obj, scene, depsgraph)
     ahead = stream.lookahead
+    worker = shared_worker()
     held = False
     if deterministic:
         plan = pure_plan(viewer, planet, lod)
-    elif held := (lookahead and ahead.hold(stream, viewer, planet, lod)):
+    elif held := (lookahead and ahead.hold(stream, viewer, planet, lod, worker)):
         plan = stream.planner.plan  # the switch waits (a frame or a few) for what the look-ahead prepares
     else:
         plan = stream.planner.update(viewer, planet, lod)
-    worker = shared_worker()
     if stream.job_id is not None:
         worker.cancel(stream.job_id)  # a live job for an older plan
         stream.job_id = None
     shown_before = stream.plan
     todo = stream.begin(plan, planet, viewer, lod.transition_cells)
     velocity = ahead.step(viewer)
+    if todo:
+        ahead.gather(worker)  # the last look-ahead job may hold some (and the generator runs it first)
     ahead.store.reset_for(planet)
     ready, todo = ahead.store.take(todo, stream.transitions)
     touched = stream.arrive(ready)
@@ -92,12 +94,9 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
         ahead.forecast(stream, viewer, velocity, planet, lod, since_switch=ahead.since_switch)
         # This frame's share of the chunks and of the region fills up to each switch (spread evenly):
         # the regions fill on this thread while the generator makes the chunks on its own.
-        job = ahead.prefetch(stream, worker, planet)
-        try:
-            if not switched:
-                stage_regions(planet_obj, stream, t0 + LOOKAHEAD_FILL_UNTIL_S)
-        finally:
-            ahead.finish_prefetch(worker, job)
+        ahead.prefetch(stream, worker, planet)  # runs on into the next refresh (see Lookahead.prefetch)
+        if not switched:
+            stage_regions(planet_obj, stream, t0 + LOOKAHEAD_FILL_UNTIL_S)
     stream.error = None
     return RefreshReport(len(todo) + len(ready), len(stream.chunks), stream.triangles,
                          stream.objects, time.perf_counter() - t0, worker.backend_name,

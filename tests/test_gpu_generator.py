@@ -265,3 +265,17 @@ def test_synchronous_generate_keeps_other_jobs_results_for_poll():
             results.extend(r for r in worker.poll() if r.job_id == live_job)
             threading.Event().wait(0.01)
         assert sum(len(r.meshes) for r in results) == len(keys)
+
+
+def test_poll_leaves_the_results_of_jobs_submitted_for_collect():
+    keys = surface_keys(NOISY, 1)
+    with ChunkWorker("gpu", GeneratorSettings(batch_chunks=8)) as worker:
+        owned = worker.submit(keys[:20], NOISY, collect=True)  # a look-ahead job, taken a frame later
+        live_job = worker.submit(keys[:5], NOISY, tag="live planet")
+        results = []
+        while not any(r.done for r in results):
+            results.extend(worker.poll())
+            threading.Event().wait(0.01)
+        assert {r.job_id for r in results} == {live_job}  # the owned job's three batches stayed behind
+        meshes = worker.collect(owned)
+        assert [m.key for m in meshes] == keys[:20] and worker.last_job_seconds > 0

@@ -137,3 +137,38 @@ def test_a_camera_that_stops_drops_what_was_staged(scene, installed, bpy_session
         refresh.refresh_planet(obj, bpy.context.scene, lookahead=True)
     assert not stream.staged and not [m for m in bpy.data.meshes if m.get(staged_prop)]
     assert not orphan_meshes(bpy)
+
+
+def test_a_job_still_running_when_the_camera_jumps_or_the_settings_change(scene, installed, bpy_session):
+    """The last look-ahead job runs on after its refresh: whatever comes next (a switch, a one-off
+    refresh after a jump, new settings) takes it in first, and nothing stale reaches the screen."""
+    bpy = bpy_session
+    refresh = ext(installed, "streaming.refresh")
+    obj, stream, _, _ = fly(bpy, installed, lookahead=True, frames=6)
+    assert stream.lookahead._job is not None  # made during the last frame, not waited for
+    far = (-180.0, 60.0, 280.0)  # past the hysteresis: both runs plan afresh for it
+    bpy.context.scene.camera.location = far
+    bpy.context.view_layer.update()
+    refresh.refresh_planet(obj, bpy.context.scene)
+    jumped = region_digests(bpy, obj)
+    assert stream.lookahead._job is None and not orphan_meshes(bpy)
+    plain_obj, _, _, _ = fly(bpy, installed, lookahead=False, frames=6)
+    bpy.context.scene.camera.location = far
+    bpy.context.view_layer.update()
+    refresh.refresh_planet(plain_obj, bpy.context.scene)
+    assert region_digests(bpy, plain_obj) == jumped
+
+    obj, stream, _, _ = fly(bpy, installed, lookahead=True, frames=6)
+    assert stream.lookahead._job is not None
+    old_meshes = list(stream.lookahead.store.meshes.values())
+    obj.planet.amplitude = 25.0  # every chunk changes: the job's meshes are for the old terrain
+    refresh.refresh_planet(obj, bpy.context.scene, lookahead=True)
+    edited = region_digests(bpy, obj)
+    planet, _ = obj.planet.to_settings()
+    assert stream.lookahead.store.settings == planet
+    kept = list(stream.lookahead.store.meshes.values()) + list(stream.chunks.values())
+    assert old_meshes and not any(a is b for a in old_meshes for b in kept)  # old terrain neither shown nor kept
+    plain_obj, _, _, _ = fly(bpy, installed, lookahead=False, frames=6)
+    plain_obj.planet.amplitude = 25.0
+    refresh.refresh_planet(plain_obj, bpy.context.scene)
+    assert region_digests(bpy, plain_obj) == edited
