@@ -368,6 +368,11 @@ class Lookahead:
             job = worker.submit([k for k, _ in batch], planet, transitions=[m for _, m in batch], collect=True)
             self._job, self._flying = (worker, job, planet), frozenset(batch)
 
+    def making(self, keys, masks: dict[ChunkKey, int]) -> bool:
+        """Whether the prefetch job in flight makes any of these keys (with these masks)."""
+        flying = self._flying
+        return bool(flying) and any((k, masks[k]) in flying for k in keys)
+
     def gather(self, worker) -> None:
         """Wait for the prefetch job in flight, if any, and keep its meshes in the store (unless the
         planet's settings changed meanwhile)."""

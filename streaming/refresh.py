@@ -72,10 +72,12 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     shown_before = stream.plan
     todo = stream.begin(plan, planet, viewer, lod.transition_cells)
     velocity = ahead.step(viewer)
-    if todo:
-        ahead.gather(worker)  # the last look-ahead job may hold some (and the generator runs it first)
     ahead.store.reset_for(planet)
     ready, todo = ahead.store.take(todo, stream.transitions)
+    if todo and ahead.making(todo, stream.transitions):
+        ahead.gather(worker)  # the last look-ahead job holds some of them
+        more, todo = ahead.store.take(todo, stream.transitions)
+        ready += more
     touched = stream.arrive(ready)
     t1 = time.perf_counter()
     for start in range(0, len(todo), BATCH_FOR_PROGRESS):
@@ -97,6 +99,8 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
         ahead.prefetch(stream, worker, planet)  # runs on into the next refresh (see Lookahead.prefetch)
         if not switched:
             stage_regions(planet_obj, stream, t0 + LOOKAHEAD_FILL_UNTIL_S)
+    else:
+        ahead.gather(worker)  # a refresh that does not look ahead leaves no job running behind it
     stream.error = None
     return RefreshReport(len(todo) + len(ready), len(stream.chunks), stream.triangles,
                          stream.objects, time.perf_counter() - t0, worker.backend_name,
