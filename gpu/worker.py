@@ -179,6 +179,20 @@ class ChunkWorker:
         """Synchronous: submit one job and wait for all its meshes (the headless entry point)."""
         return self.collect(self.submit(keys, planet, transitions=transitions), timeout)
 
+    def finished(self, job_id: int) -> bool:
+        """Whether a job submitted with collect=True has finished (collect() then returns at once)."""
+        parts = self._owned.get(job_id)
+        while parts is not None and not (parts and parts[-1].done):
+            try:
+                result = self._results.get_nowait()
+            except queue.Empty:
+                return False
+            if result.job_id in self._owned:
+                self._owned[result.job_id].append(result)
+            else:
+                self._held.append(result)  # another job's (a live planet's): poll() hands it on
+        return True
+
     def collect(self, job_id: int, timeout: float = 600.0) -> list[ChunkMesh]:
         """Wait for all the meshes of a submitted job (the caller may work meanwhile: the generator
         releases the GIL while the GPU runs). Raises RuntimeError when the job failed."""

@@ -16,6 +16,7 @@ would have made; a wrong forecast only costs the wasted work.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Sequence
 
 from ..core.chunks import ChunkKey
@@ -353,13 +354,18 @@ class Lookahead:
                                 if chunks[k].transitions != masks[k] and len(chunks[k].positions)))
         return self._remember("changed", plan, stream, make)
 
-    def prefetch(self, stream, worker, planet: PlanetSettings) -> None:
+    def prefetch(self, stream, worker, planet: PlanetSettings, deadline: float | None = None) -> None:
         """Submit this frame's quota of the forecast plans' chunks (plan_frame's lists, the next plan's
         first) as one job, after taking in the last frame's (gather). The job runs while this frame
         fills regions, and on while the frame ends and the next one plans and forecasts: the next
-        prefetch, or a switch that needs its chunks, waits for it. Only the quota: making more sooner,
+        prefetch, or a switch that needs its chunks, waits for it. Past `deadline` (a perf_counter
+        time: a switch frame, say) a job not finished yet is left running and this frame submits
+        nothing, rather than wait for it on top of its own work. Only the quota: making more sooner,
         in frames that had time, cost more on llvmpipe than it saved (small batches, and chunks for
         plans that did not come)."""
+        if self._job is not None and deadline is not None and time.perf_counter() > deadline:
+            if not worker.finished(self._job[1]):
+                return  # a long frame (a switch): the job runs on, and the next frame takes it in
         self.gather(worker)
         batch = [item for order in self._orders for item in order if not self.store.has(*item)]
         batch = batch[: max(0, self._quota)]

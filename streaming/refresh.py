@@ -14,6 +14,7 @@ from .viewer import viewer_position
 
 BATCH_FOR_PROGRESS = 64
 LOOKAHEAD_FILL_UNTIL_S = 0.022  # the look-ahead fills no more regions this long after a refresh began
+LOOKAHEAD_WAIT_UNTIL_S = 0.010  # nor waits for the last refresh's job this long after (Lookahead.prefetch)
 
 
 @dataclass
@@ -96,7 +97,8 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
         ahead.forecast(stream, viewer, velocity, planet, lod, since_switch=ahead.since_switch)
         # This frame's share of the chunks and of the region fills up to each switch (spread evenly):
         # the regions fill on this thread while the generator makes the chunks on its own.
-        ahead.prefetch(stream, worker, planet)  # runs on into the next refresh (see Lookahead.prefetch)
+        # The job runs on into the next refresh; a refresh already this long leaves the last one running.
+        ahead.prefetch(stream, worker, planet, t0 + LOOKAHEAD_WAIT_UNTIL_S)
         if not switched:
             stage_regions(planet_obj, stream, t0 + LOOKAHEAD_FILL_UNTIL_S)
     else:

@@ -277,5 +277,16 @@ def test_poll_leaves_the_results_of_jobs_submitted_for_collect():
             results.extend(worker.poll())
             threading.Event().wait(0.01)
         assert {r.job_id for r in results} == {live_job}  # the owned job's three batches stayed behind
+        assert worker.finished(owned)  # it ran before the live job
         meshes = worker.collect(owned)
         assert [m.key for m in meshes] == keys[:20] and worker.last_job_seconds > 0
+
+
+def test_finished_says_when_a_collected_job_is_done():
+    keys = surface_keys(NOISY, 0, 160)  # 20 batches: never done the moment it is queued
+    with ChunkWorker("gpu", GeneratorSettings(batch_chunks=8)) as worker:
+        job = worker.submit(keys, NOISY, collect=True)
+        assert not worker.finished(job)
+        while not worker.finished(job):
+            threading.Event().wait(0.005)
+        assert len(worker.collect(job)) == len(keys)
