@@ -136,6 +136,11 @@ class ChunkWorker:
         with self._lock:
             self._cancelled.add(job_id)
 
+    def discard(self, job_id: int) -> None:
+        """Cancel a job submitted with collect=True that nobody will collect, and drop its results."""
+        self._owned.pop(job_id, None)
+        self.cancel(job_id)
+
     def cancel_all(self) -> None:
         """Drop every queued job (the batch running now still finishes, and its result is dropped)."""
         while True:

@@ -374,6 +374,12 @@ class Lookahead:
             job = worker.submit([k for k, _ in batch], planet, transitions=[m for _, m in batch], collect=True)
             self._job, self._flying = (worker, job, planet), frozenset(batch)
 
+    def abandon(self) -> None:
+        """Drop the prefetch job in flight unseen (the planet's stream is going away)."""
+        if self._job is not None:
+            self._job[0].discard(self._job[1])
+        self._job, self._flying = None, frozenset()
+
     def making(self, keys, masks: dict[ChunkKey, int]) -> bool:
         """Whether the prefetch job in flight makes any of these keys (with these masks)."""
         flying = self._flying

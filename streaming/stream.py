@@ -153,10 +153,14 @@ def existing_stream(uid: str) -> PlanetStream | None:
 
 
 def forget(uid: str) -> None:
-    _streams.pop(uid, None)
+    stream = _streams.pop(uid, None)
+    if stream is not None:
+        stream.lookahead.abandon()  # its job's meshes would wait in the worker for ever
 
 
 def forget_all() -> None:
+    for stream in _streams.values():
+        stream.lookahead.abandon()
     _streams.clear()
 
 

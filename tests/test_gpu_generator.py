@@ -280,6 +280,11 @@ def test_poll_leaves_the_results_of_jobs_submitted_for_collect():
         assert worker.finished(owned)  # it ran before the live job
         meshes = worker.collect(owned)
         assert [m.key for m in meshes] == keys[:20] and worker.last_job_seconds > 0
+        dropped = worker.submit(keys[:20], NOISY, collect=True)  # nobody will collect it
+        worker.discard(dropped)
+        assert len(worker.generate(keys[:3], NOISY)) == 3  # reads past whatever it left
+        worker.poll()
+        assert dropped not in worker._owned and not worker._held and dropped not in worker._cancelled
 
 
 def test_finished_says_when_a_collected_job_is_done():

@@ -116,7 +116,7 @@ def test_staged_meshes_go_with_the_planet(scene, installed, bpy_session, how):
     staged_prop = ext(installed, "streaming.region_objects").STAGED_PROP
     obj, stream, _, _ = fly(bpy, installed, lookahead=True, frames=10)
     fly_on_until_staged(bpy, installed, obj, stream, 11)
-    assert [m for m in bpy.data.meshes if m.get(staged_prop)]
+    assert [m for m in bpy.data.meshes if m.get(staged_prop)] and stream.lookahead._job is not None
     if how == "clear":
         bpy.context.view_layer.objects.active = obj
         assert bpy.ops.planet.clear() == {"FINISHED"}
@@ -124,6 +124,9 @@ def test_staged_meshes_go_with_the_planet(scene, installed, bpy_session, how):
         bpy.data.objects.remove(obj)
         bpy.context.view_layer.update()
     assert not [m for m in bpy.data.meshes if m.get(staged_prop)] and not orphan_meshes(bpy)
+    worker = ext(installed, "gpu.api").shared_worker()
+    worker.poll()
+    assert not worker._owned  # the look-ahead job in flight went with the planet's stream
 
 
 def test_a_camera_that_stops_drops_what_was_staged(scene, installed, bpy_session):
