@@ -41,6 +41,26 @@ def camera_at(cam, frame: int) -> None:
     cam.rotation_euler = (-Vector(cam.location)).to_track_quat("-Z", "Y").to_euler()
 
 
+def orbit_scene(voxel: float, rings: int, max_levels: int, transition_cells: bool = True):
+    """A new empty scene with the report's planet (not generated yet) and its camera at frame 0."""
+    import bpy
+
+    bpy.ops.wm.read_homefile(use_empty=True)
+    scene = bpy.context.scene
+    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    bpy.ops.planet.add(radius=RADIUS, generate=False)
+    obj = bpy.context.active_object
+    p = obj.planet
+    p.voxel_size, p.seed, p.octaves, p.frequency = voxel, 1234, 7, 1 / 4000
+    p.amplitude, p.min_height, p.rings, p.max_levels = 1500.0, 0.2, rings, max_levels
+    p.transition_cells = transition_cells
+    camera_at(cam, 0)
+    bpy.context.view_layer.update()
+    return obj, cam
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=ORBIT_FRAMES, help="frames of the orbit to run")
@@ -75,19 +95,8 @@ def main() -> None:
             if name not in args.lods:
                 continue
             rings = rings or default_rings
-            bpy.ops.wm.read_homefile(use_empty=True)
-            scene = bpy.context.scene
-            cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-            scene.collection.objects.link(cam)
-            scene.camera = cam
-            bpy.ops.planet.add(radius=RADIUS, generate=False)
-            obj = bpy.context.active_object
-            p = obj.planet
-            p.voxel_size, p.seed, p.octaves, p.frequency = voxel, 1234, 7, 1 / 4000
-            p.amplitude, p.min_height, p.rings, p.max_levels = 1500.0, 0.2, rings, max_levels
-            p.transition_cells = not args.no_transition_cells
-            camera_at(cam, 0)
-            bpy.context.view_layer.update()
+            obj, cam = orbit_scene(voxel, rings, max_levels, not args.no_transition_cells)
+            scene, p = bpy.context.scene, obj.planet
             t0 = time.perf_counter()
             refresh.refresh_planet(obj, scene)
             initial_ms = (time.perf_counter() - t0) * 1e3
