@@ -75,7 +75,6 @@ class ChunkWorker:
         self.fallback_reason: str | None = None
         self.start_error: str | None = None
         self.last_stats = None
-        self.last_job_seconds = 0.0  # generator time of the job collect() returned last (batches summed)
 
     # -- lifecycle -------------------------------------------------------------------------------
     def start(self, timeout: float = 60.0) -> ChunkWorker:
@@ -185,7 +184,8 @@ class ChunkWorker:
         return self.collect(self.submit(keys, planet, transitions=transitions), timeout)
 
     def finished(self, job_id: int) -> bool:
-        """Whether a job submitted with collect=True has finished (collect() then returns at once)."""
+        """Whether a job submitted with collect=True has finished (collect() then returns at once);
+        True too for a job this worker does not hold for collect()."""
         parts = self._owned.get(job_id)
         while parts is not None and not (parts and parts[-1].done):
             try:
@@ -221,7 +221,6 @@ class ChunkWorker:
             if result.error:
                 raise RuntimeError(result.error)
             meshes.extend(result.meshes)
-        self.last_job_seconds = sum(result.seconds for result in parts)
         return meshes
 
     # -- the thread ------------------------------------------------------------------------------

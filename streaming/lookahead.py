@@ -107,8 +107,8 @@ class Lookahead:
         self._blocked_for: dict = {}  # plan number -> the state those were found in
         self._by_region_of: dict = {}  # id(plan) -> (plan, its keys by region)
         self._quota = 0  # chunks this frame must still make (plan_frame)
-        # The prefetch job in flight: (worker, job id, its (key, mask) items, planet settings). It runs
-        # on while the frame ends and the next one plans (see prefetch).
+        # The prefetch job in flight: (worker, job id, planet settings), and its (key, mask) items. It
+        # runs on while the frame ends and the next one plans (see prefetch).
         self._job = None
         self._flying: frozenset = frozenset()
 

@@ -279,7 +279,7 @@ def test_poll_leaves_the_results_of_jobs_submitted_for_collect():
         assert {r.job_id for r in results} == {live_job}  # the owned job's three batches stayed behind
         assert worker.finished(owned)  # it ran before the live job
         meshes = worker.collect(owned)
-        assert [m.key for m in meshes] == keys[:20] and worker.last_job_seconds > 0
+        assert [m.key for m in meshes] == keys[:20]
         dropped = worker.submit(keys[:20], NOISY, collect=True)  # nobody will collect it
         worker.discard(dropped)
         assert len(worker.generate(keys[:3], NOISY)) == 3  # reads past whatever it left
