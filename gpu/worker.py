@@ -192,11 +192,15 @@ class ChunkWorker:
                 result = self._results.get_nowait()
             except queue.Empty:
                 return False
-            if result.job_id in self._owned:
-                self._owned[result.job_id].append(result)
-            else:
-                self._held.append(result)  # another job's (a live planet's): poll() hands it on
+            self._set_aside(result)
         return True
+
+    def _set_aside(self, result: BatchResult) -> None:
+        """Keep a result read while looking for another job's: for its collect(), or for poll()."""
+        if result.job_id in self._owned:
+            self._owned[result.job_id].append(result)
+        else:
+            self._held.append(result)  # another job's (a live planet's): poll() hands it on
 
     def collect(self, job_id: int, timeout: float = 600.0) -> list[ChunkMesh]:
         """Wait for all the meshes of a submitted job (the caller may work meanwhile: the generator
@@ -210,10 +214,8 @@ class ChunkWorker:
                 raise TimeoutError("chunk generation timed out") from None
             if result.job_id == job_id:
                 parts.append(result)
-            elif result.job_id in self._owned:
-                self._owned[result.job_id].append(result)  # another collect()'s
             else:
-                self._held.append(result)  # another job's (a live planet's): poll() hands it on
+                self._set_aside(result)
         with self._lock:
             self._cancelled.discard(job_id)
         meshes: list[ChunkMesh] = []

@@ -36,7 +36,7 @@ class PlanetStream:
     triangles: int = 0  # total over shown chunks, kept up to date
     pieces: dict = field(default_factory=dict)  # ChunkKey -> RegionPiece of the shown mesh, made on first write
     lookahead: Lookahead = field(default_factory=Lookahead)  # chunks generated for the plans ahead
-    staged: dict = field(default_factory=dict)  # RegionKey -> (mesh name, the meshes it holds): filled ahead
+    staged: dict = field(default_factory=dict)  # (RegionKey, id(plan)) -> (mesh name, meshes, plan): filled ahead
     swapped: int = 0  # region writes that swapped in a staged mesh, for tests and benchmarks
     objects: int | None = None  # region objects in the scene after the last write (refresh reports it)
     changes: int = 0  # counts changes of `chunks`: what was derived from them stands while it stands
