@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 from ..gpu.api import shared_worker
 from ..lod import plan as pure_plan
+from . import heap
 from .scene_writer import stage_regions, write_regions
 from .stream import stream_for
 from .viewer import viewer_position
@@ -87,6 +88,8 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
         if progress:
             progress(min(start + BATCH_FOR_PROGRESS, len(todo)) / max(len(todo), 1))
     touched |= stream.drop_ready()
+    if todo and time.perf_counter() - t1 >= heap.SETTLE_AFTER_S:
+        heap.settle()  # a long build: the garbage collector's full pass now, not in a later frame
     t2 = time.perf_counter()
     if touched or stream.rewrite_all or stream.objects is None:
         write_regions(planet_obj, stream, touched)  # counts the region objects (stream.objects)
