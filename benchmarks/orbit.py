@@ -16,6 +16,7 @@ Writes out/orbit/orbit.json and out/orbit/orbit.png; last line: JSON with "rows"
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import math
 import statistics
@@ -39,6 +40,18 @@ def camera_at(cam, frame: int) -> None:
     r = RADIUS + ALTITUDE
     cam.location = (r * math.cos(angle), r * math.sin(angle), 0.0)
     cam.rotation_euler = (-Vector(cam.location)).to_track_quat("-Z", "Y").to_euler()
+
+
+pauses: list[tuple[int, float]] = []  # (generation, ms) of each cycle-collector pass while timing frames
+_pass_started = [0.0]
+
+
+def time_collections(phase: str, info: dict) -> None:
+    """gc.callbacks hook: record how long each collection pass stops the frame loop."""
+    if phase == "start":
+        _pass_started[0] = time.perf_counter()
+    else:
+        pauses.append((info["generation"], (time.perf_counter() - _pass_started[0]) * 1e3))
 
 
 def orbit_scene(voxel: float, rings: int, max_levels: int, transition_cells: bool = True):
@@ -102,6 +115,8 @@ def main() -> None:
             initial_ms = (time.perf_counter() - t0) * 1e3
 
             frame_ms, chunks, tris, objects, built, prefetched, held = [], [], [], [], 0, 0, 0
+            pauses.clear()
+            gc.callbacks.append(time_collections)
             for frame in range(1, args.frames + 1):
                 camera_at(cam, frame)
                 bpy.context.view_layer.update()
@@ -114,6 +129,8 @@ def main() -> None:
                 built += report.built
                 prefetched += report.prefetched
                 held += report.held
+            gc.callbacks.remove(time_collections)
+            full_ms = [ms for generation, ms in pauses if generation == 2]
 
             tick_ms, latency_ms = [], []
             p.live = True
@@ -136,6 +153,12 @@ def main() -> None:
             row = {
                 "voxel_size": voxel, "lod": name, "rings": rings, "max_levels": max_levels,
                 "avg_ms": avg, "max_ms": max(frame_ms), "min_ms": min(frame_ms),
+                "p99_ms": sorted(frame_ms)[int(0.99 * (len(frame_ms) - 1))],
+                "frames_over_33ms": sum(ms > 33.0 for ms in frame_ms),
+                # Python's cycle collector during the frames: full passes (and the longest), and the
+                # longest pass of any generation (streaming/heap.py keeps full passes short)
+                "gc_full_passes": len(full_ms), "gc_full_max_ms": max(full_ms, default=0.0),
+                "gc_max_ms": max((ms for _, ms in pauses), default=0.0),
                 "avg_fps": 1000 / avg if avg else float("inf"),
                 "min_fps": 1000 / max(frame_ms) if max(frame_ms) else float("inf"),
                 "max_fps": 1000 / min(frame_ms) if min(frame_ms) else float("inf"),
@@ -151,7 +174,9 @@ def main() -> None:
             rows.append(row)
             traces[f"{voxel:g}/{name}"] = frame_ms
             print(f"voxel {voxel:>5g}  LOD {name:<8}  avg {avg:7.2f} ms  max {row['max_ms']:7.1f} ms  "
-                  f"min fps {row['min_fps']:7.1f}  avg fps {row['avg_fps']:7.1f}  tick {row['live_tick_avg_ms']:5.2f}"
+                  f"min fps {row['min_fps']:7.1f}  avg fps {row['avg_fps']:7.1f}  "
+                  f"{row['frames_over_33ms']:3d} over 33 ms  gc {row['gc_max_ms']:4.1f} ms  "
+                  f"tick {row['live_tick_avg_ms']:5.2f}"
                   f"/{row['live_tick_max_ms']:5.1f} ms  latency {row['live_latency_avg_ms']:6.1f} ms  "
                   f"{row['chunks_avg']:7.0f} chunks {row['triangles_avg']:9.0f} tris {row['objects_max']:4d} obj  "
                   f"{prefetched}/{built} built ahead, {held} frames held",
@@ -165,12 +190,13 @@ def main() -> None:
 
 
 def print_table(rows, device) -> None:
-    print(f"\n| voxel | LOD | min fps | avg fps | max fps | avg ms | max ms | live tick avg / max ms | "
-          f"live latency avg / max ms | chunks | triangles |   ({device})")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print(f"\n| voxel | LOD | min fps | avg fps | max fps | avg ms | max ms | frames > 33 ms | "
+          f"live tick avg / max ms | live latency avg / max ms | chunks | triangles |   ({device})")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['voxel_size']:g} | {r['lod']} | {r['min_fps']:.1f} | {r['avg_fps']:.1f} | {r['max_fps']:.0f} | "
-              f"{r['avg_ms']:.2f} | {r['max_ms']:.1f} | {r['live_tick_avg_ms']:.2f} / {r['live_tick_max_ms']:.1f} | "
+              f"{r['avg_ms']:.2f} | {r['max_ms']:.1f} | {r['frames_over_33ms']} | "
+              f"{r['live_tick_avg_ms']:.2f} / {r['live_tick_max_ms']:.1f} | "
               f"{r['live_latency_avg_ms']:.0f} / {r['live_latency_max_ms']:.0f} | {r['chunks_avg']:.0f} | "
               f"{r['triangles_avg']:,.0f} |")
 
