@@ -7,8 +7,8 @@ animation, about once an orbit of the orbit test (benchmarks/orbit.py). So after
 that pass ourselves, where it is lost in the build's seconds, and freeze what survives (gc.freeze, which
 Python's documentation gives "to speed up collection"): later full passes scan only what was made since,
 5-7 ms at the orbit test's sizes. Each settle unfreezes first, so garbage cycles among objects frozen by
-the last one are still freed, one build later. Objects freed by reference counting (all of ours) are
-freed as soon as they go, frozen or not.
+the last one are still freed, by the next long build a minute or more later. Objects freed by
+reference counting (all of ours) are freed as soon as they go, frozen or not.
 """
 
 from __future__ import annotations
@@ -17,6 +17,19 @@ import gc
 import time
 
 SETTLE_AFTER_S = 0.5  # a refresh that generated this long settles the heap (settle costs 30-80 ms)
+# ...unless one settled this recently: the freeze keeps full passes short for long after, and at small
+# voxel sizes whole frames build for half a second (15 in the orbit test's voxel 8 row, 63 ms each).
+SETTLE_EVERY_S = 60.0
+_last_settle = None  # perf_counter time of the last settle
+
+
+def after_build(build_s: float) -> bool:
+    """Settle after a build that took build_s seconds when it was long and no settle came within
+    SETTLE_EVERY_S; returns whether it settled."""
+    now = time.perf_counter()
+    if build_s < SETTLE_AFTER_S or (_last_settle is not None and now - _last_settle < SETTLE_EVERY_S):
+        return False
+    return settle() > 0.0
 
 
 def settle() -> float:
@@ -24,8 +37,10 @@ def settle() -> float:
     collector is disabled: whoever disabled it chose when to collect)."""
     if not gc.isenabled():
         return 0.0
+    global _last_settle
     t0 = time.perf_counter()
     gc.unfreeze()
     gc.collect()
     gc.freeze()
-    return time.perf_counter() - t0
+    _last_settle = time.perf_counter()
+    return _last_settle - t0

@@ -88,8 +88,8 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
         if progress:
             progress(min(start + BATCH_FOR_PROGRESS, len(todo)) / max(len(todo), 1))
     touched |= stream.drop_ready()
-    if todo and time.perf_counter() - t1 >= heap.SETTLE_AFTER_S:
-        heap.settle()  # a long build: the garbage collector's full pass now, not in a later frame
+    if todo:
+        heap.after_build(time.perf_counter() - t1)  # a long one: the cycle collector's full pass now
     t2 = time.perf_counter()
     if touched or stream.rewrite_all or stream.objects is None:
         write_regions(planet_obj, stream, touched)  # counts the region objects (stream.objects)

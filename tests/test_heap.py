@@ -47,7 +47,7 @@ def test_settle_leaves_a_disabled_collector_alone(installed, unfrozen):
     assert heap.settle() == 0.0 and gc.get_freeze_count() == 0 and not gc.isenabled()
 
 
-def test_a_long_build_settles_the_heap_and_a_frame_does_not(scene, installed, bpy_session, unfrozen,
+def test_a_long_build_settles_the_heap_at_most_once_a_minute(scene, installed, bpy_session, unfrozen,
                                                             monkeypatch):
     bpy = bpy_session
     refresh, heap = ext(installed, "streaming.refresh"), ext(installed, "streaming.heap")
@@ -55,13 +55,19 @@ def test_a_long_build_settles_the_heap_and_a_frame_does_not(scene, installed, bp
     settle = heap.settle
     monkeypatch.setattr(heap, "settle", lambda: settles.append(settle()) or settles[-1])
     monkeypatch.setattr(heap, "SETTLE_AFTER_S", 0.0)  # every build counts as long here
+    monkeypatch.setattr(heap, "_last_settle", None)
     obj = make_planet(bpy)
     cam = make_camera(bpy, (0, 0, 330))
-    report = refresh.refresh_planet(obj, bpy.context.scene)
-    assert report.built > 0 and len(settles) == 1 and gc.get_freeze_count() > 0
-    refresh.refresh_planet(obj, bpy.context.scene)  # nothing moved: no build, no settle
-    assert len(settles) == 1
+
+    def build_at(location) -> int:
+        cam.location = location
+        bpy.context.view_layer.update()
+        return refresh.refresh_planet(obj, bpy.context.scene).built
+
+    assert build_at((0, 0, 330)) > 0 and len(settles) == 1 and gc.get_freeze_count() > 0
+    assert build_at((0, 0, 330)) == 0 and len(settles) == 1  # nothing moved: no build, no settle
+    assert build_at((0, 330, 0)) > 0 and len(settles) == 1  # a long build, but one settled just now
+    monkeypatch.setattr(heap, "SETTLE_EVERY_S", 0.0)
+    assert build_at((330, 0, 0)) > 0 and len(settles) == 2
     monkeypatch.setattr(heap, "SETTLE_AFTER_S", 60.0)
-    cam.location = (0.0, 330.0, 0.0)  # the other side of the planet
-    bpy.context.view_layer.update()
-    assert refresh.refresh_planet(obj, bpy.context.scene).built > 0 and len(settles) == 1  # a short one
+    assert build_at((0, 0, -330)) > 0 and len(settles) == 2  # a short build
