@@ -23,7 +23,7 @@ from ..core.chunks import ChunkKey
 from ..core.regions import RegionKey, region_of
 from ..core.settings import CHUNK_CELLS, LodSettings, PlanetSettings
 from ..gpu.mesh import ChunkMesh
-from ..lod import nearest_first, snap_step, transition_masks
+from ..lod import nearest_first, snap_centre, snap_step, transition_masks
 
 HORIZON_STEPS = 48  # viewer steps (frames) forecast ahead
 MAX_PLANS = 2  # future plans prefetched at once
@@ -37,6 +37,13 @@ MAX_STAGED = 6  # regions one frame fills at most, for the same reason
 # MAX_HOLD_FRAMES frames: work the per-frame caps left over then lands in later frames, not in one.
 GRACE_CHUNKS = 1.0
 MAX_HOLD_FRAMES = 8
+# Two switches this close (crossings of two axes' margins, where a camera moves diagonally to the
+# grid) become one: the look-ahead prepares the later plan alone and the first switch is held until
+# the second comes, while the viewer stays less than MERGE_GRACE_CHUNKS past the margin. Holding the
+# first for its own work could otherwise run into the second's crossing, and the planner would then
+# jump to a plan nothing was staged for (measured: 37-49 region fills, 108-180 ms, in one frame).
+MERGE_FRAMES = MAX_HOLD_FRAMES
+MERGE_GRACE_CHUNKS = 2.0
 
 
 class PrefetchStore:
@@ -100,6 +107,9 @@ class Lookahead:
         self.since_switch = 1  # frames since the shown plan last switched (refresh keeps count); the first
         # forecast, like the frame after a switch, makes only the next plan's lists
         self.held = 0  # frames the current switch has been held back (hold)
+        self.merged: frozenset[ChunkKey] | None = None  # the plan merged into the next forecast one
+        self.merge_target: frozenset[ChunkKey] | None = None  # and that one, until the plan switches
+        self.merges = 0  # switches merged into the next, for tests and benchmarks
         self.holds = 0  # frames held in all, for tests and benchmarks
         self.unstaged = 0  # regions the next switch still needs filled (stage_regions)
         self._lists: dict = {}  # id(plan) -> (plan, all (key, mask) it needs, state made for): plan_frame
@@ -147,17 +157,46 @@ class Lookahead:
         self._viewers = [tuple(p + k * v + 0.5 * k * (k + 1) * a for p, v, a in zip(viewer, velocity, turn))
                          for k in range(1, HORIZON_STEPS + 1)]
         limit = 1 if since_switch < 2 else MAX_PLANS
-        self.switches = stream.planner.forecast(self._viewers, planet, lod, limit=limit)
+        switches = stream.planner.forecast(self._viewers, planet, lod, limit=limit + 1)
+        merged = self._merge_close(switches, stream.planner.centre, planet, lod)
+        if merged is not None and merged is not self.merged:
+            self.merges += 1
+        if merged is not None:
+            self.merge_target = switches[0][1]
+        elif since_switch == 0:
+            self.merge_target = None
+        self.merged = merged
+        self.switches = switches[:limit]
         self.plan_frame(stream, planet, lod, settle=since_switch == 0, whole=limit == MAX_PLANS)
+
+    def _merge_close(self, switches: list, centre, planet: PlanetSettings, lod: LodSettings):
+        """Merge each forecast switch into the next where that comes within MERGE_FRAMES and the
+        viewer will then still be within MERGE_GRACE_CHUNKS of the margin around the centre before
+        the first (so hold can keep the plan through the first); in place. Returns the plan merged
+        away from the next switch, or None."""
+        edge = CHUNK_CELLS * planet.voxel_size
+        limit = snap_step(lod.rings) / 2 + lod.hysteresis + MERGE_GRACE_CHUNKS
+        merged_first, k = None, 0
+        while k + 1 < len(switches):
+            (index, plan), (later, _) = switches[k], switches[k + 1]
+            viewer = self._viewers[later - 1]
+            if later - index <= MERGE_FRAMES and all(abs(v / edge - c) < limit for v, c in zip(viewer, centre)):
+                if k == 0:
+                    merged_first = plan
+                del switches[k]  # the later plan, reached from the same centre
+                continue
+            centre = snap_centre(self._viewers[index - 1], planet, lod.rings)  # the plan switched to
+            k += 1
+        return merged_first
 
     def plan_frame(self, stream, planet: PlanetSettings, lod: LodSettings, settle: bool = False,
                    whole: bool = True) -> None:
         """This frame's work lists: for each forecast plan, the (key, mask) it needs that neither the
-        screen nor the store has (the first plan's nearest chunks first), and the quota: how many of
-        them this frame must make for each plan to be ready by its switch, spread evenly over the
-        frames left. Drops from the store what no forecast plan needs (only when `whole`: forecast as
-        far as it goes). Each plan's list is made once while the shown chunks stand (see forecast for
-        settle)."""
+        screen nor the store has (the first plan's first; region by region, the nearest region first),
+        and the quota: how many of them this frame must make for each plan to be ready by its switch,
+        spread evenly over the frames left. Drops from the store what no forecast plan needs (only
+        when `whole`: forecast as far as it goes). Each plan's list is made once while the shown
+        chunks stand (see forecast for settle)."""
         state = (id(stream.plan), stream.changes, lod.transition_cells)
         lists, remade = [], False
         for index, plan in self.switches:
@@ -168,7 +207,7 @@ class Lookahead:
                     continue
                 masks = self.masks_for(plan, lod.transition_cells)
                 keys = nearest_first(plan - stream.plan, self._viewers[index - 1], planet)
-                keys += self._changed(stream, plan, masks)
+                keys = region_by_region(keys + self._changed(stream, plan, masks))
                 entry = self._lists[id(plan)] = (plan, [(k, masks[k]) for k in keys], state)
                 remade = True
             lists.append(entry[1])
@@ -206,21 +245,34 @@ class Lookahead:
     def hold(self, stream, viewer: Sequence[float], planet: PlanetSettings, lod: LodSettings, worker) -> bool:
         """Whether this frame keeps the plan shown although the planner would switch: only while the
         plan it would switch to is the one the look-ahead prepares and is not ready (with the last
-        frame's job taken in), the viewer is less than GRACE_CHUNKS past the planner's margin, and for
-        at most MAX_HOLD_FRAMES frames. The viewer stays deep inside the level-0 cube, and the switch
-        frame then only swaps meshes in."""
+        frame's job taken in), the viewer is less than GRACE_CHUNKS past the planner's margin, the
+        next frame's viewer (extrapolated) would not jump past that plan, and for at most
+        MAX_HOLD_FRAMES frames; or while the plan it would switch to was merged into the next forecast
+        one (_merge_close), within MERGE_GRACE_CHUNKS. The viewer stays deep inside the level-0 cube,
+        and the switch frame then only swaps meshes in."""
         planner = stream.planner
         held, self.held = self.held, 0
         if not self.switches or held >= MAX_HOLD_FRAMES:
             return False
         now = planner.forecast([viewer], planet, lod, limit=1)
-        if not now or now[0][1] is not self.switches[0][1]:
+        if not now:
             return False
-        self.gather(worker)  # it may hold what the switch waits for
-        if self.ready(stream):
-            return False
-        limit = snap_step(lod.rings) / 2 + lod.hysteresis + GRACE_CHUNKS
         edge = CHUNK_CELLS * planet.voxel_size
+        if now[0][1] is self.merged and self.merged is not None:
+            grace = MERGE_GRACE_CHUNKS  # a switch merged into the next one: keep the plan until that
+        elif now[0][1] is self.switches[0][1]:
+            self.gather(worker)  # it may hold what the switch waits for
+            if self.ready(stream):
+                return False
+            if self.last_viewer is not None:
+                ahead = [2 * float(v) - w for v, w in zip(viewer, self.last_viewer)]
+                if snap_centre(ahead, planet, lod.rings) != snap_centre(viewer, planet, lod.rings):
+                    return False  # held on, the next frame would jump past this plan to one not staged
+            # The viewer went on past the first margin of a merged pair: the same grace for its work.
+            grace = MERGE_GRACE_CHUNKS if now[0][1] is self.merge_target else GRACE_CHUNKS
+        else:
+            return False
+        limit = snap_step(lod.rings) / 2 + lod.hysteresis + grace
         if any(abs(float(v) / edge - c) >= limit for v, c in zip(viewer, planner.centre)):
             return False
         self.held, self.holds = held + 1, self.holds + 1
@@ -396,6 +448,19 @@ class Lookahead:
             meshes = worker.collect(job)
             if planet == self.store.settings:
                 self.store.put(meshes)
+
+
+def region_by_region(keys: Sequence[ChunkKey]) -> list[ChunkKey]:
+    """The keys grouped by region, regions in the order of their first key, keys in order within each.
+
+    Made in this order, the chunks complete one region after another, and stage_regions fills each
+    region as soon as it is complete, a few every frame. Made nearest first across regions, nearly every
+    region waited for its last chunk until the last frames before the switch, and the big switches
+    (70-80 regions) found a third of them unfilled."""
+    groups: dict[RegionKey, list[ChunkKey]] = {}
+    for key in keys:
+        groups.setdefault(region_of(key), []).append(key)
+    return [key for group in groups.values() for key in group]
 
 
 def _changed_between(before, masks_before, plan, masks) -> list[RegionKey]:

@@ -53,7 +53,7 @@ def region_digests(bpy, obj) -> dict:
     return out
 
 
-def fly(bpy, installed, lookahead: bool, frames: int = 14):
+def fly(bpy, installed, lookahead: bool, frames: int = 14, step=(30.0, 0.0)):
     refresh = ext(installed, "streaming.refresh")
     stream_mod = ext(installed, "streaming.stream")
     bpy.ops.wm.read_homefile(use_empty=True)
@@ -63,7 +63,7 @@ def fly(bpy, installed, lookahead: bool, frames: int = 14):
     refresh.refresh_planet(obj, scene, lookahead=lookahead)
     shown, prefetched = [], 0
     for frame in range(1, frames + 1):
-        cam.location = (30.0 * frame, 0.0, 330.0)
+        cam.location = (step[0] * frame, step[1] * frame, 330.0)
         bpy.context.view_layer.update()
         report = refresh.refresh_planet(obj, scene, lookahead=lookahead)
         prefetched += report.prefetched
@@ -108,6 +108,31 @@ def test_a_moving_camera_gets_the_same_geometry_served_ahead(scene, installed, b
     assert not [m for m in bpy.data.meshes if m.get(staged_prop)] and not stream.staged  # never saved
     bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "ahead.blend"))
     assert not [m for m in bpy.data.meshes if m.get(staged_prop)] and not orphan_meshes(bpy)
+
+
+def test_switches_close_together_become_one(scene, installed, bpy_session):
+    """A camera flying diagonally to the grid crosses the x and y margins a frame or two apart: the
+    look-ahead prepares the later plan and holds the first switch until it, so the intermediate plan
+    is never built or shown, and what is shown is what the plain run shows at that plan."""
+    bpy = bpy_session
+    _, _, plain, _ = fly(bpy, installed, lookahead=False, frames=20, step=(30.0, 26.0))
+    obj, stream, ahead, prefetched = fly(bpy, installed, lookahead=True, frames=20, step=(30.0, 26.0))
+
+    def distinct(frames):
+        out = [frames[0]]
+        for f in frames[1:]:
+            if f != out[-1]:
+                out.append(f)
+        return out
+
+    plain_states, ahead_states = distinct(plain), distinct(ahead)
+    assert stream.lookahead.merges >= 1 and prefetched > 0
+    assert all(state in plain_states for state in ahead_states)  # only what the plain run shows
+    positions = [plain_states.index(state) for state in ahead_states]
+    assert positions == sorted(positions) and positions[0] == 0  # in the same order
+    skipped = set(range(positions[-1] + 1)) - set(positions)
+    assert skipped  # an intermediate plan merged away: never shown
+    assert not orphan_meshes(bpy)
 
 
 @pytest.mark.parametrize("how", ["clear", "delete"])
