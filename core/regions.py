@@ -12,7 +12,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .attributes import surface_height_slope
-from .chunks import ChunkKey
+from .chunks import ChunkKey, key_array
 from .settings import CHUNK_CELLS, PlanetSettings
 
 REGION_SHIFT = 2
@@ -81,7 +81,7 @@ def region_pieces(meshes, planet: PlanetSettings) -> list[RegionPiece]:
     if not meshes:
         return []
     counts = np.array([m.vertex_count for m in meshes])
-    keys = np.array([m.key for m in meshes], dtype=np.int64)  # (level, x, y, z), exact in the planet's range
+    keys = key_array([m.key for m in meshes])  # (level, x, y, z), exact in the planet's range
     size = (np.int64(CHUNK_CELLS) << keys[:, :1])  # voxels per chunk edge
     # A chunk's offset in its region is small and exact; the region origin (as RegionKey.origin) carries
     # the magnitude.

@@ -12,7 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..core.chunks import ChunkKey
+from ..core.chunks import ChunkKey, key_array
 from ..core.settings import CHUNK_CELLS, PlanetSettings
 
 
@@ -29,7 +29,7 @@ def nearest_first(keys: Iterable[ChunkKey], viewer: Sequence[float], planet: Pla
     keys = list(keys)
     if len(keys) < 2:
         return tuple(keys)
-    arr = np.array(keys, dtype=np.int64)
+    arr = key_array(keys)
     size = (np.int64(CHUNK_CELLS) << arr[:, 0]).astype(np.float64)
     lo = arr[:, 1:].astype(np.float64) * size[:, None]
     u = np.array([float(v) for v in viewer], dtype=np.float64) / planet.voxel_size

@@ -33,17 +33,18 @@ MAX_QUOTA = 40  # chunks one frame must make at most, however close a forecast s
 # a switch that is not ready waits a few frames instead, see hold)
 MAX_STAGED = 6  # regions one frame fills at most, for the same reason
 # A switch may wait for its chunks and regions while the viewer is less than this many level-0 chunks
-# past the planner's margin (it stays rings - 3.25 chunks inside level 0 at the defaults), for at most
-# MAX_HOLD_FRAMES frames: work the per-frame caps left over then lands in later frames, not in one.
-GRACE_CHUNKS = 1.0
+# past the planner's margin, for at most MAX_HOLD_FRAMES frames: work the per-frame caps left over then
+# lands in later frames, not in one. The viewer stays rings - 4.25 chunks inside level 0 at the
+# defaults (3.75 at 8 rings): 1 chunk of grace left a third of the orbit test's switches (at voxel 128)
+# with region meshes to fill, 2 none.
+GRACE_CHUNKS = 2.0
 MAX_HOLD_FRAMES = 8
 # Two switches this close (crossings of two axes' margins, where a camera moves diagonally to the
-# grid) become one: the look-ahead prepares the later plan alone and the first switch is held until
-# the second comes, while the viewer stays less than MERGE_GRACE_CHUNKS past the margin. Holding the
-# first for its own work could otherwise run into the second's crossing, and the planner would then
-# jump to a plan nothing was staged for (measured: 37-49 region fills, 108-180 ms, in one frame).
+# grid) become one, where the grace allows holding the first until the second: the look-ahead prepares
+# the later plan alone. Holding the first for its own work could otherwise run into the second's
+# crossing, and the planner would then jump to a plan nothing was staged for (measured: 37-49 region
+# fills, 108-180 ms, in one frame).
 MERGE_FRAMES = MAX_HOLD_FRAMES
-MERGE_GRACE_CHUNKS = 2.0
 
 
 class PrefetchStore:
@@ -108,7 +109,6 @@ class Lookahead:
         # forecast, like the frame after a switch, makes only the next plan's lists
         self.held = 0  # frames the current switch has been held back (hold)
         self.merged: frozenset[ChunkKey] | None = None  # the plan merged into the next forecast one
-        self.merge_target: frozenset[ChunkKey] | None = None  # and that one, until the plan switches
         self.merges = 0  # switches merged into the next, for tests and benchmarks
         self.holds = 0  # frames held in all, for tests and benchmarks
         self.unstaged = 0  # regions the next switch still needs filled (stage_regions)
@@ -161,21 +161,17 @@ class Lookahead:
         merged = self._merge_close(switches, stream.planner.centre, planet, lod)
         if merged is not None and merged is not self.merged:
             self.merges += 1
-        if merged is not None:
-            self.merge_target = switches[0][1]
-        elif since_switch == 0:
-            self.merge_target = None
         self.merged = merged
         self.switches = switches[:limit]
         self.plan_frame(stream, planet, lod, settle=since_switch == 0, whole=limit == MAX_PLANS)
 
     def _merge_close(self, switches: list, centre, planet: PlanetSettings, lod: LodSettings):
         """Merge each forecast switch into the next where that comes within MERGE_FRAMES and the
-        viewer will then still be within MERGE_GRACE_CHUNKS of the margin around the centre before
+        viewer will then still be within GRACE_CHUNKS of the margin around the centre before
         the first (so hold can keep the plan through the first); in place. Returns the plan merged
         away from the next switch, or None."""
         edge = CHUNK_CELLS * planet.voxel_size
-        limit = snap_step(lod.rings) / 2 + lod.hysteresis + MERGE_GRACE_CHUNKS
+        limit = snap_step(lod.rings) / 2 + lod.hysteresis + GRACE_CHUNKS
         merged_first, k = None, 0
         while k + 1 < len(switches):
             (index, plan), (later, _) = switches[k], switches[k + 1]
@@ -248,7 +244,7 @@ class Lookahead:
         frame's job taken in), the viewer is less than GRACE_CHUNKS past the planner's margin, the
         next frame's viewer (extrapolated) would not jump past that plan, and for at most
         MAX_HOLD_FRAMES frames; or while the plan it would switch to was merged into the next forecast
-        one (_merge_close), within MERGE_GRACE_CHUNKS. The viewer stays deep inside the level-0 cube,
+        one (_merge_close), within the same grace. The viewer stays deep inside the level-0 cube,
         and the switch frame then only swaps meshes in."""
         planner = stream.planner
         held, self.held = self.held, 0
@@ -259,7 +255,7 @@ class Lookahead:
             return False
         edge = CHUNK_CELLS * planet.voxel_size
         if now[0][1] is self.merged and self.merged is not None:
-            grace = MERGE_GRACE_CHUNKS  # a switch merged into the next one: keep the plan until that
+            pass  # a switch merged into the next one: keep the plan until that comes
         elif now[0][1] is self.switches[0][1]:
             self.gather(worker)  # it may hold what the switch waits for
             if self.ready(stream):
@@ -268,11 +264,9 @@ class Lookahead:
                 ahead = [2 * float(v) - w for v, w in zip(viewer, self.last_viewer)]
                 if snap_centre(ahead, planet, lod.rings) != snap_centre(viewer, planet, lod.rings):
                     return False  # held on, the next frame would jump past this plan to one not staged
-            # The viewer went on past the first margin of a merged pair: the same grace for its work.
-            grace = MERGE_GRACE_CHUNKS if now[0][1] is self.merge_target else GRACE_CHUNKS
         else:
             return False
-        limit = snap_step(lod.rings) / 2 + lod.hysteresis + grace
+        limit = snap_step(lod.rings) / 2 + lod.hysteresis + GRACE_CHUNKS
         if any(abs(float(v) / edge - c) >= limit for v, c in zip(viewer, planner.centre)):
             return False
         self.held, self.holds = held + 1, self.holds + 1
