@@ -15,7 +15,7 @@ from .viewer import viewer_position
 
 BATCH_FOR_PROGRESS = 64
 LOOKAHEAD_FILL_UNTIL_S = 0.022  # the look-ahead fills no more regions this long after a refresh began
-LOOKAHEAD_WAIT_UNTIL_S = 0.010  # nor waits for the last refresh's job this long after (Lookahead.prefetch)
+LOOKAHEAD_WAIT_UNTIL_S = 0.020  # nor waits for the last refresh's job this long after (Lookahead.prefetch)
 
 
 @dataclass
@@ -98,12 +98,15 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
         switched = stream.plan is not shown_before  # this frame already paid for a switch
         ahead.since_switch = 0 if switched else ahead.since_switch + 1
         ahead.forecast(stream, viewer, velocity, planet, lod, since_switch=ahead.since_switch)
-        # This frame's share of the chunks and of the region fills up to each switch (spread evenly):
-        # the regions fill on this thread while the generator makes the chunks on its own.
-        # The job runs on into the next refresh; a refresh already this long leaves the last one running.
-        ahead.prefetch(stream, worker, planet, t0 + LOOKAHEAD_WAIT_UNTIL_S)
+        # This frame's share of the region fills and of the chunks up to each switch (spread evenly).
+        # The regions fill first, from the chunks at hand, while the generator still makes the last
+        # refresh's job: waiting for that job first left the fills no time in the frames where the
+        # jobs run long (the first switch after the camera starts: 38 regions, none filled before its
+        # last frames). Then this frame's job, which runs on into the next refresh; a refresh already
+        # this long leaves the last one running.
         if not switched:
             stage_regions(planet_obj, stream, t0 + LOOKAHEAD_FILL_UNTIL_S)
+        ahead.prefetch(stream, worker, planet, t0 + LOOKAHEAD_WAIT_UNTIL_S)
     else:
         ahead.gather(worker)  # a refresh that does not look ahead leaves no job running behind it
     stream.error = None
