@@ -121,6 +121,7 @@ class Lookahead:
         # runs on while the frame ends and the next one plans (see prefetch).
         self._job = None
         self._flying: frozenset = frozenset()
+        self._flying_next = False  # whether that job makes any chunk the next forecast plan needs
 
     def step(self, viewer: Sequence[float]) -> tuple | None:
         """Record the viewer; returns (its last step, the change of step) for the forecast, or None
@@ -241,11 +242,11 @@ class Lookahead:
     def hold(self, stream, viewer: Sequence[float], planet: PlanetSettings, lod: LodSettings, worker) -> bool:
         """Whether this frame keeps the plan shown although the planner would switch: only while the
         plan it would switch to is the one the look-ahead prepares and is not ready (with the last
-        frame's job taken in), the viewer is less than GRACE_CHUNKS past the planner's margin, the
-        next frame's viewer (extrapolated) would not jump past that plan, and for at most
-        MAX_HOLD_FRAMES frames; or while the plan it would switch to was merged into the next forecast
-        one (_merge_close), within the same grace. The viewer stays deep inside the level-0 cube,
-        and the switch frame then only swaps meshes in."""
+        frame's job taken in where it makes chunks of that plan), the viewer is less than
+        GRACE_CHUNKS past the planner's margin, the next frame's viewer (extrapolated) would not jump
+        past that plan, and for at most MAX_HOLD_FRAMES frames; or while the plan it would switch to
+        was merged into the next forecast one (_merge_close), within the same grace. The viewer stays
+        deep inside the level-0 cube, and the switch frame then only swaps meshes in."""
         planner = stream.planner
         held, self.held = self.held, 0
         if not self.switches or held >= MAX_HOLD_FRAMES:
@@ -257,7 +258,8 @@ class Lookahead:
         if now[0][1] is self.merged and self.merged is not None:
             pass  # a switch merged into the next one: keep the plan until that comes
         elif now[0][1] is self.switches[0][1]:
-            self.gather(worker)  # it may hold what the switch waits for
+            if self._flying_next:
+                self.gather(worker)  # it holds chunks the switch waits for; else it runs on
             if self.ready(stream):
                 return False
             if self.last_viewer is not None:
@@ -274,10 +276,11 @@ class Lookahead:
 
     def ready(self, stream) -> bool:
         """Whether the next forecast plan has every chunk at hand and every region it changes filled
-        (as of this frame's work; chunks still in the prefetch job are not at hand)."""
+        (as of this frame's work; chunks still in the prefetch job are not at hand, but a job making
+        only later plans' chunks does not keep the switch waiting)."""
         empty, stored = self.store.empty, self.store.meshes
         chunks_in = all(item[0] in empty or item in stored for item in (self._orders[0] if self._orders else ()))
-        return chunks_in and not self.unstaged and not self._flying
+        return chunks_in and not self.unstaged and not self._flying_next
 
     def next_regions(self, stream, n: int = 0, skip=()) -> tuple[dict[RegionKey, tuple[ChunkMesh, ...]], int]:
         """For the n-th forecast plan (0: the next, 1: the one after): the regions its switch will
@@ -419,12 +422,13 @@ class Lookahead:
         if batch:
             job = worker.submit([k for k, _ in batch], planet, transitions=[m for _, m in batch], collect=True)
             self._job, self._flying = (worker, job, planet), frozenset(batch)
+            self._flying_next = bool(self._orders) and bool(self._flying.intersection(self._orders[0]))
 
     def abandon(self) -> None:
         """Drop the prefetch job in flight unseen (the planet's stream is going away)."""
         if self._job is not None:
             self._job[0].discard(self._job[1])
-        self._job, self._flying = None, frozenset()
+        self._job, self._flying, self._flying_next = None, frozenset(), False
 
     def making(self, keys, masks: dict[ChunkKey, int]) -> bool:
         """Whether the prefetch job in flight makes any of these keys (with these masks)."""
@@ -437,7 +441,7 @@ class Lookahead:
         if self._job is None:
             return
         submitted_to, job, planet = self._job
-        self._job, self._flying = None, frozenset()
+        self._job, self._flying, self._flying_next = None, frozenset(), False
         if submitted_to is worker:  # else the generator was restarted, and the job is gone with it
             meshes = worker.collect(job)
             if planet == self.store.settings:
