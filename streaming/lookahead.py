@@ -258,8 +258,8 @@ class Lookahead:
         if now[0][1] is self.merged and self.merged is not None:
             pass  # a switch merged into the next one: keep the plan until that comes
         elif now[0][1] is self.switches[0][1]:
-            if self._flying_next:
-                self.gather(worker)  # it holds chunks the switch waits for; else it runs on
+            if self._flying_next and self._job_completes_next():
+                self.gather(worker)  # it holds the last chunks the switch waits for; else it runs on
             if self.ready(stream):
                 return False
             if self.last_viewer is not None:
@@ -273,6 +273,12 @@ class Lookahead:
             return False
         self.held, self.holds = held + 1, self.holds + 1
         return True
+
+    def _job_completes_next(self) -> bool:
+        """Whether the job in flight makes every chunk the next plan still lacks: only then can
+        waiting for it now let the switch through this frame."""
+        has, flying = self.store.has, self._flying
+        return all(item in flying for item in (self._orders[0] if self._orders else ()) if not has(*item))
 
     def ready(self, stream) -> bool:
         """Whether the next forecast plan has every chunk at hand and every region it changes filled
