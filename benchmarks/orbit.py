@@ -215,11 +215,12 @@ def plot(traces, path: Path, device: str) -> None:
         if float(v) == voxel:
             ax.plot(range(1, len(ms) + 1), ms, lw=0.8, label=f"LOD {lod}")
     ax.axhline(1000 / 60, color="k", ls="--", lw=0.8, label="16.7 ms (60 fps)")
+    ax.axhline(33.0, color="k", ls=":", lw=0.8, label="33 ms (worst-frame target)")
     ax.set_yscale("log")
     ax.set_xlabel("frame of the orbit (600 = one orbit)")
     ax.set_ylabel("plan + generate + stream (ms)")
     ax.set_title(f"Orbit test, voxel size {voxel:g}, synchronous refresh every frame ({device})", fontsize=9)
-    ax.legend(fontsize=7, ncol=5, loc="upper center")
+    ax.legend(fontsize=7, ncol=4, loc="upper center")
     fig.tight_layout()
     fig.savefig(path)
 
