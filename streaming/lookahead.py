@@ -252,8 +252,8 @@ class Lookahead:
         if not self.switches or held >= MAX_HOLD_FRAMES:
             return False
         now = planner.forecast([viewer], planet, lod, limit=1)
-        if not now:
-            return False
+        if not now or now[0][1] == planner.plan:
+            return False  # no switch, or one that changes nothing shown (no chunks either side)
         edge = CHUNK_CELLS * planet.voxel_size
         if now[0][1] is self.merged and self.merged is not None:
             pass  # a switch merged into the next one: keep the plan until that comes
