@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from voxel_planets.core.chunks import ChunkKey
+from voxel_planets.core.chunks import ChunkKey, key_array
 from voxel_planets.core.settings import CHUNK_CELLS, LodSettings, NoiseSettings, PlanetSettings
 from voxel_planets.lod import (
     Planner,
@@ -670,3 +670,12 @@ def test_droppable_waits_for_all_finer_replacements():
     # A key present on both sides overlaps itself (a stale copy is never dropped before it is ready).
     assert overlapping({coarse}, {coarse}) == {coarse: frozenset({coarse})}
     assert droppable({coarse}, set(), {coarse}) == frozenset()
+
+
+@SETTINGS
+@given(st.lists(st.tuples(st.integers(0, 30), *[st.integers(-(2**40), 2**40)] * 3), max_size=40))
+def test_key_array_holds_the_keys_exactly(rows):
+    keys = [ChunkKey(*row) for row in rows]
+    arr = key_array(iter(keys))  # any iterable, as a plan's frozenset
+    assert arr.dtype == np.int64 and arr.shape == (len(keys), 4)
+    assert arr.tolist() == [list(k) for k in keys]

@@ -39,6 +39,25 @@ def test_forecast_matches_what_the_planner_switches_to(installed):
     assert planner.forecast(path, planet, culled) == []  # the future frustum is unknown
 
 
+
+def test_chunks_are_made_region_by_region(installed):
+    """The look-ahead's work lists group chunks by region (so regions complete one after another and
+    can be filled while the rest are made): each region's keys together, regions in the order of their
+    first key, keys in their order within a region, nothing lost or added."""
+    la, regions = ext(installed, "streaming.lookahead"), ext(installed, "core.regions")
+    key = ext(installed, "core.chunks").ChunkKey
+    keys = [key(0, 0, 0, 0), key(0, 5, 0, 0), key(1, 1, 1, 0), key(0, 9, 9, 0), key(0, 1, 1, 0),
+            key(0, 6, 2, 0), key(1, 0, 0, 0), key(0, 2, 3, 1)]
+    out = la.region_by_region(keys)
+    assert sorted(out) == sorted(keys)
+    of = [regions.region_of(k) for k in out]
+    order = list(dict.fromkeys(regions.region_of(k) for k in keys))
+    assert list(dict.fromkeys(of)) == order  # regions in the order of their first key
+    assert all(of.index(r) + of.count(r) - 1 == len(of) - 1 - of[::-1].index(r) for r in order)  # contiguous
+    for r in order:
+        assert [k for k in out if regions.region_of(k) == r] == [k for k in keys if regions.region_of(k) == r]
+
+
 def region_digests(bpy, obj) -> dict:
     out = {}
     for o in chunk_objects(bpy, obj):
