@@ -413,11 +413,10 @@ class Lookahead:
         """Submit this frame's quota of the forecast plans' chunks (plan_frame's lists, the next plan's
         first) as one job, after taking in the last frame's (gather). The job runs on while the frame
         ends and the next one plans, forecasts and fills regions: the next prefetch, or a switch that
-        needs its chunks, waits for it. Past `deadline` (a perf_counter
-        time: a switch frame, say) a job not finished yet is left running and this frame submits
-        nothing, rather than wait for it on top of its own work. Only the quota: making more sooner,
-        in frames that had time, cost more on llvmpipe than it saved (small batches, and chunks for
-        plans that did not come)."""
+        needs its chunks, waits for it. Past `deadline` (a perf_counter time: a switch frame, say) a
+        job not finished yet is left running and this frame submits nothing, rather than wait for it
+        on top of its own work. Only the quota: making more sooner, in frames that had time, cost more
+        on llvmpipe than it saved (small batches, and chunks for plans that did not come)."""
         if self._job is not None and deadline is not None and time.perf_counter() > deadline:
             if not worker.finished(self._job[1]):
                 return  # a long frame (a switch): the job runs on, and the next frame takes it in
