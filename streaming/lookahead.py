@@ -172,7 +172,7 @@ class Lookahead:
         the first (so hold can keep the plan through the first); in place. Returns the plan merged
         away from the next switch, or None."""
         edge = CHUNK_CELLS * planet.voxel_size
-        limit = snap_step(lod.rings) / 2 + lod.hysteresis + GRACE_CHUNKS
+        limit = hold_limit(lod)
         merged_first, k = None, 0
         while k + 1 < len(switches):
             (index, plan), (later, _) = switches[k], switches[k + 1]
@@ -268,7 +268,7 @@ class Lookahead:
                     return False  # held on, the next frame would jump past this plan to one not staged
         else:
             return False
-        limit = snap_step(lod.rings) / 2 + lod.hysteresis + GRACE_CHUNKS
+        limit = hold_limit(lod)
         if any(abs(float(v) / edge - c) >= limit for v, c in zip(viewer, planner.centre)):
             return False
         self.held, self.holds = held + 1, self.holds + 1
@@ -451,6 +451,14 @@ class Lookahead:
             meshes = worker.collect(job)
             if planet == self.store.settings:
                 self.store.put(meshes)
+
+
+def hold_limit(lod: LodSettings) -> float:
+    """How far (level-0 chunks, per axis) from the level-0 cube's centre the viewer may go while a
+    switch is held: GRACE_CHUNKS past the planner's margin, but not out of the level-0 cube (at 1-3
+    rings the grace would take it there; the planner's own margin may, at 1 ring)."""
+    margin = snap_step(lod.rings) / 2 + lod.hysteresis
+    return max(margin, min(margin + GRACE_CHUNKS, float(lod.rings)))
 
 
 def region_by_region(keys: Sequence[ChunkKey]) -> list[ChunkKey]:

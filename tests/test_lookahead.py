@@ -40,6 +40,21 @@ def test_forecast_matches_what_the_planner_switches_to(installed):
 
 
 
+
+def test_a_held_switch_keeps_the_viewer_inside_the_finest_level(installed):
+    """A switch may be held while the viewer is up to GRACE_CHUNKS past the planner's margin, but never
+    so long that it leaves the level-0 cube (half-width: rings), unless the planner's own margin does."""
+    la, settings = ext(installed, "streaming.lookahead"), ext(installed, "core.settings")
+    lod = ext(installed, "lod")
+    for rings in range(1, 13):
+        lod_settings = settings.LodSettings(rings=rings)
+        margin = lod.snap_step(rings) / 2 + lod_settings.hysteresis
+        limit = la.hold_limit(lod_settings)
+        assert margin <= limit <= max(margin, rings)
+        assert limit == min(margin + la.GRACE_CHUNKS, rings) or limit == margin
+    assert la.hold_limit(settings.LodSettings(rings=8)) == 2 + 0.25 + la.GRACE_CHUNKS  # 3.75 chunks inside
+
+
 def test_chunks_are_made_region_by_region(installed):
     """The look-ahead's work lists group chunks by region (so regions complete one after another and
     can be filled while the rest are made): each region's keys together, regions in the order of their
