@@ -14,6 +14,7 @@ come back. Every method must run on the thread that created the context (gpu/wor
 
 from __future__ import annotations
 
+import os
 import struct
 import time
 from collections import OrderedDict
@@ -71,6 +72,7 @@ def create_context():
     except ImportError as exc:  # the wheel for this platform is missing
         raise GlUnavailable(f"moderngl not available ({exc})") from exc
     attempts = [{"backend": "egl"}] + ([] if sys.platform.startswith("linux") else [{}])
+    llvmpipe_threads()
     reason = ""
     for options in attempts:
         try:
@@ -79,6 +81,15 @@ def create_context():
             text = str(exc).strip()
             reason = reason or (text.splitlines()[0] if text else type(exc).__name__)
     raise GlUnavailable(f"no OpenGL 4.3 compute ({reason})")
+
+
+def llvmpipe_threads() -> None:
+    """Give Mesa's llvmpipe (the CPU driver, where no GPU is) twice as many threads as cores, unless
+    the user chose (LP_NUM_THREADS, read when the first context is made; other drivers ignore it). Its
+    threads share the cores with Blender's main thread, which fills meshes meanwhile: with one thread a
+    core they lost that race, and a dispatch waited for its slowest thread (README, the orbit test:
+    about 1 ms less a frame on 2 cores)."""
+    os.environ.setdefault("LP_NUM_THREADS", str(min(32, 2 * (os.cpu_count() or 1))))
 
 
 @lru_cache(maxsize=16)

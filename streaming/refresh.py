@@ -14,7 +14,7 @@ from .stream import stream_for
 from .viewer import viewer_position
 
 BATCH_FOR_PROGRESS = 64
-LOOKAHEAD_FILL_UNTIL_S = 0.016  # the look-ahead fills no more regions this long after a refresh began
+LOOKAHEAD_FILL_UNTIL_S = 0.020  # the look-ahead fills no more regions this long after a refresh began
 LOOKAHEAD_WAIT_UNTIL_S = 0.020  # nor waits for the last refresh's job this long after (Lookahead.prefetch)
 
 
