@@ -255,7 +255,7 @@ class Lookahead:
         if not now or now[0][1] == planner.plan:
             return False  # no switch, or one that changes nothing shown (no chunks either side)
         edge = CHUNK_CELLS * planet.voxel_size
-        if now[0][1] is self.merged and self.merged is not None:
+        if now[0][1] is self.merged:
             pass  # a switch merged into the next one: keep the plan until that comes
         elif now[0][1] is self.switches[0][1]:
             if self._flying_next and self._job_completes_next():
@@ -427,7 +427,7 @@ class Lookahead:
         if batch:
             job = worker.submit([k for k, _ in batch], planet, transitions=[m for _, m in batch], collect=True)
             self._job, self._flying = (worker, job, planet), frozenset(batch)
-            self._flying_next = bool(self._orders) and bool(self._flying.intersection(self._orders[0]))
+            self._flying_next = bool(self._orders) and not self._flying.isdisjoint(self._orders[0])
 
     def abandon(self) -> None:
         """Drop the prefetch job in flight unseen (the planet's stream is going away)."""

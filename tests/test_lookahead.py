@@ -39,8 +39,6 @@ def test_forecast_matches_what_the_planner_switches_to(installed):
     assert planner.forecast(path, planet, culled) == []  # the future frustum is unknown
 
 
-
-
 def test_a_held_switch_keeps_the_viewer_inside_the_finest_level(installed):
     """A switch may be held while the viewer is up to GRACE_CHUNKS past the planner's margin, but never
     so long that it leaves the level-0 cube (half-width: rings), unless the planner's own margin does."""
