@@ -99,19 +99,26 @@ def _packed_params(planet: PlanetSettings) -> bytes:
 
 
 def _pack_params(p: NoiseParams) -> bytes:
-    """The Params block of params.glsl, std430."""
+    """The Params uniform block of params.glsl, std140."""
     return (
         struct.pack("<dddd", p.voxel_size, p.radius, p.inner_radius, p.outer_radius)
-        + p.scale_fixed.astype("<i4").tobytes()
-        + p.shift.astype("<i4").tobytes()
-        + p.hi_scale.astype("<f4").tobytes()
-        + p.lo_scale.astype("<f4").tobytes()
-        + p.cycles.astype("<f4").tobytes()
-        + p.seeds.astype("<u4").tobytes()
-        + p.weights.astype("<f4").tobytes()
+        + _std140_array(p.scale_fixed, "<i4")
+        + _std140_array(p.shift, "<i4")
+        + _std140_array(p.hi_scale, "<f4")
+        + _std140_array(p.lo_scale, "<f4")
+        + _std140_array(p.cycles, "<f4")
+        + _std140_array(p.seeds, "<u4")
+        + _std140_array(p.weights, "<f4")
         + struct.pack("<fffii", float(p.fbm_base), float(p.amplitude), float(p.min_height), p.octaves, p.flags)
         + np.array([p.layer[name] for name in LAYER_FIELDS], dtype="<f4").tobytes()
     )
+
+
+def _std140_array(values: np.ndarray, dtype: str) -> bytes:
+    """A scalar array as std140 lays it out in a uniform block: each element in a 16-byte slot."""
+    out = np.zeros((len(values), 4), dtype=dtype)
+    out[:, 0] = values
+    return out.tobytes()
 
 
 def _pack_tables() -> bytes:
@@ -164,7 +171,7 @@ class GlBackend:
                     raise
             self._tables = self.ctx.buffer(_pack_tables())
             self._transition_tables = self.ctx.buffer(_pack_transition_tables())
-            self._params = self.ctx.buffer(reserve=1024)
+            self._params = self.ctx.buffer(reserve=4096)
         self._vertices_per_chunk = vertices_per_chunk
         self._triangles_per_chunk = triangles_per_chunk
         self.native = native_gl.load() if self.ctx.info.get("GL_VENDOR") else None
@@ -313,7 +320,7 @@ class GlBackend:
             raise ValueError("chunk origin outside the int32 lattice the GPU addresses")
         chunks = self._buffer("chunks", n * 16)
         chunks.write(info.astype("<i4").tobytes())
-        self._params.bind_to_storage_buffer(0)
+        self._params.bind_to_uniform_block(0)
         chunks.bind_to_storage_buffer(1)
         self._buffer("density", n * GRID_POINTS * 4).bind_to_storage_buffer(2)
         self._buffer("signs", n * GRID_ROWS * 4).bind_to_storage_buffer(12)

@@ -1,7 +1,11 @@
 // Planet and noise constants for one batch; packed by gpu/gl_backend.py (_pack_params) from
 // gpu/noise_params.py, which documents each field. Channels 0-15 are the octaves, then the continent
 // mask (16), the warp field (17) and the caves (18).
-layout(std430, binding = 0) readonly buffer Params {
+// A uniform block, not a storage buffer: llvmpipe loads from a storage buffer lane by lane, even where
+// every lane reads the same constant, and the noise loop reads six per octave. As a uniform block the
+// density pass ran 2.7 times as fast there (10 against 27 ms for 23 chunks, README "Measured here").
+// std140 gives each element of a scalar array a 16-byte slot (gl_backend._std140_array).
+layout(std140, binding = 0) uniform Params {
     double voxel_size;
     double radius;
     double inner_radius;  // the shell that holds all surface (gpu/noise_params.py, SHELL_SKIP_STEPS)
