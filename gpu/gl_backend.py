@@ -327,7 +327,7 @@ class GlBackend:
         self._buffer("sample_info", n * SAMPLE_COUNT * 4).bind_to_storage_buffer(3)
         self._buffer("row_sums", n * ROWS * 16).bind_to_storage_buffer(4)
         self._buffer("meta", META_HEADER + n * 32).bind_to_storage_buffer(5)
-        self._tables.bind_to_storage_buffer(6)
+        self._tables.bind_to_uniform_block(1)
         self._buffer("sample_first", n * SAMPLE_COUNT * 4).bind_to_storage_buffer(9)
         transition_masks = self._buffer("transition_masks", n * 4)
         transition_masks.write(np.array(masks or [0] * n, dtype="<u4").tobytes())

@@ -23,7 +23,7 @@ void main() {
     for (uint i = 0u; i < SAMPLES; ++i) {
         uint mask = sample_edges(r, i);
         uint config = ((r.cells >> i) & 1u) != 0u ? cell_bits_config(r, i) : 0u;
-        uint triangles = uint(tri_count[config]);
+        uint triangles = uint(tri_count_of(config));
         sample_info[base + i] = mask | (config << 3u);
         sample_first[base + i] = running.x;
         running += uvec3(bitCount(mask), triangles, uint(triangles > 0u));

@@ -37,7 +37,7 @@ void main() {
     for (uint cells = r.cells; cells != 0u; cells &= cells - 1u) {
         uint i = uint(findLSB(cells));
         if (cell < triangle_capacity) cell_items[cell] = uvec4(chunk, row * SAMPLES + i, triangle, 0u);
-        triangle += uint(tri_count[cell_bits_config(r, i)]);
+        triangle += uint(tri_count_of(cell_bits_config(r, i)));
         cell += 1u;
     }
 }

@@ -19,12 +19,12 @@ void main() {
     uvec4 item = cell_items[id];  // chunk, sample, chunk-local first triangle
     uint chunk = item.x;
     uint config = cell_config(sample_info[chunk * SAMPLE_COUNT + item.y]);
-    int n = tri_count[config];
+    int n = tri_count_of(config);
     uint first = chunk_meta[2u * chunk + 1u].y + item.z;
     if (first + uint(n) > triangle_capacity) return;
     ivec3 c = sample_coords(item.y);
     for (int k = 0; k < 3 * n; ++k) {
-        ivec4 edge = EDGE_INFO[tri_table[config * 16u + uint(k)]];  // start offset xyz, axis
+        ivec4 edge = EDGE_INFO[tri_table_at(config * 16u + uint(k))];  // start offset xyz, axis
         uint owner = sample_index(c + edge.xyz);
         uint lower = edge_mask(sample_info[chunk * SAMPLE_COUNT + owner]) & ((1u << uint(edge.w)) - 1u);
         indices[first * 3u + uint(k)] = first_vertex(chunk, owner) + uint(bitCount(lower));

@@ -1,9 +1,13 @@
 // Marching-cubes tables. The triangle table comes from gpu/mc_tables.py (derived there, see its
-// docstring) through a buffer; the small cube geometry is constant.
-layout(std430, binding = 6) readonly buffer Tables {
-    int tri_table[256 * 16];  // cell edges, three per triangle, -1 padded
-    int tri_count[256];
+// docstring) through a uniform block, packed four entries to an ivec4 (std140 would pad each int of an
+// int array to 16 bytes): llvmpipe reads a uniform block faster than a storage buffer (params.glsl).
+// The small cube geometry is constant.
+layout(std140, binding = 1) uniform Tables {
+    ivec4 tri_table4[256 * 4];  // cell edges, three per triangle, -1 padded (16 per configuration)
+    ivec4 tri_count4[64];
 };
+int tri_table_at(uint i) { return tri_table4[i >> 2u][i & 3u]; }
+int tri_count_of(uint config) { return tri_count4[config >> 2u][config & 3u]; }
 
 // Must match CORNERS, EDGE_START and EDGE_AXIS in gpu/mc_tables.py (a test checks).
 const ivec3 CORNERS[8] = ivec3[8](ivec3(0, 0, 0), ivec3(1, 0, 0), ivec3(1, 1, 0), ivec3(0, 1, 0),
