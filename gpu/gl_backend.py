@@ -334,6 +334,7 @@ class GlBackend:
         transition_masks.bind_to_storage_buffer(13)
         self._buffer("transition_meta", 16 + n * 32).bind_to_storage_buffer(14)
         self._buffer("transition_slots", n * COARSE_SLOTS * 4).bind_to_storage_buffer(15)
+        self._buffer("transition_vertex_slots", n * COARSE_SLOTS * 4).bind_to_storage_buffer(19)
         self._transition_tables.bind_to_storage_buffer(16)
 
     def _mesh(self, keys: Sequence[ChunkKey], planet: PlanetSettings, masks: Sequence[int],

@@ -17,12 +17,16 @@ void main() {
     }
     uint first_slot = gl_LocalInvocationID.x * SLOTS_PER_INVOCATION;
     uint end_slot = min(first_slot + SLOTS_PER_INVOCATION, COARSE_SLOTS);
-    uint vertices = 0u;
+    uint hits = 0u, more = 0u;  // which of this invocation's slots have a coarse vertex (at most 35)
     for (uint slot = first_slot; slot < end_slot; ++slot) {
         uint axis;
         ivec3 start = slot_start(slot, axis);
-        if (coarse_vertex_at(chunk, mask, start, axis)) vertices += 1u;
+        if (coarse_vertex_at(chunk, mask, start, axis)) {
+            uint i = slot - first_slot;
+            if (i < 32u) hits |= 1u << i; else more |= 1u << (i - 32u);
+        }
     }
+    uint vertices = uint(bitCount(hits) + bitCount(more));
     uint triangles = 0u;
     uint first_cell = gl_LocalInvocationID.x * CELLS_PER_INVOCATION;
     for (uint q = first_cell; q < first_cell + CELLS_PER_INVOCATION; ++q) {
@@ -33,10 +37,10 @@ void main() {
     uint total_vertices = exclusive_prefix(vertices);
     uint v = prefix_values[gl_LocalInvocationID.x];
     for (uint slot = first_slot; slot < end_slot; ++slot) {
-        uint axis;
-        ivec3 start = slot_start(slot, axis);
-        if (coarse_vertex_at(chunk, mask, start, axis)) {
+        uint i = slot - first_slot;
+        if (((i < 32u ? hits >> i : more >> (i - 32u)) & 1u) != 0u) {
             transition_slots[chunk * COARSE_SLOTS + slot] = v;
+            transition_vertex_slots[chunk * COARSE_SLOTS + v] = slot;
             v += 1u;
         }
     }

@@ -35,30 +35,30 @@ void main() {
     if (mask == 0u) return;  // the same for the whole group
     uvec4 first = transition_meta[2u * chunk + 1u];
     float step_world = float(voxel_size * double(chunks[chunk].w));
-    uint first_slot = gl_LocalInvocationID.x * SLOTS_PER_INVOCATION;
-    uint end_slot = min(first_slot + SLOTS_PER_INVOCATION, COARSE_SLOTS);
-    for (uint slot = first_slot; slot < end_slot; ++slot) {
+    uint coarse_vertices = transition_meta[2u * chunk].x;
+    for (uint v = gl_LocalInvocationID.x; v < coarse_vertices; v += 64u) {
+        uint slot = transition_vertex_slots[chunk * COARSE_SLOTS + v];
         uint axis;
         ivec3 start = slot_start(slot, axis);
-        if (!coarse_vertex_at(chunk, mask, start, axis)) continue;
         float t;
         vec3 p = edge_point(chunk, start, axis, 2, t) * step_world;
         vec3 n = edge_normal(chunk, start, axis, 2, t);
-        uint o = (first.x + transition_slots[chunk * COARSE_SLOTS + slot]) * 6u;
+        uint o = (first.x + v) * 6u;
         transition_vertices[o] = p.x; transition_vertices[o + 1u] = p.y; transition_vertices[o + 2u] = p.z;
         transition_vertices[o + 3u] = n.x; transition_vertices[o + 4u] = n.y; transition_vertices[o + 5u] = n.z;
     }
     uint first_cell = gl_LocalInvocationID.x * CELLS_PER_INVOCATION;
     uint triangles = 0u;
+    int cases[CELLS_PER_INVOCATION];  // each cell's case, read once (nine samples each)
     for (uint q = first_cell; q < first_cell + CELLS_PER_INVOCATION; ++q) {
-        int c = cell_case(chunk, mask, q);
+        int c = cases[q - first_cell] = cell_case(chunk, mask, q);
         if (c >= 0) triangles += uint(transition_count[c]);
     }
     exclusive_prefix(triangles);
     uint k = (first.y + prefix_values[gl_LocalInvocationID.x]) * 3u;
     uint regular = chunk_meta[2u * chunk].x;
     for (uint q = first_cell; q < first_cell + CELLS_PER_INVOCATION; ++q) {
-        int c = cell_case(chunk, mask, q);
+        int c = cases[q - first_cell];
         if (c < 0) continue;
         uint face = q / CELLS_PER_FACE, r = q % CELLS_PER_FACE;
         uint axis = face / 2u, side = face % 2u;

@@ -9,6 +9,9 @@ layout(std430, binding = 14) buffer TransitionMeta {
 // Per chunk and coarse edge slot: the chunk-local number of its coarse vertex (written by
 // transition_count.comp for the crossed slots on transition faces only).
 layout(std430, binding = 15) buffer TransitionSlots { uint transition_slots[]; };
+// The inverse: per chunk and coarse vertex, its slot. transition_emit.comp runs over these, every
+// invocation busy, rather than over all slots looking for the few with a vertex.
+layout(std430, binding = 19) buffer TransitionVertexSlots { uint transition_vertex_slots[]; };
 layout(std430, binding = 16) readonly buffer TransitionTables {
     int transition_table[512 * 36];  // transition edges, three per triangle, -1 padded
     int transition_count[512];
