@@ -32,7 +32,8 @@ def region_objects(uid: str) -> dict[str, bpy.types.Object]:
     return {o[REGION_PROP]: o for o in bpy.data.objects if o.get(UID_PROP) == uid and REGION_PROP in o}
 
 
-def region_object(planet_obj, collection, region: RegionKey, existing: dict):
+def region_object(planet_obj, collection, region: RegionKey, existing: dict, mesh=None):
+    """The region's object, made (with `mesh`, else a new empty one) where it has none yet."""
     obj = existing.get(region.label)
     if obj is not None:
         # The label names lattice coordinates; with another voxel size they sit elsewhere.
@@ -41,8 +42,9 @@ def region_object(planet_obj, collection, region: RegionKey, existing: dict):
             obj.location = origin
         return obj
     name = f"{planet_obj.name}.{region.label}"
-    mesh = bpy.data.meshes.new(name)
-    mesh[UID_PROP] = planet_obj.planet.uid
+    if mesh is None:
+        mesh = bpy.data.meshes.new(name)
+        mesh[UID_PROP] = planet_obj.planet.uid
     obj = bpy.data.objects.new(name, mesh)
     obj[UID_PROP] = planet_obj.planet.uid
     obj[REGION_PROP] = region.label

@@ -47,22 +47,24 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
     if deadline is None:  # all of them now: derive the new chunks' pieces in one pass
         stream.pieces_of([k for r in order if r not in staged for k in wanted[r]])
     replaced = []
+    material = _surface_material(planet_obj)  # one lookup for all the regions
     for region in order:
         if deadline is not None and written and time.perf_counter() > deadline and region not in staged:
             left.add(region)  # at least one region per call, so a slow tick still makes progress
             continue
         written += 1
-        obj = region_object(planet_obj, collection, region, existing)
-        if region in staged:  # filled ahead by stage_regions: a pointer swap
-            replaced.append(obj.data)
-            obj.data = staged[region]
+        obj = region_object(planet_obj, collection, region, existing, staged.get(region))
+        if region in staged:  # filled ahead by stage_regions: a pointer swap (a new object takes it as is)
+            if obj.data != staged[region]:
+                replaced.append(obj.data)
+                obj.data = staged[region]
             obj.data.use_extra_user = False
             del obj.data[STAGED_PROP]
             stream.swapped += 1
         else:
             pos, nrm, tri, floats = merge_pieces(stream.pieces_of(sorted(wanted[region])))
             fill_mesh(obj.data, pos, nrm, tri, floats)
-        _assign_material(planet_obj, obj)
+        _assign_material(obj, material)
     if replaced:
         bpy.data.batch_remove([m for m in replaced if m.users == 0])
     stream.objects = len(existing)
@@ -123,6 +125,7 @@ def stage_regions(planet_obj, stream, deadline: float | None = None) -> int:
     if not todo:
         return 0
     _pieces(stream, [m for _, _, meshes in todo[:quota] for m in meshes])  # this frame's share in one pass
+    material = _surface_material(planet_obj)
     filled = 0
     for region, plan, meshes in todo[:quota]:
         if deadline is not None and time.perf_counter() > deadline:
@@ -133,6 +136,7 @@ def stage_regions(planet_obj, stream, deadline: float | None = None) -> int:
         mesh.use_extra_user = True  # owned by the stream until swapped in; save_pre drops it
         pos, nrm, tri, floats = merge_pieces(_pieces(stream, meshes))
         fill_mesh(mesh, pos, nrm, tri, floats)
+        mesh.materials.append(material)  # so the switch frame has nothing left to set
         stream.staged[(region, id(plan))] = (mesh.name, meshes, plan)
         filled += 1
         ahead.unstaged -= plan is plans[0]
@@ -157,10 +161,13 @@ def _remove_staged_meshes(names) -> None:
         bpy.data.batch_remove(meshes)
 
 
-def _assign_material(planet_obj, obj) -> None:
+def _surface_material(planet_obj):
     from .. import material
 
-    mat = material.surface_material(planet_obj)
+    return material.surface_material(planet_obj)
+
+
+def _assign_material(obj, mat) -> None:
     if not obj.data.materials:
         obj.data.materials.append(mat)
     elif obj.data.materials[0] != mat:
