@@ -134,6 +134,9 @@ def test_a_moving_camera_gets_the_same_geometry_served_ahead(scene, installed, b
     assert sum(a - p for a, p in zip(switches_ahead, switches_plain)) <= stream.lookahead.holds  # only holds delay
     assert all(a in plain for a in ahead)  # nothing shown that the plain run does not show
     assert prefetched > 0 and stream.swapped > 0  # switches took chunks and region meshes made ahead
+    surface = ext(installed, "material").surface_material(obj)
+    regions = [o for o in chunk_objects(bpy, obj) if "voxel_planet_region" in o]
+    assert regions and all(o.data.materials[:] == [surface] for o in regions)  # staged meshes came with it
     fly_on_until_staged(bpy, installed, obj, stream, 25)
     assert stream.staged and all(bpy.data.meshes.get(name) for name, *_ in stream.staged.values())
     bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "ahead.blend"))
