@@ -122,7 +122,8 @@ def _std140_array(values: np.ndarray, dtype: str) -> bytes:
 
 
 def _pack_tables() -> bytes:
-    return mc.TRI_TABLE.astype("<i4").tobytes() + mc.TRI_COUNT.astype("<i4").tobytes()
+    """The Tables uniform block of mc_tables.glsl: the triangle table as bytes (edge + 1), the counts."""
+    return (mc.TRI_TABLE.astype(np.int64) + 1).astype(np.uint8).tobytes() + mc.TRI_COUNT.astype("<i4").tobytes()
 
 
 def _pack_transition_tables() -> bytes:

@@ -1,12 +1,12 @@
 // Marching-cubes tables. The triangle table comes from gpu/mc_tables.py (derived there, see its
-// docstring) through a uniform block, packed four entries to an ivec4 (std140 would pad each int of an
-// int array to 16 bytes): llvmpipe reads a uniform block faster than a storage buffer (params.glsl).
-// The small cube geometry is constant.
+// docstring) through a uniform block: llvmpipe reads a uniform block faster than a storage buffer
+// (params.glsl). The table's entries are bytes (edge + 1, 0 for the padding), sixteen to a uvec4, so
+// the block (5 KB) fits the 16 KB every GL 4.3 driver must allow. The small cube geometry is constant.
 layout(std140, binding = 1) uniform Tables {
-    ivec4 tri_table4[256 * 4];  // cell edges, three per triangle, -1 padded (16 per configuration)
+    uvec4 tri_table16[256];  // cell edges + 1, three per triangle, 0 padded (16 per configuration)
     ivec4 tri_count4[64];
 };
-int tri_table_at(uint i) { return tri_table4[i >> 2u][i & 3u]; }
+int tri_table_at(uint i) { return int((tri_table16[i >> 4u][(i >> 2u) & 3u] >> (8u * (i & 3u))) & 255u) - 1; }
 int tri_count_of(uint config) { return tri_count4[config >> 2u][config & 3u]; }
 
 // Must match CORNERS, EDGE_START and EDGE_AXIS in gpu/mc_tables.py (a test checks).
