@@ -11,6 +11,7 @@ import itertools
 import os
 import queue
 import threading
+import time
 import traceback
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -195,6 +196,20 @@ class ChunkWorker:
             self._set_aside(result)
         return True
 
+    def wait(self, job_id: int, until: float) -> bool:
+        """Wait, at most until `until` (a time.perf_counter() time), for a job submitted with
+        collect=True to finish; returns finished(job_id). The job runs on either way: a frame that
+        has no time left leaves it to a later one."""
+        while not self.finished(job_id):
+            remaining = until - time.perf_counter()
+            if remaining <= 0:
+                return False
+            try:
+                self._set_aside(self._results.get(timeout=remaining))
+            except queue.Empty:
+                return self.finished(job_id)
+        return True
+
     def _set_aside(self, result: BatchResult) -> None:
         """Keep a result read while looking for another job's: for its collect(), or for poll()."""
         if result.job_id in self._owned:
@@ -259,8 +274,6 @@ class ChunkWorker:
             backend.close()
 
     def _run_job(self, backend, job: Job) -> None:
-        import time
-
         step = self.generator.batch_chunks
         starts = range(0, len(job.keys), step) or [0]
         for start in starts:

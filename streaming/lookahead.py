@@ -16,8 +16,8 @@ would have made; a wrong forecast only costs the wasted work.
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 from ..core.chunks import ChunkKey
 from ..core.regions import RegionKey, region_of
@@ -32,6 +32,7 @@ STORE_CHUNKS = 4096  # meshes the store keeps (about 15 kB each at the orbit tes
 MAX_QUOTA = 40  # chunks one frame must make at most, however close a forecast switch (it may not come;
 # a switch that is not ready waits a few frames instead, see hold)
 MAX_STAGED = 6  # regions one frame fills at most, for the same reason
+MAX_JOBS = 2  # prefetch jobs in flight at most: one running, one queued behind it for when it ends
 # A switch may wait for its chunks and regions while the viewer is less than this many level-0 chunks
 # past the planner's margin, for at most MAX_HOLD_FRAMES frames: work the per-frame caps left over then
 # lands in later frames, not in one. The viewer stays rings - 4.25 chunks inside level 0 at the
@@ -117,11 +118,11 @@ class Lookahead:
         self._blocked_for: dict = {}  # plan number -> the state those were found in
         self._by_region_of: dict = {}  # id(plan) -> (plan, its keys by region)
         self._quota = 0  # chunks this frame must still make (plan_frame)
-        # The prefetch job in flight: (worker, job id, planet settings), and its (key, mask) items. It
-        # runs on while the frame ends and the next one plans (see prefetch).
-        self._job = None
+        # The prefetch jobs in flight, oldest first (at most MAX_JOBS), and all their (key, mask) items.
+        # They run on while the frame ends and the next one plans (see prefetch).
+        self._jobs: list[_Job] = []
         self._flying: frozenset = frozenset()
-        self._flying_next = False  # whether that job makes any chunk the next forecast plan needs
+        self._flying_next = False  # whether they make any chunk the next forecast plan needs
 
     def step(self, viewer: Sequence[float]) -> tuple | None:
         """Record the viewer; returns (its last step, the change of step) for the forecast, or None
@@ -239,14 +240,16 @@ class Lookahead:
         the forecast did not see coming."""
         return max(1, index)
 
-    def hold(self, stream, viewer: Sequence[float], planet: PlanetSettings, lod: LodSettings, worker) -> bool:
+    def hold(self, stream, viewer: Sequence[float], planet: PlanetSettings, lod: LodSettings, worker,
+             until: float | None = None) -> bool:
         """Whether this frame keeps the plan shown although the planner would switch: only while the
         plan it would switch to is the one the look-ahead prepares and is not ready (with the last
         frame's job taken in where it makes chunks of that plan), the viewer is less than
         GRACE_CHUNKS past the planner's margin, the next frame's viewer (extrapolated) would not jump
         past that plan, and for at most MAX_HOLD_FRAMES frames; or while the plan it would switch to
         was merged into the next forecast one (_merge_close), within the same grace. The viewer stays
-        deep inside the level-0 cube, and the switch frame then only swaps meshes in."""
+        deep inside the level-0 cube, and the switch frame then only swaps meshes in. The wait for a
+        job that completes the switch ends at `until` (a perf_counter time): the switch is then held."""
         planner = stream.planner
         held, self.held = self.held, 0
         if not self.switches or held >= MAX_HOLD_FRAMES:
@@ -259,7 +262,7 @@ class Lookahead:
             pass  # a switch merged into the next one: keep the plan until that comes
         elif now[0][1] is self.switches[0][1]:
             if self._flying_next and self._job_completes_next():
-                self.gather(worker)  # it holds the last chunks the switch waits for; else it runs on
+                self.gather(worker, until)  # they hold the last chunks the switch waits for; else they run on
             if self.ready(stream):
                 return False
             if self.last_viewer is not None:
@@ -275,14 +278,14 @@ class Lookahead:
         return True
 
     def _job_completes_next(self) -> bool:
-        """Whether the job in flight makes every chunk the next plan still lacks: only then can
-        waiting for it now let the switch through this frame."""
+        """Whether the jobs in flight make every chunk the next plan still lacks: only then can
+        waiting for them now let the switch through this frame."""
         has, flying = self.store.has, self._flying
         return all(item in flying for item in (self._orders[0] if self._orders else ()) if not has(*item))
 
     def ready(self, stream) -> bool:
         """Whether the next forecast plan has every chunk at hand and every region it changes filled
-        (as of this frame's work; chunks still in the prefetch job are not at hand, but a job making
+        (as of this frame's work; chunks still in a prefetch job are not at hand, but jobs making
         only later plans' chunks does not keep the switch waiting)."""
         empty, stored = self.store.empty, self.store.meshes
         chunks_in = all(item[0] in empty or item in stored for item in (self._orders[0] if self._orders else ()))
@@ -411,46 +414,64 @@ class Lookahead:
 
     def prefetch(self, stream, worker, planet: PlanetSettings, deadline: float | None = None) -> None:
         """Submit this frame's quota of the forecast plans' chunks (plan_frame's lists, the next plan's
-        first) as one job, after taking in the last frame's (gather). The job runs on while the frame
-        ends and the next one plans, forecasts and fills regions: the next prefetch, or a switch that
-        needs its chunks, waits for it. Past `deadline` (a perf_counter time: a switch frame, say) a
-        job not finished yet is left running and this frame submits nothing, rather than wait for it
-        on top of its own work. Only the quota: making more sooner, in frames that had time, cost more
-        on llvmpipe than it saved (small batches, and chunks for plans that did not come)."""
-        if self._job is not None and deadline is not None and time.perf_counter() > deadline:
-            if not worker.finished(self._job[1]):
-                return  # a long frame (a switch): the job runs on, and the next frame takes it in
-        self.gather(worker)
-        batch = [item for order in self._orders for item in order if not self.store.has(*item)]
+        first) as one job, after taking in the jobs of earlier frames that are done (gather). A job
+        runs on while the frame ends and the next one plans, forecasts and fills regions; a switch that
+        needs its chunks waits for it. This waits until `deadline` (a perf_counter time) at most: a job
+        not finished then runs on, and this frame's job queues behind it, so the generator never idles
+        between jobs (a switch frame, or the first frames of a camera that starts moving, where every
+        job is big); with MAX_JOBS in flight it submits nothing. Only the quota: making more sooner,
+        in frames that had time, cost more on llvmpipe than it saved (small batches, and chunks for
+        plans that did not come)."""
+        if not self.gather(worker, deadline) and len(self._jobs) >= MAX_JOBS:
+            return  # the generator is behind: nothing more until it catches up
+        batch = [item for order in self._orders for item in order
+                 if not self.store.has(*item) and item not in self._flying]
         batch = batch[: max(0, self._quota)]
         self._quota -= len(batch)
         if batch:
             job = worker.submit([k for k, _ in batch], planet, transitions=[m for _, m in batch], collect=True)
-            self._job, self._flying = (worker, job, planet), frozenset(batch)
-            self._flying_next = bool(self._orders) and not self._flying.isdisjoint(self._orders[0])
+            items = frozenset(batch)
+            self._jobs.append(_Job(worker, job, planet, items))
+            self._flying = self._flying | items
+            self._flying_next = self._flying_next or (bool(self._orders) and not items.isdisjoint(self._orders[0]))
 
     def abandon(self) -> None:
-        """Drop the prefetch job in flight unseen (the planet's stream is going away)."""
-        if self._job is not None:
-            self._job[0].discard(self._job[1])
-        self._job, self._flying, self._flying_next = None, frozenset(), False
+        """Drop the prefetch jobs in flight unseen (the planet's stream is going away)."""
+        for job in self._jobs:
+            job.worker.discard(job.job_id)
+        self._jobs, self._flying, self._flying_next = [], frozenset(), False
 
     def making(self, keys, masks: dict[ChunkKey, int]) -> bool:
-        """Whether the prefetch job in flight makes any of these keys (with these masks)."""
+        """Whether a prefetch job in flight makes any of these keys (with these masks)."""
         flying = self._flying
         return bool(flying) and any((k, masks[k]) in flying for k in keys)
 
-    def gather(self, worker) -> None:
-        """Wait for the prefetch job in flight, if any, and keep its meshes in the store (unless the
-        planet's settings changed meanwhile)."""
-        if self._job is None:
-            return
-        submitted_to, job, planet = self._job
-        self._job, self._flying, self._flying_next = None, frozenset(), False
-        if submitted_to is worker:  # else the generator was restarted, and the job is gone with it
-            meshes = worker.collect(job)
-            if planet == self.store.settings:
-                self.store.put(meshes)
+    def gather(self, worker, until: float | None = None) -> bool:
+        """Wait for the prefetch jobs in flight, oldest first, and keep their meshes in the store
+        (unless the planet's settings changed meanwhile). With `until` (a perf_counter time), wait no
+        longer than that: returns False when a job is still running then (it runs on), else True."""
+        while self._jobs:
+            job = self._jobs[0]
+            if until is not None and job.worker is worker and not worker.wait(job.job_id, until):
+                return False
+            del self._jobs[0]
+            if job.worker is worker:  # else the generator was restarted, and the job is gone with it
+                meshes = worker.collect(job.job_id)
+                if job.planet == self.store.settings:
+                    self.store.put(meshes)
+            self._flying = frozenset().union(*(j.items for j in self._jobs))
+            self._flying_next = bool(self._orders) and not self._flying.isdisjoint(self._orders[0])
+        return True
+
+
+@dataclass(frozen=True)
+class _Job:
+    """A prefetch job in flight: where it was submitted, for which settings, and its (key, mask) items."""
+
+    worker: object
+    job_id: int
+    planet: PlanetSettings
+    items: frozenset
 
 
 def hold_limit(lod: LodSettings) -> float:

@@ -15,7 +15,10 @@ from .viewer import viewer_position
 
 BATCH_FOR_PROGRESS = 64
 LOOKAHEAD_FILL_UNTIL_S = 0.020  # the look-ahead fills no more regions this long after a refresh began
-LOOKAHEAD_WAIT_UNTIL_S = 0.020  # nor waits for the last refresh's job this long after (Lookahead.prefetch)
+LOOKAHEAD_WAIT_UNTIL_S = 0.020  # nor waits for the last refresh's job past this (Lookahead.prefetch)
+# A switch waits this long at most for the look-ahead job that completes it; then it is held a frame,
+# since the switch's own writes still follow (Lookahead.hold).
+LOOKAHEAD_SWITCH_WAIT_S = 0.010
 
 
 @dataclass
@@ -64,7 +67,7 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     held = False
     if deterministic:
         plan = pure_plan(viewer, planet, lod)
-    elif held := (lookahead and ahead.hold(stream, viewer, planet, lod, worker)):
+    elif held := (lookahead and ahead.hold(stream, viewer, planet, lod, worker, t0 + LOOKAHEAD_SWITCH_WAIT_S)):
         plan = stream.planner.plan  # the switch waits (a frame or a few) for what the look-ahead prepares
     else:
         plan = stream.planner.update(viewer, planet, lod)

@@ -3,6 +3,7 @@
 import subprocess
 import sys
 import threading
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -295,3 +296,25 @@ def test_finished_says_when_a_collected_job_is_done():
         while not worker.finished(job):
             threading.Event().wait(0.005)
         assert len(worker.collect(job)) == len(keys)
+
+
+def test_wait_gives_up_at_its_deadline_and_keeps_the_job():
+    """A frame with no time left waits no longer than its deadline, and the job runs on: a later wait
+    (or collect) gets every mesh, a live job's results meanwhile still reach poll()."""
+    keys = surface_keys(NOISY, 0, 160)  # 20 batches: far longer than the 2 ms deadline
+    with ChunkWorker("gpu", GeneratorSettings(batch_chunks=8)) as worker:
+        job = worker.submit(keys, NOISY, collect=True)
+        live_job = worker.submit(keys[:3], NOISY, tag="live planet")
+        t0 = time.perf_counter()
+        assert not worker.wait(job, t0 + 0.002)
+        waited = time.perf_counter() - t0
+        assert worker.wait(job, time.perf_counter() + 600)
+        assert waited < 0.5 * (time.perf_counter() - t0)  # gave up long before the job was done
+        assert worker.wait(job, time.perf_counter() - 1)  # finished: true at once, whatever the deadline
+        meshes = worker.collect(job)
+        assert [m.key for m in meshes] == keys
+        results = []
+        while not any(r.done for r in results):
+            results.extend(worker.poll())
+            threading.Event().wait(0.01)
+        assert {r.job_id for r in results} == {live_job}

@@ -176,7 +176,7 @@ def test_staged_meshes_go_with_the_planet(scene, installed, bpy_session, how):
     staged_prop = ext(installed, "streaming.region_objects").STAGED_PROP
     obj, stream, _, _ = fly(bpy, installed, lookahead=True, frames=10)
     fly_on_until_staged(bpy, installed, obj, stream, 11)
-    assert [m for m in bpy.data.meshes if m.get(staged_prop)] and stream.lookahead._job is not None
+    assert [m for m in bpy.data.meshes if m.get(staged_prop)] and stream.lookahead._jobs
     if how == "clear":
         bpy.context.view_layer.objects.active = obj
         assert bpy.ops.planet.clear() == {"FINISHED"}
@@ -208,13 +208,13 @@ def test_a_job_still_running_when_the_camera_jumps_or_the_settings_change(scene,
     bpy = bpy_session
     refresh = ext(installed, "streaming.refresh")
     obj, stream, _, _ = fly(bpy, installed, lookahead=True, frames=6)
-    assert stream.lookahead._job is not None  # made during the last frame, not waited for
+    assert stream.lookahead._jobs  # made during the last frame, not waited for
     far = (-180.0, 60.0, 280.0)  # past the hysteresis: both runs plan afresh for it
     bpy.context.scene.camera.location = far
     bpy.context.view_layer.update()
     refresh.refresh_planet(obj, bpy.context.scene)
     jumped = region_digests(bpy, obj)
-    assert stream.lookahead._job is None and not orphan_meshes(bpy)
+    assert not stream.lookahead._jobs and not orphan_meshes(bpy)
     plain_obj, _, _, _ = fly(bpy, installed, lookahead=False, frames=6)
     bpy.context.scene.camera.location = far
     bpy.context.view_layer.update()
@@ -222,7 +222,7 @@ def test_a_job_still_running_when_the_camera_jumps_or_the_settings_change(scene,
     assert region_digests(bpy, plain_obj) == jumped
 
     obj, stream, _, _ = fly(bpy, installed, lookahead=True, frames=6)
-    assert stream.lookahead._job is not None
+    assert stream.lookahead._jobs
     old_meshes = list(stream.lookahead.store.meshes.values())
     obj.planet.amplitude = 25.0  # every chunk changes: the job's meshes are for the old terrain
     refresh.refresh_planet(obj, bpy.context.scene, lookahead=True)
@@ -235,3 +235,26 @@ def test_a_job_still_running_when_the_camera_jumps_or_the_settings_change(scene,
     plain_obj.planet.amplitude = 25.0
     refresh.refresh_planet(plain_obj, bpy.context.scene)
     assert region_digests(bpy, plain_obj) == edited
+
+
+def test_a_frame_out_of_time_queues_its_job_behind_the_running_one(scene, installed, bpy_session, monkeypatch):
+    """A frame never waits for the look-ahead past its deadline: the job runs on, the frame's own job
+    queues behind it (never more than MAX_JOBS in flight, so the generator never idles between them),
+    and what is shown is still only what the plain run shows, switches served from the jobs' chunks."""
+    bpy = bpy_session
+    la, refresh = ext(installed, "streaming.lookahead"), ext(installed, "streaming.refresh")
+    monkeypatch.setattr(refresh, "LOOKAHEAD_WAIT_UNTIL_S", -1.0)  # every deadline already past
+    in_flight = []
+    prefetch = la.Lookahead.prefetch
+
+    def counted(self, *args, **kwargs):
+        prefetch(self, *args, **kwargs)
+        in_flight.append(len(self._jobs))
+
+    monkeypatch.setattr(la.Lookahead, "prefetch", counted)
+    _, _, plain, _ = fly(bpy, installed, lookahead=False, frames=24)
+    obj, stream, ahead, prefetched = fly(bpy, installed, lookahead=True, frames=24)
+    assert in_flight and max(in_flight) == la.MAX_JOBS  # a job queued behind one still running
+    assert all(a in plain for a in ahead) and ahead[0] == plain[0]
+    assert prefetched > 0 and stream.swapped > 0
+    assert not orphan_meshes(bpy)
