@@ -13,7 +13,7 @@ import queue
 import threading
 import time
 import traceback
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 from ..core.chunks import ChunkKey
@@ -33,6 +33,7 @@ class Job:
     planet: PlanetSettings
     tag: object = None  # caller's marker (plan id, settings hash) for discarding stale results
     transitions: list[int] | None = None  # per key: faces meeting a coarser chunk (lod/transitions.py)
+    prepare: Callable | None = None  # (meshes, planet) -> list, run on the generator thread (submit)
 
 
 @dataclass
@@ -43,6 +44,7 @@ class BatchResult:
     done: bool = False  # last batch of its job
     error: str | None = None
     seconds: float = 0.0
+    prepared: list = field(default_factory=list)  # what the job's prepare function made of `meshes`
 
 
 def _validate_keys(keys: Sequence[ChunkKey]) -> list[ChunkKey]:
@@ -116,17 +118,20 @@ class ChunkWorker:
 
     # -- jobs ------------------------------------------------------------------------------------
     def submit(self, keys: Sequence[ChunkKey], planet: PlanetSettings, tag=None,
-               transitions: Sequence[int] | None = None, collect: bool = False) -> int:
+               transitions: Sequence[int] | None = None, collect: bool = False,
+               prepare: Callable | None = None) -> int:
         """Queue a job; transitions: per key, the faces that get transition cells (default none).
         collect: only collect() takes its results, which poll() (a live planet's) then leaves alone,
-        however long the job stays uncollected."""
+        however long the job stays uncollected. prepare: a function of (meshes, planet) returning a
+        list, run on the generator thread after each batch: work on the meshes that the caller's
+        thread (Blender's main thread) would otherwise do; collect_prepared() returns what it made."""
         if not isinstance(planet, PlanetSettings):
             raise ValueError(f"planet must be PlanetSettings, got {type(planet).__name__}")
         if not self.running:
             raise RuntimeError("the generator is not running: call start() first")
         keys = _validate_keys(keys)
         masks = check_transitions(keys, transitions) if transitions is not None else None
-        job = Job(next(self._ids), keys, planet, tag, masks)
+        job = Job(next(self._ids), keys, planet, tag, masks, prepare)
         if collect:
             self._owned[job.job_id] = []
         self._jobs.put(job)
@@ -220,6 +225,10 @@ class ChunkWorker:
     def collect(self, job_id: int, timeout: float = 600.0) -> list[ChunkMesh]:
         """Wait for all the meshes of a submitted job (the caller may work meanwhile: the generator
         releases the GIL while the GPU runs). Raises RuntimeError when the job failed."""
+        return self.collect_prepared(job_id, timeout)[0]
+
+    def collect_prepared(self, job_id: int, timeout: float = 600.0) -> tuple[list[ChunkMesh], list]:
+        """collect(), with what the job's prepare function made of its meshes (see submit)."""
         parts = self._owned.pop(job_id, [])
         while not (parts and parts[-1].done):
             try:
@@ -234,11 +243,13 @@ class ChunkWorker:
         with self._lock:
             self._cancelled.discard(job_id)
         meshes: list[ChunkMesh] = []
+        prepared: list = []
         for result in parts:
             if result.error:
                 raise RuntimeError(result.error)
             meshes.extend(result.meshes)
-        return meshes
+            prepared.extend(result.prepared)
+        return meshes, prepared
 
     # -- the thread ------------------------------------------------------------------------------
     def _make_backend(self):
@@ -286,9 +297,10 @@ class ChunkWorker:
                 masks = job.transitions[start : start + step] if job.transitions else None
                 meshes = backend.generate(job.keys[start : start + step], job.planet, batch_chunks=step,
                                           transitions=masks)
+                prepared = job.prepare(meshes, job.planet) if job.prepare is not None else []
             except Exception:  # noqa: BLE001 - the worker survives a failed job
                 self._results.put(BatchResult(job.job_id, job.tag, done=True, error=traceback.format_exc()))
                 return
             self.last_stats = getattr(backend, "last", None)
             done = start + step >= len(job.keys)
-            self._results.put(BatchResult(job.job_id, job.tag, meshes, done, None, time.perf_counter() - t0))
+            self._results.put(BatchResult(job.job_id, job.tag, meshes, done, None, time.perf_counter() - t0, prepared))

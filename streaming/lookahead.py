@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from ..core.chunks import ChunkKey
-from ..core.regions import RegionKey, region_of
+from ..core.regions import RegionKey, region_of, region_pieces
 from ..core.settings import CHUNK_CELLS, LodSettings, PlanetSettings
 from ..gpu.mesh import ChunkMesh
 from ..lod import nearest_first, snap_centre, snap_step, transition_masks
@@ -35,17 +35,20 @@ MAX_STAGED = 6  # regions one frame fills at most, for the same reason
 MAX_JOBS = 2  # prefetch jobs in flight at most: one running, one queued behind it for when it ends
 # A switch may wait for its chunks and regions while the viewer is less than this many level-0 chunks
 # past the planner's margin, for at most MAX_HOLD_FRAMES frames: work the per-frame caps left over then
-# lands in later frames, not in one. The viewer stays rings - 4.25 chunks inside level 0 at the
-# defaults (3.75 at 8 rings): 1 chunk of grace left a third of the orbit test's switches (at voxel 128)
-# with region meshes to fill, 2 none.
-GRACE_CHUNKS = 2.0
-MAX_HOLD_FRAMES = 8
+# lands in later frames, not in one. The viewer stays rings - 5.25 chunks inside level 0 at the
+# defaults (2.75 at 8 rings). In the orbit test (voxel 128, 3.6 frames a chunk) 1 chunk of grace left
+# a third of the switches with region meshes to fill; 2 left the first switch after the camera starts
+# (343 chunks and 38 regions, made from nothing in 16 frames) 13-18 regions short in half the runs
+# (41-71 ms), 3 none (EPYC, four alternated runs each, the same average).
+GRACE_CHUNKS = 3.0
+MAX_HOLD_FRAMES = 12
 # Two switches this close (crossings of two axes' margins, where a camera moves diagonally to the
 # grid) become one, where the grace allows holding the first until the second: the look-ahead prepares
 # the later plan alone. Holding the first for its own work could otherwise run into the second's
 # crossing, and the planner would then jump to a plan nothing was staged for (measured: 37-49 region
-# fills, 108-180 ms, in one frame).
-MERGE_FRAMES = MAX_HOLD_FRAMES
+# fills, 108-180 ms, in one frame). Not as far as MAX_HOLD_FRAMES: merged switches are the biggest
+# (up to 600 chunks), and merging within 12 frames made more of them.
+MERGE_FRAMES = 8
 
 
 class PrefetchStore:
@@ -103,7 +106,7 @@ class Lookahead:
         self.last_step: tuple[float, float, float] | None = None
         self.masks: dict = {}  # id(plan) -> (plan, masks)
         self.switches: list[tuple[int, frozenset[ChunkKey]]] = []  # the last forecast
-        self.pieces: dict = {}  # ChunkKey -> RegionPiece of a stored mesh, made for staging
+        self.pieces: dict = {}  # ChunkKey -> RegionPiece of a stored mesh (made with its job, or for staging)
         self._memo: dict = {}  # (what, id(plan), id(shown plan)) -> result, while both stand
         self._orders: list[list[tuple[ChunkKey, int]]] = []  # per forecast plan: what it still needs
         self.since_switch = 1  # frames since the shown plan last switched (refresh keeps count); the first
@@ -429,7 +432,8 @@ class Lookahead:
         batch = batch[: max(0, self._quota)]
         self._quota -= len(batch)
         if batch:
-            job = worker.submit([k for k, _ in batch], planet, transitions=[m for _, m in batch], collect=True)
+            job = worker.submit([k for k, _ in batch], planet, transitions=[m for _, m in batch], collect=True,
+                                prepare=_pieces_with_triangles)
             items = frozenset(batch)
             self._jobs.append(_Job(worker, job, planet, items))
             self._flying = self._flying | items
@@ -456,9 +460,10 @@ class Lookahead:
                 return False
             del self._jobs[0]
             if job.worker is worker:  # else the generator was restarted, and the job is gone with it
-                meshes = worker.collect(job.job_id)
+                meshes, pieces = worker.collect_prepared(job.job_id)
                 if job.planet == self.store.settings:
                     self.store.put(meshes)
+                    self.pieces.update((piece.source.key, piece) for piece in pieces)
             self._flying = frozenset().union(*(j.items for j in self._jobs))
             self._flying_next = bool(self._orders) and not self._flying.isdisjoint(self._orders[0])
         return True
@@ -474,9 +479,15 @@ class _Job:
     items: frozenset
 
 
+def _pieces_with_triangles(meshes, planet: PlanetSettings) -> list:
+    """The region pieces of the meshes with triangles, made on the generator thread while the main
+    thread works (scene_writer takes them from Lookahead.pieces, the stream from there)."""
+    return region_pieces([m for m in meshes if m.triangle_count], planet)
+
+
 def hold_limit(lod: LodSettings) -> float:
     """How far (level-0 chunks, per axis) from the level-0 cube's centre the viewer may go while a
-    switch is held: GRACE_CHUNKS past the planner's margin, but not out of the level-0 cube (at 1-3
+    switch is held: GRACE_CHUNKS past the planner's margin, but not out of the level-0 cube (at 1-4
     rings the grace would take it there; the planner's own margin may, at 1 ring)."""
     margin = snap_step(lod.rings) / 2 + lod.hysteresis
     return max(margin, min(margin + GRACE_CHUNKS, float(lod.rings)))

@@ -318,3 +318,26 @@ def test_wait_gives_up_at_its_deadline_and_keeps_the_job():
             results.extend(worker.poll())
             threading.Event().wait(0.01)
         assert {r.job_id for r in results} == {live_job}
+
+
+def test_a_job_prepares_its_meshes_on_the_generator_thread():
+    """prepare runs after each batch on the generator thread, and its results come back with the
+    meshes, in order; a prepare that raises fails its job (collect raises) and the worker goes on."""
+    keys = surface_keys(NOISY, 0, 20)
+    threads = set()
+
+    def prepare(meshes, planet):
+        threads.add(threading.get_ident())
+        return [(m.key, m.triangle_count, planet.voxel_size) for m in meshes]
+
+    def broken(meshes, planet):
+        raise ValueError("no pieces today")
+
+    with ChunkWorker("gpu", GeneratorSettings(batch_chunks=8)) as worker:
+        job = worker.submit(keys, NOISY, collect=True, prepare=prepare)
+        meshes, prepared = worker.collect_prepared(job)
+        assert prepared == [(m.key, m.triangle_count, NOISY.voxel_size) for m in meshes]
+        assert [m.key for m in meshes] == keys and threads and threading.get_ident() not in threads
+        with pytest.raises(RuntimeError, match="no pieces today"):
+            worker.collect(worker.submit(keys[:3], NOISY, collect=True, prepare=broken))
+        assert len(worker.generate(keys[:3], NOISY)) == 3

@@ -50,7 +50,7 @@ def test_a_held_switch_keeps_the_viewer_inside_the_finest_level(installed):
         limit = la.hold_limit(lod_settings)
         assert margin <= limit <= max(margin, rings)
         assert limit == min(margin + la.GRACE_CHUNKS, rings) or limit == margin
-    assert la.hold_limit(settings.LodSettings(rings=8)) == 2 + 0.25 + la.GRACE_CHUNKS  # 3.75 chunks inside
+    assert la.hold_limit(settings.LodSettings(rings=8)) == 2 + 0.25 + la.GRACE_CHUNKS  # 2.75 chunks inside
 
 
 def test_chunks_are_made_region_by_region(installed):
@@ -118,12 +118,13 @@ def fly_on_until_staged(bpy, installed, obj, stream, first: int) -> None:
 def test_a_moving_camera_gets_the_same_geometry_served_ahead(scene, installed, bpy_session, tmp_path):
     bpy = bpy_session
     staged_prop = ext(installed, "streaming.region_objects").STAGED_PROP
-    _, _, plain, none_ahead = fly(bpy, installed, lookahead=False, frames=24)
-    obj, stream, ahead, prefetched = fly(bpy, installed, lookahead=True, frames=24)
+    max_hold = ext(installed, "streaming.lookahead").MAX_HOLD_FRAMES
+    frames = 6 + 2 * max_hold  # long enough for switches held back to come
+    _, _, plain, none_ahead = fly(bpy, installed, lookahead=False, frames=frames)
+    obj, stream, ahead, prefetched = fly(bpy, installed, lookahead=True, frames=frames)
     assert none_ahead == 0
     # Region by region (positions, triangles, attributes) the same geometry in the same order; a switch
     # may come a few frames late while what it needs is still being made (Lookahead.hold).
-    max_hold = ext(installed, "streaming.lookahead").MAX_HOLD_FRAMES
     switches_plain = [i for i in range(1, len(plain)) if plain[i] != plain[i - 1]]
     switches_ahead = [i for i in range(1, len(ahead)) if ahead[i] != ahead[i - 1]]
     assert len(switches_plain) >= 2  # the plan switched a few times
@@ -137,7 +138,7 @@ def test_a_moving_camera_gets_the_same_geometry_served_ahead(scene, installed, b
     surface = ext(installed, "material").surface_material(obj)
     regions = [o for o in chunk_objects(bpy, obj) if "voxel_planet_region" in o]
     assert regions and all(o.data.materials[:] == [surface] for o in regions)  # staged meshes came with it
-    fly_on_until_staged(bpy, installed, obj, stream, 25)
+    fly_on_until_staged(bpy, installed, obj, stream, frames + 1)
     assert stream.staged and all(bpy.data.meshes.get(name) for name, *_ in stream.staged.values())
     bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "ahead.blend"))
     assert not [m for m in bpy.data.meshes if m.get(staged_prop)] and not stream.staged  # never saved
