@@ -112,7 +112,7 @@ class Lookahead:
         self.since_switch = 1  # frames since the shown plan last switched (refresh keeps count); the first
         # forecast, like the frame after a switch, makes only the next plan's lists
         self.held = 0  # frames the current switch has been held back (hold)
-        self.merged: frozenset[ChunkKey] | None = None  # the plan merged into the next forecast one
+        self.merged: tuple = ()  # the plans merged into the next forecast one (_merge_close)
         self.merges = 0  # switches merged into the next, for tests and benchmarks
         self.holds = 0  # frames held in all, for tests and benchmarks
         self.unstaged = 0  # regions the next switch still needs filled (stage_regions)
@@ -164,31 +164,36 @@ class Lookahead:
         limit = 1 if since_switch < 2 else MAX_PLANS
         switches = stream.planner.forecast(self._viewers, planet, lod, limit=limit + 1)
         merged = self._merge_close(switches, stream.planner.centre, planet, lod)
-        if merged is not None and merged is not self.merged:
-            self.merges += 1
+        self.merges += sum(1 for p in merged if not _holds(self.merged, p))
         self.merged = merged
         self.switches = switches[:limit]
         self.plan_frame(stream, planet, lod, settle=since_switch == 0, whole=limit == MAX_PLANS)
 
     def _merge_close(self, switches: list, centre, planet: PlanetSettings, lod: LodSettings):
         """Merge each forecast switch into the next where that comes within MERGE_FRAMES and the
-        viewer will then still be within GRACE_CHUNKS of the margin around the centre before
-        the first (so hold can keep the plan through the first); in place. Returns the plan merged
-        away from the next switch, or None."""
+        viewer will then still be within GRACE_CHUNKS of the margin around the centre before the
+        first of them (so hold can keep the plan through them); in place.
+        Returns the plans merged away from the next switch (all of them: a chain of three close
+        switches holds through the first two), or ().
+
+        Keeping only the last of a chain lost the first: the planner then switched to it, a plan the
+        look-ahead had prepared nothing for (the orbit test at 4 rings and voxel 128, where switches
+        come every 7 frames: 19 such switches an orbit, 28-112 ms each)."""
         edge = CHUNK_CELLS * planet.voxel_size
         limit = hold_limit(lod)
-        merged_first, k = None, 0
+        merged_first: list = []
+        k = 0
         while k + 1 < len(switches):
             (index, plan), (later, _) = switches[k], switches[k + 1]
             viewer = self._viewers[later - 1]
             if later - index <= MERGE_FRAMES and all(abs(v / edge - c) < limit for v, c in zip(viewer, centre)):
                 if k == 0:
-                    merged_first = plan
+                    merged_first.append(plan)
                 del switches[k]  # the later plan, reached from the same centre
                 continue
             centre = snap_centre(self._viewers[index - 1], planet, lod.rings)  # the plan switched to
             k += 1
-        return merged_first
+        return tuple(merged_first)
 
     def plan_frame(self, stream, planet: PlanetSettings, lod: LodSettings, settle: bool = False,
                    whole: bool = True) -> None:
@@ -261,7 +266,7 @@ class Lookahead:
         if not now or now[0][1] == planner.plan:
             return False  # no switch, or one that changes nothing shown (no chunks either side)
         edge = CHUNK_CELLS * planet.voxel_size
-        if now[0][1] is self.merged:
+        if _holds(self.merged, now[0][1]):
             pass  # a switch merged into the next one: keep the plan until that comes
         elif now[0][1] is self.switches[0][1]:
             if self._flying_next and self._job_completes_next():
@@ -483,6 +488,11 @@ def _pieces_with_triangles(meshes, planet: PlanetSettings) -> list:
     """The region pieces of the meshes with triangles, made on the generator thread while the main
     thread works (scene_writer takes them from Lookahead.pieces, the stream from there)."""
     return region_pieces([m for m in meshes if m.triangle_count], planet)
+
+
+def _holds(plans, plan) -> bool:
+    """Whether `plan` is one of `plans`, by identity (plans are big sets: equality would compare them)."""
+    return any(p is plan for p in plans)
 
 
 def hold_limit(lod: LodSettings) -> float:

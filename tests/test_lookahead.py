@@ -259,3 +259,20 @@ def test_a_frame_out_of_time_queues_its_job_behind_the_running_one(scene, instal
     assert all(a in plain for a in ahead) and ahead[0] == plain[0]
     assert prefetched > 0 and stream.swapped > 0
     assert not orphan_meshes(bpy)
+
+
+def test_a_chain_of_close_switches_holds_through_all_of_them(installed):
+    """Three forecast switches a few frames apart become one (the last), and every plan merged away
+    is kept for hold: the planner may switch to the first or the second, and neither was prepared."""
+    la, settings = ext(installed, "streaming.lookahead"), ext(installed, "core.settings")
+    planet = settings.PlanetSettings(radius=300.0, voxel_size=8.0)
+    lod = settings.LodSettings(rings=4)
+    ahead = la.Lookahead()
+    ahead._viewers = [(0.0, 0.0, 0.0)] * la.HORIZON_STEPS  # the viewer stays well inside the grace
+    first, second, third = frozenset({1}), frozenset({2}), frozenset({3})
+    switches = [(2, first), (5, second), (8, third)]
+    merged = ahead._merge_close(switches, (0, 0, 0), planet, lod)
+    assert switches == [(8, third)]
+    assert len(merged) == 2 and merged[0] is first and merged[1] is second
+    apart = [(2, first), (2 + la.MERGE_FRAMES + 1, second)]  # too far apart: both stay
+    assert ahead._merge_close(apart, (0, 0, 0), planet, lod) == () and len(apart) == 2
