@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from itertools import islice
 
 from ..core.chunks import ChunkKey
 from ..core.regions import RegionKey, region_of, region_pieces
@@ -469,6 +470,8 @@ class Lookahead:
                 if job.planet == self.store.settings:
                     self.store.put(meshes)
                     self.pieces.update((piece.source.key, piece) for piece in pieces)
+                    for key in list(islice(self.pieces, max(0, len(self.pieces) - self.store.capacity))):
+                        del self.pieces[key]  # oldest first, as the store drops meshes: bounded alike
             self._flying = frozenset().union(*(j.items for j in self._jobs))
             self._flying_next = bool(self._orders) and not self._flying.isdisjoint(self._orders[0])
         return True

@@ -276,3 +276,27 @@ def test_a_chain_of_close_switches_holds_through_all_of_them(installed):
     assert len(merged) == 2 and merged[0] is first and merged[1] is second
     apart = [(2, first), (2 + la.MERGE_FRAMES + 1, second)]  # too far apart: both stay
     assert ahead._merge_close(apart, (0, 0, 0), planet, lod) == () and len(apart) == 2
+
+
+def test_the_pieces_made_with_jobs_are_kept_no_longer_than_the_store_keeps_meshes(installed):
+    """Region pieces come with every job's chunks (made on the generator thread); like the store's
+    meshes they are bounded, oldest dropped first, whether or not staging ever asks for them."""
+    from types import SimpleNamespace
+
+    la, settings = ext(installed, "streaming.lookahead"), ext(installed, "core.settings")
+    planet = settings.PlanetSettings(radius=300.0, voxel_size=8.0)
+    ahead = la.Lookahead()
+    ahead.store = la.PrefetchStore(capacity=4)
+    ahead.store.reset_for(planet)
+
+    class Worker:
+        def collect_prepared(self, job_id):
+            return [], [SimpleNamespace(source=SimpleNamespace(key=k)) for k in range(3 * job_id, 3 * job_id + 3)]
+
+    worker = Worker()
+    ahead._jobs = [la._Job(worker, job_id, planet, frozenset()) for job_id in range(3)]
+    assert ahead.gather(worker) and not ahead._jobs
+    assert list(ahead.pieces) == [5, 6, 7, 8]  # the newest 4 of the 9 made
+    other = settings.PlanetSettings(radius=300.0, voxel_size=4.0)
+    ahead._jobs = [la._Job(worker, 7, other, frozenset())]  # made for settings since changed
+    assert ahead.gather(worker) and list(ahead.pieces) == [5, 6, 7, 8]
