@@ -10,7 +10,8 @@ report measured a moving viewer, not loading), and that first build is reported 
 
 Usage: .venv/bin/python benchmarks/orbit.py [--frames 600] [--live-frames 60] [--voxels 8 16 32 64 128]
        [--lods off 'rings 4' ...] [--no-lookahead] [--out NAME]
-Writes out/orbit/orbit.json and out/orbit/orbit.png; last line: JSON with "rows".
+Writes out/orbit/orbit.json (rows, per-frame times, and per frame what it spent them on) and
+out/orbit/orbit.png; last line: JSON with "rows" (each with its worst frame's parts).
 """
 
 from __future__ import annotations
@@ -102,7 +103,7 @@ def main() -> None:
     api = sys.modules[f"{ext.__name__}.gpu.api"]
     default_rings = bpy.types.Object.bl_rna.properties["planet"].fixed_type.properties["rings"].default
 
-    rows, traces = [], {}
+    rows, traces, frame_parts = [], {}, {}
     for voxel in args.voxels:
         for name, max_levels, rings in LOD_CONFIGS:
             if name not in args.lods:
@@ -115,14 +116,25 @@ def main() -> None:
             initial_ms = (time.perf_counter() - t0) * 1e3
 
             frame_ms, chunks, tris, objects, built, prefetched, held = [], [], [], [], 0, 0, 0
+            parts = []  # per frame, what it spent its time on: a worst frame can be told apart afterwards
             pauses.clear()
             gc.callbacks.append(time_collections)
             for frame in range(1, args.frames + 1):
                 camera_at(cam, frame)
                 bpy.context.view_layer.update()
+                shown, collected = stream_mod.existing_stream(p.uid).plan, len(pauses)
                 t0 = time.perf_counter()
                 report = refresh.refresh_planet(obj, scene, lookahead=args.lookahead)
                 frame_ms.append((time.perf_counter() - t0) * 1e3)
+                generate_ms, write_ms = report.generate_s * 1e3, report.write_s * 1e3
+                parts.append({
+                    "generate_ms": generate_ms,  # waiting for chunks the switch needed now
+                    "write_ms": write_ms,  # region meshes written (or swapped in) for the shown plan
+                    "other_ms": frame_ms[-1] - generate_ms - write_ms,  # planning, look-ahead, staging
+                    "gc_ms": sum(ms for _, ms in pauses[collected:]),
+                    "switched": stream_mod.existing_stream(p.uid).plan is not shown,
+                    "built": report.built, "prefetched": report.prefetched, "held": report.held,
+                })
                 chunks.append(report.chunks)
                 tris.append(report.triangles)
                 objects.append(report.objects)
@@ -150,6 +162,7 @@ def main() -> None:
             p.live = False
 
             avg = statistics.fmean(frame_ms)
+            worst = max(range(len(frame_ms)), key=frame_ms.__getitem__)
             row = {
                 "voxel_size": voxel, "lod": name, "rings": rings, "max_levels": max_levels,
                 "avg_ms": avg, "max_ms": max(frame_ms), "min_ms": min(frame_ms),
@@ -170,20 +183,26 @@ def main() -> None:
                 "chunks_avg": statistics.fmean(chunks), "triangles_avg": statistics.fmean(tris),
                 "objects_max": max(objects), "built": built, "prefetched": prefetched, "held": held,
                 "lookahead": args.lookahead, "transition_cells": not args.no_transition_cells,
+                "worst_frame": {"frame": worst + 1, "ms": frame_ms[worst], **parts[worst]},
             }
             rows.append(row)
             traces[f"{voxel:g}/{name}"] = frame_ms
+            frame_parts[f"{voxel:g}/{name}"] = parts
+            w = row["worst_frame"]
             print(f"voxel {voxel:>5g}  LOD {name:<8}  avg {avg:7.2f} ms  max {row['max_ms']:7.1f} ms  "
                   f"min fps {row['min_fps']:7.1f}  avg fps {row['avg_fps']:7.1f}  "
                   f"{row['frames_over_33ms']:3d} over 33 ms  gc {row['gc_max_ms']:4.1f} ms  "
                   f"tick {row['live_tick_avg_ms']:5.2f}"
                   f"/{row['live_tick_max_ms']:5.1f} ms  latency {row['live_latency_avg_ms']:6.1f} ms  "
                   f"{row['chunks_avg']:7.0f} chunks {row['triangles_avg']:9.0f} tris {row['objects_max']:4d} obj  "
-                  f"{prefetched}/{built} built ahead, {held} frames held",
+                  f"{prefetched}/{built} built ahead, {held} frames held; worst frame {w['frame']}: "
+                  f"wait {w['generate_ms']:.1f}, write {w['write_ms']:.1f}, other {w['other_ms']:.1f}, "
+                  f"gc {w['gc_ms']:.1f} ms{', a switch' if w['switched'] else ''}{', held' if w['held'] else ''}",
                   flush=True)
     device = api.backend_status()
     OUT.mkdir(parents=True, exist_ok=True)
-    (OUT / "orbit.json").write_text(json.dumps({"device": device, "rows": rows, "frame_ms": traces}, indent=1))
+    (OUT / "orbit.json").write_text(json.dumps({"device": device, "rows": rows, "frame_ms": traces,
+                                                "frame_parts": frame_parts}, indent=1))
     plot(traces, OUT / "orbit.png", device)
     print_table(rows, device)
     print(json.dumps({"device": device, "frames": args.frames, "live_frames": args.live_frames, "rows": rows}))

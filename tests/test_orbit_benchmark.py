@@ -33,6 +33,15 @@ def test_a_short_orbit_prints_its_rows_and_writes_its_files(tmp_path):
         assert r["frames_over_33ms"] == sum(ms > 33.0 for ms in frames)
         assert r["chunks_avg"] > 0 and r["triangles_avg"] > 0 and r["objects_max"] > 0
         assert r["gc_full_passes"] >= 0 and r["gc_max_ms"] >= r["gc_full_max_ms"] >= 0.0
+        parts = saved["frame_parts"][f"128/{r['lod']}"]
+        assert len(parts) == FRAMES and sum(p["built"] for p in parts) == r["built"]
+        assert sum(p["held"] for p in parts) == r["held"]
+        worst = r["worst_frame"]
+        assert worst["ms"] == r["max_ms"] == frames[worst["frame"] - 1] and worst == {
+            "frame": worst["frame"], "ms": worst["ms"], **parts[worst["frame"] - 1]}
+        assert all(p["generate_ms"] >= 0 and p["write_ms"] >= 0 and p["gc_ms"] >= 0 for p in parts)
+        assert all(p["generate_ms"] + p["write_ms"] + p["other_ms"] == pytest.approx(ms)
+                   for p, ms in zip(parts, frames))
     assert rows[1]["rings"] > rows[0]["rings"] and rows[1]["chunks_avg"] > rows[0]["chunks_avg"]  # LOD on
     assert any(line.startswith("| 128 | default |") for line in lines)  # the table
     assert (out / "orbit.png").stat().st_size > 10_000
