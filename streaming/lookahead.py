@@ -440,16 +440,15 @@ class Lookahead:
         if batch:
             job = worker.submit([k for k, _ in batch], planet, transitions=[m for _, m in batch], collect=True,
                                 prepare=_pieces_with_triangles)
-            items = frozenset(batch)
-            self._jobs.append(_Job(worker, job, planet, items))
-            self._flying = self._flying | items
-            self._flying_next = self._flying_next or (bool(self._orders) and not items.isdisjoint(self._orders[0]))
+            self._jobs.append(_Job(worker, job, planet, frozenset(batch)))
+            self._note_flying()
 
     def abandon(self) -> None:
         """Drop the prefetch jobs in flight unseen (the planet's stream is going away)."""
         for job in self._jobs:
             job.worker.discard(job.job_id)
-        self._jobs, self._flying, self._flying_next = [], frozenset(), False
+        self._jobs = []
+        self._note_flying()
 
     def making(self, keys, masks: dict[ChunkKey, int]) -> bool:
         """Whether a prefetch job in flight makes any of these keys (with these masks)."""
@@ -469,12 +468,21 @@ class Lookahead:
                 meshes, pieces = worker.collect_prepared(job.job_id)
                 if job.planet == self.store.settings:
                     self.store.put(meshes)
-                    self.pieces.update((piece.source.key, piece) for piece in pieces)
-                    for key in list(islice(self.pieces, max(0, len(self.pieces) - self.store.capacity))):
-                        del self.pieces[key]  # oldest first, as the store drops meshes: bounded alike
-            self._flying = frozenset().union(*(j.items for j in self._jobs))
-            self._flying_next = bool(self._orders) and not self._flying.isdisjoint(self._orders[0])
+                    self.keep_pieces(pieces)
+            self._note_flying()
         return True
+
+    def keep_pieces(self, pieces) -> None:
+        """Keep region pieces of stored meshes (by their mesh's key), bounded as the store is: oldest
+        first, whether or not staging ever asks for them."""
+        self.pieces.update((piece.source.key, piece) for piece in pieces)
+        for key in list(islice(self.pieces, max(0, len(self.pieces) - self.store.capacity))):
+            del self.pieces[key]
+
+    def _note_flying(self) -> None:
+        """_flying and _flying_next, from the jobs in flight."""
+        self._flying = frozenset().union(*(job.items for job in self._jobs))
+        self._flying_next = bool(self._orders) and not self._flying.isdisjoint(self._orders[0])
 
 
 @dataclass(frozen=True)

@@ -148,11 +148,11 @@ def _pieces(stream, meshes) -> list:
     shown = [m.key for m in meshes if stream.chunks.get(m.key) is m]
     have = dict(zip(shown, stream.pieces_of(shown)))
     staged = stream.lookahead.pieces
-    if len(staged) > 4 * len(stream.plan) + 1024:
-        staged.clear()  # left over from forecasts that did not come true
     new = [m for m in meshes if m.key not in have and (m.key not in staged or staged[m.key].source is not m)]
-    staged.update((m.key, piece) for m, piece in zip(new, region_pieces(new, stream.settings)))
-    return [have.get(m.key) or staged[m.key] for m in meshes]
+    made = dict(zip((m.key for m in new), region_pieces(new, stream.settings)))
+    out = [have.get(m.key) or made.get(m.key) or staged[m.key] for m in meshes]
+    stream.lookahead.keep_pieces(made.values())  # bounded as the store is
+    return out
 
 
 def _remove_staged_meshes(names) -> None:
