@@ -26,9 +26,9 @@ from tools import blender_session  # noqa: E402
 
 
 def run(bpy, ext, voxel: float, rings: int, ticks: int, budget_s: float | None = None) -> dict:
-    live = sys.modules[f"{ext.__name__}.streaming.live"]
-    refresh = sys.modules[f"{ext.__name__}.streaming.refresh"]
-    stream_mod = sys.modules[f"{ext.__name__}.streaming.stream"]
+    live = sys.modules[f"{ext.__name__}.scene.live"]
+    refresh = sys.modules[f"{ext.__name__}.scene.refresh"]
+    stream_mod = sys.modules[f"{ext.__name__}.schedule.stream"]
     obj, cam = orbit_scene(voxel, rings, 24)
     scene = bpy.context.scene
     refresh.refresh_planet(obj, scene)  # built once before the motion, as in the orbit test

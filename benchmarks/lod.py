@@ -86,9 +86,11 @@ def scene(name: str, planet: PlanetSettings, lod: LodSettings, viewer) -> dict:
 
 
 def main() -> None:
-    lod = LodSettings()
-    report = PlanetSettings(radius=50_000.0, voxel_size=8.0, noise=NoiseSettings(amplitude=1000.0))
-    earth = PlanetSettings(radius=6_371_000.0, voxel_size=1.0, noise=NoiseSettings(amplitude=8000.0))
+    lod = LodSettings(rings=4, max_levels=24)
+    report = PlanetSettings(radius=50_000.0, voxel_size=8.0, noise=NoiseSettings(frequency=1 / 2000, min_height=0.0,
+                                                                              amplitude=1000.0))
+    earth = PlanetSettings(radius=6_371_000.0, voxel_size=1.0, noise=NoiseSettings(frequency=1 / 2000, min_height=0.0,
+                                                                              amplitude=8000.0))
     print(f"lod: rings {lod.rings}, max_levels {lod.max_levels}, hysteresis {lod.hysteresis}")
     r = scene("report planet, camera 5000 above the surface", report, lod, at_height(report, 5000.0))
     e = scene("earth, camera 100 m above the sphere", earth, lod, at_height(earth, 100.0))

@@ -84,7 +84,7 @@ def main() -> None:
                         help="LOD configurations to run (off, 'rings 4', 'rings 2', 'rings 1', default)")
     parser.add_argument("--no-transition-cells", action="store_true", help="plain chunks, cracks and all")
     parser.add_argument("--no-lookahead", dest="lookahead", action="store_false",
-                        help="synchronous refreshes without the look-ahead (streaming/lookahead.py)")
+                        help="synchronous refreshes without the look-ahead (schedule/lookahead.py)")
     parser.add_argument("--replot", action="store_true", help="redraw out/orbit/orbit.png from orbit.json")
     parser.add_argument("--out", default="orbit", help="output folder under out/ (orbit.json, orbit.png)")
     args = parser.parse_args()
@@ -97,9 +97,9 @@ def main() -> None:
     ext, _ = blender_session.start(ROOT / "out" / "orbit-user")
     import bpy
 
-    refresh = sys.modules[f"{ext.__name__}.streaming.refresh"]
-    live = sys.modules[f"{ext.__name__}.streaming.live"]
-    stream_mod = sys.modules[f"{ext.__name__}.streaming.stream"]
+    refresh = sys.modules[f"{ext.__name__}.scene.refresh"]
+    live = sys.modules[f"{ext.__name__}.scene.live"]
+    stream_mod = sys.modules[f"{ext.__name__}.schedule.stream"]
     api = sys.modules[f"{ext.__name__}.gpu.api"]
     default_rings = bpy.types.Object.bl_rna.properties["planet"].fixed_type.properties["rings"].default
 
@@ -169,7 +169,7 @@ def main() -> None:
                 "p99_ms": sorted(frame_ms)[int(0.99 * (len(frame_ms) - 1))],
                 "frames_over_33ms": sum(ms > 33.0 for ms in frame_ms),
                 # Python's cycle collector during the frames: full passes (and the longest), and the
-                # longest pass of any generation (streaming/heap.py keeps full passes short)
+                # longest pass of any generation (schedule/heap.py keeps full passes short)
                 "gc_full_passes": len(full_ms), "gc_full_max_ms": max(full_ms, default=0.0),
                 "gc_max_ms": max((ms for _, ms in pauses), default=0.0),
                 "avg_fps": 1000 / avg if avg else float("inf"),

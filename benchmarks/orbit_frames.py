@@ -30,7 +30,7 @@ def main() -> None:
     import bpy
     from mathutils import Vector
 
-    refresh = sys.modules[f"{ext.__name__}.streaming.refresh"]
+    refresh = sys.modules[f"{ext.__name__}.scene.refresh"]
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = bpy.context.scene
     cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))

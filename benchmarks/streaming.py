@@ -27,9 +27,9 @@ def main() -> None:
 
     regions = sys.modules[f"{ext.__name__}.core.regions"]
     keys_mod = sys.modules[f"{ext.__name__}.core.chunks"]
-    stream_mod = sys.modules[f"{ext.__name__}.streaming.stream"]
-    writer = sys.modules[f"{ext.__name__}.streaming.scene_writer"]
-    mesh_writer = sys.modules[f"{ext.__name__}.streaming.mesh_writer"]
+    stream_mod = sys.modules[f"{ext.__name__}.schedule.stream"]
+    writer = sys.modules[f"{ext.__name__}.scene.scene_writer"]
+    mesh_writer = sys.modules[f"{ext.__name__}.scene.mesh_writer"]
     api = sys.modules[f"{ext.__name__}.gpu.api"]
 
     bpy.ops.wm.read_homefile(use_empty=True)

@@ -48,3 +48,12 @@ def key_array(keys) -> np.ndarray:
     for 1,500 keys), and a plan's new keys are converted every time the look-ahead forecasts one."""
     keys = list(keys)
     return np.fromiter(chain.from_iterable(keys), np.int64, 4 * len(keys)).reshape(-1, 4)
+
+
+# A chunk's six faces as (axis, side): side 0 is the low face (-axis), side 1 the high face (+axis).
+FACES = tuple((axis, side) for axis in range(3) for side in (0, 1))
+
+
+def face_bit(axis: int, side: int) -> int:
+    """The face's bit in a transition mask (lod.transition_masks; both backends read it)."""
+    return 1 << (2 * axis + side)

@@ -32,12 +32,12 @@ class NoiseSettings:
     """Seeded fBm of 3D simplex noise that lifts the sphere's surface (elevation >= 0)."""
 
     seed: int = 0
-    frequency: float = 1.0 / 2000.0  # cycles per Blender unit for the first octave
-    amplitude: float = 600.0  # elevation in Blender units when the normalised fBm reaches 1
+    frequency: float = 1.0 / 600.0  # cycles per Blender unit for the first octave
+    amplitude: float = 160.0  # elevation in Blender units when the normalised fBm reaches 1
     octaves: int = 6
     lacunarity: float = 2.0
     persistence: float = 0.5
-    min_height: float = 0.0  # the report's clamp: elevation = max(0, fbm - min_height), fbm in [0, 1]
+    min_height: float = 0.3  # flat plains: elevation = max(0, fbm - min_height), fbm in [0, 1]
 
     def __post_init__(self) -> None:
         _check_int("noise", "seed", self.seed, -(2**31), 2**31 - 1)
@@ -117,8 +117,8 @@ class TerrainLayers:
 class PlanetSettings:
     """A planet centred on the origin of planet space."""
 
-    radius: float = 20000.0
-    voxel_size: float = 32.0  # edge of one level-0 cell, Blender units
+    radius: float = 2000.0
+    voxel_size: float = 8.0  # edge of one level-0 cell, Blender units
     noise: NoiseSettings = field(default_factory=NoiseSettings)
     layers: TerrainLayers = field(default_factory=TerrainLayers)
 
@@ -170,8 +170,8 @@ class PlanetSettings:
 class LodSettings:
     """Ring level of detail around the viewer."""
 
-    rings: int = 4  # half-width of the level-0 cube, in level-0 chunks
-    max_levels: int = 24
+    rings: int = 8  # half-width of the level-0 cube, in level-0 chunks
+    max_levels: int = 16
     hysteresis: float = 0.25  # fraction of a level-0 chunk the viewer may stray before a re-plan
     frustum_culling: bool = False
     transition_cells: bool = True  # Transvoxel cells where levels meet; off shows the cracks between them

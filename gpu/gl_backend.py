@@ -15,7 +15,6 @@ come back. Every method must run on the thread that created the context (gpu/wor
 from __future__ import annotations
 
 import os
-import struct
 import time
 from collections import OrderedDict
 from collections.abc import Sequence
@@ -31,9 +30,10 @@ from . import native_gl
 from . import transvoxel_tables as tv
 from .layout import FLOATS_PER_VERTEX, GRID, GRID_POINTS, GRID_ROWS, ROWS, SAMPLE_COUNT
 from .mesh import ChunkMesh
-from .noise_params import LAYER_FIELDS, SHELL_SKIP_STEPS, NoiseParams, noise_params
+from .noise_params import PARAMS_BLOCK, SHELL_SKIP_STEPS, NoiseParams, noise_params
 from .reference import check_transitions
 from .reference_transvoxel import COARSE_SLOTS
+from .shader_constants import GROUP_SIZE, STORAGE_BINDINGS, UNIFORM_BINDINGS
 from .shader_source import ShaderSource
 
 PASSES = ("density", "signs", "classify", "group_offsets", "transition_count", "offsets", "compact", "emit_vertices",
@@ -98,27 +98,25 @@ def _packed_params(planet: PlanetSettings) -> bytes:
     return _pack_params(noise_params(planet))
 
 
+_STD140_SCALARS = {"double": "<f8", "float": "<f4", "int": "<i4", "uint": "<u4"}
+
+
 def _pack_params(p: NoiseParams) -> bytes:
-    """The Params uniform block of params.glsl, std140."""
-    return (
-        struct.pack("<dddd", p.voxel_size, p.radius, p.inner_radius, p.outer_radius)
-        + _std140_array(p.scale_fixed, "<i4")
-        + _std140_array(p.shift, "<i4")
-        + _std140_array(p.hi_scale, "<f4")
-        + _std140_array(p.lo_scale, "<f4")
-        + _std140_array(p.cycles, "<f4")
-        + _std140_array(p.seeds, "<u4")
-        + _std140_array(p.weights, "<f4")
-        + struct.pack("<fffii", float(p.fbm_base), float(p.amplitude), float(p.min_height), p.octaves, p.flags)
-        + np.array([p.layer[name] for name in LAYER_FIELDS], dtype="<f4").tobytes()
-    )
-
-
-def _std140_array(values: np.ndarray, dtype: str) -> bytes:
-    """A scalar array as std140 lays it out in a uniform block: each element in a 16-byte slot."""
-    out = np.zeros((len(values), 4), dtype=dtype)
-    out[:, 0] = values
-    return out.tobytes()
+    """The Params uniform block (noise_params.PARAMS_BLOCK), laid out as std140 does: a scalar at a
+    multiple of its size, an array from a 16-byte boundary with each element in a 16-byte slot."""
+    out = bytearray()
+    for kind, name, length in PARAMS_BLOCK:
+        value = getattr(p, name) if hasattr(p, name) else p.layer[name]
+        dtype = np.dtype(_STD140_SCALARS[kind])
+        align = 16 if length else dtype.itemsize
+        out += bytes(-len(out) % align)
+        if length:
+            slots = np.zeros((length, 16 // dtype.itemsize), dtype=dtype)
+            slots[:, 0] = value
+            out += slots.tobytes()
+        else:
+            out += np.array(value, dtype=dtype).tobytes()
+    return bytes(out)
 
 
 def _pack_tables() -> bytes:
@@ -204,6 +202,12 @@ class GlBackend:
                 buf.release()
             buf = self.ctx.buffer(reserve=max(nbytes, 16))
             self._buffers[name] = buf
+        return buf
+
+    def _storage(self, name: str, nbytes: int):
+        """_buffer(name, nbytes), bound at the storage binding its shaders declare for it."""
+        buf = self._buffer(name, nbytes)
+        buf.bind_to_storage_buffer(STORAGE_BINDINGS[name])
         return buf
 
     def close(self) -> None:
@@ -321,22 +325,22 @@ class GlBackend:
             raise ValueError("chunk origin outside the int32 lattice the GPU addresses")
         chunks = self._buffer("chunks", n * 16)
         chunks.write(info.astype("<i4").tobytes())
-        self._params.bind_to_uniform_block(0)
-        chunks.bind_to_storage_buffer(1)
-        self._buffer("density", n * GRID_POINTS * 4).bind_to_storage_buffer(2)
-        self._buffer("signs", n * GRID_ROWS * 4).bind_to_storage_buffer(12)
-        self._buffer("sample_info", n * SAMPLE_COUNT * 4).bind_to_storage_buffer(3)
-        self._buffer("row_sums", n * ROWS * 16).bind_to_storage_buffer(4)
-        self._buffer("meta", META_HEADER + n * 32).bind_to_storage_buffer(5)
-        self._tables.bind_to_uniform_block(1)
-        self._buffer("sample_first", n * SAMPLE_COUNT * 4).bind_to_storage_buffer(9)
+        self._params.bind_to_uniform_block(UNIFORM_BINDINGS["params"])
+        chunks.bind_to_storage_buffer(STORAGE_BINDINGS["chunks"])
+        self._storage("density", n * GRID_POINTS * 4)
+        self._storage("signs", n * GRID_ROWS * 4)
+        self._storage("sample_info", n * SAMPLE_COUNT * 4)
+        self._storage("row_sums", n * ROWS * 16)
+        self._storage("meta", META_HEADER + n * 32)
+        self._tables.bind_to_uniform_block(UNIFORM_BINDINGS["tables"])
+        self._storage("sample_first", n * SAMPLE_COUNT * 4)
         transition_masks = self._buffer("transition_masks", n * 4)
         transition_masks.write(np.array(masks or [0] * n, dtype="<u4").tobytes())
-        transition_masks.bind_to_storage_buffer(13)
-        self._buffer("transition_meta", 16 + n * 32).bind_to_storage_buffer(14)
-        self._buffer("transition_slots", n * COARSE_SLOTS * 4).bind_to_storage_buffer(15)
-        self._buffer("transition_vertex_slots", n * COARSE_SLOTS * 4).bind_to_storage_buffer(19)
-        self._transition_tables.bind_to_storage_buffer(16)
+        transition_masks.bind_to_storage_buffer(STORAGE_BINDINGS["transition_masks"])
+        self._storage("transition_meta", 16 + n * 32)
+        self._storage("transition_slots", n * COARSE_SLOTS * 4)
+        self._storage("transition_vertex_slots", n * COARSE_SLOTS * 4)
+        self._transition_tables.bind_to_storage_buffer(STORAGE_BINDINGS["transition_tables"])
 
     def _mesh(self, keys: Sequence[ChunkKey], planet: PlanetSettings, masks: Sequence[int],
               t0: float) -> list[ChunkMesh]:
@@ -355,7 +359,7 @@ class GlBackend:
         self._run(p["classify"], row_groups, n, 1)
         self._barrier()
         self._set(p["group_offsets"], chunk_count=n)
-        self._run(p["group_offsets"], -(-n // 64), 1, 1)
+        self._run(p["group_offsets"], -(-n // GROUP_SIZE), 1, 1)
         self._set(p["transition_count"], chunk_count=n)
         self._run(p["transition_count"], n, 1, 1)  # one work group per chunk
         self._barrier()
@@ -363,14 +367,14 @@ class GlBackend:
         while True:
             vertices = self._buffer("vertices", vcap * FLOATS_PER_VERTEX * 4)
             indices = self._buffer("indices", tcap * 12)
-            vertices.bind_to_storage_buffer(7)
-            indices.bind_to_storage_buffer(8)
+            vertices.bind_to_storage_buffer(STORAGE_BINDINGS["vertices"])
+            indices.bind_to_storage_buffer(STORAGE_BINDINGS["indices"])
             transition_vertices = self._buffer("transition_vertices", tvcap * FLOATS_PER_VERTEX * 4)
             transition_indices = self._buffer("transition_indices", ttcap * 12)
-            transition_vertices.bind_to_storage_buffer(17)
-            transition_indices.bind_to_storage_buffer(18)
-            self._buffer("vertex_items", vcap * 8).bind_to_storage_buffer(10)
-            self._buffer("cell_items", tcap * 16).bind_to_storage_buffer(11)
+            transition_vertices.bind_to_storage_buffer(STORAGE_BINDINGS["transition_vertices"])
+            transition_indices.bind_to_storage_buffer(STORAGE_BINDINGS["transition_indices"])
+            self._storage("vertex_items", vcap * 8)
+            self._storage("cell_items", tcap * 16)
             caps = {"vertex_capacity": vcap, "triangle_capacity": tcap}
             self._set(p["offsets"], chunk_count=n, transition_vertex_capacity=tvcap,
                       transition_triangle_capacity=ttcap, **caps)

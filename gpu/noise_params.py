@@ -35,6 +35,51 @@ SEEDS = MAX_OCTAVES + 6
 FLAG_CONTINENTS, FLAG_RIDGES, FLAG_WARP, FLAG_TERRACES, FLAG_CAVES = 1, 2, 4, 8, 16
 
 
+# The terrain layers' constants (NoiseParams.layer, float32 on both backends), in block order, each
+# with how it derives from the settings.
+LAYER_CONSTANTS = {
+    "continent_threshold": lambda planet: planet.layers.continent_threshold,
+    "ocean_depth": lambda planet: planet.layers.ocean_depth,
+    "ridge_height": lambda planet: planet.layers.ridge_height,
+    "warp_voxels": lambda planet: planet.layers.warp_amplitude / planet.voxel_size,  # the warp is in voxels
+    "terrace_step": lambda planet: planet.layers.terrace_step,
+    "terrace_sharpness": lambda planet: planet.layers.terrace_sharpness,
+    "cave_thickness": lambda planet: planet.layers.cave_thickness,
+    # Blender units per unit of cave noise (roughly a distance)
+    "cave_reach": lambda planet: 0.5 / planet.layers.cave_frequency,
+    "cave_depth_min": lambda planet: planet.layers.cave_depth_min,
+    "cave_depth_max": lambda planet: planet.layers.cave_depth_max,
+}
+# The Params uniform block, field by field: (GLSL type, name, array length or None). Both the std140
+# packer (gl_backend.pack_params) and the block params.glsl declares (params_block_glsl) come from this
+# table, so a field added here reaches both in step. Names are NoiseParams attributes or layer keys.
+PARAMS_BLOCK = (
+    ("double", "voxel_size", None),
+    ("double", "radius", None),
+    ("double", "inner_radius", None),  # the shell that holds all surface (SHELL_SKIP_STEPS)
+    ("double", "outer_radius", None),
+    ("int", "scale_fixed", CHANNELS),
+    ("int", "shift", CHANNELS),
+    ("float", "hi_scale", CHANNELS),
+    ("float", "lo_scale", CHANNELS),
+    ("float", "cycles", CHANNELS),
+    ("uint", "seeds", SEEDS),  # octaves, continent, warp x/y/z, cave a/b
+    ("float", "weights", MAX_OCTAVES),
+    ("float", "fbm_base", None),
+    ("float", "amplitude", None),
+    ("float", "min_height", None),
+    ("int", "octaves", None),
+    ("int", "flags", None),  # the layer bit mask; the density shader is compiled per mask (LAYER_FLAGS)
+    *(("float", name, None) for name in LAYER_CONSTANTS),
+)
+
+
+def params_block_glsl() -> str:
+    """The members of params.glsl's Params block, one per line, from PARAMS_BLOCK."""
+    return "\n".join(f"    {kind} {name}[{length}];" if length else f"    {kind} {name};"
+                     for kind, name, length in PARAMS_BLOCK)
+
+
 def pcg_hash(v: np.ndarray) -> np.ndarray:
     """PCG-RXS-M-XS 32-bit integer hash (O'Neill), identical to pcg_hash() in noise.glsl."""
     v = np.asarray(v, dtype=np.uint32)
@@ -113,19 +158,7 @@ def noise_params(planet: PlanetSettings) -> NoiseParams:
     flags = ((FLAG_CONTINENTS if layers.continents else 0) | (FLAG_RIDGES if layers.ridges else 0)
              | (FLAG_WARP if layers.warp else 0) | (FLAG_TERRACES if layers.terraces else 0)
              | (FLAG_CAVES if layers.caves else 0))
-    cave_reach = 0.5 / layers.cave_frequency  # Blender units per unit of cave noise (roughly a distance)
-    layer = {name: np.float32(v) for name, v in (
-        ("continent_threshold", layers.continent_threshold),
-        ("ocean_depth", layers.ocean_depth),
-        ("ridge_height", layers.ridge_height),
-        ("warp_voxels", layers.warp_amplitude / planet.voxel_size),
-        ("terrace_step", layers.terrace_step),
-        ("terrace_sharpness", layers.terrace_sharpness),
-        ("cave_thickness", layers.cave_thickness),
-        ("cave_reach", cave_reach),
-        ("cave_depth_min", layers.cave_depth_min),
-        ("cave_depth_max", layers.cave_depth_max),
-    )}
+    layer = {name: np.float32(value(planet)) for name, value in LAYER_CONSTANTS.items()}
     params = NoiseParams(
         scale_fixed=scale_fixed.astype(np.int32),
         shift=shift,
@@ -151,5 +184,3 @@ def noise_params(planet: PlanetSettings) -> NoiseParams:
     return params
 
 
-LAYER_FIELDS = ("continent_threshold", "ocean_depth", "ridge_height", "warp_voxels", "terrace_step",
-                "terrace_sharpness", "cave_thickness", "cave_reach", "cave_depth_min", "cave_depth_max")

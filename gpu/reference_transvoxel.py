@@ -20,8 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.chunks import ChunkKey
-from ..lod.transitions import FACES, face_bit
+from ..core.chunks import FACES, ChunkKey, face_bit
 from . import transvoxel_tables as tv
 from .layout import CELLS, SAMPLES
 

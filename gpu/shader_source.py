@@ -1,8 +1,10 @@
 """Load compute shaders from gpu/shaders/, resolving #include "file" with #line directives.
 
-`defines` are inserted right after #version (the work-group sizes come from Python this way, so the
-dispatch arithmetic and the shader can never disagree). Each file gets a GLSL source-string number,
-so a compiler message "0:12(3)" or "2:40" can be mapped back to the file and line by `describe_error`.
+Every constant of gpu/shader_constants.py, then `defines`, are inserted right after #version, so the
+numbers a shader shares with Python (grid sizes, bindings, work-group sizes) have one definition.
+Includes named in GENERATED are written by Python (the Params block from its field table). Each file
+gets a GLSL source-string number, so a compiler message "0:12(3)" or "2:40" can be mapped back to the
+file and line by `describe_error`.
 """
 
 from __future__ import annotations
@@ -10,7 +12,11 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from .noise_params import params_block_glsl
+from .shader_constants import shader_constants
+
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"
+GENERATED = {"params_block.glsl": params_block_glsl}
 _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$')
 
 
@@ -18,7 +24,8 @@ class ShaderSource:
     def __init__(self, name: str, defines: dict[str, object] | None = None):
         self.name = name
         self.files: list[str] = []
-        self._defines = [f"#define {k} {v}" for k, v in (defines or {}).items()]
+        merged = {**shader_constants(), **(defines or {})}
+        self._defines = [f"#define {k} {v}" for k, v in merged.items()]
         self.text = "\n".join(self._expand(name, set())) + "\n"
 
     def _expand(self, name: str, seen: set[str]) -> list[str]:
@@ -28,7 +35,8 @@ class ShaderSource:
         number = len(self.files)
         self.files.append(name)
         out = []
-        for lineno, line in enumerate((SHADER_DIR / name).read_text().splitlines(), start=1):
+        text = GENERATED[name]() if name in GENERATED else (SHADER_DIR / name).read_text()
+        for lineno, line in enumerate(text.splitlines(), start=1):
             match = _INCLUDE.match(line)
             if match:
                 out.extend(self._expand(match.group(1), seen))

@@ -9,13 +9,9 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from ..core.chunks import ChunkKey
+from ..core.chunks import FACES, ChunkKey, face_bit
 
-FACES = tuple((axis, side) for axis in range(3) for side in (0, 1))
-
-
-def face_bit(axis: int, side: int) -> int:
-    return 1 << (2 * axis + side)
+__all__ = ["FACES", "face_bit", "transition_masks"]
 
 
 def transition_masks(plan: Iterable[ChunkKey]) -> dict[ChunkKey, int]:

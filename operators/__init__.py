@@ -1,4 +1,4 @@
-"""One operator per file; thin: each calls plain functions from streaming/."""
+"""One operator per file; thin: each calls plain functions from scene/ and schedule/."""
 
 from .add_planet import PLANET_OT_add
 from .bake_planet import PLANET_OT_bake

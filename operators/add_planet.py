@@ -3,7 +3,8 @@ import uuid
 import bpy
 from bpy.props import BoolProperty, FloatProperty
 
-from ..streaming.refresh import refresh_planet
+from ..core.settings import PlanetSettings
+from ..scene.refresh import refresh_planet
 
 
 class PLANET_OT_add(bpy.types.Operator):
@@ -13,7 +14,8 @@ class PLANET_OT_add(bpy.types.Operator):
     bl_label = "Voxel Planet"
     bl_options = {"REGISTER", "UNDO"}
 
-    radius: FloatProperty(name="Radius", default=2000.0, min=1e-3, unit="LENGTH")
+    radius: FloatProperty(name="Radius", default=PlanetSettings().radius, min=1e-3, soft_min=10.0, soft_max=1e7,
+                          unit="LENGTH")
     generate: BoolProperty(name="Generate", description="Generate chunks around the camera now",
                            default=True)
 

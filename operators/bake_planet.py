@@ -5,12 +5,12 @@ from ..bake import available_memory_bytes, estimate_uniform_bake, refine_union, 
 from ..gpu.api import shared_worker
 from ..lod import plan as pure_plan
 from ..lod import transition_masks
-from ..streaming import handlers
-from ..streaming.bake_writer import bake_base_colour, baked_collection, write_baked
-from ..streaming.refresh import is_planet
-from ..streaming.region_objects import chunk_collection
-from ..streaming.stream import existing_stream
-from ..streaming.viewer import viewer_position
+from ..scene import handlers
+from ..scene.bake_writer import bake_base_colour, baked_collection, write_baked
+from ..scene.refresh import is_planet
+from ..scene.region_objects import chunk_collection
+from ..scene.viewer import viewer_position
+from ..schedule.stream import existing_stream
 
 
 class PLANET_OT_bake(bpy.types.Operator):

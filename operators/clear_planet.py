@@ -1,9 +1,9 @@
 import bpy
 
 from ..gpu.api import shared_worker
-from ..streaming.refresh import is_planet
-from ..streaming.region_objects import remove_planet_chunks
-from ..streaming.stream import existing_stream, forget
+from ..scene.refresh import is_planet
+from ..scene.region_objects import remove_planet_chunks
+from ..schedule.stream import existing_stream, forget
 
 
 class PLANET_OT_clear(bpy.types.Operator):

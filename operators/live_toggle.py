@@ -1,7 +1,7 @@
 import bpy
 
-from ..streaming import live
-from ..streaming.refresh import is_planet
+from ..scene import live
+from ..scene.refresh import is_planet
 
 
 class PLANET_OT_live_toggle(bpy.types.Operator):

@@ -7,7 +7,7 @@ from pathlib import Path
 import bpy
 from bl_operators.presets import AddPresetBase
 
-from ..properties import PRESET_PROPERTIES
+from ..properties.planet import PRESET_PROPERTIES
 
 PRESET_SUBDIR = "voxel_planets"
 SHIPPED = Path(__file__).resolve().parent.parent / "presets" / "planet"

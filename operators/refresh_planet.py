@@ -1,6 +1,6 @@
 import bpy
 
-from ..streaming.refresh import is_planet, refresh_planet
+from ..scene.refresh import is_planet, refresh_planet
 
 
 class PLANET_OT_refresh(bpy.types.Operator):

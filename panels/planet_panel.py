@@ -5,10 +5,10 @@ Each panel's content is drawn by one function; panel classes for both places are
 
 import bpy
 
-from .. import material
 from ..gpu.api import backend_status
-from ..streaming import live
-from ..streaming.refresh import is_planet
+from ..material import surface as material
+from ..scene import live
+from ..scene.refresh import is_planet
 
 SLOW_CHUNKS = 3000  # plans bigger than this take many seconds on a CPU renderer
 

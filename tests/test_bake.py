@@ -4,7 +4,7 @@ import time
 
 import numpy as np
 import pytest
-from test_streaming import chunk_objects, make_camera, make_planet, orphan_meshes
+from helpers import chunk_objects, make_camera, make_planet, orphan_meshes
 
 
 def baked_objects(bpy, planet):
@@ -23,7 +23,7 @@ def mesh_arrays(obj):
 def ext_stream(installed):
     import sys
 
-    return sys.modules[f"{installed.__name__}.streaming.stream"]
+    return sys.modules[f"{installed.__name__}.schedule.stream"]
 
 
 def edges_of(tri):

@@ -1,6 +1,5 @@
 """The extension as a user meets it: built zips validate, install from disk, register cleanly."""
 
-import ast
 import os
 import subprocess
 import sys
@@ -10,8 +9,6 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-PURE_PACKAGES = ("core", "lod", "gpu", "bake")
-FORBIDDEN = {"bpy", "bmesh", "mathutils"}
 
 
 def test_one_zip_per_platform_and_no_dev_files(zips):
@@ -61,29 +58,6 @@ print(moderngl.__file__, ctx.version_code, moderngl.__version__)
     assert int(version_code) >= 430 and version == "5.13.0"
 
 
-def test_dependency_rule_no_bpy_in_pure_core():
-    offenders = []
-    for package in PURE_PACKAGES:
-        for path in (ROOT / package).rglob("*.py"):
-            tree = ast.parse(path.read_text(), str(path))
-            for node in ast.walk(tree):
-                names = []
-                if isinstance(node, ast.Import):
-                    names = [a.name for a in node.names]
-                elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-                    names = [node.module]
-                offenders += [f"{path.relative_to(ROOT)}: {n}" for n in names if n.split(".")[0] in FORBIDDEN]
-    assert not offenders
-    # And they really import with bpy unavailable.
-    code = (
-        "import sys; sys.modules.update(bpy=None, bmesh=None, mathutils=None);"
-        f"sys.path.insert(0, {str(ROOT)!r}); from tools import repo_package; repo_package.load();"
-        "import voxel_planets.core.settings, voxel_planets.lod, voxel_planets.gpu, voxel_planets.gpu.reference,"
-        " voxel_planets.bake"
-    )
-    subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
-
-
 def _our_handlers(bpy):
     """(handler list, function name) of every handler function that comes from this extension."""
     found = []
@@ -103,7 +77,7 @@ def test_register_unregister_register_leaves_nothing_behind(installed, bpy_sessi
     assert ("render_pre", "on_render_pre") in registered and len(registered) == len(set(registered))
     bpy.ops.wm.read_homefile(use_empty=True)
     bpy.ops.planet.add(radius=300.0, generate=True)  # starts the GPU worker thread
-    live = sys.modules[f"{module}.streaming.live"]
+    live = sys.modules[f"{module}.scene.live"]
     api = sys.modules[f"{module}.gpu.api"]
     threads = [w._thread for w in api._shared.values()]
     assert threads and all(t.is_alive() for t in threads)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from gpu_helpers import area_volume, chunk_boxes, digest, join, topology
+from helpers import NOISY, area_volume, digest, join, surface_keys, topology
 from voxel_planets.core.chunks import ChunkKey
 from voxel_planets.core.settings import NoiseSettings, PlanetSettings
 from voxel_planets.gpu import ChunkWorker, GeneratorSettings, generate_chunks
@@ -19,8 +19,6 @@ from voxel_planets.gpu.reference import ReferenceBackend, density_grid
 from voxel_planets.gpu.reference_mc import mesh_from_grid
 
 ROOT = Path(__file__).resolve().parent.parent
-NOISY = PlanetSettings(radius=300.0, voxel_size=4.0,
-                       noise=NoiseSettings(seed=7, frequency=1 / 90, amplitude=40.0, octaves=5, min_height=0.2))
 
 
 @pytest.fixture(scope="module")
@@ -28,13 +26,6 @@ def gl():
     backend = GlBackend()
     yield backend
     backend.close()
-
-
-def surface_keys(planet, level=0, limit=None):
-    """Chunks of one level whose box meets the surface band (cheap stand-in for a LOD plan)."""
-    keys = [ChunkKey(level, x, y, z) for x, y, z, near, far in chunk_boxes(planet, level)
-            if near <= planet.outer_radius and far >= planet.inner_radius]
-    return keys[:limit] if limit else keys
 
 
 def test_gpu_density_and_meshes_match_reference(gl):
@@ -59,7 +50,8 @@ def test_gpu_density_and_meshes_match_reference(gl):
 def test_shared_face_vertices_and_normals_are_bitwise_equal(gl, voxel_size, axis):
     scale = voxel_size / 4.0
     planet = PlanetSettings(radius=300.0 * scale, voxel_size=voxel_size,
-                            noise=NoiseSettings(seed=3, frequency=1 / (90 * scale), amplitude=40.0 * scale))
+                            noise=NoiseSettings(seed=3, frequency=1 / (90 * scale), amplitude=40.0 * scale,
+                                                                min_height=0.0))
     a = ChunkKey(0, *[0 if i != axis else -1 for i in range(3)])
     candidates = [k for k in surface_keys(planet) if getattr(k, "xyz"[axis]) == -1]
     a = max(candidates, key=lambda k: len(gl.generate([k], planet)[0].positions))
@@ -85,7 +77,8 @@ def test_shared_face_vertices_and_normals_are_bitwise_equal(gl, voxel_size, axis
 @pytest.mark.parametrize("backend", ["gpu", "cpu"])
 def test_no_noise_sphere_across_chunks_is_closed(gl, backend):
     r = 100.0
-    planet = PlanetSettings(radius=r, voxel_size=3.0, noise=NoiseSettings(amplitude=0.0))
+    planet = PlanetSettings(radius=r, voxel_size=3.0,
+                            noise=NoiseSettings(frequency=1 / 2000, amplitude=0.0, min_height=0.0))
     keys = [ChunkKey(0, x, y, z) for x in range(-3, 3) for y in range(-3, 3) for z in range(-3, 3)]
     meshes = gl.generate(keys, planet) if backend == "gpu" else ReferenceBackend().generate(keys, planet)
     vertices, normals, triangles, raw = join(meshes)
@@ -119,7 +112,7 @@ def test_output_is_deterministic_in_and_across_processes(gl):
     code = (
         f"import sys; sys.path[:0] = [{str(ROOT)!r}, {str(ROOT / 'tests')!r}];"
         "from tools import repo_package; repo_package.load();"
-        "from gpu_helpers import digest; from test_gpu_generator import NOISY, surface_keys;"
+        "from helpers import NOISY, digest, surface_keys;"
         "from voxel_planets.gpu.gl_backend import GlBackend;"
         "print(digest(GlBackend().generate(surface_keys(NOISY, 0, 30), NOISY)))"
     )
@@ -164,7 +157,8 @@ def test_density_cache_reuses_grids_and_never_changes_the_output():
 
 
 def test_earth_radius_at_one_metre_voxels_has_no_float32_jitter(gl):
-    earth = PlanetSettings(radius=6_371_000.0, voxel_size=1.0, noise=NoiseSettings(amplitude=0.0))
+    earth = PlanetSettings(radius=6_371_000.0, voxel_size=1.0,
+                           noise=NoiseSettings(frequency=1 / 2000, amplitude=0.0, min_height=0.0))
     # A chunk on the surface, 45 degrees up from the x axis.
     s = 6_371_000.0 / np.sqrt(2) / CELLS
     key = ChunkKey(0, int(s), 0, int(s))

@@ -1,4 +1,4 @@
-"""The heap settle (streaming/heap.py): after a long build the garbage collector's full pass runs then,
+"""The heap settle (schedule/heap.py): after a long build the garbage collector's full pass runs then,
 and what survives is frozen, so the full passes a frame loop triggers later scan only newer objects;
 garbage cycles are still freed, frozen or not, by the next settle."""
 
@@ -6,7 +6,7 @@ import gc
 import weakref
 
 import pytest
-from test_streaming import ext, make_camera, make_planet
+from helpers import ext, make_camera, make_planet
 
 
 class Node:
@@ -23,7 +23,7 @@ def unfrozen():
 
 
 def test_settle_frees_cycles_and_freezes_the_rest(installed, unfrozen):
-    heap = ext(installed, "streaming.heap")
+    heap = ext(installed, "schedule.heap")
     garbage = Node()
     gone = weakref.ref(garbage)
     del garbage  # a cycle: only the collector frees it
@@ -41,7 +41,7 @@ def test_settle_frees_cycles_and_freezes_the_rest(installed, unfrozen):
 
 
 def test_settle_leaves_a_disabled_collector_alone(installed, unfrozen):
-    heap = ext(installed, "streaming.heap")
+    heap = ext(installed, "schedule.heap")
     gc.unfreeze()
     gc.disable()
     assert heap.settle() == 0.0 and gc.get_freeze_count() == 0 and not gc.isenabled()
@@ -50,7 +50,7 @@ def test_settle_leaves_a_disabled_collector_alone(installed, unfrozen):
 def test_a_long_build_settles_the_heap_at_most_once_a_minute(scene, installed, bpy_session, unfrozen,
                                                             monkeypatch):
     bpy = bpy_session
-    refresh, heap = ext(installed, "streaming.refresh"), ext(installed, "streaming.heap")
+    refresh, heap = ext(installed, "scene.refresh"), ext(installed, "schedule.heap")
     settles = []
     settle = heap.settle
     monkeypatch.setattr(heap, "settle", lambda: settles.append(settle()) or settles[-1])

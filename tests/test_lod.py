@@ -31,8 +31,14 @@ from voxel_planets.lod import (
     snap_step,
 )
 
+
+def _noise(amplitude: float) -> NoiseSettings:
+    """Smooth fBm from the sea level up (no plains): the bounds these tests check reach the top."""
+    return NoiseSettings(frequency=1 / 2000, min_height=0.0, amplitude=amplitude)
+
+
 SETTINGS = settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-EARTH = PlanetSettings(radius=6_371_000.0, voxel_size=1.0, noise=NoiseSettings(amplitude=8000.0))
+EARTH = PlanetSettings(radius=6_371_000.0, voxel_size=1.0, noise=_noise(8000.0))
 
 
 # ---------------------------------------------------------------- strategies
@@ -44,7 +50,7 @@ def planets(draw, max_cells: float = 1500.0):
     voxel = draw(st.sampled_from([0.25, 0.5, 1.0, 1.5, 2.0, 8.0]))
     radius = draw(st.floats(8.0 * voxel, max_cells * voxel))
     amplitude = draw(st.floats(0.0, radius * 0.6))
-    return PlanetSettings(radius=radius, voxel_size=voxel, noise=NoiseSettings(amplitude=amplitude))
+    return PlanetSettings(radius=radius, voxel_size=voxel, noise=_noise(amplitude))
 
 
 lods = st.builds(
@@ -319,7 +325,7 @@ def bumpy_elevation(p: np.ndarray, bound: float, radius: float) -> np.ndarray:
 )
 def test_band_culling_keeps_every_surface_chunk(radius, voxel, amp_frac, rings, height, direction):
     """Brute force: every chunk of the un-culled tiling whose 17^3 samples change sign is planned."""
-    planet = PlanetSettings(radius=radius, voxel_size=voxel, noise=NoiseSettings(amplitude=amp_frac * radius))
+    planet = PlanetSettings(radius=radius, voxel_size=voxel, noise=_noise(amp_frac * radius))
     lod = LodSettings(rings=rings)
     d = np.array(direction)
     d = d / np.linalg.norm(d) if np.linalg.norm(d) > 1e-3 else np.array([0.0, 0.6, 0.8])
@@ -363,8 +369,8 @@ def test_plan_is_deterministic_and_piecewise_constant(scene, fx, fy, fz):
 
 
 def test_far_viewer_is_fast_and_still_sees_the_planet():
-    planet = PlanetSettings(radius=50_000.0, voxel_size=8.0, noise=NoiseSettings(amplitude=1000.0))
-    lod = LodSettings()
+    planet = PlanetSettings(radius=50_000.0, voxel_size=8.0, noise=_noise(1000.0))
+    lod = LodSettings(rings=4, max_levels=24)
     viewer = (0.0, 0.0, 100.0 * planet.radius)
     start = time.perf_counter()
     keys = plan(viewer, planet, lod)
@@ -381,7 +387,7 @@ def test_far_viewer_is_fast_and_still_sees_the_planet():
 
 def test_earth_plans_exactly_with_int_keys():
     viewer = (0.0, 0.0, EARTH.radius + 100.0)
-    lod = LodSettings()
+    lod = LodSettings(rings=4, max_levels=24)
     start = time.perf_counter()
     keys = plan(viewer, EARTH, lod)
     elapsed = time.perf_counter() - start
@@ -412,7 +418,7 @@ def test_earth_plans_exactly_with_int_keys():
 
 
 def test_earth_from_far_away_with_enough_levels():
-    lod = LodSettings(max_levels=32)
+    lod = LodSettings(rings=4, max_levels=32)
     viewer = (100.0 * EARTH.radius, 0.0, 0.0)
     keys = plan(viewer, EARTH, lod)
     cubes = cubes_for(viewer, EARTH, lod)
@@ -421,8 +427,8 @@ def test_earth_from_far_away_with_enough_levels():
 
 
 def test_capped_levels_keep_what_fits():
-    planet = PlanetSettings(radius=50_000.0, voxel_size=8.0, noise=NoiseSettings(amplitude=1000.0))
-    lod = LodSettings(max_levels=3)
+    planet = PlanetSettings(radius=50_000.0, voxel_size=8.0, noise=_noise(1000.0))
+    lod = LodSettings(rings=4, max_levels=3)
     viewer = (0.0, 0.0, planet.radius + 10.0)
     keys = plan(viewer, planet, lod)
     assert keys and max(k.level for k in keys) <= 2
@@ -431,7 +437,8 @@ def test_capped_levels_keep_what_fits():
 
 
 def test_bad_viewer_is_rejected():
-    planet, lod = PlanetSettings(), LodSettings()
+    planet = PlanetSettings(radius=20000.0, voxel_size=32.0, noise=_noise(600.0))
+    lod = LodSettings(rings=4, max_levels=24)
     with pytest.raises(ValueError):
         plan((0.0, float("nan"), 0.0), planet, lod)
     with pytest.raises(ValueError):
@@ -548,7 +555,7 @@ def test_planner_replans_on_settings_change():
 
 def test_planner_reapplies_a_changed_frustum():
     planet = PlanetSettings(radius=2000.0, voxel_size=2.0)
-    lod = LodSettings(frustum_culling=True)
+    lod = LodSettings(rings=4, max_levels=24, frustum_culling=True)
     viewer = (0.0, 0.0, 2100.0)
     planner = Planner()
     left = [(1.0, 0.0, 0.0, 0.0)]

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_streaming import chunk_objects, ext, make_camera, make_planet, mesh_digest
+from helpers import chunk_objects, ext, make_camera, make_planet, mesh_digest
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -30,7 +30,7 @@ def chroma(rgb):
 def preset_renders(installed, bpy_session, tmp_path_factory):
     import bpy
 
-    material = ext(installed, "material")
+    material = ext(installed, "material.surface")
     out = tmp_path_factory.mktemp("presets")
     renders = Renders()
     for name in PRESETS:
@@ -74,11 +74,11 @@ def test_each_preset_renders_a_distinct_look_from_its_own_gradient(preset_render
 
 def test_editing_the_gradient_and_ocean_leaves_meshes_untouched(scene, installed, bpy_session):
     bpy = bpy_session
-    material = ext(installed, "material")
+    material = ext(installed, "material.surface")
     obj = make_planet(bpy)
     make_camera(bpy, (0, 0, 450))
     bpy.ops.planet.refresh()
-    stream = ext(installed, "streaming.stream").existing_stream(obj.planet.uid)
+    stream = ext(installed, "schedule.stream").existing_stream(obj.planet.uid)
     meshes_before = dict(stream.chunks)
     digest = mesh_digest(chunk_objects(bpy, obj))
     mat = material.surface_material(obj)
@@ -92,10 +92,10 @@ def test_editing_the_gradient_and_ocean_leaves_meshes_untouched(scene, installed
     assert mesh_digest(chunk_objects(bpy, obj)) == digest
     assert stream.chunks == meshes_before  # same mesh objects: nothing was regenerated
     assert tuple(ramp.elements[0].color)[:3] == pytest.approx((0.90, 0.25, 0.02), abs=1e-3)  # LAVA stops
-    ocean = ext(installed, "ocean").ocean_object(obj)
+    ocean = ext(installed, "material.ocean").ocean_object(obj)
     assert ocean is not None and ocean.scale[0] == pytest.approx(305.0)
     obj.planet.ocean = False
-    assert ext(installed, "ocean").ocean_object(obj) is None
+    assert ext(installed, "material.ocean").ocean_object(obj) is None
     assert not [m for m in bpy.data.meshes if m.users == 0]
 
 

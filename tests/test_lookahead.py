@@ -1,16 +1,16 @@
-"""Look-ahead (streaming/lookahead.py): the forecast agrees with the planner, and a camera moving
+"""Look-ahead (schedule/lookahead.py): the forecast agrees with the planner, and a camera moving
 steadily gets exactly the geometry it gets without look-ahead, with its switches served from chunks
 and region meshes made ahead, and no staged mesh left behind or saved."""
 
 import numpy as np
 import pytest
-from test_streaming import chunk_objects, ext, make_camera, make_planet, orphan_meshes
+from helpers import chunk_objects, ext, make_camera, make_planet, orphan_meshes, tall_planet
 
 
 def test_forecast_matches_what_the_planner_switches_to(installed):
     lod = ext(installed, "lod")
     settings = ext(installed, "core.settings")
-    planet = settings.PlanetSettings(radius=300.0, voxel_size=8.0)
+    planet = tall_planet(settings, voxel_size=8.0)
     lod_settings = settings.LodSettings(rings=2, hysteresis=0.25)
     planner = lod.Planner()
     planner.update((0.0, 0.0, 330.0), planet, lod_settings)
@@ -42,7 +42,7 @@ def test_forecast_matches_what_the_planner_switches_to(installed):
 def test_a_held_switch_keeps_the_viewer_inside_the_finest_level(installed):
     """A switch may be held while the viewer is up to GRACE_CHUNKS past the planner's margin, but never
     so long that it leaves the level-0 cube (half-width: rings), unless the planner's own margin does."""
-    la, settings = ext(installed, "streaming.lookahead"), ext(installed, "core.settings")
+    la, settings = ext(installed, "schedule.lookahead"), ext(installed, "core.settings")
     lod = ext(installed, "lod")
     for rings in range(1, 13):
         lod_settings = settings.LodSettings(rings=rings)
@@ -57,7 +57,7 @@ def test_chunks_are_made_region_by_region(installed):
     """The look-ahead's work lists group chunks by region (so regions complete one after another and
     can be filled while the rest are made): each region's keys together, regions in the order of their
     first key, keys in their order within a region, nothing lost or added."""
-    la, regions = ext(installed, "streaming.lookahead"), ext(installed, "core.regions")
+    la, regions = ext(installed, "schedule.lookahead"), ext(installed, "core.regions")
     key = ext(installed, "core.chunks").ChunkKey
     keys = [key(0, 0, 0, 0), key(0, 5, 0, 0), key(1, 1, 1, 0), key(0, 9, 9, 0), key(0, 1, 1, 0),
             key(0, 6, 2, 0), key(1, 0, 0, 0), key(0, 2, 3, 1)]
@@ -86,8 +86,8 @@ def region_digests(bpy, obj) -> dict:
 
 
 def fly(bpy, installed, lookahead: bool, frames: int = 14, step=(30.0, 0.0)):
-    refresh = ext(installed, "streaming.refresh")
-    stream_mod = ext(installed, "streaming.stream")
+    refresh = ext(installed, "scene.refresh")
+    stream_mod = ext(installed, "schedule.stream")
     bpy.ops.wm.read_homefile(use_empty=True)
     obj = make_planet(bpy, rings=2)
     cam = make_camera(bpy, (0, 0, 330))
@@ -106,7 +106,7 @@ def fly(bpy, installed, lookahead: bool, frames: int = 14, step=(30.0, 0.0)):
 
 def fly_on_until_staged(bpy, installed, obj, stream, first: int) -> None:
     """Keep flying: a switch frame, or one right after, stages nothing."""
-    refresh, cam = ext(installed, "streaming.refresh"), bpy.context.scene.camera
+    refresh, cam = ext(installed, "scene.refresh"), bpy.context.scene.camera
     for frame in range(first, first + 8):
         if stream.staged:
             return
@@ -117,8 +117,8 @@ def fly_on_until_staged(bpy, installed, obj, stream, first: int) -> None:
 
 def test_a_moving_camera_gets_the_same_geometry_served_ahead(scene, installed, bpy_session, tmp_path):
     bpy = bpy_session
-    staged_prop = ext(installed, "streaming.region_objects").STAGED_PROP
-    max_hold = ext(installed, "streaming.lookahead").MAX_HOLD_FRAMES
+    staged_prop = ext(installed, "scene.region_objects").STAGED_PROP
+    max_hold = ext(installed, "schedule.lookahead").MAX_HOLD_FRAMES
     frames = 6 + 2 * max_hold  # long enough for switches held back to come
     _, _, plain, none_ahead = fly(bpy, installed, lookahead=False, frames=frames)
     obj, stream, ahead, prefetched = fly(bpy, installed, lookahead=True, frames=frames)
@@ -135,7 +135,7 @@ def test_a_moving_camera_gets_the_same_geometry_served_ahead(scene, installed, b
     assert sum(a - p for a, p in zip(switches_ahead, switches_plain)) <= stream.lookahead.holds  # only holds delay
     assert all(a in plain for a in ahead)  # nothing shown that the plain run does not show
     assert prefetched > 0 and stream.swapped > 0  # switches took chunks and region meshes made ahead
-    surface = ext(installed, "material").surface_material(obj)
+    surface = ext(installed, "material.surface").surface_material(obj)
     regions = [o for o in chunk_objects(bpy, obj) if "voxel_planet_region" in o]
     assert regions and all(o.data.materials[:] == [surface] for o in regions)  # staged meshes came with it
     fly_on_until_staged(bpy, installed, obj, stream, frames + 1)
@@ -174,7 +174,7 @@ def test_switches_close_together_become_one(scene, installed, bpy_session):
 @pytest.mark.parametrize("how", ["clear", "delete"])
 def test_staged_meshes_go_with_the_planet(scene, installed, bpy_session, how):
     bpy = bpy_session
-    staged_prop = ext(installed, "streaming.region_objects").STAGED_PROP
+    staged_prop = ext(installed, "scene.region_objects").STAGED_PROP
     obj, stream, _, _ = fly(bpy, installed, lookahead=True, frames=10)
     fly_on_until_staged(bpy, installed, obj, stream, 11)
     assert [m for m in bpy.data.meshes if m.get(staged_prop)] and stream.lookahead._jobs
@@ -192,8 +192,8 @@ def test_staged_meshes_go_with_the_planet(scene, installed, bpy_session, how):
 
 def test_a_camera_that_stops_drops_what_was_staged(scene, installed, bpy_session):
     bpy = bpy_session
-    staged_prop = ext(installed, "streaming.region_objects").STAGED_PROP
-    refresh = ext(installed, "streaming.refresh")
+    staged_prop = ext(installed, "scene.region_objects").STAGED_PROP
+    refresh = ext(installed, "scene.refresh")
     obj, stream, _, _ = fly(bpy, installed, lookahead=True, frames=10)
     fly_on_until_staged(bpy, installed, obj, stream, 11)
     assert stream.staged
@@ -207,7 +207,7 @@ def test_a_job_still_running_when_the_camera_jumps_or_the_settings_change(scene,
     """The last look-ahead job runs on after its refresh: whatever comes next (a switch, a one-off
     refresh after a jump, new settings) takes it in first, and nothing stale reaches the screen."""
     bpy = bpy_session
-    refresh = ext(installed, "streaming.refresh")
+    refresh = ext(installed, "scene.refresh")
     obj, stream, _, _ = fly(bpy, installed, lookahead=True, frames=6)
     assert stream.lookahead._jobs  # made during the last frame, not waited for
     far = (-180.0, 60.0, 280.0)  # past the hysteresis: both runs plan afresh for it
@@ -243,7 +243,7 @@ def test_a_frame_out_of_time_queues_its_job_behind_the_running_one(scene, instal
     queues behind it (never more than MAX_JOBS in flight, so the generator never idles between them),
     and what is shown is still only what the plain run shows, switches served from the jobs' chunks."""
     bpy = bpy_session
-    la, refresh = ext(installed, "streaming.lookahead"), ext(installed, "streaming.refresh")
+    la, refresh = ext(installed, "schedule.lookahead"), ext(installed, "scene.refresh")
     monkeypatch.setattr(refresh, "LOOKAHEAD_WAIT_UNTIL_S", -1.0)  # every deadline already past
     in_flight = []
     prefetch = la.Lookahead.prefetch
@@ -264,8 +264,8 @@ def test_a_frame_out_of_time_queues_its_job_behind_the_running_one(scene, instal
 def test_a_chain_of_close_switches_holds_through_all_of_them(installed):
     """Three forecast switches a few frames apart become one (the last), and every plan merged away
     is kept for hold: the planner may switch to the first or the second, and neither was prepared."""
-    la, settings = ext(installed, "streaming.lookahead"), ext(installed, "core.settings")
-    planet = settings.PlanetSettings(radius=300.0, voxel_size=8.0)
+    la, settings = ext(installed, "schedule.lookahead"), ext(installed, "core.settings")
+    planet = tall_planet(settings, voxel_size=8.0)
     lod = settings.LodSettings(rings=4)
     ahead = la.Lookahead()
     ahead._viewers = [(0.0, 0.0, 0.0)] * la.HORIZON_STEPS  # the viewer stays well inside the grace
@@ -283,8 +283,8 @@ def test_the_pieces_made_with_jobs_are_kept_no_longer_than_the_store_keeps_meshe
     meshes they are bounded, oldest dropped first, whether or not staging ever asks for them."""
     from types import SimpleNamespace
 
-    la, settings = ext(installed, "streaming.lookahead"), ext(installed, "core.settings")
-    planet = settings.PlanetSettings(radius=300.0, voxel_size=8.0)
+    la, settings = ext(installed, "schedule.lookahead"), ext(installed, "core.settings")
+    planet = tall_planet(settings, voxel_size=8.0)
     ahead = la.Lookahead()
     ahead.store = la.PrefetchStore(capacity=4)
     ahead.store.reset_for(planet)
@@ -297,6 +297,6 @@ def test_the_pieces_made_with_jobs_are_kept_no_longer_than_the_store_keeps_meshe
     ahead._jobs = [la._Job(worker, job_id, planet, frozenset()) for job_id in range(3)]
     assert ahead.gather(worker) and not ahead._jobs
     assert list(ahead.pieces) == [5, 6, 7, 8]  # the newest 4 of the 9 made
-    other = settings.PlanetSettings(radius=300.0, voxel_size=4.0)
+    other = tall_planet(settings, voxel_size=4.0)
     ahead._jobs = [la._Job(worker, 7, other, frozenset())]  # made for settings since changed
     assert ahead.gather(worker) and list(ahead.pieces) == [5, 6, 7, 8]

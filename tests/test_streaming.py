@@ -1,7 +1,6 @@
 """Planets in Blender through the installed extension: refresh, live streaming, render-time LOD and
 the safety cases (undo, reload, deletion, scene switches, disabling mid-generation)."""
 
-import hashlib
 import subprocess
 import sys
 import threading
@@ -9,57 +8,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import chunk_objects, ext, make_camera, make_planet, mesh_digest, orphan_meshes
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def ext(installed, name):
-    return sys.modules[f"{installed.__name__}.{name}"]
-
-
-def make_planet(bpy, location=(0, 0, 0), **settings):
-    bpy.ops.planet.add(radius=settings.pop("radius", 300.0), generate=False)
-    obj = bpy.context.active_object
-    obj.location = location
-    props = obj.planet
-    defaults = dict(voxel_size=8.0, amplitude=40.0, frequency=1 / 120, octaves=4, rings=2, min_height=0.2)
-    for name, value in {**defaults, **settings}.items():
-        setattr(props, name, value)
-    return obj
-
-
-def make_camera(bpy, location):
-    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-    bpy.context.scene.collection.objects.link(cam)
-    bpy.context.scene.camera = cam
-    cam.location = location
-    bpy.context.view_layer.update()
-    return cam
-
-
-def chunk_objects(bpy, obj):
-    return [o for o in bpy.data.objects if o.get("voxel_planet_uid") == obj.planet.uid]
-
-
-def mesh_digest(objects) -> str:
-    h = hashlib.sha256()
-    for o in sorted(objects, key=lambda o: o.name):
-        me = o.data
-        co = np.zeros(len(me.vertices) * 3, np.float32)
-        me.vertices.foreach_get("co", co)
-        tri = np.zeros(len(me.loops), np.int32)
-        me.loops.foreach_get("vertex_index", tri)
-        h.update(o.name.encode() + co.tobytes() + tri.tobytes() + np.array(o.location, np.float64).tobytes())
-    return h.hexdigest()
-
-
-def orphan_meshes(bpy):
-    return [m for m in bpy.data.meshes if m.users == 0]
-
-
 def test_refresh_builds_exactly_the_planned_chunks(scene, installed, bpy_session):
     bpy = bpy_session
-    lod, stream_mod = ext(installed, "lod"), ext(installed, "streaming.stream")
+    lod, stream_mod = ext(installed, "lod"), ext(installed, "schedule.stream")
     obj = make_planet(bpy)
     make_camera(bpy, (0, 0, 380))
     assert bpy.ops.planet.refresh() == {"FINISHED"}
@@ -76,7 +32,7 @@ def test_refresh_builds_exactly_the_planned_chunks(scene, installed, bpy_session
 
 def test_fill_mesh_writes_triangles_normals_and_point_attributes(scene, installed, bpy_session):
     bpy = bpy_session
-    writer = ext(installed, "streaming.mesh_writer")
+    writer = ext(installed, "scene.mesh_writer")
     rng = np.random.default_rng(3)
     for faces in (0, 5, 3000, writer.CACHED_FACES + 7):  # the loop starts' cache grows, then is bypassed
         positions = rng.normal(size=(faces + 2, 3)).astype(np.float32)
@@ -110,7 +66,7 @@ def test_fill_mesh_writes_triangles_normals_and_point_attributes(scene, installe
 def test_camera_move_rewrites_only_the_regions_the_diff_touches(scene, installed, bpy_session):
     bpy = bpy_session
     lod, regions = ext(installed, "lod"), ext(installed, "core.regions")
-    stream_mod = ext(installed, "streaming.stream")
+    stream_mod = ext(installed, "schedule.stream")
     obj = make_planet(bpy, rings=2)
     cam = make_camera(bpy, (0, 0, 330))
     bpy.ops.planet.refresh()
@@ -170,7 +126,7 @@ def test_invalid_settings_report_an_error_and_create_nothing(scene, installed, b
     with pytest.raises(RuntimeError, match="voxel_size"):
         bpy.ops.planet.refresh()  # the operator's ERROR report becomes a RuntimeError in scripts
     assert (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.collections)) == counts
-    assert "voxel_size" in ext(installed, "streaming.live").settings_error(obj)
+    assert "voxel_size" in ext(installed, "scene.live").settings_error(obj)
 
 
 def test_changing_voxel_size_keeps_every_chunk_on_the_planet(scene, installed, bpy_session):
@@ -200,7 +156,7 @@ def test_deleting_the_planet_removes_its_chunks_and_leaves_no_orphans(scene, ins
     assert not [c for c in bpy.data.collections if c.get("voxel_planet_uid") == uid]
     assert not orphan_meshes(bpy)
     assert not [m for m in bpy.data.materials if m.get("voxel_planet_uid") == uid]
-    assert ext(installed, "streaming.stream").existing_stream(uid) is None
+    assert ext(installed, "schedule.stream").existing_stream(uid) is None
 
 
 def test_clear_removes_chunks_and_data(scene, installed, bpy_session):
@@ -213,8 +169,8 @@ def test_clear_removes_chunks_and_data(scene, installed, bpy_session):
 
 
 def run_live_until_complete(installed, bpy, obj, max_ticks=400, check=None):
-    live = ext(installed, "streaming.live")
-    stream_mod = ext(installed, "streaming.stream")
+    live = ext(installed, "scene.live")
+    stream_mod = ext(installed, "schedule.stream")
     obj.planet.live = True
     for _ in range(max_ticks):
         live.step(bpy.context.scene, bpy.context.window_manager, budget_s=0.008)
@@ -266,7 +222,7 @@ def test_live_streaming_follows_the_camera_without_holes(scene, installed, bpy_s
     assert any(partial)  # the check saw the planet mid-refresh, not just before and after
     assert set(done.chunks) == set(done.plan) != shown_before
     assert sum(len(o.data.polygons) for o in chunk_objects(bpy, obj)) == done.triangles
-    assert ext(installed, "streaming.live").status_line(obj).startswith("0 chunks pending")
+    assert ext(installed, "scene.live").status_line(obj).startswith("0 chunks pending")
 
 
 def test_live_settings_edit_replaces_chunks_and_discards_old_results(scene, installed, bpy_session):
@@ -282,7 +238,7 @@ def test_live_settings_edit_replaces_chunks_and_discards_old_results(scene, inst
 
 def test_undo_and_redo_during_live_streaming(scene, installed, bpy_session):
     bpy = bpy_session
-    live = ext(installed, "streaming.live")
+    live = ext(installed, "scene.live")
     obj = make_planet(bpy)
     make_camera(bpy, (0, 0, 340))
     obj.planet.live = True
@@ -303,7 +259,7 @@ def test_undo_and_redo_during_live_streaming(scene, installed, bpy_session):
 
 def test_file_reload_mid_generation_reuses_saved_chunks(scene, installed, bpy_session, tmp_path):
     bpy = bpy_session
-    live = ext(installed, "streaming.live")
+    live = ext(installed, "scene.live")
     obj = make_planet(bpy)
     make_camera(bpy, (0, 0, 340))
     bpy.ops.planet.refresh()
@@ -315,7 +271,7 @@ def test_file_reload_mid_generation_reuses_saved_chunks(scene, installed, bpy_se
     bpy.ops.wm.open_mainfile(filepath=str(path))
     obj = next(o for o in bpy.data.objects if o.type == "EMPTY")
     assert not obj.planet.live  # live mode is not saved
-    assert ext(installed, "streaming.stream").existing_stream(obj.planet.uid) is None
+    assert ext(installed, "schedule.stream").existing_stream(obj.planet.uid) is None
     bpy.context.view_layer.objects.active = obj
     bpy.ops.planet.refresh()
     assert len(chunk_objects(bpy, obj)) == count and not orphan_meshes(bpy)
@@ -323,7 +279,7 @@ def test_file_reload_mid_generation_reuses_saved_chunks(scene, installed, bpy_se
 
 def test_switching_scenes_leaves_other_scenes_planets_alone(scene, installed, bpy_session):
     bpy = bpy_session
-    live = ext(installed, "streaming.live")
+    live = ext(installed, "scene.live")
     obj = make_planet(bpy)
     make_camera(bpy, (0, 0, 340))
     obj.planet.live = True
@@ -340,7 +296,7 @@ def test_disabling_the_addon_mid_generation(scene, installed, bpy_session):
     import addon_utils
 
     bpy = bpy_session
-    live = ext(installed, "streaming.live")
+    live = ext(installed, "scene.live")
     obj = make_planet(bpy, rings=4)
     make_camera(bpy, (0, 0, 320))
     obj.planet.live = True
@@ -418,7 +374,7 @@ def test_animation_render_gets_per_frame_lod(scene, installed, bpy_session, tmp_
     def record(scene_, depsgraph):  # runs after the extension's own frame_change_post handler
         if depsgraph.mode != "RENDER":
             return
-        stream = ext(installed, "streaming.stream").existing_stream(obj.planet.uid)
+        stream = ext(installed, "schedule.stream").existing_stream(obj.planet.uid)
         camera = scene_.camera.evaluated_get(depsgraph).matrix_world.translation
         seen[scene_.frame_current] = (frozenset(stream.chunks), tuple(camera))
 
@@ -441,7 +397,7 @@ def test_layer_properties_reach_the_generator(scene, installed, bpy_session):
     obj = make_planet(bpy, cave_frequency=1 / 40, cave_depth_min=8.0, cave_depth_max=60.0)
     make_camera(bpy, (0, 0, 400))
     bpy.ops.planet.refresh()
-    plain = ext(installed, "streaming.stream").existing_stream(obj.planet.uid).triangles
+    plain = ext(installed, "schedule.stream").existing_stream(obj.planet.uid).triangles
     for name in ("continents", "ridges", "warp", "terraces", "caves"):
         setattr(obj.planet, name, True)
     planet, _ = obj.planet.to_settings()
@@ -449,7 +405,7 @@ def test_layer_properties_reach_the_generator(scene, installed, bpy_session):
     assert (layers.continents, layers.ridges, layers.warp, layers.terraces, layers.caves) == (True,) * 5
     assert abs(layers.cave_frequency - 1 / 40) < 1e-9 and planet.inner_radius < 300 - 60
     bpy.ops.planet.refresh()
-    stream = ext(installed, "streaming.stream").existing_stream(obj.planet.uid)
+    stream = ext(installed, "schedule.stream").existing_stream(obj.planet.uid)
     assert stream.settings == planet and stream.triangles > plain  # cave walls add surface
 
 

@@ -4,8 +4,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from gpu_helpers import chunk_boxes, digest
-from test_gpu_generator import surface_keys
+from helpers import chunk_boxes, digest, surface_keys
 from voxel_planets.core.chunks import ChunkKey
 from voxel_planets.core.settings import NoiseSettings, PlanetSettings, TerrainLayers
 from voxel_planets.gpu.gl_backend import GlBackend
@@ -16,7 +15,7 @@ from voxel_planets.gpu.reference_mc import chunk_mesh_arrays
 from voxel_planets.gpu.reference_transvoxel import sibling_faces
 
 BASE = PlanetSettings(radius=300.0, voxel_size=4.0,
-                      noise=NoiseSettings(seed=5, frequency=1 / 200, amplitude=20.0, octaves=4))
+                      noise=NoiseSettings(seed=5, frequency=1 / 200, amplitude=20.0, octaves=4, min_height=0.0))
 LAYERS = TerrainLayers(
     continent_frequency=1 / 300, ocean_depth=25.0, ridge_height=15.0, warp_frequency=1 / 80,
     warp_amplitude=60.0, terrace_step=6.0, cave_frequency=1 / 40, cave_thickness=0.2,

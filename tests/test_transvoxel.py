@@ -11,27 +11,21 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from gpu_helpers import nonmanifold_vertices, topology
+from helpers import CAVES, NOISY, nonmanifold_vertices, topology
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from voxel_planets.bake import weld_chunks
 from voxel_planets.bake.weld import _edge_keys
 from voxel_planets.core.chunks import ChunkKey
-from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings, TerrainLayers
+from voxel_planets.core.settings import LodSettings
 from voxel_planets.gpu import transvoxel_tables as tv
 from voxel_planets.gpu.gl_backend import GlBackend
 from voxel_planets.gpu.layout import CELLS
 from voxel_planets.gpu.reference import ReferenceBackend
 from voxel_planets.lod import face_bit, plan, transition_masks
-from voxel_planets.streaming.stream import PlanetStream
+from voxel_planets.schedule.stream import PlanetStream
 
 ROOT = Path(__file__).resolve().parent.parent
-NOISY = PlanetSettings(radius=300.0, voxel_size=4.0,
-                       noise=NoiseSettings(seed=7, frequency=1 / 90, amplitude=40.0, octaves=5, min_height=0.2))
-CAVES = PlanetSettings(radius=300.0, voxel_size=4.0,
-                       noise=NoiseSettings(seed=3, frequency=1 / 70, amplitude=30.0, octaves=4, min_height=0.2),
-                       layers=TerrainLayers(warp=True, warp_frequency=1 / 150, warp_amplitude=20.0, caves=True,
-                                            cave_frequency=1 / 40, cave_depth_min=6.0))
 
 
 @pytest.fixture(scope="module")
@@ -275,13 +269,13 @@ def test_render_across_a_lod_boundary_shows_no_background_through_the_surface(in
 
 
 def test_refresh_after_a_camera_move_leaves_no_crack_in_the_scene(scene, installed, bpy_session):
-    from test_streaming import chunk_objects, ext, make_camera, make_planet
+    from helpers import chunk_objects, ext, make_camera, make_planet
 
     bpy = bpy_session
     obj = make_planet(bpy, voxel_size=4.0, rings=1, amplitude=40.0, frequency=1 / 90, octaves=5)
     cam = make_camera(bpy, (20.0, -85.0, 370.0))
     bpy.ops.planet.refresh()
-    stream = ext(installed, "streaming.stream").existing_stream(obj.planet.uid)
+    stream = ext(installed, "schedule.stream").existing_stream(obj.planet.uid)
     before = transition_masks(stream.plan)
     cam.location = (150.0, 60.0, 340.0)
     bpy.context.view_layer.update()

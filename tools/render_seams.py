@@ -67,7 +67,8 @@ def render_seam(path: Path, transition_cells: bool, width: int = 192, samples: i
     bpy.ops.planet.refresh()
     from importlib import import_module
 
-    material = import_module(f"{type(props).__module__.rsplit('.', 1)[0]}.material")
+    package = type(props).__module__.rsplit(".", 2)[0]  # the extension: <package>.properties.planet
+    material = import_module(f"{package}.material.surface")
     _see_through_backfaces(material.surface_material(planet))
     scene.render.engine = "CYCLES"
     scene.cycles.samples = samples

@@ -1,18 +1,14 @@
-// One chunk's sample grid: 19^3 densities [z][y][x], the 17^3 surface samples plus a one-sample apron.
-// Sample s = (k * 17 + j) * 17 + i owns its three forward edges and, when i, j, k < 16, the cell above.
-const uint CELLS = 16u;
-const uint SAMPLES = 17u;
-const uint GRID = 19u;
-const uint GRID_POINTS = GRID * GRID * GRID;
-const uint SAMPLE_COUNT = SAMPLES * SAMPLES * SAMPLES;
-const uint GRID_ROWS = GRID * GRID;  // rows of the grid along x, row = (z + 1) * 19 + (y + 1)
+// One chunk's sample grid: GRID^3 densities [z][y][x], the SAMPLES^3 surface samples plus a one-sample
+// apron (the sizes come from gpu/layout.py through gpu/shader_constants.py). Sample
+// s = (k * SAMPLES + j) * SAMPLES + i owns its three forward edges and, when i, j, k < CELLS, the cell
+// above. Grid rows run along x: row = (z + 1) * GRID + (y + 1).
 
 
-layout(std430, binding = 1) readonly buffer Chunks { ivec4 chunks[]; };  // origin xyz (voxels), step
-layout(std430, binding = 2) buffer Density { float density[]; };
+layout(std430, binding = BINDING_CHUNKS) readonly buffer Chunks { ivec4 chunks[]; };  // origin xyz (voxels), step
+layout(std430, binding = BINDING_DENSITY) buffer Density { float density[]; };
 // Inside bits per grid row: bit b is grid x index b (surface sample i is bit i + 1), written by
 // density.comp so classification works on whole rows with bit operations.
-layout(std430, binding = 12) buffer Signs { uint signs[]; };
+layout(std430, binding = BINDING_SIGNS) buffer Signs { uint signs[]; };
 
 uint sign_row(uint chunk, int j, int k) {  // surface-sample row (j, k), -1..17 reaching the apron
     return signs[chunk * GRID_ROWS + uint((k + 1) * int(GRID) + j + 1)];

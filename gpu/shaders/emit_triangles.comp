@@ -2,14 +2,14 @@
 // Pass 7: one invocation per triangle-producing cell (indirect dispatch over the compacted list)
 // writes its triangles as chunk-local vertex indices. A cell edge's vertex is the owning sample's
 // first vertex plus the number of its crossed edges on lower axes.
-layout(local_size_x = 64) in;
+layout(local_size_x = GROUP_SIZE) in;
 #include "chunk_grid.glsl"
 #include "mc_tables.glsl"
 #include "sample_info.glsl"
 #include "meta.glsl"
 #include "work_lists.glsl"
 
-layout(std430, binding = 8) writeonly buffer Indices { uint indices[]; };
+layout(std430, binding = BINDING_INDICES) writeonly buffer Indices { uint indices[]; };
 
 uniform uint triangle_capacity;
 

@@ -4,7 +4,7 @@
 // gradients (surface_vertex.glsl). Both only read samples the neighbour chunk reads too, so vertices on
 // a shared face are bit-identical in both chunks. Near a transition face the vertex then moves to its
 // secondary position (transitions.glsl).
-layout(local_size_x = 64) in;
+layout(local_size_x = GROUP_SIZE) in;
 #include "params.glsl"
 #include "chunk_grid.glsl"
 #include "meta.glsl"
@@ -12,7 +12,7 @@ layout(local_size_x = 64) in;
 #include "transitions.glsl"
 #include "surface_vertex.glsl"
 
-layout(std430, binding = 7) writeonly buffer Vertices { float vertices[]; };  // position xyz, normal xyz
+layout(std430, binding = BINDING_VERTICES) writeonly buffer Vertices { float vertices[]; };  // position xyz, normal xyz
 
 uniform uint vertex_capacity;
 

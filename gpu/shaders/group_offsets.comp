@@ -1,7 +1,7 @@
 #version 430
 // Pass 3: per chunk, the exclusive prefix of its rows' totals (chunk-local first vertex, triangle and
 // active cell of each row) and the chunk's totals. One invocation per chunk.
-layout(local_size_x = 64) in;
+layout(local_size_x = GROUP_SIZE) in;
 #include "chunk_grid.glsl"
 #include "sample_info.glsl"
 #include "meta.glsl"

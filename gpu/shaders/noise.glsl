@@ -98,17 +98,17 @@ float smooth_step(float e0, float e1, float x) {  // written out, as gpu/referen
 float planet_density(ivec3 lattice) {
     precise dvec3 p = dvec3(lattice) * voxel_size;
     float sphere = float(sqrt(p.x * p.x + p.y * p.y + p.z * p.z) - radius);
-#if (LAYER_FLAGS & 4)
+#if (LAYER_FLAGS & FLAG_WARP)
     vec3 warp;
     for (int i = 0; i < 3; ++i) warp[i] = noise_at(lattice, WARP, seeds[SEED_WARP + i], vec3(0.0));
     warp *= warp_voxels;
 #endif
     precise float fbm = fbm_base;
-#if (LAYER_FLAGS & 2)
+#if (LAYER_FLAGS & FLAG_RIDGES)
     precise float ridge = 0.0;
 #endif
     for (int o = 0; o < octaves; ++o) {
-#if (LAYER_FLAGS & 4)
+#if (LAYER_FLAGS & FLAG_WARP)
         float n = noise_at(lattice, o, seeds[o], warp);
 #else
         ivec3 anchor;
@@ -117,21 +117,21 @@ float planet_density(ivec3 lattice) {
         float n = simplex3(anchor, frac, seeds[o]);
 #endif
         fbm += weights[o] * (0.5 + 0.5 * n);
-#if (LAYER_FLAGS & 2)
+#if (LAYER_FLAGS & FLAG_RIDGES)
         float r = 1.0 - abs(n);
         ridge += weights[o] * (r * r);
 #endif
     }
     float elevation = amplitude * max(0.0, fbm - min_height);
-#if (LAYER_FLAGS & 2)
+#if (LAYER_FLAGS & FLAG_RIDGES)
     elevation = elevation + ridge_height * ridge;
 #endif
-#if (LAYER_FLAGS & 1)
+#if (LAYER_FLAGS & FLAG_CONTINENTS)
     float c = noise_at(lattice, CONTINENT, seeds[SEED_CONTINENT], vec3(0.0));
     float land = smooth_step(continent_threshold - 0.15, continent_threshold + 0.15, c);
     elevation = land * elevation - (1.0 - land) * ocean_depth;
 #endif
-#if (LAYER_FLAGS & 8)
+#if (LAYER_FLAGS & FLAG_TERRACES)
     if (elevation > 0.0) {
         precise float t = elevation / terrace_step;
         float whole = floor(t);
@@ -140,7 +140,7 @@ float planet_density(ivec3 lattice) {
     }
 #endif
     float d = sphere - elevation;
-#if (LAYER_FLAGS & 16)
+#if (LAYER_FLAGS & FLAG_CAVES)
     if (-d > cave_depth_min) {
         float depth = -d;
         float ramp = 0.25 * (cave_depth_max - cave_depth_min);

@@ -14,7 +14,7 @@ uniform uint transition_vertex_capacity;
 uniform uint transition_triangle_capacity;
 
 uvec4 dispatch_for(uint items) {
-    uint groups = (items + 63u) / 64u;
+    uint groups = (items + GROUP_SIZE - 1u) / GROUP_SIZE;
     uint y = max(1u, (groups + 65534u) / 65535u);
     return uvec4((groups + y - 1u) / y, y, 1u, 0u);
 }

@@ -2,8 +2,7 @@
 // interpolation of the density along the edge and of the central-difference gradients at its ends.
 // Shared by emit_vertices.comp (length 1) and transition_emit.comp (coarse edges, length 2), so a coarse
 // vertex is computed exactly as the coarse neighbour computes its own. Needs chunk_grid.glsl.
-const float T_MIN = 1.0 / 1024.0;  // keeps vertices off samples (see gpu/reference_mc.py)
-const float T_MAX = 1023.0 / 1024.0;
+// T_MIN and T_MAX keep vertices off samples (gpu/reference_mc.py defines them).
 
 vec3 gradient(uint chunk, ivec3 s) {
     return vec3(sample_at(chunk, s + ivec3(1, 0, 0)) - sample_at(chunk, s - ivec3(1, 0, 0)),

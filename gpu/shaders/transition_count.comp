@@ -2,7 +2,7 @@
 // Transition pass 1: one work group per chunk with transition faces numbers the crossed coarse edges on
 // those faces (by slot, as the reference does) and counts the transition cells' triangles. offsets.comp
 // then places each chunk's transition output in the batch.
-layout(local_size_x = 64) in;
+layout(local_size_x = GROUP_SIZE) in;
 #include "chunk_grid.glsl"
 #include "transitions.glsl"
 

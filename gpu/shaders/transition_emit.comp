@@ -2,7 +2,7 @@
 // Transition pass 2: one work group per chunk with transition faces writes its coarse vertices (on the
 // coarse neighbour's edges, interpolated from the same samples it uses) and its transition triangles,
 // in the reference's order. Indices are chunk-local: regular vertices first, then the coarse ones.
-layout(local_size_x = 64) in;
+layout(local_size_x = GROUP_SIZE) in;
 #include "params.glsl"
 #include "chunk_grid.glsl"
 #include "sample_info.glsl"
@@ -10,8 +10,8 @@ layout(local_size_x = 64) in;
 #include "transitions.glsl"
 #include "surface_vertex.glsl"
 
-layout(std430, binding = 17) writeonly buffer TransitionVertices { float transition_vertices[]; };
-layout(std430, binding = 18) writeonly buffer TransitionIndices { uint transition_indices[]; };
+layout(std430, binding = BINDING_TRANSITION_VERTICES) writeonly buffer TransitionVertices { float transition_vertices[]; };
+layout(std430, binding = BINDING_TRANSITION_INDICES) writeonly buffer TransitionIndices { uint transition_indices[]; };
 
 uniform uint chunk_count;
 
@@ -36,7 +36,7 @@ void main() {
     uvec4 first = transition_meta[2u * chunk + 1u];
     float step_world = float(voxel_size * double(chunks[chunk].w));
     uint coarse_vertices = transition_meta[2u * chunk].x;
-    for (uint v = gl_LocalInvocationID.x; v < coarse_vertices; v += 64u) {
+    for (uint v = gl_LocalInvocationID.x; v < coarse_vertices; v += GROUP_SIZE) {
         uint slot = transition_vertex_slots[chunk * COARSE_SLOTS + v];
         uint axis;
         ivec3 start = slot_start(slot, axis);

@@ -1,28 +1,27 @@
 // Transvoxel transition cells on the faces where a chunk meets a coarser one: the tables come from
 // gpu/transvoxel_tables.py (derived there, Lengyel 2010, ch. 4) and every step mirrors
 // gpu/reference_transvoxel.py. Needs chunk_grid.glsl.
-layout(std430, binding = 13) readonly buffer TransitionMasks { uint transition_masks[]; };  // per chunk
-layout(std430, binding = 14) buffer TransitionMeta {
+layout(std430, binding = BINDING_TRANSITION_MASKS) readonly buffer TransitionMasks { uint transition_masks[]; };  // per chunk
+layout(std430, binding = BINDING_TRANSITION_META) buffer TransitionMeta {
     uvec4 transition_totals;  // coarse vertices, transition triangles, 0, 0
     uvec4 transition_meta[];  // per chunk: [2c] = (coarse vertices, triangles, 0, 0), [2c+1] = first of each
 };
 // Per chunk and coarse edge slot: the chunk-local number of its coarse vertex (written by
 // transition_count.comp for the crossed slots on transition faces only).
-layout(std430, binding = 15) buffer TransitionSlots { uint transition_slots[]; };
+layout(std430, binding = BINDING_TRANSITION_SLOTS) buffer TransitionSlots { uint transition_slots[]; };
 // The inverse: per chunk and coarse vertex, its slot. transition_emit.comp runs over these, every
 // invocation busy, rather than over all slots looking for the few with a vertex.
-layout(std430, binding = 19) buffer TransitionVertexSlots { uint transition_vertex_slots[]; };
-layout(std430, binding = 16) readonly buffer TransitionTables {
-    int transition_table[512 * 36];  // transition edges, three per triangle, -1 padded
-    int transition_count[512];
+layout(std430, binding = BINDING_TRANSITION_VERTEX_SLOTS) buffer TransitionVertexSlots { uint transition_vertex_slots[]; };
+layout(std430, binding = BINDING_TRANSITION_TABLES) readonly buffer TransitionTables {
+    int transition_table[TRANSITION_TABLE_INTS];  // transition edges, three per triangle, -1 padded
+    int transition_count[TRANSITION_CASES];
 };
 
-const uint COARSE = CELLS / 2u + 1u;  // 9 coarse samples per chunk edge
-const uint COARSE_SLOTS = 3u * COARSE * COARSE * COARSE;
-const float TRANSITION_WIDTH = 0.5;  // of a fine cell (reference_transvoxel.py)
+// COARSE (coarse samples per chunk edge), COARSE_SLOTS and TRANSITION_WIDTH (of a fine cell) come from
+// gpu/reference_transvoxel.py.
 
 // Must match TEDGE_START, TEDGE_AXIS and TEDGE_LENGTH in gpu/transvoxel_tables.py (a test checks).
-const ivec4 TEDGE_INFO[16] = ivec4[16](  // start sample (i, j) in the cell's face frame, axis (0 u, 1 v), length
+const ivec4 TEDGE_INFO[TRANSITION_EDGES] = ivec4[TRANSITION_EDGES](  // start sample (i, j) in the cell's face frame, axis (0 u, 1 v), length
     ivec4(0, 0, 0, 1), ivec4(1, 0, 0, 1), ivec4(0, 1, 0, 1), ivec4(1, 1, 0, 1), ivec4(0, 2, 0, 1),
     ivec4(1, 2, 0, 1), ivec4(0, 0, 1, 1), ivec4(0, 1, 1, 1), ivec4(1, 0, 1, 1), ivec4(1, 1, 1, 1),
     ivec4(2, 0, 1, 1), ivec4(2, 1, 1, 1), ivec4(0, 0, 0, 2), ivec4(0, 2, 0, 2), ivec4(0, 0, 1, 2),
@@ -75,9 +74,9 @@ bool coarse_vertex_at(uint chunk, uint mask, ivec3 start, uint axis) {
 
 // The passes run one work group per chunk: each invocation takes a contiguous run of coarse-edge slots
 // and of transition cells, so a prefix over the invocations keeps the reference's order.
-const uint SLOTS_PER_INVOCATION = (COARSE_SLOTS + 63u) / 64u;
+const uint SLOTS_PER_INVOCATION = (COARSE_SLOTS + GROUP_SIZE - 1u) / GROUP_SIZE;
 const uint CELLS_PER_FACE = (CELLS / 2u) * (CELLS / 2u);
-const uint CELLS_PER_INVOCATION = 6u * CELLS_PER_FACE / 64u;
+const uint CELLS_PER_INVOCATION = 6u * CELLS_PER_FACE / GROUP_SIZE;
 
 uint transition_case(uint chunk, uint axis, uint side, int cu, int cv) {
     uint c = 0u;
@@ -109,14 +108,14 @@ int cell_case(uint chunk, uint mask, uint q) {
 }
 
 shared uint prefix_total;
-// Exclusive prefix of one value per invocation, in place; returns the total. Call from all 64.
-shared uint prefix_values[64];
+// Exclusive prefix of one value per invocation, in place; returns the total. Call from the whole work group.
+shared uint prefix_values[GROUP_SIZE];
 uint exclusive_prefix(uint value) {
     prefix_values[gl_LocalInvocationID.x] = value;
     barrier();
     if (gl_LocalInvocationID.x == 0u) {
         uint running = 0u;
-        for (uint i = 0u; i < 64u; ++i) {
+        for (uint i = 0u; i < GROUP_SIZE; ++i) {
             uint v = prefix_values[i];
             prefix_values[i] = running;
             running += v;

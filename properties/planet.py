@@ -5,8 +5,11 @@ from __future__ import annotations
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from .core.settings import MAX_OCTAVES, LodSettings, NoiseSettings, PlanetSettings, TerrainLayers
+from ..core.settings import MAX_OCTAVES, LodSettings, NoiseSettings, PlanetSettings, TerrainLayers
 
+# The defaults of every generation setting are the core dataclasses' own: a script that builds
+# PlanetSettings() gets the planet the Add menu makes.
+PLANET, NOISE, LAYERS, LOD = PlanetSettings(), NoiseSettings(), TerrainLayers(), LodSettings()
 LAYER_PROPERTIES = tuple(TerrainLayers.__dataclass_fields__)
 # Every setting a preset stores (everything but the planet's identity and live state).
 PRESET_PROPERTIES = (
@@ -23,7 +26,8 @@ def _plain(value):
 
 def _look_changed(self, context):
     # Material and ocean only: nothing to regenerate.
-    from . import material, ocean
+    from ..material import ocean
+    from ..material import surface as material
 
     obj = self.id_data
     if self.gradient != "CUSTOM":
@@ -33,7 +37,7 @@ def _look_changed(self, context):
 
 def _settings_changed(self, context):
     # Live planets re-plan when their settings change; the streamer compares settings hashes.
-    from .streaming import live
+    from ..scene import live
 
     live.settings_changed(self.id_data)
 
@@ -44,71 +48,74 @@ class PlanetProperties(bpy.types.PropertyGroup):
 
     radius: FloatProperty(
         name="Radius", description="Sea-level radius of the planet: the sphere the terrain rises from",
-        default=2000.0, min=1e-3, soft_min=10.0, soft_max=1e7, unit="LENGTH", update=_settings_changed)
+        default=PLANET.radius, min=1e-3, soft_min=10.0, soft_max=1e7, unit="LENGTH", update=_settings_changed)
     voxel_size: FloatProperty(
         name="Voxel Size", description="Edge of one finest voxel; chunks near the viewer use this size",
-        default=8.0, min=1e-4, soft_min=0.1, soft_max=1000.0, unit="LENGTH", update=_settings_changed)
+        default=PLANET.voxel_size, min=1e-4, soft_min=0.1, soft_max=1000.0, unit="LENGTH", update=_settings_changed)
 
     seed: IntProperty(name="Seed", description="Noise seed: each seed is a different planet",
-                      default=0, update=_settings_changed)
+                      default=NOISE.seed, update=_settings_changed)
     frequency: FloatProperty(
         name="Frequency", description="Cycles per unit of the first noise octave (1 / feature size)",
-        default=1.0 / 600.0, min=1e-9, soft_max=1.0, precision=6, update=_settings_changed)
+        default=NOISE.frequency, min=1e-9, soft_max=1.0, precision=6, update=_settings_changed)
     amplitude: FloatProperty(
         name="Amplitude", description="Height of the tallest terrain above sea level",
-        default=160.0, min=0.0, soft_max=1e5, unit="LENGTH", update=_settings_changed)
+        default=NOISE.amplitude, min=0.0, soft_max=1e5, unit="LENGTH", update=_settings_changed)
     octaves: IntProperty(name="Octaves", description="Number of noise layers, each finer than the last",
-                         default=6, min=1, max=MAX_OCTAVES, update=_settings_changed)
+                         default=NOISE.octaves, min=1, max=MAX_OCTAVES, update=_settings_changed)
     lacunarity: FloatProperty(name="Lacunarity", description="Frequency multiplier between octaves",
-                              default=2.0, min=1.0, soft_max=4.0, update=_settings_changed)
+                              default=NOISE.lacunarity, min=1.0, soft_max=4.0, update=_settings_changed)
     persistence: FloatProperty(name="Persistence", description="Amplitude multiplier between octaves",
-                               default=0.5, min=1e-3, max=1.0, update=_settings_changed)
+                               default=NOISE.persistence, min=1e-3, max=1.0, update=_settings_changed)
     min_height: FloatProperty(
         name="Minimum Height", description="Noise below this fraction stays at sea level (flat plains)",
-        default=0.3, min=0.0, max=0.99, subtype="FACTOR", update=_settings_changed)
+        default=NOISE.min_height, min=0.0, max=0.99, subtype="FACTOR", update=_settings_changed)
 
     # Terrain layers (core.settings.TerrainLayers documents each).
     continents: BoolProperty(name="Continents", description="Low-frequency land/sea mask: seas sink to an "
-                             "ocean floor", default=False, update=_settings_changed)
-    continent_seed: IntProperty(name="Seed", description="Seed of the continent mask", default=11,
+                             "ocean floor", default=LAYERS.continents, update=_settings_changed)
+    continent_seed: IntProperty(name="Seed", description="Seed of the continent mask", default=LAYERS.continent_seed,
                                 update=_settings_changed)
     continent_frequency: FloatProperty(name="Frequency", description="Cycles per unit of the continent mask",
-                                       default=1.0 / 4000.0, min=1e-9, precision=6, update=_settings_changed)
+                                       default=LAYERS.continent_frequency, min=1e-9, precision=6,
+                                       update=_settings_changed)
     continent_threshold: FloatProperty(name="Sea Level", description="Higher means less land (-1 to 1)",
-                                       default=0.0, min=-1.0, max=1.0, update=_settings_changed)
+                                       default=LAYERS.continent_threshold, min=-1.0, max=1.0, update=_settings_changed)
     ocean_depth: FloatProperty(name="Ocean Depth", description="How far the sea floor sinks below sea level",
-                               default=80.0, min=0.0, unit="LENGTH", update=_settings_changed)
+                               default=LAYERS.ocean_depth, min=0.0, unit="LENGTH", update=_settings_changed)
     ridges: BoolProperty(name="Ridged Mountains", description="Sharp mountain crests from ridged multifractal "
-                         "noise", default=False, update=_settings_changed)
+                         "noise", default=LAYERS.ridges, update=_settings_changed)
     ridge_height: FloatProperty(name="Ridge Height", description="Height the ridges add at their crests",
-                                default=120.0, min=0.0, unit="LENGTH", update=_settings_changed)
+                                default=LAYERS.ridge_height, min=0.0, unit="LENGTH", update=_settings_changed)
     warp: BoolProperty(name="Domain Warp", description="Warp the terrain noise sideways: folds the surface "
-                       "into overhangs and arches", default=False, update=_settings_changed)
-    warp_seed: IntProperty(name="Seed", description="Seed of the warp field", default=23,
+                       "into overhangs and arches", default=LAYERS.warp, update=_settings_changed)
+    warp_seed: IntProperty(name="Seed", description="Seed of the warp field", default=LAYERS.warp_seed,
                            update=_settings_changed)
     warp_frequency: FloatProperty(name="Frequency", description="Cycles per unit of the warp field",
-                                  default=1.0 / 400.0, min=1e-9, precision=6, update=_settings_changed)
+                                  default=LAYERS.warp_frequency, min=1e-9, precision=6, update=_settings_changed)
     warp_amplitude: FloatProperty(name="Strength", description="How far the terrain is pushed sideways",
-                                  default=60.0, min=0.0, unit="LENGTH", update=_settings_changed)
-    terraces: BoolProperty(name="Terraces", description="Flat steps with cliffs between them", default=False,
+                                  default=LAYERS.warp_amplitude, min=0.0, unit="LENGTH", update=_settings_changed)
+    terraces: BoolProperty(name="Terraces", description="Flat steps with cliffs between them", default=LAYERS.terraces,
                            update=_settings_changed)
-    terrace_step: FloatProperty(name="Step", description="Height of one terrace", default=30.0, min=1e-3,
+    terrace_step: FloatProperty(name="Step", description="Height of one terrace", default=LAYERS.terrace_step, min=1e-3,
                                 unit="LENGTH", update=_settings_changed)
     terrace_sharpness: FloatProperty(name="Cliff", description="Fraction of each step that is cliff",
-                                     default=0.25, min=0.01, max=1.0, subtype="FACTOR", update=_settings_changed)
+                                     default=LAYERS.terrace_sharpness, min=0.01, max=1.0, subtype="FACTOR",
+                                     update=_settings_changed)
     caves: BoolProperty(name="Caves", description="Tunnels and caverns carved below the surface",
-                        default=False, update=_settings_changed)
-    cave_seed: IntProperty(name="Seed", description="Seed of the cave noise", default=37,
+                        default=LAYERS.caves, update=_settings_changed)
+    cave_seed: IntProperty(name="Seed", description="Seed of the cave noise", default=LAYERS.cave_seed,
                            update=_settings_changed)
     cave_frequency: FloatProperty(name="Frequency", description="Cycles per unit of the cave noise "
-                                  "(tunnel spacing)", default=1.0 / 90.0, min=1e-9, precision=5,
+                                  "(tunnel spacing)", default=LAYERS.cave_frequency, min=1e-9, precision=5,
                                   update=_settings_changed)
-    cave_thickness: FloatProperty(name="Width", description="Tunnel width, in noise units", default=0.15,
+    cave_thickness: FloatProperty(name="Width", description="Tunnel width, in noise units",
+                                  default=LAYERS.cave_thickness,
                                   min=0.01, max=0.99, update=_settings_changed)
-    cave_depth_min: FloatProperty(name="Crust", description="Rock kept above every cave", default=15.0,
+    cave_depth_min: FloatProperty(name="Crust", description="Rock kept above every cave", default=LAYERS.cave_depth_min,
                                   min=0.0, unit="LENGTH", update=_settings_changed)
     cave_depth_max: FloatProperty(name="Depth", description="Deepest the caves reach below the surface",
-                                  default=150.0, min=0.0, unit="LENGTH", update=_settings_changed)
+                                  default=LAYERS.cave_depth_max, min=0.0, unit="LENGTH", update=_settings_changed)
 
     # Look: material and ocean (never regenerates geometry).
     gradient: EnumProperty(
@@ -129,16 +136,16 @@ class PlanetProperties(bpy.types.PropertyGroup):
 
     rings: IntProperty(name="Rings", description="Half-width of every level's cube, in its chunks: "
                        "more rings keep detail further out (and cost more chunks)",
-                       default=8, min=1, max=16, update=_settings_changed)
+                       default=LOD.rings, min=1, max=16, update=_settings_changed)
     max_levels: IntProperty(name="Max Levels", description="Most LOD levels; coarser ones cover the planet",
-                            default=16, min=1, max=32, update=_settings_changed)
+                            default=LOD.max_levels, min=1, max=32, update=_settings_changed)
     hysteresis: FloatProperty(
         name="Hysteresis", description="How far (in chunks) the viewer may move before LOD is re-planned",
-        default=0.25, min=0.0, max=0.49, update=_settings_changed)
+        default=LOD.hysteresis, min=0.0, max=0.49, update=_settings_changed)
     transition_cells: BoolProperty(
         name="Seamless Levels", description="Join chunks of different sizes with Transvoxel transition "
         "cells, so no cracks open where levels meet (off: plain chunks, for comparison)",
-        default=True, update=_settings_changed)
+        default=LOD.transition_cells, update=_settings_changed)
     viewer: EnumProperty(
         name="Viewer", description="Where LOD is centred",
         items=[("CAMERA", "Scene Camera", "Follow the scene camera (renders, animations)"),
@@ -159,9 +166,6 @@ class PlanetProperties(bpy.types.PropertyGroup):
         lod = LodSettings(rings=int(self.rings), max_levels=int(self.max_levels),
                           hysteresis=float(self.hysteresis), transition_cells=bool(self.transition_cells))
         return planet, lod
-
-
-classes = (PlanetProperties,)
 
 
 def register_properties() -> None:

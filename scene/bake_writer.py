@@ -21,7 +21,7 @@ def baked_collection(planet_obj):
 
 def write_baked(planet_obj, collection, name: str, welded, planet, uvs: bool) -> bpy.types.Object:
     """A mesh object for one welded mesh, parented to the planet, with the planet's material."""
-    from .. import material
+    from ..material import surface as material
 
     positions = welded.positions.astype(np.float32)
     normals, triangles = welded.normals, welded.triangles

@@ -7,7 +7,7 @@ import time
 import bpy
 
 from ..core.regions import merge_pieces, region_pieces
-from .lookahead import MAX_STAGED
+from ..schedule.lookahead import MAX_STAGED
 from .mesh_writer import fill_mesh
 from .region_objects import (
     STAGED_PROP,
@@ -24,7 +24,7 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
     the deadline (a perf_counter time) passed."""
     if not touched and not stream.rewrite_all:
         return set()
-    from .. import ocean
+    from ..material import ocean
 
     ocean.update_ocean(planet_obj)  # follows radius edits, which rebuild (touch) every region
     existing = region_objects(stream.uid)
@@ -162,7 +162,7 @@ def _remove_staged_meshes(names) -> None:
 
 
 def _surface_material(planet_obj):
-    from .. import material
+    from ..material import surface as material
 
     return material.surface_material(planet_obj)
 

@@ -12,9 +12,9 @@ import traceback
 import bpy
 
 from ..gpu.api import shared_worker
+from ..schedule.stream import existing_stream, stream_for
 from .refresh import is_planet
 from .scene_writer import write_regions
-from .stream import existing_stream, stream_for
 from .viewer import live_viewer
 
 TICK_INTERVAL_S = 0.05

@@ -9,11 +9,11 @@ import bpy
 from bpy.app.handlers import persistent
 
 from ..gpu.api import cancel_all_jobs
-from ..ocean import OCEAN_PROP
+from ..material.ocean import OCEAN_PROP
+from ..schedule.stream import all_streams, forget, forget_all
 from . import live
 from .refresh import is_planet, refresh_planet
 from .region_objects import STAGED_PROP, UID_PROP, remove_planet_data
-from .stream import all_streams, forget, forget_all
 
 _animation_render = False  # an animation render is running: frame_change_post builds each frame
 _suspended = 0  # > 0 while an operator steps through frames only to read the camera

@@ -6,7 +6,7 @@ from __future__ import annotations
 import bmesh
 import bpy
 
-from . import material
+from . import surface as material
 
 OCEAN_PROP = "voxel_planet_ocean"
 

@@ -76,7 +76,7 @@ def remove_planet_chunks(uid: str) -> int:
 
 def remove_planet_data(uid: str) -> None:
     """Everything a deleted planet left behind: chunks, its ocean, its materials."""
-    from ..ocean import OCEAN_PROP
+    from ..material.ocean import OCEAN_PROP
 
     remove_planet_chunks(uid)
     oceans = [o for o in bpy.data.objects if o.get(OCEAN_PROP) == uid]

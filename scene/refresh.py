@@ -8,9 +8,9 @@ from dataclasses import dataclass
 
 from ..gpu.api import shared_worker
 from ..lod import plan as pure_plan
-from . import heap
+from ..schedule import heap
+from ..schedule.stream import stream_for
 from .scene_writer import stage_regions, write_regions
-from .stream import stream_for
 from .viewer import viewer_position
 
 BATCH_FOR_PROGRESS = 64

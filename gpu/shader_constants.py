@@ -1,0 +1,92 @@
+"""Every number the shaders share with Python, as the #defines ShaderSource puts after #version.
+
+A shader names these and never spells them out (tests/test_shader_constants.py fails if one does), so
+a grid size, an array length, a layer bit, a noise channel or a buffer binding is changed in one place.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+from . import mc_tables as mc
+from . import transvoxel_tables as tv
+from .layout import CELLS, GRID, GRID_POINTS, GRID_ROWS, ROWS, SAMPLE_COUNT, SAMPLES
+from .noise_params import (
+    CAVE,
+    CHANNELS,
+    CONTINENT,
+    FLAG_CAVES,
+    FLAG_CONTINENTS,
+    FLAG_RIDGES,
+    FLAG_TERRACES,
+    FLAG_WARP,
+    MAX_OCTAVES,
+    SEED_CAVE,
+    SEED_CONTINENT,
+    SEED_WARP,
+    SEEDS,
+    WARP,
+)
+from .reference_mc import T_MAX, T_MIN
+from .reference_transvoxel import COARSE, COARSE_SLOTS, TRANSITION_WIDTH
+
+# Work-group size of the passes whose size the shaders fix (prefix sums over a work group, indirect
+# dispatches, one group per chunk for the transition cells).
+GROUP_SIZE = 64
+
+# Uniform-block and storage-buffer binding points, by the buffer's name in gl_backend.py.
+UNIFORM_BINDINGS = {"params": 0, "tables": 1}
+STORAGE_BINDINGS = {
+    "chunks": 1,
+    "density": 2,
+    "sample_info": 3,
+    "row_sums": 4,
+    "meta": 5,
+    "vertices": 7,
+    "indices": 8,
+    "sample_first": 9,
+    "vertex_items": 10,
+    "cell_items": 11,
+    "signs": 12,
+    "transition_masks": 13,
+    "transition_meta": 14,
+    "transition_slots": 15,
+    "transition_tables": 16,
+    "transition_vertices": 17,
+    "transition_indices": 18,
+    "transition_vertex_slots": 19,
+}
+
+
+def _glsl_float(value) -> str:
+    text = repr(float(value))
+    if float(text) != float(value) or float(value) != float(type(value)(value)):
+        raise ValueError(f"{value!r} has no exact decimal form")
+    return text
+
+
+@cache
+def shader_constants() -> dict[str, str]:
+    """NAME -> GLSL literal, for every constant a shader may name."""
+    unsigned = {
+        "CELLS": CELLS, "SAMPLES": SAMPLES, "GRID": GRID, "GRID_POINTS": GRID_POINTS, "GRID_ROWS": GRID_ROWS,
+        "ROWS": ROWS, "SAMPLE_COUNT": SAMPLE_COUNT, "COARSE": COARSE, "COARSE_SLOTS": COARSE_SLOTS,
+        "GROUP_SIZE": GROUP_SIZE,
+    }
+    signed = {
+        "MAX_OCTAVES": MAX_OCTAVES, "CHANNELS": CHANNELS, "SEEDS": SEEDS,
+        "CONTINENT": CONTINENT, "WARP": WARP, "CAVE": CAVE,
+        "SEED_CONTINENT": SEED_CONTINENT, "SEED_WARP": SEED_WARP, "SEED_CAVE": SEED_CAVE,
+        "FLAG_CONTINENTS": FLAG_CONTINENTS, "FLAG_RIDGES": FLAG_RIDGES, "FLAG_WARP": FLAG_WARP,
+        "FLAG_TERRACES": FLAG_TERRACES, "FLAG_CAVES": FLAG_CAVES,
+        "MC_CASES": len(mc.TRI_TABLE), "MC_TRIANGLE_SLOTS": mc.TRI_TABLE.shape[1], "CUBE_CORNERS": len(mc.CORNERS),
+        "CUBE_EDGES": len(mc.EDGES), "TRANSITION_CASES": len(tv.TRANSITION_COUNT),
+        "TRANSITION_TABLE_INTS": tv.TRANSITION_TABLE.size, "TRANSITION_EDGES": len(tv.TEDGE_START),
+    }
+    out = {name: f"{int(v)}u" for name, v in unsigned.items()}
+    out.update({name: str(int(v)) for name, v in signed.items()})
+    out.update({"T_MIN": _glsl_float(T_MIN), "T_MAX": _glsl_float(T_MAX),
+                "TRANSITION_WIDTH": _glsl_float(TRANSITION_WIDTH)})
+    out.update({f"BINDING_{name.upper()}": str(b) for name, b in UNIFORM_BINDINGS.items()})
+    out.update({f"BINDING_{name.upper()}": str(b) for name, b in STORAGE_BINDINGS.items()})
+    return out
