@@ -31,7 +31,7 @@ from voxel_planets.lod import plan  # noqa: E402
 
 
 def report_planet(octaves: int) -> PlanetSettings:
-    """The source report's test planet: radius 50,000, 8-unit voxels, a fixed seed."""
+    """The orbit test's planet: radius 50,000, 8-unit voxels, a fixed seed."""
     return PlanetSettings(radius=50_000.0, voxel_size=8.0,
                           noise=NoiseSettings(seed=1234, frequency=1 / 4000, amplitude=1500.0, octaves=octaves,
                                               min_height=0.2))

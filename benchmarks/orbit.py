@@ -1,12 +1,12 @@
-"""The source report's orbit test (its section 5), reproduced: planet radius 50,000, 7 octaves, one
-seed; the camera 5,000 above the surface orbits once in 600 frames facing the centre; voxel sizes 8 to
-128, each with LOD off (one level) and on (the report's 4 / 2 / 1 rings, and our default).
+"""The orbit test: planet radius 50,000, 7 octaves, one seed; the camera 5,000 above the surface orbits
+once in 600 frames facing the centre; voxel sizes 8 to 128, each with LOD off (one level) and on (4, 2
+and 1 rings, and the default).
 
 Per frame, synchronous mode: plan + generate + stream time (with the look-ahead, the default, which
 generates the chunks and fills the region meshes of the plans the camera is heading for;
 --no-lookahead for without). Live mode: main-thread time per tick and the latency until the frame's
-plan is complete. The planet is built once before the orbit starts (the
-report measured a moving viewer, not loading), and that first build is reported apart.
+plan is complete. The planet is built once before the orbit starts (this measures a moving viewer,
+not loading), and that first build is reported apart.
 
 Usage: .venv/bin/python benchmarks/orbit.py [--frames 600] [--live-frames 60] [--voxels 8 16 32 64 128]
        [--lods off 'rings 4' ...] [--no-lookahead] [--out NAME]
@@ -56,7 +56,7 @@ def time_collections(phase: str, info: dict) -> None:
 
 
 def orbit_scene(voxel: float, rings: int, max_levels: int, transition_cells: bool = True):
-    """A new empty scene with the report's planet (not generated yet) and its camera at frame 0."""
+    """A new empty scene with the orbit test's planet (not generated yet) and its camera at frame 0."""
     import bpy
 
     bpy.ops.wm.read_homefile(use_empty=True)
@@ -75,7 +75,7 @@ def orbit_scene(voxel: float, rings: int, max_levels: int, transition_cells: boo
     return obj, cam
 
 
-def main() -> None:
+def parse_args():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=ORBIT_FRAMES, help="frames of the orbit to run")
     parser.add_argument("--live-frames", type=int, default=60, help="frames also run in live mode")
@@ -87,7 +87,11 @@ def main() -> None:
                         help="synchronous refreshes without the look-ahead (schedule/lookahead.py)")
     parser.add_argument("--replot", action="store_true", help="redraw out/orbit/orbit.png from orbit.json")
     parser.add_argument("--out", default="orbit", help="output folder under out/ (orbit.json, orbit.png)")
-    args = parser.parse_args()
+    return parser.parse_args()
+
+
+def main() -> None:
+    args = parse_args()
     global OUT
     OUT = ROOT / "out" / args.out
     if args.replot:
@@ -97,12 +101,9 @@ def main() -> None:
     ext, _ = blender_session.start(ROOT / "out" / "orbit-user")
     import bpy
 
-    refresh = sys.modules[f"{ext.__name__}.scene.refresh"]
-    live = sys.modules[f"{ext.__name__}.scene.live"]
-    stream_mod = sys.modules[f"{ext.__name__}.schedule.stream"]
-    api = sys.modules[f"{ext.__name__}.gpu.api"]
+    modules = {name: sys.modules[f"{ext.__name__}.{name}"] for name in ("scene.refresh", "scene.live",
+                                                                           "schedule.stream", "gpu.api")}
     default_rings = bpy.types.Object.bl_rna.properties["planet"].fixed_type.properties["rings"].default
-
     rows, traces, frame_parts = [], {}, {}
     for voxel in args.voxels:
         for name, max_levels, rings in LOD_CONFIGS:
@@ -110,102 +111,127 @@ def main() -> None:
                 continue
             rings = rings or default_rings
             obj, cam = orbit_scene(voxel, rings, max_levels, not args.no_transition_cells)
-            scene, p = bpy.context.scene, obj.planet
             t0 = time.perf_counter()
-            refresh.refresh_planet(obj, scene)
+            modules["scene.refresh"].refresh_planet(obj, bpy.context.scene)
             initial_ms = (time.perf_counter() - t0) * 1e3
-
-            frame_ms, chunks, tris, objects, built, prefetched, held = [], [], [], [], 0, 0, 0
-            parts = []  # per frame, what it spent its time on: a worst frame can be told apart afterwards
-            pauses.clear()
-            gc.callbacks.append(time_collections)
-            for frame in range(1, args.frames + 1):
-                camera_at(cam, frame)
-                bpy.context.view_layer.update()
-                shown, collected = stream_mod.existing_stream(p.uid).plan, len(pauses)
-                t0 = time.perf_counter()
-                report = refresh.refresh_planet(obj, scene, lookahead=args.lookahead)
-                frame_ms.append((time.perf_counter() - t0) * 1e3)
-                generate_ms, write_ms = report.generate_s * 1e3, report.write_s * 1e3
-                parts.append({
-                    "generate_ms": generate_ms,  # waiting for chunks the switch needed now
-                    "write_ms": write_ms,  # region meshes written (or swapped in) for the shown plan
-                    "other_ms": frame_ms[-1] - generate_ms - write_ms,  # planning, look-ahead, staging
-                    "gc_ms": sum(ms for _, ms in pauses[collected:]),
-                    "switched": stream_mod.existing_stream(p.uid).plan is not shown,
-                    "built": report.built, "prefetched": report.prefetched, "held": report.held,
-                })
-                chunks.append(report.chunks)
-                tris.append(report.triangles)
-                objects.append(report.objects)
-                built += report.built
-                prefetched += report.prefetched
-                held += report.held
-            gc.callbacks.remove(time_collections)
-            full_ms = [ms for generation, ms in pauses if generation == 2]
-
-            tick_ms, latency_ms = [], []
-            p.live = True
-            for frame in range(args.frames + 1, args.frames + 1 + args.live_frames):
-                camera_at(cam, frame)
-                bpy.context.view_layer.update()
-                start = time.perf_counter()
-                while True:
-                    t0 = time.perf_counter()
-                    live.step(scene, bpy.context.window_manager)
-                    tick_ms.append((time.perf_counter() - t0) * 1e3)
-                    stream = stream_mod.existing_stream(p.uid)
-                    if stream.complete and not stream.touched:
-                        break
-                    time.sleep(0.001)
-                latency_ms.append((time.perf_counter() - start) * 1e3)
-            p.live = False
-
-            avg = statistics.fmean(frame_ms)
-            worst = max(range(len(frame_ms)), key=frame_ms.__getitem__)
-            row = {
-                "voxel_size": voxel, "lod": name, "rings": rings, "max_levels": max_levels,
-                "avg_ms": avg, "max_ms": max(frame_ms), "min_ms": min(frame_ms),
-                "p99_ms": sorted(frame_ms)[int(0.99 * (len(frame_ms) - 1))],
-                "frames_over_33ms": sum(ms > 33.0 for ms in frame_ms),
-                # Python's cycle collector during the frames: full passes (and the longest), and the
-                # longest pass of any generation (schedule/heap.py keeps full passes short)
-                "gc_full_passes": len(full_ms), "gc_full_max_ms": max(full_ms, default=0.0),
-                "gc_max_ms": max((ms for _, ms in pauses), default=0.0),
-                "avg_fps": 1000 / avg if avg else float("inf"),
-                "min_fps": 1000 / max(frame_ms) if max(frame_ms) else float("inf"),
-                "max_fps": 1000 / min(frame_ms) if min(frame_ms) else float("inf"),
-                "initial_ms": initial_ms,
-                "live_tick_avg_ms": statistics.fmean(tick_ms) if tick_ms else 0.0,
-                "live_tick_max_ms": max(tick_ms, default=0.0),
-                "live_latency_avg_ms": statistics.fmean(latency_ms) if latency_ms else 0.0,
-                "live_latency_max_ms": max(latency_ms, default=0.0),
-                "chunks_avg": statistics.fmean(chunks), "triangles_avg": statistics.fmean(tris),
-                "objects_max": max(objects), "built": built, "prefetched": prefetched, "held": held,
-                "lookahead": args.lookahead, "transition_cells": not args.no_transition_cells,
-                "worst_frame": {"frame": worst + 1, "ms": frame_ms[worst], **parts[worst]},
-            }
+            orbit = run_orbit(bpy, modules, obj, cam, args.frames, args.lookahead)
+            tick_ms, latency_ms = run_live(bpy, modules, obj, cam, args.frames, args.live_frames)
+            row = make_row(voxel, name, rings, max_levels, initial_ms, orbit, tick_ms, latency_ms, args)
             rows.append(row)
-            traces[f"{voxel:g}/{name}"] = frame_ms
-            frame_parts[f"{voxel:g}/{name}"] = parts
-            w = row["worst_frame"]
-            print(f"voxel {voxel:>5g}  LOD {name:<8}  avg {avg:7.2f} ms  max {row['max_ms']:7.1f} ms  "
-                  f"min fps {row['min_fps']:7.1f}  avg fps {row['avg_fps']:7.1f}  "
-                  f"{row['frames_over_33ms']:3d} over 33 ms  gc {row['gc_max_ms']:4.1f} ms  "
-                  f"tick {row['live_tick_avg_ms']:5.2f}"
-                  f"/{row['live_tick_max_ms']:5.1f} ms  latency {row['live_latency_avg_ms']:6.1f} ms  "
-                  f"{row['chunks_avg']:7.0f} chunks {row['triangles_avg']:9.0f} tris {row['objects_max']:4d} obj  "
-                  f"{prefetched}/{built} built ahead, {held} frames held; worst frame {w['frame']}: "
-                  f"wait {w['generate_ms']:.1f}, write {w['write_ms']:.1f}, other {w['other_ms']:.1f}, "
-                  f"gc {w['gc_ms']:.1f} ms{', a switch' if w['switched'] else ''}{', held' if w['held'] else ''}",
-                  flush=True)
-    device = api.backend_status()
+            traces[f"{voxel:g}/{name}"] = orbit["frame_ms"]
+            frame_parts[f"{voxel:g}/{name}"] = orbit["parts"]
+            print_row(row)
+    device = modules["gpu.api"].backend_status()
     OUT.mkdir(parents=True, exist_ok=True)
     (OUT / "orbit.json").write_text(json.dumps({"device": device, "rows": rows, "frame_ms": traces,
                                                 "frame_parts": frame_parts}, indent=1))
     plot(traces, OUT / "orbit.png", device)
     print_table(rows, device)
     print(json.dumps({"device": device, "frames": args.frames, "live_frames": args.live_frames, "rows": rows}))
+
+
+def run_orbit(bpy, modules, obj, cam, frames: int, lookahead: bool) -> dict:
+    """The synchronous orbit: per frame its time and what it spent it on (a worst frame can be told
+    apart afterwards), and the totals over the orbit."""
+    refresh, stream_mod = modules["scene.refresh"], modules["schedule.stream"]
+    scene, p = bpy.context.scene, obj.planet
+    out = {"frame_ms": [], "parts": [], "chunks": [], "triangles": [], "objects": [],
+           "built": 0, "prefetched": 0, "held": 0}
+    pauses.clear()
+    gc.callbacks.append(time_collections)
+    for frame in range(1, frames + 1):
+        camera_at(cam, frame)
+        bpy.context.view_layer.update()
+        shown, collected = stream_mod.existing_stream(p.uid).plan, len(pauses)
+        t0 = time.perf_counter()
+        report = refresh.refresh_planet(obj, scene, lookahead=lookahead)
+        ms = (time.perf_counter() - t0) * 1e3
+        out["frame_ms"].append(ms)
+        generate_ms, write_ms = report.generate_s * 1e3, report.write_s * 1e3
+        out["parts"].append({
+            "generate_ms": generate_ms,  # waiting for chunks the switch needed now
+            "write_ms": write_ms,  # region meshes written (or swapped in) for the shown plan
+            "other_ms": ms - generate_ms - write_ms,  # planning, look-ahead, staging
+            "gc_ms": sum(pause for _, pause in pauses[collected:]),
+            "switched": stream_mod.existing_stream(p.uid).plan is not shown,
+            "built": report.built, "prefetched": report.prefetched, "held": report.held,
+        })
+        out["chunks"].append(report.chunks)
+        out["triangles"].append(report.triangles)
+        out["objects"].append(report.objects)
+        out["built"] += report.built
+        out["prefetched"] += report.prefetched
+        out["held"] += report.held
+    gc.callbacks.remove(time_collections)
+    out["pauses"] = list(pauses)
+    return out
+
+
+def run_live(bpy, modules, obj, cam, first: int, frames: int) -> tuple[list, list]:
+    """Live mode on for `frames` more frames: (main-thread time per tick, latency per frame until the
+    frame's plan is complete)."""
+    live, stream_mod = modules["scene.live"], modules["schedule.stream"]
+    tick_ms, latency_ms = [], []
+    obj.planet.live = True
+    for frame in range(first + 1, first + 1 + frames):
+        camera_at(cam, frame)
+        bpy.context.view_layer.update()
+        start = time.perf_counter()
+        while True:
+            t0 = time.perf_counter()
+            live.step(bpy.context.scene, bpy.context.window_manager)
+            tick_ms.append((time.perf_counter() - t0) * 1e3)
+            stream = stream_mod.existing_stream(obj.planet.uid)
+            if stream.complete and not stream.touched:
+                break
+            time.sleep(0.001)
+        latency_ms.append((time.perf_counter() - start) * 1e3)
+    obj.planet.live = False
+    return tick_ms, latency_ms
+
+
+def make_row(voxel, name, rings, max_levels, initial_ms, orbit, tick_ms, latency_ms, args) -> dict:
+    frame_ms, pauses_seen = orbit["frame_ms"], orbit["pauses"]
+    full_ms = [ms for generation, ms in pauses_seen if generation == 2]
+    avg = statistics.fmean(frame_ms)
+    worst = max(range(len(frame_ms)), key=frame_ms.__getitem__)
+    return {
+        "voxel_size": voxel, "lod": name, "rings": rings, "max_levels": max_levels,
+        "avg_ms": avg, "max_ms": max(frame_ms), "min_ms": min(frame_ms),
+        "p99_ms": sorted(frame_ms)[int(0.99 * (len(frame_ms) - 1))],
+        "frames_over_33ms": sum(ms > 33.0 for ms in frame_ms),
+        # Python's cycle collector during the frames: full passes (and the longest), and the
+        # longest pass of any generation (schedule/heap.py keeps full passes short)
+        "gc_full_passes": len(full_ms), "gc_full_max_ms": max(full_ms, default=0.0),
+        "gc_max_ms": max((ms for _, ms in pauses_seen), default=0.0),
+        "avg_fps": 1000 / avg if avg else float("inf"),
+        "min_fps": 1000 / max(frame_ms) if max(frame_ms) else float("inf"),
+        "max_fps": 1000 / min(frame_ms) if min(frame_ms) else float("inf"),
+        "initial_ms": initial_ms,
+        "live_tick_avg_ms": statistics.fmean(tick_ms) if tick_ms else 0.0,
+        "live_tick_max_ms": max(tick_ms, default=0.0),
+        "live_latency_avg_ms": statistics.fmean(latency_ms) if latency_ms else 0.0,
+        "live_latency_max_ms": max(latency_ms, default=0.0),
+        "chunks_avg": statistics.fmean(orbit["chunks"]), "triangles_avg": statistics.fmean(orbit["triangles"]),
+        "objects_max": max(orbit["objects"]), "built": orbit["built"], "prefetched": orbit["prefetched"],
+        "held": orbit["held"], "lookahead": args.lookahead, "transition_cells": not args.no_transition_cells,
+        "worst_frame": {"frame": worst + 1, "ms": frame_ms[worst], **orbit["parts"][worst]},
+    }
+
+
+def print_row(row) -> None:
+    w = row["worst_frame"]
+    print(f"voxel {row['voxel_size']:>5g}  LOD {row['lod']:<8}  avg {row['avg_ms']:7.2f} ms  "
+          f"max {row['max_ms']:7.1f} ms  "
+          f"min fps {row['min_fps']:7.1f}  avg fps {row['avg_fps']:7.1f}  "
+          f"{row['frames_over_33ms']:3d} over 33 ms  gc {row['gc_max_ms']:4.1f} ms  "
+          f"tick {row['live_tick_avg_ms']:5.2f}"
+          f"/{row['live_tick_max_ms']:5.1f} ms  latency {row['live_latency_avg_ms']:6.1f} ms  "
+          f"{row['chunks_avg']:7.0f} chunks {row['triangles_avg']:9.0f} tris {row['objects_max']:4d} obj  "
+          f"{row['prefetched']}/{row['built']} built ahead, {row['held']} frames held; worst frame {w['frame']}: "
+          f"wait {w['generate_ms']:.1f}, write {w['write_ms']:.1f}, other {w['other_ms']:.1f}, "
+          f"gc {w['gc_ms']:.1f} ms{', a switch' if w['switched'] else ''}{', held' if w['held'] else ''}",
+          flush=True)
 
 
 def print_table(rows, device) -> None:
@@ -221,7 +247,7 @@ def print_table(rows, device) -> None:
 
 
 def plot(traces, path: Path, device: str) -> None:
-    """Frame time over the orbit for the coarsest voxel size, LOD off against on (the report's fig. 6)."""
+    """Frame time over the orbit for the coarsest voxel size, LOD off against on (LOD's effect)."""
     import matplotlib
 
     matplotlib.use("Agg")

@@ -43,9 +43,9 @@ class ChunkKey(NamedTuple):
 
 
 def key_array(keys) -> np.ndarray:
-    """Keys as an int64 (n, 4) array of (level, x, y, z). np.fromiter over the flattened fields: about
-    13 times faster than np.array(keys), which inspects each tuple as a sequence (2.3 against 0.17 ms
-    for 1,500 keys), and a plan's new keys are converted every time the look-ahead forecasts one."""
+    """Keys as an int64 (n, 4) array of (level, x, y, z). np.fromiter over the flattened fields, since
+    np.array(keys) inspects each tuple as a sequence, many times slower, and a plan's new keys are
+    converted every time the look-ahead forecasts one."""
     keys = list(keys)
     return np.fromiter(chain.from_iterable(keys), np.int64, 4 * len(keys)).reshape(-1, 4)
 

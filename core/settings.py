@@ -7,7 +7,7 @@ hash keys caches and lets streaming discard results computed for stale settings.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 CHUNK_CELLS = 16  # marching-cubes cells per chunk edge, at every level
 MAX_OCTAVES = 16
@@ -89,6 +89,18 @@ class TerrainLayers:
     cave_thickness: float = 0.15  # (0, 1): tunnel width in noise units
     cave_depth_min: float = 15.0  # the crust above every cave is at least this thick
     cave_depth_max: float = 150.0
+
+    @classmethod
+    def groups(cls) -> tuple[tuple[str, tuple[str, ...]], ...]:
+        """(toggle, its settings) per layer, in field order: each bool field opens a layer, and the
+        fields after it, up to the next bool, are that layer's settings (the panel draws them so)."""
+        groups: list[tuple[str, list[str]]] = []
+        for f in fields(cls):
+            if f.type in ("bool", bool):
+                groups.append((f.name, []))
+            else:
+                groups[-1][1].append(f.name)
+        return tuple((toggle, tuple(names)) for toggle, names in groups)
 
     def __post_init__(self) -> None:
         for name in ("continent_seed", "warp_seed", "cave_seed"):

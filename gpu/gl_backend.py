@@ -87,8 +87,7 @@ def llvmpipe_threads() -> None:
     """Give Mesa's llvmpipe (the CPU driver, where no GPU is) twice as many threads as cores, unless
     the user chose (LP_NUM_THREADS, read when the first context is made; other drivers ignore it). Its
     threads share the cores with Blender's main thread, which fills meshes meanwhile: with one thread a
-    core they lost that race, and a dispatch waited for its slowest thread (README, the orbit test:
-    about 1 ms less a frame on 2 cores)."""
+    core they lose that race, and a dispatch waits for its slowest thread (docs/performance.md)."""
     os.environ.setdefault("LP_NUM_THREADS", str(min(32, 2 * (os.cpu_count() or 1))))
 
 
@@ -344,35 +343,50 @@ class GlBackend:
 
     def _mesh(self, keys: Sequence[ChunkKey], planet: PlanetSettings, masks: Sequence[int],
               t0: float) -> list[ChunkMesh]:
+        """Marching cubes and transition cells over the batch's finished densities, then one readback."""
         n = len(keys)
+        self._count(n)
+        stats = BatchStats(chunks=n)
+        totals, header, transition_header = self._emit_until_it_fits(n, stats)
+        t1 = time.perf_counter()
+        output = self._read_output(totals, any(masks))
+        t2 = time.perf_counter()
+        meshes = _split_meshes(keys, masks, planet, output, header, transition_header)
+        stats.gpu_s, stats.readback_s, stats.total_s = t1 - t0, t2 - t1, time.perf_counter() - t0
+        stats.vertices, stats.triangles = totals[0], totals[1]
+        self.last = stats
+        return meshes
+
+    def _count(self, n: int) -> None:
+        """Signs, per-row classification and per-chunk totals (regular and transition cells)."""
         p = self._programs
-        meta = self._buffers["meta"]
-        transition_meta = self._buffers["transition_meta"]
-        vcap = max(self._vertices_per_chunk * n, self._buffer_items("vertices", FLOATS_PER_VERTEX * 4))
-        tcap = max(self._triangles_per_chunk * n, self._buffer_items("indices", 12))
-        tvcap = max(INITIAL_TRANSITION_VERTICES_PER_CHUNK * n,
-                    self._buffer_items("transition_vertices", FLOATS_PER_VERTEX * 4))
-        ttcap = max(INITIAL_TRANSITION_TRIANGLES_PER_CHUNK * n, self._buffer_items("transition_indices", 12))
         self._run(p["signs"], -(-GRID_ROWS // LOCAL_SIZE), n, 1)
         self._barrier()
-        row_groups = -(-ROWS // LOCAL_SIZE)
-        self._run(p["classify"], row_groups, n, 1)
+        self._run(p["classify"], -(-ROWS // LOCAL_SIZE), n, 1)
         self._barrier()
         self._set(p["group_offsets"], chunk_count=n)
         self._run(p["group_offsets"], -(-n // GROUP_SIZE), 1, 1)
         self._set(p["transition_count"], chunk_count=n)
         self._run(p["transition_count"], n, 1, 1)  # one work group per chunk
         self._barrier()
-        stats = BatchStats(chunks=n)
+
+    def _emit_until_it_fits(self, n: int, stats: BatchStats):
+        """Offsets, compaction and the emit passes into the output buffers; when the batch overflows
+        them, grow them to what it needs (with headroom) and emit again, never truncating.
+        Returns ((vertices, triangles, transition vertices, transition triangles), the two headers)."""
+        p = self._programs
+        meta, transition_meta = self._buffers["meta"], self._buffers["transition_meta"]
+        vcap = max(self._vertices_per_chunk * n, self._buffer_items("vertices", FLOATS_PER_VERTEX * 4))
+        tcap = max(self._triangles_per_chunk * n, self._buffer_items("indices", 12))
+        tvcap = max(INITIAL_TRANSITION_VERTICES_PER_CHUNK * n,
+                    self._buffer_items("transition_vertices", FLOATS_PER_VERTEX * 4))
+        ttcap = max(INITIAL_TRANSITION_TRIANGLES_PER_CHUNK * n, self._buffer_items("transition_indices", 12))
+        row_groups = -(-ROWS // LOCAL_SIZE)
         while True:
-            vertices = self._buffer("vertices", vcap * FLOATS_PER_VERTEX * 4)
-            indices = self._buffer("indices", tcap * 12)
-            vertices.bind_to_storage_buffer(STORAGE_BINDINGS["vertices"])
-            indices.bind_to_storage_buffer(STORAGE_BINDINGS["indices"])
-            transition_vertices = self._buffer("transition_vertices", tvcap * FLOATS_PER_VERTEX * 4)
-            transition_indices = self._buffer("transition_indices", ttcap * 12)
-            transition_vertices.bind_to_storage_buffer(STORAGE_BINDINGS["transition_vertices"])
-            transition_indices.bind_to_storage_buffer(STORAGE_BINDINGS["transition_indices"])
+            self._storage("vertices", vcap * FLOATS_PER_VERTEX * 4)
+            self._storage("indices", tcap * 12)
+            self._storage("transition_vertices", tvcap * FLOATS_PER_VERTEX * 4)
+            self._storage("transition_indices", ttcap * 12)
             self._storage("vertex_items", vcap * 8)
             self._storage("cell_items", tcap * 16)
             caps = {"vertex_capacity": vcap, "triangle_capacity": tcap}
@@ -392,52 +406,38 @@ class GlBackend:
             self._barrier()
             self._finish()  # wait here with the GIL released, so the reads below do not stall
             header = np.frombuffer(meta.read(size=META_HEADER + n * 32), dtype="<u4")
-            total_v, total_t, overflowed = int(header[0]), int(header[1]), bool(header[2])
             transition_header = np.frombuffer(transition_meta.read(size=16 + n * 32), dtype="<u4")
-            total_tv, total_tt = int(transition_header[0]), int(transition_header[1])
-            if not overflowed:
-                break
-            # Never truncate: grow to what this batch needs (with headroom) and emit again.
+            totals = (int(header[0]), int(header[1]), int(transition_header[0]), int(transition_header[1]))
+            if not header[2]:  # the overflow flag
+                return totals, header, transition_header
             stats.reruns += 1
-            vcap = max(vcap, int(total_v * 1.25) + 64)
-            tcap = max(tcap, int(total_t * 1.25) + 64)
-            tvcap = max(tvcap, int(total_tv * 1.25) + 64)
-            ttcap = max(ttcap, int(total_tt * 1.25) + 64)
-        t1 = time.perf_counter()
-        vdata = np.frombuffer(vertices.read(size=max(total_v, 1) * FLOATS_PER_VERTEX * 4), dtype="<f4")
-        idata = np.frombuffer(indices.read(size=max(total_t, 1) * 12), dtype="<u4")
-        items = None
-        if any(masks):  # which edge each vertex came from: secondary positions hide it (ChunkMesh)
-            raw = self._buffers["vertex_items"].read(size=max(total_v, 1) * 8)
-            items = np.frombuffer(raw, dtype="<u4").reshape(-1, 2)[:total_v, 1]
+            vcap = max(vcap, int(totals[0] * 1.25) + 64)
+            tcap = max(tcap, int(totals[1] * 1.25) + 64)
+            tvcap = max(tvcap, int(totals[2] * 1.25) + 64)
+            ttcap = max(ttcap, int(totals[3] * 1.25) + 64)
+
+    def _read_output(self, totals, with_edges: bool):
+        """The batch's compacted output: (vertices, triangles, the edge of each vertex or None,
+        transition vertices, transition triangles), as arrays of whole rows."""
+        total_v, total_t, total_tv, total_tt = totals
+        buffers = self._buffers
+        vdata = np.frombuffer(buffers["vertices"].read(size=max(total_v, 1) * FLOATS_PER_VERTEX * 4), dtype="<f4")
+        idata = np.frombuffer(buffers["indices"].read(size=max(total_t, 1) * 12), dtype="<u4")
+        edges = None
+        if with_edges:  # which edge each vertex came from: secondary positions hide it (ChunkMesh)
+            raw = buffers["vertex_items"].read(size=max(total_v, 1) * 8)
+            edges = np.frombuffer(raw, dtype="<u4").reshape(-1, 2)[:total_v, 1]
         if total_tv or total_tt:
-            tvdata = np.frombuffer(transition_vertices.read(size=max(total_tv, 1) * FLOATS_PER_VERTEX * 4), dtype="<f4")
-            tidata = np.frombuffer(transition_indices.read(size=max(total_tt, 1) * 12), dtype="<u4")
+            tvdata = np.frombuffer(buffers["transition_vertices"].read(size=max(total_tv, 1) * FLOATS_PER_VERTEX * 4),
+                                   dtype="<f4")
+            tidata = np.frombuffer(buffers["transition_indices"].read(size=max(total_tt, 1) * 12), dtype="<u4")
         else:
             tvdata = tidata = np.zeros(0, dtype="<f4")
-        t2 = time.perf_counter()
-        vdata = vdata[: total_v * FLOATS_PER_VERTEX].reshape(-1, FLOATS_PER_VERTEX)
-        idata = idata[: total_t * 3].reshape(-1, 3)
-        tvdata = tvdata[: total_tv * FLOATS_PER_VERTEX].reshape(-1, FLOATS_PER_VERTEX)
-        tidata = tidata.view("<u4")[: total_tt * 3].reshape(-1, 3)
-
-        per_chunk = header[META_HEADER // 4 :].reshape(n, 2, 4).astype(np.int64)
-        per_chunk_transition = transition_header[4:].reshape(n, 2, 4).astype(np.int64)
-        meshes = []
-        for key, mask, ((nv, nt, _, _), (v0, f0, _, _)), ((ntv, ntt, _, _), (tv0, tf0, _, _)) in zip(
-                keys, masks, per_chunk, per_chunk_transition):
-            block = vdata[v0 : v0 + nv]
-            triangles = idata[f0 : f0 + nt]
-            edges = items[v0 : v0 + nv].copy() if mask else None
-            if mask:
-                block = np.concatenate([block, tvdata[tv0 : tv0 + ntv]])
-                triangles = np.concatenate([triangles, tidata[tf0 : tf0 + ntt]])
-            meshes.append(ChunkMesh(key, planet.voxel_size, block[:, :3], block[:, 3:], triangles, mask,
-                                    int(ntv) if mask else 0, edges))
-        stats.gpu_s, stats.readback_s, stats.total_s = t1 - t0, t2 - t1, time.perf_counter() - t0
-        stats.vertices, stats.triangles = total_v, total_t
-        self.last = stats
-        return meshes
+        return (vdata[: total_v * FLOATS_PER_VERTEX].reshape(-1, FLOATS_PER_VERTEX),
+                idata[: total_t * 3].reshape(-1, 3),
+                edges,
+                tvdata[: total_tv * FLOATS_PER_VERTEX].reshape(-1, FLOATS_PER_VERTEX),
+                tidata.view("<u4")[: total_tt * 3].reshape(-1, 3))
 
     def _run(self, program, x: int, y: int = 1, z: int = 1) -> None:
         if self.native is not None:
@@ -470,3 +470,23 @@ class GlBackend:
         for name, value in uniforms.items():
             if name in program:
                 program[name].value = value
+
+
+def _split_meshes(keys, masks, planet: PlanetSettings, output, header, transition_header) -> list[ChunkMesh]:
+    """The batch's output cut into one ChunkMesh per chunk, by the per-chunk counts and offsets."""
+    vdata, idata, items, tvdata, tidata = output
+    n = len(keys)
+    per_chunk = header[META_HEADER // 4 :].reshape(n, 2, 4).astype(np.int64)
+    per_chunk_transition = transition_header[4:].reshape(n, 2, 4).astype(np.int64)
+    meshes = []
+    for key, mask, ((nv, nt, _, _), (v0, f0, _, _)), ((ntv, ntt, _, _), (tv0, tf0, _, _)) in zip(
+            keys, masks, per_chunk, per_chunk_transition):
+        block = vdata[v0 : v0 + nv]
+        triangles = idata[f0 : f0 + nt]
+        edges = items[v0 : v0 + nv].copy() if mask else None
+        if mask:
+            block = np.concatenate([block, tvdata[tv0 : tv0 + ntv]])
+            triangles = np.concatenate([triangles, tidata[tf0 : tf0 + ntt]])
+        meshes.append(ChunkMesh(key, planet.voxel_size, block[:, :3], block[:, 3:], triangles, mask,
+                                int(ntv) if mask else 0, edges))
+    return meshes

@@ -3,7 +3,7 @@ Python GIL is released while they run.
 
 moderngl holds the GIL inside every call. llvmpipe runs compute work inside glDispatchCompute, and a
 GPU driver blocks in the first read after a dispatch, so with moderngl alone Blender's main thread
-would stall for the whole batch (measured: 130 ms) although generation runs on its own thread.
+would stall for the whole batch although generation runs on its own thread.
 ctypes releases the GIL during foreign calls. Where the entry points cannot be found (no EGL library,
 another platform), NativeGL is None and the backend falls back to moderngl's own calls.
 """

@@ -27,7 +27,7 @@ from .noise_params import (
 F3 = np.float32(1.0 / 3.0)
 G3 = np.float32(1.0 / 6.0)
 # Kernel radius^2 of 0.5 keeps each corner inside its simplex, so the noise is continuous (0.6, the
-# classic choice, leaks across cells and jumps there). 76 maps the measured peak (~0.0130) to ~1.
+# classic choice, leaks across cells and jumps there). 76 maps the kernel sum's peak (about 0.0130) to about 1.
 KERNEL_R2 = np.float32(0.5)
 NOISE_SCALE = np.float32(76.0)
 LATTICE_MASK = np.uint32(0xFFFFFF)  # noise lattice period 2**24 cells

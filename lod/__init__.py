@@ -3,9 +3,9 @@
 Pure python + numpy; never imports bpy, bmesh or mathutils.
 """
 
-from .cubes import LevelCube, centre_position, level_cubes, snap_centre, snap_step
+from .cubes import LevelCube, centre_position, chunk_edge, level_cubes, snap_centre, snap_step
 from .diff import Diff, diff, droppable, nearest_first, overlapping, replacements
-from .hysteresis import Planner
+from .hysteresis import Planner, replan_margin
 from .planner import plan, plan_at
 from .transitions import face_bit, transition_masks
 
@@ -14,6 +14,7 @@ __all__ = [
     "LevelCube",
     "Planner",
     "centre_position",
+    "chunk_edge",
     "diff",
     "face_bit",
     "droppable",
@@ -22,6 +23,7 @@ __all__ = [
     "overlapping",
     "plan",
     "plan_at",
+    "replan_margin",
     "replacements",
     "snap_centre",
     "snap_step",

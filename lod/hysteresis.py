@@ -128,5 +128,11 @@ def _leaves(centre: tuple[int, int, int], viewer: Sequence[float], planet: Plane
     if lod.hysteresis == 0.0:
         return True  # keep exactly plan()'s behaviour, without float comparisons at the border
     edge = chunk_edge(planet)
-    limit = snap_step(lod.rings) / 2 + lod.hysteresis
+    limit = replan_margin(lod)
     return any(abs(float(v) / edge - c) >= limit for v, c in zip(viewer, centre))
+
+
+def replan_margin(lod: LodSettings) -> float:
+    """How far (level-0 chunks, per axis) from its cube's centre the viewer may go before a re-plan:
+    half the snapping step, plus the hysteresis."""
+    return snap_step(lod.rings) / 2 + lod.hysteresis

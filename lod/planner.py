@@ -56,7 +56,7 @@ def keys_from_arrays(chunks: Chunks, known: dict | None = None) -> frozenset[Chu
 
     known: {key: key} of an earlier plan, whose key objects are reused. A move changes a few percent of
     a plan, and every new ChunkKey is one more object for Python's cycle collector to track: without
-    reuse the plans of one orbit add enough of them to set off full collections (50 ms here) mid-frame.
+    reuse the plans of one orbit add enough of them to set off full collections mid-frame.
     """
     levels, xyz = chunks
     rows = zip(levels.tolist(), *xyz.T.tolist())

@@ -12,8 +12,8 @@ OCEAN_PROP = "voxel_planet_ocean"
 
 
 def ocean_object(planet_obj):
-    uid = planet_obj.planet.uid
-    return next((o for o in bpy.data.objects if o.get(OCEAN_PROP) == uid), None)
+    """The planet's ocean sphere (PlanetProperties.ocean_object), or None."""
+    return planet_obj.planet.ocean_object
 
 
 def update_ocean(planet_obj) -> None:
@@ -36,7 +36,8 @@ def update_ocean(planet_obj) -> None:
         bm.to_mesh(mesh)
         bm.free()
         obj = bpy.data.objects.new(f"{planet_obj.name} Ocean", mesh)
-        obj[OCEAN_PROP] = props.uid
+        obj[OCEAN_PROP] = props.uid  # finds it once the planet is deleted (scene/handlers.py)
+        props.ocean_object = obj
         obj.parent = planet_obj
         (planet_obj.users_collection or (bpy.context.scene.collection,))[0].objects.link(obj)
         mesh.materials.append(material.ocean_material(planet_obj))

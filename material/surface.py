@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import bpy
 
-UID_PROP = "voxel_planet_uid"
+from ..scene.region_objects import UID_PROP
+
 ROLE_PROP = "voxel_planet_material"
 GRADIENTS = {  # (position, RGBA) stops for the built-in looks
     "EARTH": ((0.0, (0.55, 0.50, 0.34, 1)), (0.05, (0.10, 0.26, 0.05, 1)), (0.40, (0.24, 0.26, 0.10, 1)),
@@ -26,30 +27,28 @@ GRADIENTS = {  # (position, RGBA) stops for the built-in looks
 HEIGHT_RANGE, GRADIENT, SLOPE_RANGE, ROCK_MIX = "Height Range", "Height Gradient", "Slope Range", "Rock Mix"
 
 
-def _tagged(uid: str, role: str):
-    for mat in bpy.data.materials:
-        if mat.get(UID_PROP) == uid and mat.get(ROLE_PROP) == role:
-            return mat
-    return None
+# The planet property that points at each material role.
+POINTERS = {"surface": "surface_material", "ocean": "ocean_material"}
 
 
 def _new_material(planet_obj, role: str, name: str):
     mat = bpy.data.materials.new(f"{planet_obj.name} {name}")
-    mat[UID_PROP] = planet_obj.planet.uid
+    mat[UID_PROP] = planet_obj.planet.uid  # finds it once the planet is deleted (scene/handlers.py)
     mat[ROLE_PROP] = role
     if not mat.use_nodes:  # always on from Blender 5.0; needed on 4.2-4.5
         mat.use_nodes = True
+    setattr(planet_obj.planet, POINTERS[role], mat)
     return mat
 
 
 def surface_material_if_any(planet_obj):
     """The planet's surface material if it exists (panels must not create data while drawing)."""
-    return _tagged(planet_obj.planet.uid, "surface")
+    return planet_obj.planet.surface_material
 
 
 def surface_material(planet_obj) -> bpy.types.Material:
     """The planet's surface material, created on first use."""
-    mat = _tagged(planet_obj.planet.uid, "surface")
+    mat = planet_obj.planet.surface_material
     if mat is not None:
         return mat
     mat = _new_material(planet_obj, "surface", "Surface")
@@ -103,7 +102,7 @@ def set_gradient(mat, stops) -> None:
 
 
 def ocean_material(planet_obj, colour=(0.02, 0.10, 0.22, 1.0), emission=0.0) -> bpy.types.Material:
-    mat = _tagged(planet_obj.planet.uid, "ocean")
+    mat = planet_obj.planet.ocean_material
     if mat is None:
         mat = _new_material(planet_obj, "ocean", "Ocean")
         bsdf = next(n for n in mat.node_tree.nodes if n.type == "BSDF_PRINCIPLED")

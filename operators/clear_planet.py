@@ -23,7 +23,7 @@ class PLANET_OT_clear(bpy.types.Operator):
         stream = existing_stream(obj.planet.uid)
         if stream is not None and stream.job_id is not None:
             shared_worker().cancel(stream.job_id)
-        removed = remove_planet_chunks(obj.planet.uid)
+        removed = remove_planet_chunks(obj)
         forget(obj.planet.uid)
         self.report({"INFO"}, f"Removed {removed} chunk objects")
         return {"FINISHED"}

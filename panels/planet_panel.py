@@ -5,6 +5,7 @@ Each panel's content is drawn by one function; panel classes for both places are
 
 import bpy
 
+from ..core.settings import TerrainLayers
 from ..gpu.api import backend_status
 from ..material import surface as material
 from ..scene import live
@@ -43,13 +44,7 @@ def draw_noise(layout, obj) -> None:
         col.prop(obj.planet, name)
 
 
-LAYERS = (
-    ("continents", ("continent_seed", "continent_frequency", "continent_threshold", "ocean_depth")),
-    ("ridges", ("ridge_height",)),
-    ("warp", ("warp_seed", "warp_frequency", "warp_amplitude")),
-    ("terraces", ("terrace_step", "terrace_sharpness")),
-    ("caves", ("cave_seed", "cave_frequency", "cave_thickness", "cave_depth_min", "cave_depth_max")),
-)
+LAYERS = TerrainLayers.groups()  # (toggle, its settings) per terrain layer, from the dataclass
 
 
 def draw_layers(layout, obj) -> None:

@@ -45,6 +45,11 @@ def _settings_changed(self, context):
 class PlanetProperties(bpy.types.PropertyGroup):
     is_planet: BoolProperty(name="Is Planet", default=False, options={"HIDDEN"})
     uid: StringProperty(name="Planet ID", options={"HIDDEN"})
+    # What the planet owns, by pointer: renaming, appending and undo carry them with the planet.
+    chunk_collection: bpy.props.PointerProperty(type=bpy.types.Collection, name="Chunks", options={"HIDDEN"})
+    surface_material: bpy.props.PointerProperty(type=bpy.types.Material, name="Surface", options={"HIDDEN"})
+    ocean_material: bpy.props.PointerProperty(type=bpy.types.Material, name="Water", options={"HIDDEN"})
+    ocean_object: bpy.props.PointerProperty(type=bpy.types.Object, name="Ocean Object", options={"HIDDEN"})
 
     radius: FloatProperty(
         name="Radius", description="Sea-level radius of the planet: the sphere the terrain rises from",

@@ -13,7 +13,7 @@ from ..material.ocean import OCEAN_PROP
 from ..schedule.stream import all_streams, forget, forget_all
 from . import live
 from .refresh import is_planet, refresh_planet
-from .region_objects import STAGED_PROP, UID_PROP, remove_planet_data
+from .region_objects import UID_PROP, adopt_tagged_data, remove_planet_data, remove_staged_meshes
 
 _animation_render = False  # an animation render is running: frame_change_post builds each frame
 _suspended = 0  # > 0 while an operator steps through frames only to read the camera
@@ -85,9 +85,7 @@ def _remove_staged_meshes() -> None:
     """Meshes the look-ahead filled but did not show yet: never saved, never left behind."""
     for stream in all_streams():
         stream.staged.clear()
-    staged = [m for m in bpy.data.meshes if m.get(STAGED_PROP)]
-    if staged:
-        bpy.data.batch_remove(staged)
+    remove_staged_meshes()
 
 
 @persistent
@@ -103,6 +101,9 @@ def on_load_post(*args):
     _remove_staged_meshes()
     forget_all()
     _object_count = -1
+    for obj in bpy.data.objects:
+        if is_planet(obj):
+            adopt_tagged_data(obj)
 
 
 @persistent
@@ -132,7 +133,22 @@ def _give_duplicates_their_own_uid() -> None:
                 copied = [o for o in planet.children if o.get(UID_PROP) == uid or o.get(OCEAN_PROP) == uid]
                 if copied:
                     bpy.data.batch_remove(copied)
-                planet.planet.uid = uuid.uuid4().hex
+                _own_copy(planet.planet, uuid.uuid4().hex)
+
+
+def _own_copy(props, uid: str) -> None:
+    """A duplicated planet's settings point at the original's data: it gets its own chunk collection
+    and ocean (made at its next refresh) and copies of the materials, so the artist's edits carry over
+    and deleting either planet leaves the other's look intact."""
+    props.uid = uid
+    props.chunk_collection = None
+    props.ocean_object = None
+    for pointer in ("surface_material", "ocean_material"):
+        mat = getattr(props, pointer)
+        if mat is not None:
+            copy = mat.copy()
+            copy[UID_PROP] = uid
+            setattr(props, pointer, copy)
 
 
 def _remove_chunks_of_deleted_planets() -> None:

@@ -19,8 +19,7 @@ from .viewer import live_viewer
 
 TICK_INTERVAL_S = 0.05
 # One 60 Hz frame of main-thread time per tick of 50 ms: region writes are what a moving camera waits
-# for (benchmarks/live.py: at voxel 128 and 8 rings a switch took 0.66 s on average with 8 ms, 0.28 s
-# with this), and the interface keeps two thirds of the main thread.
+# for (benchmarks/live.py), and the interface keeps two thirds of the main thread.
 TICK_BUDGET_S = 0.016
 
 

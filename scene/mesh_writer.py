@@ -10,7 +10,7 @@ import numpy as np
 # attribute write. Before that, normals_split_custom_set_from_vertices does it, several times slower.
 FREE_NORMALS = bpy.app.version >= (4, 5, 0)
 # Face offsets have no attribute: polygons.foreach_set("loop_start") takes a Python list about 4x faster
-# than a numpy array (0.13 against 0.59 ms for 16,000 triangles, bpy 5.0.1), so the starts of every
+# than a numpy array, so the starts of every
 # triangle mesh up to this many faces are kept as one list and sliced.
 CACHED_FACES = 1 << 18
 _loop_starts: list[int] = []

@@ -53,38 +53,67 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     lookahead: when the camera moved since the last refresh, generate the chunks (and fill the region
     meshes) of the plans it is heading for, each frame its share of the work up to each switch, and
     hold a switch back a few frames while that is not ready (see lookahead.py); never when
-    deterministic. For frame loops (a script driving a camera, the orbit test): there it keeps the
-    average frame about as it was and makes the worst several times shorter (README, "Measured
-    here"). Off by default, since a held switch would leave a one-off refresh (the Refresh button
-    after a camera move) a plan behind the camera.
+    deterministic. For frame loops (a script driving a camera along a path): it spreads a switch's
+    work over the frames before it, so no frame pays for a whole switch. Off by default, since a held
+    switch would leave a one-off refresh (the Refresh button after a camera move) a plan behind the
+    camera.
     """
     t0 = time.perf_counter()
     planet, lod = planet_obj.planet.to_settings()
     stream = stream_for(planet_obj.planet.uid)
     viewer = viewer_position(planet_obj, scene, depsgraph)
-    ahead = stream.lookahead
     worker = shared_worker()
-    held = False
-    if deterministic:
-        plan = pure_plan(viewer, planet, lod)
-    elif held := (lookahead and ahead.hold(stream, viewer, planet, lod, worker, t0 + LOOKAHEAD_SWITCH_WAIT_S)):
-        plan = stream.planner.plan  # the switch waits (a frame or a few) for what the look-ahead prepares
-    else:
-        plan = stream.planner.update(viewer, planet, lod)
+    plan, held = _choose_plan(stream, viewer, planet, lod, worker, t0, deterministic, lookahead)
     if stream.job_id is not None:
         worker.cancel(stream.job_id)  # a live job for an older plan
         stream.job_id = None
     shown_before = stream.plan
     todo = stream.begin(plan, planet, viewer, lod.transition_cells)
-    velocity = ahead.step(viewer)
+    velocity = stream.lookahead.step(viewer)
+    ready, todo = _take_prepared(stream, worker, planet, todo)
+    touched = stream.arrive(ready)
+    t1 = time.perf_counter()
+    touched |= _generate(stream, worker, planet, todo, progress)
+    t2 = time.perf_counter()
+    if touched or stream.rewrite_all or stream.objects is None:
+        write_regions(planet_obj, stream, touched)  # counts the region objects (stream.objects)
+    t3 = time.perf_counter()
+    if lookahead and not deterministic:
+        _look_ahead(planet_obj, stream, worker, viewer, velocity, planet, lod, t0,
+                    switched=stream.plan is not shown_before)
+    else:
+        stream.lookahead.gather(worker)  # a refresh that does not look ahead leaves no job running behind it
+    stream.error = None
+    return RefreshReport(len(todo) + len(ready), len(stream.chunks), stream.triangles,
+                         stream.objects, time.perf_counter() - t0, worker.backend_name,
+                         t2 - t1, t3 - t2, len(ready), held)
+
+
+def _choose_plan(stream, viewer, planet, lod, worker, t0: float, deterministic: bool, lookahead: bool):
+    """(the plan to show this frame, whether the look-ahead held a switch back)."""
+    if deterministic:
+        return pure_plan(viewer, planet, lod), False
+    if lookahead and stream.lookahead.hold(stream, viewer, planet, lod, worker, t0 + LOOKAHEAD_SWITCH_WAIT_S):
+        return stream.planner.plan, True  # the switch waits (a frame or a few) for what the look-ahead prepares
+    return stream.planner.update(viewer, planet, lod), False
+
+
+def _take_prepared(stream, worker, planet, todo):
+    """(meshes the look-ahead made ahead for the chunks to build, the chunks still to generate)."""
+    ahead = stream.lookahead
     ahead.store.reset_for(planet)
     ready, todo = ahead.store.take(todo, stream.transitions)
     if todo and ahead.making(todo, stream.transitions):
         ahead.gather(worker)  # the last look-ahead job holds some of them
         more, todo = ahead.store.take(todo, stream.transitions)
         ready += more
-    touched = stream.arrive(ready)
+    return ready, todo
+
+
+def _generate(stream, worker, planet, todo, progress) -> set:
+    """Generate the chunks left to build, in batches that report progress; returns the touched regions."""
     t1 = time.perf_counter()
+    touched = set()
     for start in range(0, len(todo), BATCH_FOR_PROGRESS):
         batch = todo[start : start + BATCH_FOR_PROGRESS]
         touched |= stream.arrive(worker.generate(batch, planet, transitions=stream.transitions_for(batch)))
@@ -93,26 +122,18 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     touched |= stream.drop_ready()
     if todo:
         heap.after_build(time.perf_counter() - t1)  # a long one: the cycle collector's full pass now
-    t2 = time.perf_counter()
-    if touched or stream.rewrite_all or stream.objects is None:
-        write_regions(planet_obj, stream, touched)  # counts the region objects (stream.objects)
-    t3 = time.perf_counter()
-    if lookahead and not deterministic:
-        switched = stream.plan is not shown_before  # this frame already paid for a switch
-        ahead.since_switch = 0 if switched else ahead.since_switch + 1
-        ahead.forecast(stream, viewer, velocity, planet, lod, since_switch=ahead.since_switch)
-        # This frame's share of the region fills and of the chunks up to each switch (spread evenly).
-        # The regions fill first, from the chunks at hand, while the generator still makes the last
-        # refresh's job: waiting for that job first left the fills no time in the frames where the
-        # jobs run long (the first switch after the camera starts: 38 regions, none filled before its
-        # last frames). Then this frame's job, which runs on into the next refresh; a refresh already
-        # this long leaves the last one running.
-        if not switched:
-            stage_regions(planet_obj, stream, t0 + LOOKAHEAD_FILL_UNTIL_S)
-        ahead.prefetch(stream, worker, planet, t0 + LOOKAHEAD_WAIT_UNTIL_S)
-    else:
-        ahead.gather(worker)  # a refresh that does not look ahead leaves no job running behind it
-    stream.error = None
-    return RefreshReport(len(todo) + len(ready), len(stream.chunks), stream.triangles,
-                         stream.objects, time.perf_counter() - t0, worker.backend_name,
-                         t2 - t1, t3 - t2, len(ready), held)
+    return touched
+
+
+def _look_ahead(planet_obj, stream, worker, viewer, velocity, planet, lod, t0: float, switched: bool) -> None:
+    """This frame's share of the work for the plans the camera is heading for.
+
+    The region fills go first, from the chunks at hand, while the generator still makes the last
+    refresh's job, so frames whose jobs run long still fill regions; then this frame's job, which runs
+    on into the next refresh. A frame that switched plans has paid for the switch and fills nothing."""
+    ahead = stream.lookahead
+    ahead.since_switch = 0 if switched else ahead.since_switch + 1
+    ahead.forecast(stream, viewer, velocity, planet, lod, since_switch=ahead.since_switch)
+    if not switched:
+        stage_regions(planet_obj, stream, t0 + LOOKAHEAD_FILL_UNTIL_S)
+    ahead.prefetch(stream, worker, planet, t0 + LOOKAHEAD_WAIT_UNTIL_S)

@@ -14,22 +14,42 @@ STAGED_PROP = "voxel_planet_staged"  # a mesh filled ahead for a region, not sho
 
 
 def chunk_collection(planet_obj, create: bool = True):
-    name = f"{planet_obj.name} Chunks"
-    for coll in bpy.data.collections:
-        if coll.get(UID_PROP) == planet_obj.planet.uid:
-            return coll
-    if not create:
-        return None
-    coll = bpy.data.collections.new(name)
-    coll[UID_PROP] = planet_obj.planet.uid
+    """The planet's chunk collection (PlanetProperties.chunk_collection), made on first use.
+
+    The uid tag stays on it so what a deleted planet left behind can still be found and removed."""
+    props = planet_obj.planet
+    if props.chunk_collection is not None or not create:
+        return props.chunk_collection
+    coll = bpy.data.collections.new(f"{planet_obj.name} Chunks")
+    coll[UID_PROP] = props.uid
     parents = planet_obj.users_collection or (bpy.context.scene.collection,)
     parents[0].children.link(coll)
+    props.chunk_collection = coll
     return coll
 
 
-def region_objects(uid: str) -> dict[str, bpy.types.Object]:
+def adopt_tagged_data(planet_obj) -> None:
+    """Point a planet from a file that predates the pointers at the data tagged with its uid."""
+    from ..material.ocean import OCEAN_PROP
+    from ..material.surface import POINTERS, ROLE_PROP
+
+    props = planet_obj.planet
+    if props.chunk_collection is None:
+        props.chunk_collection = next((c for c in bpy.data.collections if c.get(UID_PROP) == props.uid), None)
+    if props.ocean_object is None:
+        props.ocean_object = next((o for o in bpy.data.objects if o.get(OCEAN_PROP) == props.uid), None)
+    for role, pointer in POINTERS.items():
+        if getattr(props, pointer) is None:
+            found = (m for m in bpy.data.materials if m.get(UID_PROP) == props.uid and m.get(ROLE_PROP) == role)
+            setattr(props, pointer, next(found, None))
+
+
+def region_objects(planet_obj) -> dict[str, bpy.types.Object]:
     """Existing region objects of a planet, by region label (also after a file load)."""
-    return {o[REGION_PROP]: o for o in bpy.data.objects if o.get(UID_PROP) == uid and REGION_PROP in o}
+    coll = planet_obj.planet.chunk_collection
+    if coll is None:
+        return {}
+    return {o[REGION_PROP]: o for o in coll.objects if REGION_PROP in o and o.parent == planet_obj}
 
 
 def region_object(planet_obj, collection, region: RegionKey, existing: dict, mesh=None):
@@ -63,22 +83,38 @@ def remove_objects(objects) -> None:
         bpy.data.batch_remove(objects + meshes)
 
 
-def remove_planet_chunks(uid: str) -> int:
+def remove_staged_meshes(names=None) -> None:
+    """Remove meshes the look-ahead filled but did not show yet: those named, or all of them."""
+    if names is None:
+        meshes = [m for m in bpy.data.meshes if m.get(STAGED_PROP)]
+    else:
+        meshes = [m for n in names if (m := bpy.data.meshes.get(n)) is not None and m.get(STAGED_PROP)]
+    if meshes:
+        bpy.data.batch_remove(meshes)
+
+
+def remove_planet_chunks(planet_obj) -> int:
     """Remove every region object, mesh and the chunk collection of a planet. Returns objects removed."""
-    objects = list(region_objects(uid).values())
+    objects = list(region_objects(planet_obj).values())
+    remove_objects(objects)
+    uid, coll = planet_obj.planet.uid, planet_obj.planet.chunk_collection
+    stray = [m for m in bpy.data.meshes if m.get(UID_PROP) == uid and (m.users == 0 or m.get(STAGED_PROP))]
+    if stray or coll is not None:
+        bpy.data.batch_remove(stray + ([coll] if coll is not None else []))
+    return len(objects)
+
+
+def remove_planet_data(uid: str) -> None:
+    """Everything a deleted planet left behind: chunks, its ocean, its materials. Nothing points at
+    them any more (the planet is gone), so they are found by the uid tag they were made with."""
+    from ..material.ocean import OCEAN_PROP
+
+    objects = [o for o in bpy.data.objects if o.get(UID_PROP) == uid and REGION_PROP in o]
     remove_objects(objects)
     stray = [m for m in bpy.data.meshes if m.get(UID_PROP) == uid and (m.users == 0 or m.get(STAGED_PROP))]
     colls = [c for c in bpy.data.collections if c.get(UID_PROP) == uid]
     if stray or colls:
         bpy.data.batch_remove(stray + colls)
-    return len(objects)
-
-
-def remove_planet_data(uid: str) -> None:
-    """Everything a deleted planet left behind: chunks, its ocean, its materials."""
-    from ..material.ocean import OCEAN_PROP
-
-    remove_planet_chunks(uid)
     oceans = [o for o in bpy.data.objects if o.get(OCEAN_PROP) == uid]
     meshes = [o.data for o in oceans if o.data is not None and o.data.users <= 1]
     materials = [m for m in bpy.data.materials if m.get(UID_PROP) == uid]

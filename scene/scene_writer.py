@@ -16,6 +16,7 @@ from .region_objects import (
     region_object,
     region_objects,
     remove_objects,
+    remove_staged_meshes,
 )
 
 
@@ -27,7 +28,7 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
     from ..material import ocean
 
     ocean.update_ocean(planet_obj)  # follows radius edits, which rebuild (touch) every region
-    existing = region_objects(stream.uid)
+    existing = region_objects(planet_obj)
     wanted = stream.by_region
     regions = set(touched)
     if stream.rewrite_all:
@@ -84,7 +85,7 @@ def _take_staged(stream, region):
     shown = [stream.chunks[k] for k in sorted(stream.by_region.get(region, ()))]
     if len(shown) == len(meshes) and all(a is b for a, b in zip(shown, meshes)):
         return mesh
-    _remove_staged_meshes([name])
+    remove_staged_meshes([name])
     return None
 
 
@@ -99,7 +100,7 @@ def stage_regions(planet_obj, stream, deadline: float | None = None) -> int:
     # The plan after next from the third frame after a switch on: the two before have work enough.
     plans = [plan for _, plan in ahead.switches[: 2 if ahead.since_switch > 2 else 1]]
     if not plans:  # no forecast (the camera stopped or jumped): nothing staged will be swapped in
-        _remove_staged_meshes([name for name, *_ in stream.staged.values()])
+        remove_staged_meshes([name for name, *_ in stream.staged.values()])
         stream.staged.clear()
         stream.staged_for = ()
         return 0
@@ -120,7 +121,7 @@ def stage_regions(planet_obj, stream, deadline: float | None = None) -> int:
             ahead.unstaged = need
     if not unchanged:  # a plan or the shown chunks moved: keep only what still comes true
         stale = [key for key, (name, meshes, plan) in stream.staged.items() if wanted.get(key) != meshes]
-        _remove_staged_meshes([stream.staged.pop(key)[0] for key in stale])
+        remove_staged_meshes([stream.staged.pop(key)[0] for key in stale])
         stream.staged_for = checked
     if not todo:
         return 0
@@ -153,12 +154,6 @@ def _pieces(stream, meshes) -> list:
     out = [have.get(m.key) or made.get(m.key) or staged[m.key] for m in meshes]
     stream.lookahead.keep_pieces(made.values())  # bounded as the store is
     return out
-
-
-def _remove_staged_meshes(names) -> None:
-    meshes = [m for n in names if (m := bpy.data.meshes.get(n)) is not None and m.get(STAGED_PROP)]
-    if meshes:
-        bpy.data.batch_remove(meshes)
 
 
 def _surface_material(planet_obj):

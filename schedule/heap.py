@@ -2,13 +2,12 @@
 
 CPython runs a full collection (every tracked object) once the objects that survived the younger
 collections have grown by a quarter since the last one. Blender's Python holds 70,000-90,000 such
-objects, and a full pass over them stops the main thread for 30-80 ms: one or two frames of a camera
-animation, about once an orbit of the orbit test (benchmarks/orbit.py). So after a long build we run
-that pass ourselves, where it is lost in the build's seconds, and freeze what survives (gc.freeze, which
-Python's documentation gives "to speed up collection"): later full passes scan only what was made since,
-5-7 ms at the orbit test's sizes. Each settle unfreezes first, so garbage cycles among objects frozen by
-the last one are still freed, by the next long build a minute or more later. Objects freed by
-reference counting (all of ours) are freed as soon as they go, frozen or not.
+objects, and a full pass over them stops the main thread for one or two frames of a camera animation
+(docs/performance.md). So after a long build we run that pass ourselves, where it is lost in the build's
+seconds, and freeze what survives (gc.freeze, which Python's documentation gives "to speed up
+collection"): later full passes scan only what was made since. Each settle unfreezes first, so garbage
+cycles among objects frozen by the last one are still freed, by the next long build a minute or more
+later. Objects freed by reference counting (all of ours) are freed as soon as they go, frozen or not.
 """
 
 from __future__ import annotations
@@ -16,9 +15,9 @@ from __future__ import annotations
 import gc
 import time
 
-SETTLE_AFTER_S = 0.5  # a refresh that generated this long settles the heap (settle costs 30-80 ms)
+SETTLE_AFTER_S = 0.5  # a refresh that generated this long settles the heap (a settle costs a frame or two)
 # ...unless one settled this recently: the freeze keeps full passes short for long after, and at small
-# voxel sizes whole frames build for half a second (15 in the orbit test's voxel 8 row, 63 ms each).
+# voxel sizes a camera path builds for half a second in many frames.
 SETTLE_EVERY_S = 60.0
 _last_settle = None  # perf_counter time of the last settle
 

@@ -1,6 +1,6 @@
-"""The orbit benchmark (benchmarks/orbit.py, the source report's test) keeps its contract: a short run
-ends with a JSON line whose rows carry the fields its issue names, consistent with each other and with
-the frames it timed, and writes orbit.json and the plot."""
+"""The orbit benchmark (benchmarks/orbit.py) keeps its contract: a short run ends with a JSON line whose
+rows carry the fields docs/performance.md reports, consistent with each other and with the frames it
+timed, and writes orbit.json and the plot."""
 
 import json
 import subprocess

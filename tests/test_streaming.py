@@ -425,3 +425,44 @@ def test_a_duplicated_planet_gets_its_own_identity(scene, installed, bpy_session
     bpy.ops.planet.refresh()
     assert chunk_objects(bpy, copy) and not set(chunk_objects(bpy, copy)) & set(chunk_objects(bpy, obj))
     assert all(o.parent == copy for o in chunk_objects(bpy, copy))
+
+
+def test_a_planet_finds_what_it_owns_by_pointer_after_renames(scene, installed, bpy_session):
+    bpy = bpy_session
+    obj = make_planet(bpy, ocean=True)
+    make_camera(bpy, (0, 0, 420))
+    bpy.ops.planet.refresh()
+    props = obj.planet
+    coll, surface, ocean = props.chunk_collection, props.surface_material, props.ocean_object
+    assert coll is not None and surface is not None and ocean is not None
+    assert set(coll.objects) - {ocean} == set(chunk_objects(bpy, obj))
+    regions = {o.name for o in chunk_objects(bpy, obj)}
+    obj.name, coll.name, surface.name = "Kepler", "My Chunks", "Rock and Grass"
+    props.amplitude = 35.0  # every region is rewritten
+    bpy.ops.planet.refresh()
+    assert props.chunk_collection == coll and props.surface_material == surface and props.ocean_object == ocean
+    assert {o.name for o in chunk_objects(bpy, obj)} == regions  # refilled in place, not made anew
+    assert len([c for c in bpy.data.collections if c.get("voxel_planet_uid") == props.uid]) == 1
+    assert all(o.data.materials[0] == surface for o in chunk_objects(bpy, obj))
+
+
+def test_a_duplicated_planet_keeps_the_artists_look_on_its_own_copy(scene, installed, bpy_session):
+    bpy = bpy_session
+    obj = make_planet(bpy, ocean=True)
+    make_camera(bpy, (0, 0, 420))
+    bpy.ops.planet.refresh()
+    ramp = obj.planet.surface_material.node_tree.nodes[ext(installed, "material.surface").GRADIENT].color_ramp
+    ramp.elements[0].color = (1.0, 0.0, 1.0, 1.0)  # the artist's edit
+    copy = obj.copy()
+    bpy.context.scene.collection.objects.link(copy)
+    bpy.context.view_layer.update()
+    mine, theirs = copy.planet.surface_material, obj.planet.surface_material
+    assert mine is not None and mine != theirs and copy.planet.chunk_collection is None
+    nodes = mine.node_tree.nodes[ext(installed, "material.surface").GRADIENT]
+    assert tuple(nodes.color_ramp.elements[0].color) == (1.0, 0.0, 1.0, 1.0)
+    bpy.data.objects.remove(obj)  # deleting the original leaves the copy's look alone
+    bpy.context.view_layer.update()
+    assert copy.planet.surface_material == mine and mine.name in bpy.data.materials
+    bpy.context.view_layer.objects.active = copy
+    bpy.ops.planet.refresh()
+    assert chunk_objects(bpy, copy) and all(o.data.materials[0] == mine for o in chunk_objects(bpy, copy))
