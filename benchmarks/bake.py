@@ -31,7 +31,7 @@ def main() -> None:
     result = {}
     for label, radius in CASES:
         bpy.ops.wm.read_homefile(use_empty=True)
-        bpy.ops.planet.add(radius=radius, generate=False)
+        bpy.ops.planet.add(radius=radius, generate=False, frame_camera=False)
         planet = bpy.context.active_object
         planet.planet.voxel_size, planet.planet.amplitude, planet.planet.frequency = 8.0, 40.0, 1 / 300
         before = peak_mb()

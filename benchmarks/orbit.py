@@ -64,7 +64,7 @@ def orbit_scene(voxel: float, rings: int, max_levels: int, transition_cells: boo
     cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
     scene.collection.objects.link(cam)
     scene.camera = cam
-    bpy.ops.planet.add(radius=RADIUS, generate=False)
+    bpy.ops.planet.add(radius=RADIUS, generate=False, frame_camera=False)
     obj = bpy.context.active_object
     p = obj.planet
     p.voxel_size, p.seed, p.octaves, p.frequency = voxel, 1234, 7, 1 / 4000

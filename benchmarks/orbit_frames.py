@@ -48,7 +48,7 @@ def main() -> None:
     scene.cycles.samples = args.samples
     scene.render.resolution_x, scene.render.resolution_y = args.size
 
-    bpy.ops.planet.add(radius=RADIUS, generate=False)
+    bpy.ops.planet.add(radius=RADIUS, generate=False, frame_camera=False)
     obj = bpy.context.active_object
     p = obj.planet
     p.voxel_size, p.seed, p.octaves, p.frequency = args.voxel, 1234, 7, 1 / 4000

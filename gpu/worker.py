@@ -201,6 +201,11 @@ class ChunkWorker:
             self._set_aside(result)
         return True
 
+    def chunks_done(self, job_id: int) -> int:
+        """How many chunks of a job submitted with collect=True are made so far (for progress bars)."""
+        self.finished(job_id)  # takes in the batches that are ready
+        return sum(len(result.meshes) for result in self._owned.get(job_id, ()))
+
     def wait(self, job_id: int, until: float) -> bool:
         """Wait, at most until `until` (a time.perf_counter() time), for a job submitted with
         collect=True to finish; returns finished(job_id). The job runs on either way: a frame that

@@ -4,11 +4,12 @@ import bpy
 from bpy.props import BoolProperty, FloatProperty
 
 from ..core.settings import PlanetSettings
+from ..scene.framing import frame_camera, frame_view
 from ..scene.refresh import refresh_planet
 
 
 class PLANET_OT_add(bpy.types.Operator):
-    """Add a voxel planet at the 3D cursor"""
+    """Add a voxel planet at the 3D cursor, framed in the view and the scene camera"""
 
     bl_idname = "planet.add"
     bl_label = "Voxel Planet"
@@ -18,10 +19,16 @@ class PLANET_OT_add(bpy.types.Operator):
                           unit="LENGTH")
     generate: BoolProperty(name="Generate", description="Generate chunks around the camera now",
                            default=True)
+    frame_camera: BoolProperty(
+        name="Frame Camera", description="Move the scene camera back and widen its clip range when it is "
+        "inside the planet or cannot see all of it (off: leave the camera alone)", default=True)
 
     @classmethod
     def poll(cls, context):
-        return context.mode == "OBJECT" and context.scene is not None
+        if context.mode != "OBJECT" or context.scene is None:
+            cls.poll_message_set("Planets are added in Object Mode")
+            return False
+        return True
 
     def execute(self, context):
         obj = bpy.data.objects.new("Planet", None)
@@ -33,7 +40,7 @@ class PLANET_OT_add(bpy.types.Operator):
         props.uid = uuid.uuid4().hex
         props.radius = self.radius
         try:
-            props.to_settings()
+            planet, _ = props.to_settings()
         except ValueError as exc:
             bpy.data.objects.remove(obj)
             self.report({"ERROR"}, f"Invalid planet settings: {exc}")
@@ -45,10 +52,31 @@ class PLANET_OT_add(bpy.types.Operator):
             other.select_set(False)
         obj.select_set(True)
         context.view_layer.objects.active = obj
+        self._frame(context, obj, planet.outer_radius)
         if self.generate:
-            report = refresh_planet(obj, context.scene)
-            self.report({"INFO"}, report.message())
+            if not bpy.app.background and context.window is not None and not self.options.is_repeat:
+                # The first build in the background, with progress and Esc (the Refresh operator).
+                bpy.ops.planet.refresh("INVOKE_DEFAULT")
+            else:
+                report = refresh_planet(obj, context.scene)
+                self.report({"INFO"}, report.message())
         return {"FINISHED"}
+
+    def _frame(self, context, obj, outer_radius: float) -> None:
+        """Make the new planet visible where the artist looks: the 3D view that ran the operator, and
+        the scene camera's render."""
+        context.view_layer.update()
+        centre = obj.matrix_world.translation.copy()
+        radius = outer_radius * max(obj.matrix_world.to_scale())
+        space = getattr(context, "space_data", None)
+        if space is not None and space.type == "VIEW_3D" and space.region_3d is not None:
+            frame_view(space, space.region_3d, centre, radius)
+        camera = context.scene.camera
+        if self.frame_camera and camera is not None and camera.type == "CAMERA":
+            render = context.scene.render
+            aspect = (render.resolution_x * render.pixel_aspect_x) / max(1, render.resolution_y * render.pixel_aspect_y)
+            if frame_camera(camera, centre, radius, aspect):
+                context.view_layer.update()
 
 
 def menu_func(self, context):

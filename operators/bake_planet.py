@@ -6,18 +6,19 @@ from ..gpu.api import shared_worker
 from ..lod import plan as pure_plan
 from ..lod import transition_masks
 from ..scene import handlers
-from ..scene.bake_writer import bake_base_colour, baked_collection, write_baked
-from ..scene.refresh import is_planet
+from ..scene.bake_writer import bake_base_colour, baked_collection, baked_material, write_baked, write_baked_ocean
+from ..scene.planets import active_planet, has_planet
 from ..scene.region_objects import chunk_collection
 from ..scene.viewer import viewer_position
 from ..schedule.stream import existing_stream
 
 
 class PLANET_OT_bake(bpy.types.Operator):
-    """Freeze the planet into permanent meshes that the live system never touches again"""
+    """Convert the planet into permanent meshes, with their own materials, that no planet operation
+    touches again; the live planet is hidden until restored"""
 
     bl_idname = "planet.bake"
-    bl_label = "Bake Planet"
+    bl_label = "Convert Planet to Mesh"
     bl_options = {"REGISTER", "UNDO"}
 
     source: EnumProperty(
@@ -41,7 +42,7 @@ class PLANET_OT_bake(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return is_planet(context.active_object)
+        return has_planet(cls, context)
 
     def invoke(self, context, event):
         self.frame_start, self.frame_end = context.scene.frame_start, context.scene.frame_end
@@ -53,7 +54,7 @@ class PLANET_OT_bake(bpy.types.Operator):
         if self.source == "UNIFORM":
             layout.prop(self, "level")
             try:
-                planet, _ = context.active_object.planet.to_settings()
+                planet, _ = active_planet(context).planet.to_settings()
             except ValueError as exc:
                 layout.label(text=str(exc), icon="ERROR")
                 return
@@ -73,7 +74,7 @@ class PLANET_OT_bake(bpy.types.Operator):
                 layout.prop(self, "image_size")
 
     def execute(self, context):
-        obj = context.active_object
+        obj = active_planet(context)
         try:
             planet, lod = obj.planet.to_settings()
         except ValueError as exc:
@@ -106,19 +107,25 @@ class PLANET_OT_bake(bpy.types.Operator):
         for mesh in meshes:
             groups.setdefault(mesh.key.level if self.split_levels else None, []).append(mesh)
         collection = baked_collection(obj)
+        material = baked_material(obj)
         triangles = 0
         for level, group in sorted(groups.items(), key=lambda kv: -1 if kv[0] is None else kv[0]):
             welded = weld_chunks(group)
-            name = f"{obj.name} Baked" if level is None else f"{obj.name} Baked L{level}"
-            baked = write_baked(obj, collection, name, welded, planet, self.uvs)
+            name = f"{obj.name} Mesh" if level is None else f"{obj.name} Mesh L{level}"
+            baked = write_baked(obj, collection, name, welded, planet, self.uvs, material)
             if self.uvs and self.bake_image:
                 bake_base_colour(context, baked, self.image_size)
             triangles += welded.triangle_count
+        write_baked_ocean(obj, collection)
         obj.planet.live = False
+        obj.planet.converted = True  # renders and frame changes generate nothing for it any more
         chunks = chunk_collection(obj, create=False)
-        if chunks is not None:  # hidden, not deleted: the live planet comes back by unhiding it
+        if chunks is not None:  # hidden, not deleted: Restore Live Planet brings it back
             chunks.hide_viewport = chunks.hide_render = True
-        self.report({"INFO"}, f"Baked {len(keys)} chunks into {len(groups)} meshes, {triangles:,} triangles")
+        ocean = obj.planet.ocean_object
+        if ocean is not None:
+            ocean.hide_viewport = ocean.hide_render = True
+        self.report({"INFO"}, f"Converted {len(keys)} chunks into {len(groups)} meshes, {triangles:,} triangles")
         return {"FINISHED"}
 
     def _path_keys(self, context, obj, planet, lod):

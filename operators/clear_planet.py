@@ -1,7 +1,7 @@
 import bpy
 
 from ..gpu.api import shared_worker
-from ..scene.refresh import is_planet
+from ..scene.planets import active_planet, has_planet
 from ..scene.region_objects import remove_planet_chunks
 from ..schedule.stream import existing_stream, forget
 
@@ -15,10 +15,10 @@ class PLANET_OT_clear(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return is_planet(context.active_object)
+        return has_planet(cls, context)
 
     def execute(self, context):
-        obj = context.active_object
+        obj = active_planet(context)
         obj.planet.live = False
         stream = existing_stream(obj.planet.uid)
         if stream is not None and stream.job_id is not None:

@@ -1,7 +1,7 @@
 import bpy
 
 from ..scene import live
-from ..scene.refresh import is_planet
+from ..scene.planets import active_planet, has_live_planet
 
 
 class PLANET_OT_live_toggle(bpy.types.Operator):
@@ -13,10 +13,10 @@ class PLANET_OT_live_toggle(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return is_planet(context.active_object)
+        return has_live_planet(cls, context)
 
     def execute(self, context):
-        props = context.active_object.planet
+        props = active_planet(context).planet
         if not props.live and bpy.app.background:
             self.report({"ERROR"}, "Live mode needs Blender's interface (timers never run in background "
                                    "mode); use planet.refresh, which completes synchronously")

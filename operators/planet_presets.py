@@ -8,6 +8,7 @@ import bpy
 from bl_operators.presets import AddPresetBase
 
 from ..properties.planet import PRESET_PROPERTIES
+from ..scene.planets import has_planet
 
 PRESET_SUBDIR = "voxel_planets"
 SHIPPED = Path(__file__).resolve().parent.parent / "presets" / "planet"
@@ -27,13 +28,14 @@ class PLANET_OT_preset_add(AddPresetBase, bpy.types.Operator):
     bl_label = "Add Planet Preset"
     preset_menu = "PLANET_MT_presets"
     preset_subdir = PRESET_SUBDIR
-    preset_defines = ["planet = bpy.context.active_object.planet"]
+    # The active object may be one of the planet's chunks (scene/planets.py resolves it the same way).
+    preset_defines = ["obj = bpy.context.active_object",
+                      "planet = (obj if obj.planet.is_planet else obj.parent).planet"]
     preset_values = [f"planet.{name}" for name in PRESET_PROPERTIES]
 
     @classmethod
     def poll(cls, context):
-        obj = context.active_object
-        return obj is not None and obj.type == "EMPTY" and obj.planet.is_planet
+        return has_planet(cls, context)
 
 
 def install_shipped_presets() -> None:

@@ -1,10 +1,17 @@
 import bpy
 
-from ..scene.refresh import is_planet, refresh_planet
+from ..scene.planets import active_planet, has_live_planet
+from ..scene.refresh import BackgroundBuild, refresh_planet
+
+# Refreshes running in the interface, by planet uid: the panel draws their progress.
+RUNNING: dict[str, BackgroundBuild] = {}
+POLL_S = 0.05
 
 
 class PLANET_OT_refresh(bpy.types.Operator):
-    """Plan, generate and stream the planet's chunks for the scene camera, until complete"""
+    """Plan, generate and stream the planet's chunks for the scene camera, until complete. In the
+    interface it generates in the background with progress in the status bar; Esc cancels and leaves
+    the planet as it was"""
 
     bl_idname = "planet.refresh"
     bl_label = "Refresh Planet"
@@ -12,10 +19,16 @@ class PLANET_OT_refresh(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return is_planet(context.active_object)
+        if not has_live_planet(cls, context):
+            return False
+        if active_planet(context).planet.uid in RUNNING:
+            cls.poll_message_set("The planet is being refreshed (Esc cancels)")
+            return False
+        return True
 
     def execute(self, context):
-        obj = context.active_object
+        """Synchronous: scripts, background mode and the redo panel."""
+        obj = active_planet(context)
         wm = context.window_manager
         wm.progress_begin(0, 100)
         try:
@@ -27,3 +40,68 @@ class PLANET_OT_refresh(bpy.types.Operator):
             wm.progress_end()
         self.report({"INFO"}, report.message())
         return {"FINISHED"}
+
+    def invoke(self, context, event):
+        if bpy.app.background or context.window is None:
+            return self.execute(context)
+        obj = active_planet(context)
+        try:
+            self._build = BackgroundBuild(obj, context.scene)
+        except ValueError as exc:
+            self.report({"ERROR"}, f"Invalid planet settings: {exc}")
+            return {"CANCELLED"}
+        self._uid = obj.planet.uid
+        RUNNING[self._uid] = self._build
+        wm = context.window_manager
+        wm.progress_begin(0, 100)
+        self._timer = wm.event_timer_add(POLL_S, window=context.window)
+        wm.modal_handler_add(self)
+        context.workspace.status_text_set(f"Refreshing {obj.name}… Esc to cancel")
+        return {"RUNNING_MODAL"}
+
+    def modal(self, context, event):
+        if event.type == "ESC":
+            self._build.cancel()
+            self._end(context)
+            self.report({"INFO"}, "Refresh cancelled: the planet is as it was")
+            return {"CANCELLED"}
+        if event.type != "TIMER":
+            return {"PASS_THROUGH"}
+        context.window_manager.progress_update(int(100 * self._build.fraction))
+        _redraw(context)
+        if not self._build.finished():
+            return {"PASS_THROUGH"}
+        obj = next((o for o in bpy.data.objects if o.planet.is_planet and o.planet.uid == self._uid), None)
+        if obj is None:  # deleted meanwhile: nothing to show
+            self._build.cancel()
+            self._end(context)
+            return {"CANCELLED"}
+        try:
+            report = refresh_planet(obj, context.scene, prepared=self._build.meshes())
+        except (ValueError, RuntimeError) as exc:
+            self._end(context)
+            self.report({"ERROR"}, f"Refresh failed: {exc}")
+            return {"CANCELLED"}
+        self._end(context)
+        self.report({"INFO"}, report.message())
+        return {"FINISHED"}
+
+    def cancel(self, context):
+        """Blender ends the operator (file load, quit): stop the job, leave the planet as it was."""
+        self._build.cancel()
+        self._end(context)
+
+    def _end(self, context) -> None:
+        RUNNING.pop(self._uid, None)
+        wm = context.window_manager
+        wm.event_timer_remove(self._timer)
+        wm.progress_end()
+        if context.workspace is not None:
+            context.workspace.status_text_set(None)
+        _redraw(context)
+
+
+def _redraw(context) -> None:
+    for area in getattr(context.screen, "areas", ()):
+        if area.type in {"VIEW_3D", "PROPERTIES"}:
+            area.tag_redraw()

@@ -8,8 +8,9 @@ import bpy
 from ..core.settings import TerrainLayers
 from ..gpu.api import backend_status
 from ..material import surface as material
+from ..operators.refresh_planet import RUNNING
 from ..scene import live
-from ..scene.refresh import is_planet
+from ..scene.planets import active_planet
 
 SLOW_CHUNKS = 3000  # plans bigger than this take many seconds on a CPU renderer
 
@@ -30,6 +31,13 @@ def draw_planet(layout, obj) -> None:
         chunks = live.estimated_chunks(obj)
         if chunks > SLOW_CHUNKS:
             layout.label(text=f"About {chunks:,} chunks: generating will take a while", icon="INFO")
+    build = RUNNING.get(props.uid)
+    if build is not None:
+        text = f"Generating {len(build.keys):,} chunks… Esc cancels"
+        if hasattr(layout, "progress"):  # Blender 4.0+
+            layout.progress(factor=build.fraction, type="BAR", text=text)
+        else:
+            layout.label(text=text, icon="TIME")
     row = layout.row(align=True)
     row.operator("planet.refresh", icon="FILE_REFRESH")
     row.operator("planet.live_toggle", text="Live", icon="PAUSE" if props.live else "PLAY", depress=props.live)
@@ -89,10 +97,13 @@ def draw_lod(layout, obj) -> None:
 
 
 def draw_bake(layout, obj) -> None:
+    if obj.planet.converted:
+        layout.label(text="Converted: the live planet is hidden", icon="INFO")
+        layout.operator("planet.restore", icon="LOOP_BACK")
     col = layout.column(align=True)
-    col.operator("planet.bake", text="Bake What It Shows", icon="MESH_ICOSPHERE").source = "SHOWN"
-    col.operator("planet.bake", text="Bake Uniform…", icon="MESH_UVSPHERE").source = "UNIFORM"
-    col.operator("planet.bake", text="Bake Camera Path…", icon="CAMERA_DATA").source = "CAMERA_PATH"
+    col.operator("planet.bake", text="What It Shows…", icon="MESH_ICOSPHERE").source = "SHOWN"
+    col.operator("planet.bake", text="Uniform…", icon="MESH_UVSPHERE").source = "UNIFORM"
+    col.operator("planet.bake", text="Camera Path…", icon="CAMERA_DATA").source = "CAMERA_PATH"
 
 
 CONTENT = (  # (suffix, label, draw)
@@ -101,7 +112,7 @@ CONTENT = (  # (suffix, label, draw)
     ("_layers", "Terrain Layers", draw_layers),
     ("_gradient", "Gradient", draw_gradient),
     ("_lod", "Level of Detail", draw_lod),
-    ("_bake", "Bake", draw_bake),
+    ("_bake", "Convert to Mesh", draw_bake),
 )
 
 
@@ -113,8 +124,8 @@ def _make(prefix: str, space: str, region: str, extra: dict):
             "bl_label": label,
             "bl_space_type": space,
             "bl_region_type": region,
-            "poll": classmethod(lambda cls, context: is_planet(context.active_object)),
-            "draw": (lambda draw_fn: lambda self, context: draw_fn(self.layout, context.active_object))(draw),
+            "poll": classmethod(lambda cls, context: active_planet(context) is not None),
+            "draw": (lambda draw_fn: lambda self, context: draw_fn(self.layout, active_planet(context)))(draw),
             **extra,
         }
         if suffix:
@@ -134,7 +145,7 @@ class VIEW3D_PT_planet_add(bpy.types.Panel):
 
     @classmethod
     def poll(cls, context):
-        return not is_planet(context.active_object)
+        return active_planet(context) is None
 
     def draw(self, context):
         self.layout.operator("planet.add", icon="WORLD")

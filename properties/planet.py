@@ -24,15 +24,25 @@ def _plain(value):
     return value if isinstance(value, (bool, int)) else float(value)
 
 
-def _look_changed(self, context):
-    # Material and ocean only: nothing to regenerate.
-    from ..material import ocean
-    from ..material import surface as material
+def _gradient_changed(self, context):
+    # Choosing a gradient preset is the one edit that replaces the ramp (undoable like any property).
+    from ..material import surface
 
-    obj = self.id_data
     if self.gradient != "CUSTOM":
-        material.set_gradient(material.surface_material(obj), material.GRADIENTS[self.gradient])
-    ocean.update_ocean(obj)
+        surface.set_gradient(surface.surface_material(self.id_data), surface.GRADIENTS[self.gradient])
+
+
+def _ocean_changed(self, context):
+    # The ocean only: the surface material, and the artist's ramp, stay as they are.
+    from ..material import ocean
+
+    ocean.update_ocean(self.id_data)
+
+
+def _radius_changed(self, context):
+    # The Empty's sphere shows the planet's size in the viewport.
+    self.id_data.empty_display_size = self.radius
+    _settings_changed(self, context)
 
 
 def _settings_changed(self, context):
@@ -50,10 +60,15 @@ class PlanetProperties(bpy.types.PropertyGroup):
     surface_material: bpy.props.PointerProperty(type=bpy.types.Material, name="Surface", options={"HIDDEN"})
     ocean_material: bpy.props.PointerProperty(type=bpy.types.Material, name="Water", options={"HIDDEN"})
     ocean_object: bpy.props.PointerProperty(type=bpy.types.Object, name="Ocean Object", options={"HIDDEN"})
+    converted: BoolProperty(name="Converted to Mesh", description="The planet was converted to meshes: its "
+                            "live chunks are hidden and nothing regenerates until it is restored",
+                            default=False, options={"HIDDEN"})
+    converted_collection: bpy.props.PointerProperty(type=bpy.types.Collection, name="Converted Meshes",
+                                                    options={"HIDDEN"})
 
     radius: FloatProperty(
         name="Radius", description="Sea-level radius of the planet: the sphere the terrain rises from",
-        default=PLANET.radius, min=1e-3, soft_min=10.0, soft_max=1e7, unit="LENGTH", update=_settings_changed)
+        default=PLANET.radius, min=1e-3, soft_min=10.0, soft_max=1e7, unit="LENGTH", update=_radius_changed)
     voxel_size: FloatProperty(
         name="Voxel Size", description="Edge of one finest voxel; chunks near the viewer use this size",
         default=PLANET.voxel_size, min=1e-4, soft_min=0.1, soft_max=1000.0, unit="LENGTH", update=_settings_changed)
@@ -127,17 +142,17 @@ class PlanetProperties(bpy.types.PropertyGroup):
         name="Gradient", description="Colours by height; edit the ramp below for your own",
         items=[("EARTH", "Earth", ""), ("MOON", "Moon", ""), ("ICE", "Ice", ""), ("DESERT", "Desert", ""),
                ("LAVA", "Lava", ""), ("CUSTOM", "Custom", "Keep the ramp as edited")],
-        default="EARTH", update=_look_changed)
+        default="EARTH", update=_gradient_changed)
     ocean: BoolProperty(name="Ocean", description="A water sphere at sea level", default=True,
-                        update=_look_changed)
+                        update=_ocean_changed)
     ocean_level: FloatProperty(name="Sea Level", description="Ocean surface above the planet radius (just "
                                "above it by default, so flat lowlands are under water, not level with it)",
-                               default=2.0, unit="LENGTH", update=_look_changed)
+                               default=2.0, unit="LENGTH", update=_ocean_changed)
     ocean_color: bpy.props.FloatVectorProperty(name="Water", description="Colour of the water",
                                                subtype="COLOR", size=4, min=0.0, max=1.0,
-                                               default=(0.02, 0.10, 0.22, 1.0), update=_look_changed)
+                                               default=(0.02, 0.10, 0.22, 1.0), update=_ocean_changed)
     ocean_emission: FloatProperty(name="Glow", description="Emission strength of the ocean (lava seas)",
-                                  default=0.0, min=0.0, soft_max=20.0, update=_look_changed)
+                                  default=0.0, min=0.0, soft_max=20.0, update=_ocean_changed)
 
     rings: IntProperty(name="Rings", description="Half-width of every level's cube, in its chunks: "
                        "more rings keep detail further out (and cost more chunks)",

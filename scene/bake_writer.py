@@ -1,4 +1,8 @@
-"""Write baked (welded) planet meshes as permanent objects, optionally with xatlas UVs."""
+"""Write baked (welded) planet meshes as permanent objects, optionally with xatlas UVs.
+
+A bake stands alone: its objects sit in world space where the planet was (not parented to it), with
+their own copies of the planet's materials and ocean, carrying none of the planet's tags, so nothing
+the planet does later (a refresh, a clear, its deletion) touches them."""
 
 from __future__ import annotations
 
@@ -12,17 +16,52 @@ BAKED_PROP = "voxel_planet_baked"
 
 
 def baked_collection(planet_obj):
-    name = f"{planet_obj.name} Baked"
+    name = f"{planet_obj.name} Mesh"
     coll = bpy.data.collections.new(name)
     coll[BAKED_PROP] = planet_obj.planet.uid
     (planet_obj.users_collection or (bpy.context.scene.collection,))[0].children.link(coll)
+    planet_obj.planet.converted_collection = coll
     return coll
 
 
-def write_baked(planet_obj, collection, name: str, welded, planet, uvs: bool) -> bpy.types.Object:
-    """A mesh object for one welded mesh, parented to the planet, with the planet's material."""
+def standalone_copy(data, name: str):
+    """A copy of a planet's material or mesh that no planet operation finds: the planet's tags go."""
+    from ..material.ocean import OCEAN_PROP
+    from ..material.surface import ROLE_PROP
+    from .region_objects import UID_PROP
+
+    copy = data.copy()
+    copy.name = name
+    for tag in (UID_PROP, ROLE_PROP, OCEAN_PROP):
+        if tag in copy:
+            del copy[tag]
+    return copy
+
+
+def baked_material(planet_obj):
+    """The bake's own copy of the planet's surface material (made once per bake)."""
     from ..material import surface as material
 
+    return standalone_copy(material.surface_material(planet_obj), f"{planet_obj.name} Mesh Surface")
+
+
+def write_baked_ocean(planet_obj, collection):
+    """A standalone copy of the planet's ocean sphere in the bake's collection, or None."""
+    ocean = planet_obj.planet.ocean_object
+    if ocean is None or not planet_obj.planet.ocean:
+        return None
+    mesh = standalone_copy(ocean.data, f"{planet_obj.name} Mesh Ocean")
+    mesh.materials.clear()
+    for mat in ocean.data.materials:
+        mesh.materials.append(standalone_copy(mat, f"{planet_obj.name} Mesh Water") if mat else None)
+    obj = bpy.data.objects.new(f"{planet_obj.name} Mesh Ocean", mesh)
+    obj.matrix_world = ocean.matrix_world.copy()
+    collection.objects.link(obj)
+    return obj
+
+
+def write_baked(planet_obj, collection, name: str, welded, planet, uvs: bool, material) -> bpy.types.Object:
+    """A mesh object for one welded mesh, where the planet is, with the bake's material."""
     positions = welded.positions.astype(np.float32)
     normals, triangles = welded.normals, welded.triangles
     uv = None
@@ -37,10 +76,10 @@ def write_baked(planet_obj, collection, name: str, welded, planet, uvs: bool) ->
     if uv is not None:
         layer = mesh.uv_layers.new(name="UVMap")
         layer.data.foreach_set("uv", uv[np.asarray(triangles).ravel()].astype(np.float32).ravel())
-    mesh.materials.append(material.surface_material(planet_obj))
+    mesh.materials.append(material)
     obj = bpy.data.objects.new(name, mesh)
-    obj[BAKED_PROP] = planet_obj.planet.uid
-    obj.parent = planet_obj
+    obj[BAKED_PROP] = planet_obj.planet.uid  # which planet it came from; nothing removes it by this
+    obj.matrix_world = planet_obj.matrix_world.copy()
     collection.objects.link(obj)
     return obj
 

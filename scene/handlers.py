@@ -12,7 +12,8 @@ from ..gpu.api import cancel_all_jobs
 from ..material.ocean import OCEAN_PROP
 from ..schedule.stream import all_streams, forget, forget_all
 from . import live
-from .refresh import is_planet, refresh_planet
+from .planets import is_planet
+from .refresh import refresh_planet
 from .region_objects import UID_PROP, adopt_tagged_data, remove_planet_data, remove_staged_meshes
 
 _animation_render = False  # an animation render is running: frame_change_post builds each frame
@@ -21,7 +22,8 @@ _object_count = -1  # len(bpy.data.objects) at the last orphan scan
 
 
 def _planets(scene) -> list:
-    return [o for o in scene.objects if is_planet(o)]
+    """The scene's planets that renders build: not those converted to meshes."""
+    return [o for o in scene.objects if is_planet(o) and not o.planet.converted]
 
 
 def _complete_for_frame(scene, depsgraph) -> None:

@@ -8,7 +8,9 @@ from dataclasses import dataclass
 
 from ..gpu.api import shared_worker
 from ..lod import plan as pure_plan
+from ..lod import transition_masks
 from ..schedule import heap
+from ..schedule.lookahead import PrefetchStore
 from ..schedule.stream import stream_for
 from .scene_writer import stage_regions, write_regions
 from .viewer import viewer_position
@@ -39,12 +41,8 @@ class RefreshReport:
                 f"{self.objects} objects, {self.seconds:.2f} s on {self.backend}")
 
 
-def is_planet(obj) -> bool:
-    return obj is not None and obj.type == "EMPTY" and obj.planet.is_planet
-
-
 def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False, depsgraph=None,
-                   lookahead: bool = False) -> RefreshReport:
+                   lookahead: bool = False, prepared=None) -> RefreshReport:
     """Bring one planet's chunks up to date for the scene camera, completely.
 
     deterministic: plan from the camera alone (no hysteresis, which depends on earlier frames), so two
@@ -57,6 +55,7 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     work over the frames before it, so no frame pays for a whole switch. Off by default, since a held
     switch would leave a one-off refresh (the Refresh button after a camera move) a plan behind the
     camera.
+    prepared: meshes made ahead for this refresh (a BackgroundBuild's), used before generating.
     """
     t0 = time.perf_counter()
     planet, lod = planet_obj.planet.to_settings()
@@ -70,7 +69,7 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     shown_before = stream.plan
     todo = stream.begin(plan, planet, viewer, lod.transition_cells)
     velocity = stream.lookahead.step(viewer)
-    ready, todo = _take_prepared(stream, worker, planet, todo)
+    ready, todo = _take_prepared(stream, worker, planet, todo, prepared)
     touched = stream.arrive(ready)
     t1 = time.perf_counter()
     touched |= _generate(stream, worker, planet, todo, progress)
@@ -84,6 +83,9 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     else:
         stream.lookahead.gather(worker)  # a refresh that does not look ahead leaves no job running behind it
     stream.error = None
+    from .live import edit_shown
+
+    edit_shown(planet_obj.planet.uid)
     return RefreshReport(len(todo) + len(ready), len(stream.chunks), stream.triangles,
                          stream.objects, time.perf_counter() - t0, worker.backend_name,
                          t2 - t1, t3 - t2, len(ready), held)
@@ -98,11 +100,18 @@ def _choose_plan(stream, viewer, planet, lod, worker, t0: float, deterministic: 
     return stream.planner.update(viewer, planet, lod), False
 
 
-def _take_prepared(stream, worker, planet, todo):
-    """(meshes the look-ahead made ahead for the chunks to build, the chunks still to generate)."""
+def _take_prepared(stream, worker, planet, todo, prepared=None):
+    """(meshes made ahead for the chunks to build: `prepared`, then the look-ahead's; the chunks still
+    to generate)."""
     ahead = stream.lookahead
     ahead.store.reset_for(planet)
-    ready, todo = ahead.store.take(todo, stream.transitions)
+    ready = []
+    if prepared:
+        made = PrefetchStore(capacity=len(prepared))
+        made.put(prepared)
+        ready, todo = made.take(todo, stream.transitions)
+    more, todo = ahead.store.take(todo, stream.transitions)
+    ready += more
     if todo and ahead.making(todo, stream.transitions):
         ahead.gather(worker)  # the last look-ahead job holds some of them
         more, todo = ahead.store.take(todo, stream.transitions)
@@ -137,3 +146,43 @@ def _look_ahead(planet_obj, stream, worker, viewer, velocity, planet, lod, t0: f
     if not switched:
         stage_regions(planet_obj, stream, t0 + LOOKAHEAD_FILL_UNTIL_S)
     ahead.prefetch(stream, worker, planet, t0 + LOOKAHEAD_WAIT_UNTIL_S)
+
+
+class BackgroundBuild:
+    """The generation of a refresh, run on the generator thread while Blender stays responsive: the
+    chunks the planet's next refresh needs, made ahead and handed to refresh_planet(prepared=...).
+    Nothing in the scene or the planet's stream changes until then, so cancelling leaves the planet
+    exactly as it was shown."""
+
+    def __init__(self, planet_obj, scene):
+        planet, lod = planet_obj.planet.to_settings()  # ValueError before anything starts
+        stream = stream_for(planet_obj.planet.uid)
+        plan = stream.planner.update(viewer_position(planet_obj, scene), planet, lod)
+        masks = transition_masks(plan) if lod.transition_cells else dict.fromkeys(plan, 0)
+        shown = stream.chunks if stream.settings == planet else {}
+        self.keys = sorted(k for k in plan if k not in shown or _rebuild(shown[k], masks[k]))
+        self.worker = shared_worker()
+        self.job_id = self.worker.submit(self.keys, planet, transitions=[masks[k] for k in self.keys],
+                                         collect=True) if self.keys else None
+
+    @property
+    def fraction(self) -> float:
+        if self.job_id is None:
+            return 1.0
+        return self.worker.chunks_done(self.job_id) / len(self.keys)
+
+    def finished(self) -> bool:
+        return self.job_id is None or self.worker.finished(self.job_id)
+
+    def meshes(self) -> list:
+        return [] if self.job_id is None else self.worker.collect(self.job_id)
+
+    def cancel(self) -> None:
+        if self.job_id is not None:
+            self.worker.discard(self.job_id)
+            self.job_id = None
+
+
+def _rebuild(mesh, mask: int) -> bool:
+    """Whether a shown chunk must be made again for the plan's transition faces (an empty one never)."""
+    return bool(mesh.vertex_count) and mesh.transitions != mask

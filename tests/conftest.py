@@ -79,3 +79,13 @@ def scene(installed, bpy_session):
     bpy = bpy_session
     bpy.ops.wm.read_homefile(use_empty=True)
     yield bpy.context.scene
+
+
+@pytest.fixture
+def factory_scene(installed, bpy_session):
+    """Blender's factory startup scene (cube, camera, light), as a new artist meets it, with the
+    extension still enabled."""
+    bpy = bpy_session
+    bpy.ops.wm.read_homefile(use_factory_startup=True)
+    assert hasattr(bpy.ops.planet, "add") and hasattr(bpy.types.Object, "planet")
+    yield bpy.context.scene

@@ -58,7 +58,7 @@ def test_bake_what_it_shows_is_welded_outward_and_hides_the_live_planet(scene, i
     assert area[outward].sum() > 0.998 * area.sum()
     assert baked.data.has_custom_normals
     assert {"height", "slope"} <= set(baked.data.attributes.keys())
-    assert baked.data.materials[0].name == f"{obj.name} Surface"
+    assert baked.data.materials[0].name == f"{obj.name} Mesh Surface"  # its own copy
     chunks = next(c for c in bpy.data.collections if c.get("voxel_planet_uid") == obj.planet.uid)
     assert chunks.hide_render and chunks.hide_viewport and chunk_objects(bpy, obj)  # hidden, not deleted
 
@@ -106,7 +106,7 @@ def test_camera_path_bake_covers_every_frame_without_overlaps(scene, installed, 
     assert bpy.context.scene.frame_current == 1
     # Baked as one mesh, the camera path's tiling of several levels is one closed surface.
     assert bpy.ops.planet.bake(source="CAMERA_PATH", frame_start=1, frame_end=11, frame_step=5) == {"FINISHED"}
-    joined = next(o for o in baked_objects(bpy, obj) if o.name.endswith("Baked") or o.name.endswith("Baked.001"))
+    joined = next(o for o in baked_objects(bpy, obj) if o.name.endswith("Mesh") or o.name.endswith("Mesh.001"))
     _, counts = edges_of(mesh_arrays(joined)[1])
     assert (counts == 2).all()
 

@@ -36,7 +36,7 @@ def main() -> None:
     setup_scene(scene)
 
     t1 = time.perf_counter()
-    result = bpy.ops.planet.add()
+    result = bpy.ops.planet.add(frame_camera=False)  # the scene above frames it as the picture wants
     if result != {"FINISHED"}:
         raise SystemExit(f"planet.add returned {result}")
     planet = bpy.context.active_object

@@ -1,6 +1,7 @@
 import bpy
 
-planet = bpy.context.active_object.planet
+obj = bpy.context.active_object
+planet = (obj if obj.planet.is_planet else obj.parent).planet
 
 planet.radius = 2000.0
 planet.voxel_size = 8.0

@@ -1,0 +1,202 @@
+"""The first hour of an artist in Blender's factory startup scene, through the installed zip: a new
+planet is visible, edits show without Refresh, clicking a chunk shows the planet, a conversion to mesh
+stands alone, the artist's material edits survive, and long work can be cancelled."""
+
+import numpy as np
+import pytest
+from helpers import chunk_objects, ext, mesh_digest, orphan_meshes
+
+
+def render_coverage(bpy, scene, tmp_path, size=64) -> float:
+    """Share of the camera's picture the planet covers (transparent film, alpha > 0.5)."""
+    scene.render.engine = "CYCLES"
+    scene.cycles.samples = 1
+    scene.cycles.use_denoising = False
+    scene.render.film_transparent = True
+    scene.render.resolution_x, scene.render.resolution_y, scene.render.resolution_percentage = size, size * 9 // 16, 100
+    scene.render.image_settings.file_format = "PNG"
+    scene.render.image_settings.color_mode = "RGBA"
+    scene.render.filepath = str(tmp_path / "coverage.png")
+    bpy.ops.render.render(write_still=True)
+    image = bpy.data.images.load(str(tmp_path / "coverage.png"))
+    alpha = np.array(image.pixels[:]).reshape(-1, 4)[:, 3]
+    bpy.data.images.remove(image)
+    return float((alpha > 0.5).mean())
+
+
+def small_planet(bpy, **settings):
+    """Add a planet as the menu does, smaller than the default so the suite stays quick."""
+    bpy.ops.planet.add(radius=settings.pop("radius", 300.0), generate=False)
+    obj = bpy.context.active_object
+    values = dict(voxel_size=8.0, amplitude=40.0, frequency=1 / 120, octaves=4, rings=2, min_height=0.2)
+    for name, value in {**values, **settings}.items():
+        setattr(obj.planet, name, value)
+    return obj
+
+
+def test_add_in_the_factory_scene_frames_the_camera_and_shows_the_planet(factory_scene, installed, bpy_session,
+                                                                           tmp_path):
+    bpy = bpy_session
+    scene = factory_scene
+    camera = scene.camera
+    assert camera is not None and (camera.matrix_world.translation.length < 20.0)  # inside any planet
+    assert bpy.ops.planet.add(radius=600.0) == {"FINISHED"}
+    obj = bpy.context.active_object
+    planet, _ = obj.planet.to_settings()
+    distance = (camera.matrix_world.translation - obj.matrix_world.translation).length
+    assert distance > planet.outer_radius and camera.data.clip_end > distance + planet.outer_radius
+    assert obj.empty_display_size == pytest.approx(600.0)
+    assert chunk_objects(bpy, obj)
+    coverage = render_coverage(bpy, scene, tmp_path)
+    assert 0.05 < coverage < 0.95, coverage
+
+
+def test_add_can_leave_the_camera_alone(factory_scene, installed, bpy_session):
+    bpy = bpy_session
+    before = factory_scene.camera.matrix_world.copy()
+    assert bpy.ops.planet.add(radius=600.0, generate=False, frame_camera=False) == {"FINISHED"}
+    assert factory_scene.camera.matrix_world == before
+
+
+def test_the_empty_follows_the_radius(factory_scene, installed, bpy_session):
+    obj = small_planet(bpy_session)
+    obj.planet.radius = 450.0
+    assert obj.empty_display_size == pytest.approx(450.0)
+
+
+def test_a_seed_edit_regenerates_without_refresh_or_live(factory_scene, installed, bpy_session, monkeypatch):
+    bpy = bpy_session
+    live = ext(installed, "scene.live")
+    monkeypatch.setattr(live, "AUTO_REFRESH_DELAY_S", 0.0)  # the timer's debounce, without waiting
+    obj = small_planet(bpy)
+    bpy.ops.planet.refresh()
+    before = mesh_digest(chunk_objects(bpy, obj))
+    assert not live.out_of_date(obj)
+    obj.planet.seed = 99
+    assert live.out_of_date(obj) and live.updating(obj) and not obj.planet.live
+    assert "Out of date" in live.status_line(obj)
+    for _ in range(2000):  # what the timer does, tick by tick
+        if not live.step(factory_scene, bpy.context.window_manager):
+            break
+    assert not live.updating(obj) and not live.out_of_date(obj)
+    after = mesh_digest(chunk_objects(bpy, obj))
+    assert after != before
+    bpy.ops.planet.refresh()  # a refresh finds nothing left to do: the same geometry
+    assert mesh_digest(chunk_objects(bpy, obj)) == after
+
+
+def test_a_chunk_shows_the_planet_panels_and_runs_its_operators(factory_scene, installed, bpy_session):
+    bpy = bpy_session
+    obj = small_planet(bpy, ocean=True)
+    bpy.ops.planet.refresh()
+    chunk = chunk_objects(bpy, obj)[0]
+    for other in bpy.context.view_layer.objects.selected:
+        other.select_set(False)
+    chunk.select_set(True)
+    bpy.context.view_layer.objects.active = chunk
+    panels = ext(installed, "panels.planet_panel")
+    for cls in (*panels.VIEW3D_PANELS, *panels.OBJECT_PANELS):
+        assert cls.poll(bpy.context), cls.__name__
+    assert not panels.VIEW3D_PT_planet_add.poll(bpy.context)
+    assert bpy.ops.planet.refresh.poll() and bpy.ops.planet.live_toggle.poll() and bpy.ops.planet.bake.poll()
+    obj.planet.amplitude = 20.0
+    assert bpy.ops.planet.refresh() == {"FINISHED"}
+    assert ext(installed, "scene.planets").planet_of(obj.planet.ocean_object) == obj
+    bpy.context.view_layer.objects.active = next(o for o in bpy.data.objects if o.name == "Cube")
+    assert not bpy.ops.planet.refresh.poll()  # and the poll says why (poll_message_set)
+
+
+def test_a_conversion_to_mesh_stands_alone(factory_scene, installed, bpy_session, tmp_path):
+    bpy = bpy_session
+    obj = small_planet(bpy, ocean=True)
+    bpy.ops.planet.refresh()
+    assert bpy.ops.planet.bake(source="SHOWN") == {"FINISHED"}
+    meshes = [o for o in bpy.data.objects if o.get("voxel_planet_baked") == obj.planet.uid]
+    (mesh,) = meshes
+    ocean = next(o for o in bpy.data.objects if o.name.startswith(f"{obj.name} Mesh Ocean"))
+    material, water = mesh.data.materials[0], ocean.data.materials[0]
+    assert material != obj.planet.surface_material and water != obj.planet.ocean_material
+    assert mesh.parent is None and obj.planet.converted
+
+    # A render from a new camera builds nothing for the converted planet: its hidden chunks stay.
+    hidden = mesh_digest(chunk_objects(bpy, obj))
+    factory_scene.camera.location = (0.0, -500.0, 200.0)
+    bpy.context.view_layer.update()
+    render_coverage(bpy, factory_scene, tmp_path, size=32)
+    assert mesh_digest(chunk_objects(bpy, obj)) == hidden
+    assert not bpy.ops.planet.refresh.poll()
+
+    # Deleting the planet keeps the mesh whole, with its material and ocean.
+    triangles = len(mesh.data.polygons)
+    bpy.data.objects.remove(obj)
+    bpy.context.view_layer.update()
+    assert mesh.name in bpy.data.objects and len(mesh.data.polygons) == triangles
+    assert mesh.data.materials[0] == material and material.name in bpy.data.materials
+    assert ocean.name in bpy.data.objects and ocean.data.materials[0] == water
+    assert not orphan_meshes(bpy)
+
+
+def test_restore_brings_the_live_planet_back(factory_scene, installed, bpy_session):
+    bpy = bpy_session
+    obj = small_planet(bpy)
+    bpy.ops.planet.refresh()
+    bpy.ops.planet.bake(source="SHOWN")
+    assert obj.planet.chunk_collection.hide_render
+    assert bpy.ops.planet.restore() == {"FINISHED"}
+    assert not obj.planet.converted and not obj.planet.chunk_collection.hide_render
+    assert bpy.ops.planet.refresh.poll()
+    assert [o for o in bpy.data.objects if o.get("voxel_planet_baked") == obj.planet.uid]  # the mesh stays
+
+
+def test_ramp_edits_survive_ocean_and_setting_edits(factory_scene, installed, bpy_session):
+    bpy = bpy_session
+    surface = ext(installed, "material.surface")
+    obj = small_planet(bpy, ocean=True)
+    bpy.ops.planet.refresh()
+    ramp = obj.planet.surface_material.node_tree.nodes[surface.GRADIENT].color_ramp
+    ramp.elements[0].color = (1.0, 0.0, 1.0, 1.0)
+    ramp.elements.new(0.5).color = (0.0, 1.0, 0.0, 1.0)
+    stops = [(e.position, tuple(e.color)) for e in ramp.elements]
+    obj.planet.ocean_color = (0.2, 0.3, 0.4, 1.0)
+    obj.planet.ocean_emission = 2.0
+    obj.planet.ocean = False
+    obj.planet.ocean = True
+    obj.planet.ocean_level = 5.0
+    obj.planet.amplitude = 30.0
+    bpy.ops.planet.refresh()
+    assert [(e.position, tuple(e.color)) for e in ramp.elements] == stops
+    obj.planet.gradient = "MOON"  # choosing a gradient preset is what replaces the ramp
+    assert [(e.position, tuple(e.color)) for e in ramp.elements] != stops
+
+
+def test_a_cancelled_background_refresh_leaves_the_planet_as_it_was(factory_scene, installed, bpy_session):
+    bpy = bpy_session
+    refresh = ext(installed, "scene.refresh")
+    obj = small_planet(bpy)
+    bpy.ops.planet.refresh()
+    shown = mesh_digest(chunk_objects(bpy, obj))
+    meshes_before = len(bpy.data.meshes)
+    obj.planet.seed = 5
+    obj.planet.voxel_size = 4.0  # many chunks: still running when it is cancelled
+    build = refresh.BackgroundBuild(obj, factory_scene)
+    assert build.keys and not build.finished()
+    build.cancel()
+    assert build.finished() and mesh_digest(chunk_objects(bpy, obj)) == shown
+    assert len(bpy.data.meshes) == meshes_before and not orphan_meshes(bpy)
+
+
+def test_a_background_refresh_builds_what_a_synchronous_one_does(factory_scene, installed, bpy_session):
+    bpy = bpy_session
+    refresh = ext(installed, "scene.refresh")
+    obj = small_planet(bpy)
+    bpy.ops.planet.refresh()
+    obj.planet.seed = 8
+    build = refresh.BackgroundBuild(obj, factory_scene)
+    while not build.finished():
+        assert 0.0 <= build.fraction <= 1.0
+    report = refresh.refresh_planet(obj, factory_scene, prepared=build.meshes())
+    assert report.prefetched == report.built > 0  # nothing generated on the main thread
+    background = mesh_digest(chunk_objects(bpy, obj))
+    bpy.ops.planet.clear()
+    bpy.ops.planet.refresh()
+    assert mesh_digest(chunk_objects(bpy, obj)) == background
