@@ -253,6 +253,16 @@ def test_a_frame_out_of_time_queues_its_job_behind_the_running_one(scene, instal
         in_flight.append(len(self._jobs))
 
     monkeypatch.setattr(la.Lookahead, "prefetch", counted)
+    # Whether a job is still running when the next frame looks depends on the machine's load: two of
+    # every three looks are answered "still running", so a job always runs on into a later frame.
+    worker_cls = ext(installed, "gpu.worker").ChunkWorker
+    wait, looks = worker_cls.wait, [0]
+
+    def busy(self, job_id, until):
+        looks[0] += 1
+        return False if looks[0] % 3 else wait(self, job_id, until)
+
+    monkeypatch.setattr(worker_cls, "wait", busy)
     _, _, plain, _ = fly(bpy, installed, lookahead=False, frames=24)
     obj, stream, ahead, prefetched = fly(bpy, installed, lookahead=True, frames=24)
     assert in_flight and max(in_flight) == la.MAX_JOBS  # a job queued behind one still running
