@@ -145,11 +145,19 @@ class PlanetSettings:
             raise ValueError(f"planet.radius must be > 0, got {self.radius}")
         if self.voxel_size <= 0:
             raise ValueError(f"planet.voxel_size must be > 0, got {self.voxel_size}")
-        if self.outer_radius / self.voxel_size > MAX_LATTICE_EXTENT / 2:
-            raise ValueError(
-                f"planet.voxel_size {self.voxel_size} is too small for radius {self.radius}: "
-                f"more than {MAX_LATTICE_EXTENT // 2} voxels from the centre"
-            )
+        limit = MAX_LATTICE_EXTENT // 2
+        if self.radius / self.voxel_size > limit:
+            raise ValueError(f"planet.voxel_size {self.voxel_size:g} is too small for radius {self.radius:g}: "
+                             f"more than {limit} voxels from the centre")
+        if self.outer_radius / self.voxel_size > limit:
+            # The terrain, not the sphere, reaches too far: name the layer that lifts it most.
+            layers = self.layers
+            lifts = {"noise.amplitude": self.noise.elevation_bound,
+                     "layers.ridge_height": layers.ridge_height if layers.ridges else 0.0,
+                     "layers.terrace_step": layers.terrace_step if layers.terraces else 0.0}
+            name = max(lifts, key=lifts.get)
+            raise ValueError(f"{name} is too large for radius {self.radius:g} at voxel size {self.voxel_size:g}: "
+                             f"the terrain would reach more than {limit} voxels from the centre")
         for name, on in (("continent_frequency", self.layers.continents), ("warp_frequency", self.layers.warp),
                          ("cave_frequency", self.layers.caves)):
             if on and getattr(self.layers, name) * self.voxel_size >= 0.5:

@@ -1,7 +1,7 @@
 """Per-planet materials: the surface reads the vertex attributes `height` (0 at sea level, 1 at the
 highest the terrain can reach) and `slope` (radians between the normal and radial up) through Map Range
-nodes, a colour ramp (the gradient) and a blend toward a rock colour on steep ground, into a Principled
-BSDF; the optional ocean is a glassy water shader. Editing any of it recolours the planet without
+nodes, a color ramp (the gradient) and a blend toward a rock color on steep ground, into a Principled
+BSDF; the optional ocean is a glassy water shader. Editing any of it recolors the planet without
 regenerating geometry: the attributes are stored on the meshes (so they survive baking and export).
 """
 
@@ -25,6 +25,7 @@ GRADIENTS = {  # (position, RGBA) stops for the built-in looks
              (1.0, (0.18, 0.16, 0.15, 1))),
 }
 HEIGHT_RANGE, GRADIENT, SLOPE_RANGE, ROCK_MIX = "Height Range", "Height Gradient", "Slope Range", "Rock Mix"
+DEFAULT_SLOPE_RANGE = (0.55, 0.95)  # radians: where rock starts showing, and where it is all rock
 
 
 # The planet property that points at each material role.
@@ -71,13 +72,13 @@ def surface_material(planet_obj) -> bpy.types.Material:
     slope_range = nodes.new("ShaderNodeMapRange")
     slope_range.name = slope_range.label = SLOPE_RANGE
     slope_range.location = (-850, 0)
-    slope_range.inputs["From Min"].default_value = 0.55  # radians: rock starts showing
-    slope_range.inputs["From Max"].default_value = 0.95  # all rock
+    # radians: rock starts showing, all rock
+    slope_range.inputs["From Min"].default_value, slope_range.inputs["From Max"].default_value = DEFAULT_SLOPE_RANGE
     mix = nodes.new("ShaderNodeMix")
     mix.name = mix.label = ROCK_MIX
     mix.data_type = "RGBA"
     mix.location = (-300, 200)
-    mix.inputs[7].default_value = (0.22, 0.20, 0.19, 1.0)  # rock colour (B)
+    mix.inputs[7].default_value = (0.22, 0.20, 0.19, 1.0)  # rock color (B)
     links.new(height.outputs["Fac"], height_range.inputs["Value"])
     links.new(height_range.outputs["Result"], ramp.inputs["Fac"])
     links.new(slope.outputs["Fac"], slope_range.inputs["Value"])
@@ -92,16 +93,45 @@ def gradient_node(mat):
 
 
 def set_gradient(mat, stops) -> None:
-    """Replace the colour ramp's stops with (position, RGBA) pairs."""
+    """Replace the color ramp's stops with (position, RGBA) pairs."""
     elements = gradient_node(mat).color_ramp.elements
     while len(elements) > 1:
         elements.remove(elements[-1])
     elements[0].position, elements[0].color = stops[0]
-    for position, colour in stops[1:]:
-        elements.new(position).color = colour
+    for position, color in stops[1:]:
+        elements.new(position).color = color
 
 
-def ocean_material(planet_obj, colour=(0.02, 0.10, 0.22, 1.0), emission=0.0) -> bpy.types.Material:
+def look_of(mat) -> dict:
+    """The artist-editable look of a surface material as plain data: the ramp's stops and
+    interpolation, the height and slope ranges, the rock color (presets store it)."""
+    nodes = mat.node_tree.nodes
+    ramp = nodes[GRADIENT].color_ramp
+    height, slope = nodes[HEIGHT_RANGE].inputs, nodes[SLOPE_RANGE].inputs
+    return {
+        "ramp": [[round(e.position, 6), [round(c, 6) for c in e.color]] for e in ramp.elements],
+        "interpolation": ramp.interpolation,
+        "height_range": [height["From Min"].default_value, height["From Max"].default_value],
+        "slope_range": [slope["From Min"].default_value, slope["From Max"].default_value],
+        "rock": list(nodes[ROCK_MIX].inputs[7].default_value),
+    }
+
+
+def apply_look(mat, look: dict) -> None:
+    """Set what look_of() reads; keys left out stay as they are."""
+    nodes = mat.node_tree.nodes
+    if "ramp" in look:
+        set_gradient(mat, [(float(pos), tuple(color)) for pos, color in look["ramp"]])
+    if "interpolation" in look:
+        nodes[GRADIENT].color_ramp.interpolation = look["interpolation"]
+    for key, node in (("height_range", HEIGHT_RANGE), ("slope_range", SLOPE_RANGE)):
+        if key in look:
+            nodes[node].inputs["From Min"].default_value, nodes[node].inputs["From Max"].default_value = look[key]
+    if "rock" in look:
+        nodes[ROCK_MIX].inputs[7].default_value = tuple(look["rock"])
+
+
+def ocean_material(planet_obj, color=(0.02, 0.10, 0.22, 1.0), emission=0.0) -> bpy.types.Material:
     mat = planet_obj.planet.ocean_material
     if mat is None:
         mat = _new_material(planet_obj, "ocean", "Ocean")
@@ -110,7 +140,7 @@ def ocean_material(planet_obj, colour=(0.02, 0.10, 0.22, 1.0), emission=0.0) -> 
         bsdf.inputs["IOR"].default_value = 1.33
         bsdf.inputs["Transmission Weight"].default_value = 0.85
     bsdf = next(n for n in mat.node_tree.nodes if n.type == "BSDF_PRINCIPLED")
-    bsdf.inputs["Base Color"].default_value = colour
-    bsdf.inputs["Emission Color"].default_value = colour
+    bsdf.inputs["Base Color"].default_value = color
+    bsdf.inputs["Emission Color"].default_value = color
     bsdf.inputs["Emission Strength"].default_value = emission
     return mat

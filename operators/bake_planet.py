@@ -54,7 +54,7 @@ class PLANET_OT_bake(bpy.types.Operator):
         if self.source == "UNIFORM":
             layout.prop(self, "level")
             try:
-                planet, _ = active_planet(context).planet.to_settings()
+                planet, _ = active_planet(context).planet.to_settings(render=True)
             except ValueError as exc:
                 layout.label(text=str(exc), icon="ERROR")
                 return
@@ -76,7 +76,7 @@ class PLANET_OT_bake(bpy.types.Operator):
     def execute(self, context):
         obj = active_planet(context)
         try:
-            planet, lod = obj.planet.to_settings()
+            planet, lod = obj.planet.to_settings(render=self.source != "SHOWN")  # what it shows is the viewport's
         except ValueError as exc:
             self.report({"ERROR"}, f"Invalid planet settings: {exc}")
             return {"CANCELLED"}

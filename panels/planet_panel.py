@@ -1,6 +1,8 @@
 """The planet's panels, in the 3D viewport sidebar (tab "Planet") and in the object's properties.
 
-Each panel's content is drawn by one function; panel classes for both places are made from it.
+Each panel's content is drawn by one function; panel classes for both places are made from the same
+table. Terrain layers are sub-panels with their toggle in the header, as Blender's own on/off features
+are. Every panel acts on the planet of the active object, which may be one of its chunks.
 """
 
 import bpy
@@ -9,10 +11,17 @@ from ..core.settings import TerrainLayers
 from ..gpu.api import backend_status
 from ..material import surface as material
 from ..operators.refresh_planet import RUNNING
+from ..properties.planet import SHOWN_AS, TOGGLE_LABELS
 from ..scene import live
 from ..scene.planets import active_planet
 
 SLOW_CHUNKS = 3000  # plans bigger than this take many seconds on a CPU renderer
+LAYERS = TerrainLayers.groups()  # (toggle, its settings) per terrain layer, from the dataclass
+
+
+def _shown(name: str) -> str:
+    """The property the panel shows for a setting: a length for a frequency."""
+    return SHOWN_AS.get(name, name)
 
 
 def draw_planet(layout, obj) -> None:
@@ -23,7 +32,8 @@ def draw_planet(layout, obj) -> None:
     row.operator("planet.preset_add", text="", icon="REMOVE").remove_active = True
     col = layout.column(align=True)
     col.prop(props, "radius")
-    col.prop(props, "voxel_size")
+    col.prop(props, "voxel_size", text="Voxel Size Viewport")
+    col.prop(props, "render_voxel_size", text="Render")
     error = live.settings_error(obj)
     if error:
         layout.label(text=error, icon="ERROR")
@@ -38,37 +48,44 @@ def draw_planet(layout, obj) -> None:
             layout.progress(factor=build.fraction, type="BAR", text=text)
         else:
             layout.label(text=text, icon="TIME")
+    if props.converted:
+        layout.label(text="Converted to mesh: the live planet is hidden", icon="INFO")
+        layout.operator("planet.restore", icon="LOOP_BACK")
     row = layout.row(align=True)
     row.operator("planet.refresh", icon="FILE_REFRESH")
     row.operator("planet.live_toggle", text="Live", icon="PAUSE" if props.live else "PLAY", depress=props.live)
     row.operator("planet.clear", icon="TRASH", text="")
-    layout.label(text=live.status_line(obj), icon="MESH_DATA")
+    layout.label(text=live.status_line(obj), icon="ERROR" if live.out_of_date(obj) else "MESH_DATA")
     layout.label(text=backend_status(), icon="INFO")
 
 
 def draw_noise(layout, obj) -> None:
     col = layout.column(align=True)
     for name in ("seed", "frequency", "amplitude", "octaves", "lacunarity", "persistence", "min_height"):
-        col.prop(obj.planet, name)
-
-
-LAYERS = TerrainLayers.groups()  # (toggle, its settings) per terrain layer, from the dataclass
+        col.prop(obj.planet, _shown(name))
 
 
 def draw_layers(layout, obj) -> None:
-    for toggle, names in LAYERS:
-        box = layout.box()
-        box.prop(obj.planet, toggle)
-        col = box.column(align=True)
+    layout.label(text="Each layer below adds to the base noise")
+
+
+def _layer_drawer(toggle: str, names: tuple[str, ...]):
+    def draw(layout, obj):
+        col = layout.column(align=True)
         col.active = getattr(obj.planet, toggle)
         for name in names:
-            col.prop(obj.planet, name)
+            col.prop(obj.planet, _shown(name))
+
+    def draw_header(layout, obj):
+        layout.prop(obj.planet, toggle, text="")
+
+    return draw, draw_header
 
 
 def draw_gradient(layout, obj) -> None:
     props = obj.planet
-    mat = material.surface_material_if_any(obj)
     layout.prop(props, "gradient")
+    mat = material.surface_material_if_any(obj)
     if mat is None:
         layout.label(text="Refresh the planet to create its material", icon="INFO")
     else:
@@ -78,59 +95,88 @@ def draw_gradient(layout, obj) -> None:
         height = nodes[material.HEIGHT_RANGE]
         col.prop(height.inputs["From Min"], "default_value", text="Gradient Start")
         col.prop(height.inputs["From Max"], "default_value", text="Gradient End")
-        slope = nodes[material.SLOPE_RANGE]
-        col.prop(slope.inputs["From Min"], "default_value", text="Rock From Slope")
-        col.prop(slope.inputs["From Max"], "default_value", text="All Rock At")
-        col.prop(nodes[material.ROCK_MIX].inputs[7], "default_value", text="Rock")
-    box = layout.box()
-    box.prop(props, "ocean")
-    col = box.column(align=True)
-    col.active = props.ocean
+        col.prop(props, "rock_slope_start")
+        col.prop(props, "rock_slope_full")
+        col.prop(nodes[material.ROCK_MIX].inputs[7], "default_value", text="Rock Color")
+
+
+def draw_ocean(layout, obj) -> None:
+    col = layout.column(align=True)
+    col.active = obj.planet.ocean
     for name in ("ocean_level", "ocean_color", "ocean_emission"):
-        col.prop(props, name)
+        col.prop(obj.planet, name)
+
+
+def draw_ocean_header(layout, obj) -> None:
+    layout.prop(obj.planet, "ocean", text="")
 
 
 def draw_lod(layout, obj) -> None:
     col = layout.column(align=True)
-    for name in ("viewer", "rings", "max_levels", "hysteresis", "transition_cells"):
-        col.prop(obj.planet, name)
+    col.prop(obj.planet, "viewer")
+    col.prop(obj.planet, "rings", text="Rings Viewport")
+    col.prop(obj.planet, "render_rings", text="Render")
+    col.prop(obj.planet, "max_levels")
+
+
+def draw_advanced(layout, obj) -> None:
+    col = layout.column(align=True)
+    col.prop(obj.planet, "transition_cells")
+    col.prop(obj.planet, "hysteresis")
 
 
 def draw_bake(layout, obj) -> None:
-    if obj.planet.converted:
-        layout.label(text="Converted: the live planet is hidden", icon="INFO")
-        layout.operator("planet.restore", icon="LOOP_BACK")
     col = layout.column(align=True)
     col.operator("planet.bake", text="What It Shows…", icon="MESH_ICOSPHERE").source = "SHOWN"
     col.operator("planet.bake", text="Uniform…", icon="MESH_UVSPHERE").source = "UNIFORM"
     col.operator("planet.bake", text="Camera Path…", icon="CAMERA_DATA").source = "CAMERA_PATH"
 
 
-CONTENT = (  # (suffix, label, draw)
-    ("", "Voxel Planet", draw_planet),
-    ("_noise", "Noise", draw_noise),
-    ("_layers", "Terrain Layers", draw_layers),
-    ("_gradient", "Gradient", draw_gradient),
-    ("_lod", "Level of Detail", draw_lod),
-    ("_bake", "Convert to Mesh", draw_bake),
+# (suffix, label, draw, draw_header or None, parent suffix or None, closed by default)
+CONTENT = (
+    ("", "Voxel Planet", draw_planet, None, None, False),
+    ("_noise", "Noise", draw_noise, None, "", False),
+    ("_layers", "Terrain Layers", draw_layers, None, "", True),
+    *((f"_layer_{toggle}", TOGGLE_LABELS[toggle], *_layer_drawer(toggle, names), "_layers", False)
+      for toggle, names in LAYERS),
+    ("_gradient", "Gradient", draw_gradient, None, "", False),
+    ("_ocean", "Ocean", draw_ocean, draw_ocean_header, "", False),
+    ("_lod", "Level of Detail", draw_lod, None, "", False),
+    ("_advanced", "Advanced", draw_advanced, None, "_lod", True),
+    ("_bake", "Convert to Mesh", draw_bake, None, "", True),
 )
+
+
+def _draws_with(fn):
+    def draw(self, context):
+        self.layout.use_property_split = True
+        self.layout.use_property_decorate = False
+        fn(self.layout, active_planet(context))
+
+    return draw
+
+
+def _header_with(fn):
+    return lambda self, context: fn(self.layout, active_planet(context))
 
 
 def _make(prefix: str, space: str, region: str, extra: dict):
     classes = []
-    for suffix, label, draw in CONTENT:
+    for suffix, label, draw, draw_header, parent, closed in CONTENT:
         attrs = {
             "bl_idname": f"{prefix}_PT_planet{suffix}",
             "bl_label": label,
             "bl_space_type": space,
             "bl_region_type": region,
             "poll": classmethod(lambda cls, context: active_planet(context) is not None),
-            "draw": (lambda draw_fn: lambda self, context: draw_fn(self.layout, active_planet(context)))(draw),
+            "draw": _draws_with(draw),
             **extra,
         }
-        if suffix:
-            attrs["bl_parent_id"] = f"{prefix}_PT_planet"
-            attrs["bl_options"] = {"DEFAULT_CLOSED"} if suffix in ("_layers", "_bake") else set()
+        if draw_header is not None:
+            attrs["draw_header"] = _header_with(draw_header)
+        if parent is not None:
+            attrs["bl_parent_id"] = f"{prefix}_PT_planet{parent}"
+            attrs["bl_options"] = {"DEFAULT_CLOSED"} if closed else set()
         classes.append(type(attrs["bl_idname"], (bpy.types.Panel,), attrs))
     return classes
 

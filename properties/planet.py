@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import json
+import re
+
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
@@ -11,11 +14,15 @@ from ..core.settings import MAX_OCTAVES, LodSettings, NoiseSettings, PlanetSetti
 # PlanetSettings() gets the planet the Add menu makes.
 PLANET, NOISE, LAYERS, LOD = PlanetSettings(), NoiseSettings(), TerrainLayers(), LodSettings()
 LAYER_PROPERTIES = tuple(TerrainLayers.__dataclass_fields__)
+# The terrain layers' toggles as the panel labels them (its sub-panels are named so too).
+TOGGLE_LABELS = {"continents": "Continents", "ridges": "Ridged Mountains", "warp": "Domain Warp",
+                 "terraces": "Terraces", "caves": "Caves"}
 # Every setting a preset stores (everything but the planet's identity and live state).
+# The look last: it sets the ramp after the gradient has.
 PRESET_PROPERTIES = (
-    "radius", "voxel_size", "seed", "frequency", "amplitude", "octaves", "lacunarity", "persistence",
-    "min_height", *LAYER_PROPERTIES, "gradient", "ocean", "ocean_level", "ocean_color", "ocean_emission",
-    "rings", "max_levels", "hysteresis", "transition_cells",
+    "radius", "voxel_size", "render_voxel_size", "seed", "frequency", "amplitude", "octaves", "lacunarity",
+    "persistence", "min_height", *LAYER_PROPERTIES, "gradient", "ocean", "ocean_level", "ocean_color",
+    "ocean_emission", "rings", "render_rings", "max_levels", "hysteresis", "transition_cells", "look",
 )
 
 
@@ -52,6 +59,49 @@ def _settings_changed(self, context):
     live.settings_changed(self.id_data)
 
 
+def _size_of(frequency: str, name: str, description: str, soft_min: float, soft_max: float):
+    """A length shown instead of a stored frequency: its inverse, read and written through it."""
+    def get(self):
+        return 1.0 / getattr(self, frequency)
+
+    def set(self, value):
+        setattr(self, frequency, 1.0 / max(value, 1e-6))
+
+    return FloatProperty(name=name, description=description, get=get, set=set, min=1e-3, soft_min=soft_min,
+                         soft_max=soft_max, unit="LENGTH")
+
+
+def _get_look(self) -> str:
+    from ..material import surface
+
+    mat = self.surface_material
+    return json.dumps(surface.look_of(mat)) if mat is not None else ""
+
+
+def _set_look(self, value: str) -> None:
+    from ..material import surface
+
+    if value:
+        surface.apply_look(surface.surface_material(self.id_data), json.loads(value))
+
+
+def _slope_range(self) -> tuple[float, float]:
+    from ..material import surface
+
+    mat = self.surface_material
+    if mat is None:
+        return surface.DEFAULT_SLOPE_RANGE
+    inputs = mat.node_tree.nodes[surface.SLOPE_RANGE].inputs
+    return inputs["From Min"].default_value, inputs["From Max"].default_value
+
+
+def _set_slope(self, index: int, value: float) -> None:
+    from ..material import surface
+
+    inputs = surface.surface_material(self.id_data).node_tree.nodes[surface.SLOPE_RANGE].inputs
+    inputs["From Min" if index == 0 else "From Max"].default_value = value
+
+
 class PlanetProperties(bpy.types.PropertyGroup):
     is_planet: BoolProperty(name="Is Planet", default=False, options={"HIDDEN"})
     uid: StringProperty(name="Planet ID", options={"HIDDEN"})
@@ -68,95 +118,127 @@ class PlanetProperties(bpy.types.PropertyGroup):
 
     radius: FloatProperty(
         name="Radius", description="Sea-level radius of the planet: the sphere the terrain rises from",
-        default=PLANET.radius, min=1e-3, soft_min=10.0, soft_max=1e7, unit="LENGTH", update=_radius_changed)
+        default=PLANET.radius, min=1e-3, soft_min=10.0, soft_max=1e6, unit="LENGTH", update=_radius_changed)
     voxel_size: FloatProperty(
-        name="Voxel Size", description="Edge of one finest voxel; chunks near the viewer use this size",
-        default=PLANET.voxel_size, min=1e-4, soft_min=0.1, soft_max=1000.0, unit="LENGTH", update=_settings_changed)
+        name="Voxel Size", description="Edge of one finest voxel in the viewport; chunks near the viewer use "
+        "this size", default=PLANET.voxel_size, min=1e-4, soft_min=0.5, soft_max=200.0, unit="LENGTH",
+        update=_settings_changed)
+    render_voxel_size: FloatProperty(
+        name="Render Voxel Size", description="Edge of one finest voxel in renders and conversions to mesh "
+        "(like a Subdivision modifier's render levels); 0 uses the viewport's", default=0.0, min=0.0,
+        soft_min=0.0, soft_max=200.0, unit="LENGTH")
 
     seed: IntProperty(name="Seed", description="Noise seed: each seed is a different planet",
-                      default=NOISE.seed, update=_settings_changed)
+                      default=NOISE.seed, soft_min=0, soft_max=9999, update=_settings_changed)
     frequency: FloatProperty(
-        name="Frequency", description="Cycles per unit of the first noise octave (1 / feature size)",
-        default=NOISE.frequency, min=1e-9, soft_max=1.0, precision=6, update=_settings_changed)
+        name="Frequency", description="Cycles per unit of the first noise octave (Feature Size is its inverse)",
+        default=NOISE.frequency, min=1e-9, soft_min=1e-6, soft_max=0.1, precision=6, update=_settings_changed)
+    feature_size: _size_of("frequency", "Feature Size", "Width of the largest hills and valleys (the first "
+                           "octave's wavelength)", 10.0, 20000.0)
     amplitude: FloatProperty(
         name="Amplitude", description="Height of the tallest terrain above sea level",
-        default=NOISE.amplitude, min=0.0, soft_max=1e5, unit="LENGTH", update=_settings_changed)
+        default=NOISE.amplitude, min=0.0, soft_min=0.0, soft_max=2000.0, unit="LENGTH", update=_settings_changed)
     octaves: IntProperty(name="Octaves", description="Number of noise layers, each finer than the last",
                          default=NOISE.octaves, min=1, max=MAX_OCTAVES, update=_settings_changed)
     lacunarity: FloatProperty(name="Lacunarity", description="Frequency multiplier between octaves",
-                              default=NOISE.lacunarity, min=1.0, soft_max=4.0, update=_settings_changed)
+                              default=NOISE.lacunarity, min=1.0, soft_min=1.5, soft_max=3.0, update=_settings_changed)
     persistence: FloatProperty(name="Persistence", description="Amplitude multiplier between octaves",
-                               default=NOISE.persistence, min=1e-3, max=1.0, update=_settings_changed)
+                               default=NOISE.persistence, min=1e-3, max=1.0, soft_min=0.2, soft_max=0.8,
+                               update=_settings_changed)
     min_height: FloatProperty(
         name="Minimum Height", description="Noise below this fraction stays at sea level (flat plains)",
         default=NOISE.min_height, min=0.0, max=0.99, subtype="FACTOR", update=_settings_changed)
 
-    # Terrain layers (core.settings.TerrainLayers documents each).
-    continents: BoolProperty(name="Continents", description="Low-frequency land/sea mask: seas sink to an "
-                             "ocean floor", default=LAYERS.continents, update=_settings_changed)
-    continent_seed: IntProperty(name="Seed", description="Seed of the continent mask", default=LAYERS.continent_seed,
-                                update=_settings_changed)
-    continent_frequency: FloatProperty(name="Frequency", description="Cycles per unit of the continent mask",
-                                       default=LAYERS.continent_frequency, min=1e-9, precision=6,
+    # Terrain layers (core.settings.TerrainLayers documents each), grouped under their toggles.
+    continents: BoolProperty(name=TOGGLE_LABELS["continents"], description="Low-frequency land/sea mask: seas "
+                             "sink to an ocean floor", default=LAYERS.continents, update=_settings_changed)
+    continent_seed: IntProperty(name="Continent Seed", description="Seed of the continent mask",
+                                default=LAYERS.continent_seed, soft_min=0, soft_max=9999, update=_settings_changed)
+    continent_frequency: FloatProperty(name="Continent Frequency", description="Cycles per unit of the continent "
+                                       "mask (Continent Size is its inverse)", default=LAYERS.continent_frequency,
+                                       min=1e-9, soft_min=1e-6, soft_max=0.01, precision=6, update=_settings_changed)
+    continent_size: _size_of("continent_frequency", "Continent Size", "Width of a continent or an ocean",
+                             100.0, 100000.0)
+    continent_threshold: FloatProperty(name="Land Threshold", description="Higher means less land (-1 to 1)",
+                                       default=LAYERS.continent_threshold, min=-1.0, max=1.0,
                                        update=_settings_changed)
-    continent_threshold: FloatProperty(name="Sea Level", description="Higher means less land (-1 to 1)",
-                                       default=LAYERS.continent_threshold, min=-1.0, max=1.0, update=_settings_changed)
     ocean_depth: FloatProperty(name="Ocean Depth", description="How far the sea floor sinks below sea level",
-                               default=LAYERS.ocean_depth, min=0.0, unit="LENGTH", update=_settings_changed)
-    ridges: BoolProperty(name="Ridged Mountains", description="Sharp mountain crests from ridged multifractal "
+                               default=LAYERS.ocean_depth, min=0.0, soft_min=0.0, soft_max=1000.0, unit="LENGTH",
+                               update=_settings_changed)
+    ridges: BoolProperty(name=TOGGLE_LABELS["ridges"], description="Sharp mountain crests from ridged multifractal "
                          "noise", default=LAYERS.ridges, update=_settings_changed)
     ridge_height: FloatProperty(name="Ridge Height", description="Height the ridges add at their crests",
-                                default=LAYERS.ridge_height, min=0.0, unit="LENGTH", update=_settings_changed)
-    warp: BoolProperty(name="Domain Warp", description="Warp the terrain noise sideways: folds the surface "
+                                default=LAYERS.ridge_height, min=0.0, soft_min=0.0, soft_max=1000.0, unit="LENGTH",
+                                update=_settings_changed)
+    warp: BoolProperty(name=TOGGLE_LABELS["warp"], description="Warp the terrain noise sideways: folds the surface "
                        "into overhangs and arches", default=LAYERS.warp, update=_settings_changed)
-    warp_seed: IntProperty(name="Seed", description="Seed of the warp field", default=LAYERS.warp_seed,
-                           update=_settings_changed)
-    warp_frequency: FloatProperty(name="Frequency", description="Cycles per unit of the warp field",
-                                  default=LAYERS.warp_frequency, min=1e-9, precision=6, update=_settings_changed)
-    warp_amplitude: FloatProperty(name="Strength", description="How far the terrain is pushed sideways",
-                                  default=LAYERS.warp_amplitude, min=0.0, unit="LENGTH", update=_settings_changed)
-    terraces: BoolProperty(name="Terraces", description="Flat steps with cliffs between them", default=LAYERS.terraces,
-                           update=_settings_changed)
-    terrace_step: FloatProperty(name="Step", description="Height of one terrace", default=LAYERS.terrace_step, min=1e-3,
-                                unit="LENGTH", update=_settings_changed)
-    terrace_sharpness: FloatProperty(name="Cliff", description="Fraction of each step that is cliff",
+    warp_seed: IntProperty(name="Warp Seed", description="Seed of the warp field", default=LAYERS.warp_seed,
+                           soft_min=0, soft_max=9999, update=_settings_changed)
+    warp_frequency: FloatProperty(name="Warp Frequency", description="Cycles per unit of the warp field (Warp "
+                                  "Size is its inverse)", default=LAYERS.warp_frequency, min=1e-9, soft_min=1e-6,
+                                  soft_max=0.1, precision=6, update=_settings_changed)
+    warp_size: _size_of("warp_frequency", "Warp Size", "Width of the folds the warp makes", 10.0, 10000.0)
+    warp_amplitude: FloatProperty(name="Warp Strength", description="How far the terrain is pushed sideways",
+                                  default=LAYERS.warp_amplitude, min=0.0, soft_min=0.0, soft_max=500.0,
+                                  unit="LENGTH", update=_settings_changed)
+    terraces: BoolProperty(name=TOGGLE_LABELS["terraces"], description="Flat steps with cliffs between them",
+                           default=LAYERS.terraces, update=_settings_changed)
+    terrace_step: FloatProperty(name="Terrace Height", description="Height of one terrace",
+                                default=LAYERS.terrace_step, min=1e-3, soft_min=1.0, soft_max=500.0, unit="LENGTH",
+                                update=_settings_changed)
+    terrace_sharpness: FloatProperty(name="Cliff Share", description="Fraction of each step that is cliff",
                                      default=LAYERS.terrace_sharpness, min=0.01, max=1.0, subtype="FACTOR",
                                      update=_settings_changed)
-    caves: BoolProperty(name="Caves", description="Tunnels and caverns carved below the surface",
+    caves: BoolProperty(name=TOGGLE_LABELS["caves"], description="Tunnels and caverns carved below the surface",
                         default=LAYERS.caves, update=_settings_changed)
-    cave_seed: IntProperty(name="Seed", description="Seed of the cave noise", default=LAYERS.cave_seed,
-                           update=_settings_changed)
-    cave_frequency: FloatProperty(name="Frequency", description="Cycles per unit of the cave noise "
-                                  "(tunnel spacing)", default=LAYERS.cave_frequency, min=1e-9, precision=5,
+    cave_seed: IntProperty(name="Cave Seed", description="Seed of the cave noise", default=LAYERS.cave_seed,
+                           soft_min=0, soft_max=9999, update=_settings_changed)
+    cave_frequency: FloatProperty(name="Cave Frequency", description="Cycles per unit of the cave noise (Cave "
+                                  "Spacing is its inverse)", default=LAYERS.cave_frequency, min=1e-9,
+                                  soft_min=1e-5, soft_max=0.1, precision=5, update=_settings_changed)
+    cave_size: _size_of("cave_frequency", "Cave Spacing", "Distance between neighbouring tunnels", 10.0, 2000.0)
+    cave_thickness: FloatProperty(name="Tunnel Width", description="Tunnel width, in noise units",
+                                  default=LAYERS.cave_thickness, min=0.01, max=0.99, soft_min=0.05, soft_max=0.5,
                                   update=_settings_changed)
-    cave_thickness: FloatProperty(name="Width", description="Tunnel width, in noise units",
-                                  default=LAYERS.cave_thickness,
-                                  min=0.01, max=0.99, update=_settings_changed)
-    cave_depth_min: FloatProperty(name="Crust", description="Rock kept above every cave", default=LAYERS.cave_depth_min,
-                                  min=0.0, unit="LENGTH", update=_settings_changed)
-    cave_depth_max: FloatProperty(name="Depth", description="Deepest the caves reach below the surface",
-                                  default=LAYERS.cave_depth_max, min=0.0, unit="LENGTH", update=_settings_changed)
+    cave_depth_min: FloatProperty(name="Cave Crust", description="Rock kept above every cave",
+                                  default=LAYERS.cave_depth_min, min=0.0, soft_min=0.0, soft_max=200.0,
+                                  unit="LENGTH", update=_settings_changed)
+    cave_depth_max: FloatProperty(name="Cave Depth", description="Deepest the caves reach below the surface",
+                                  default=LAYERS.cave_depth_max, min=0.0, soft_min=0.0, soft_max=1000.0,
+                                  unit="LENGTH", update=_settings_changed)
 
     # Look: material and ocean (never regenerates geometry).
     gradient: EnumProperty(
-        name="Gradient", description="Colours by height; edit the ramp below for your own",
+        name="Gradient", description="Colors by height; choosing one replaces the ramp below, which is yours "
+        "to edit",
         items=[("EARTH", "Earth", ""), ("MOON", "Moon", ""), ("ICE", "Ice", ""), ("DESERT", "Desert", ""),
                ("LAVA", "Lava", ""), ("CUSTOM", "Custom", "Keep the ramp as edited")],
         default="EARTH", update=_gradient_changed)
+    look: StringProperty(
+        name="Look", description="The surface material's ramp, ranges and rock color as JSON (presets store it)",
+        get=_get_look, set=_set_look, options={"HIDDEN", "SKIP_SAVE"})
+    rock_slope_start: FloatProperty(
+        name="Rock From Slope", description="Steepness where bare rock starts to show", subtype="ANGLE",
+        min=0.0, max=1.5708, get=lambda self: _slope_range(self)[0], set=lambda self, v: _set_slope(self, 0, v))
+    rock_slope_full: FloatProperty(
+        name="All Rock At", description="Steepness from which the ground is all rock", subtype="ANGLE",
+        min=0.0, max=1.5708, get=lambda self: _slope_range(self)[1], set=lambda self, v: _set_slope(self, 1, v))
     ocean: BoolProperty(name="Ocean", description="A water sphere at sea level", default=True,
                         update=_ocean_changed)
     ocean_level: FloatProperty(name="Sea Level", description="Ocean surface above the planet radius (just "
                                "above it by default, so flat lowlands are under water, not level with it)",
-                               default=2.0, unit="LENGTH", update=_ocean_changed)
-    ocean_color: bpy.props.FloatVectorProperty(name="Water", description="Colour of the water",
+                               default=2.0, soft_min=-200.0, soft_max=200.0, unit="LENGTH", update=_ocean_changed)
+    ocean_color: bpy.props.FloatVectorProperty(name="Water Color", description="Color of the water",
                                                subtype="COLOR", size=4, min=0.0, max=1.0,
                                                default=(0.02, 0.10, 0.22, 1.0), update=_ocean_changed)
-    ocean_emission: FloatProperty(name="Glow", description="Emission strength of the ocean (lava seas)",
-                                  default=0.0, min=0.0, soft_max=20.0, update=_ocean_changed)
+    ocean_emission: FloatProperty(name="Water Glow", description="Emission strength of the ocean (lava seas)",
+                                  default=0.0, min=0.0, soft_min=0.0, soft_max=20.0, update=_ocean_changed)
 
     rings: IntProperty(name="Rings", description="Half-width of every level's cube, in its chunks: "
                        "more rings keep detail further out (and cost more chunks)",
                        default=LOD.rings, min=1, max=16, update=_settings_changed)
+    render_rings: IntProperty(name="Render Rings", description="Rings in renders and conversions to mesh; "
+                              "0 uses the viewport's", default=0, min=0, max=16)
     max_levels: IntProperty(name="Max Levels", description="Most LOD levels; coarser ones cover the planet",
                             default=LOD.max_levels, min=1, max=32, update=_settings_changed)
     hysteresis: FloatProperty(
@@ -174,18 +256,47 @@ class PlanetProperties(bpy.types.PropertyGroup):
     live: BoolProperty(name="Live", description="Keep refreshing chunks as the viewer moves",
                        default=False, options={"SKIP_SAVE"})
 
-    def to_settings(self) -> tuple[PlanetSettings, LodSettings]:
-        """Frozen, validated settings; raises ValueError naming the field that is wrong."""
+    def to_settings(self, render: bool = False) -> tuple[PlanetSettings, LodSettings]:
+        """Frozen, validated settings (render: with the render detail); raises ValueError naming the
+        field that is wrong as the panel labels it."""
+        try:
+            return self._settings(render)
+        except ValueError as exc:
+            raise ValueError(labelled(str(exc))) from None
+
+    def _settings(self, render: bool) -> tuple[PlanetSettings, LodSettings]:
         noise = NoiseSettings(seed=int(self.seed), frequency=float(self.frequency),
                               amplitude=float(self.amplitude), octaves=int(self.octaves),
                               lacunarity=float(self.lacunarity), persistence=float(self.persistence),
                               min_height=float(self.min_height))
         layers = TerrainLayers(**{name: _plain(getattr(self, name)) for name in LAYER_PROPERTIES})
-        planet = PlanetSettings(radius=float(self.radius), voxel_size=float(self.voxel_size), noise=noise,
-                                layers=layers)
-        lod = LodSettings(rings=int(self.rings), max_levels=int(self.max_levels),
+        voxel = float(self.render_voxel_size) if render and self.render_voxel_size > 0 else float(self.voxel_size)
+        rings = int(self.render_rings) if render and self.render_rings > 0 else int(self.rings)
+        planet = PlanetSettings(radius=float(self.radius), voxel_size=voxel, noise=noise, layers=layers)
+        lod = LodSettings(rings=rings, max_levels=int(self.max_levels),
                           hysteresis=float(self.hysteresis), transition_cells=bool(self.transition_cells))
         return planet, lod
+
+    @property
+    def render_detail_differs(self) -> bool:
+        """Whether renders use other detail than the viewport."""
+        return ((self.render_voxel_size > 0 and self.render_voxel_size != self.voxel_size)
+                or (self.render_rings > 0 and self.render_rings != self.rings))
+
+
+# A frequency is shown as its inverse, a length: the field at fault is the one the panel shows.
+SHOWN_AS = {"frequency": "feature_size", "continent_frequency": "continent_size",
+            "warp_frequency": "warp_size", "cave_frequency": "cave_size"}
+
+
+def labelled(message: str) -> str:
+    """A core validation message with its field path (noise.amplitude) replaced by the panel's label."""
+    def label(match):
+        name = SHOWN_AS.get(match.group(2), match.group(2))
+        prop = PlanetProperties.bl_rna.properties.get(name)
+        return f"'{prop.name}'" if prop is not None else match.group(0)
+
+    return re.sub(r"\b(planet|noise|layers|lod)\.(\w+)", label, message)
 
 
 def register_properties() -> None:

@@ -30,7 +30,7 @@ def _complete_for_frame(scene, depsgraph) -> None:
     """Build every planet of the scene for this frame's camera, deterministically."""
     for obj in _planets(scene):
         try:
-            refresh_planet(obj, scene, deterministic=True, depsgraph=depsgraph)
+            refresh_planet(obj, scene, deterministic=True, depsgraph=depsgraph, render=True)
         except ValueError as exc:
             print(f"Voxel Planets: {obj.name} not generated: {exc}")
 
@@ -74,6 +74,10 @@ def on_render_pre(scene, *args):
 def on_render_end(scene, *args):
     global _animation_render
     _animation_render = False
+    if not bpy.app.background:  # back to the viewport's detail, on the timer
+        for obj in _planets(scene):
+            if obj.planet.render_detail_differs:
+                live.settings_changed(obj)
 
 
 @persistent

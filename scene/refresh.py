@@ -42,7 +42,7 @@ class RefreshReport:
 
 
 def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False, depsgraph=None,
-                   lookahead: bool = False, prepared=None) -> RefreshReport:
+                   lookahead: bool = False, prepared=None, render: bool = False) -> RefreshReport:
     """Bring one planet's chunks up to date for the scene camera, completely.
 
     deterministic: plan from the camera alone (no hysteresis, which depends on earlier frames), so two
@@ -56,9 +56,10 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     switch would leave a one-off refresh (the Refresh button after a camera move) a plan behind the
     camera.
     prepared: meshes made ahead for this refresh (a BackgroundBuild's), used before generating.
+    render: with the planet's render detail (render voxel size and rings), as renders are.
     """
     t0 = time.perf_counter()
-    planet, lod = planet_obj.planet.to_settings()
+    planet, lod = planet_obj.planet.to_settings(render=render)
     stream = stream_for(planet_obj.planet.uid)
     viewer = viewer_position(planet_obj, scene, depsgraph)
     worker = shared_worker()

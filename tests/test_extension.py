@@ -46,7 +46,10 @@ import addon_utils
 addon_utils.enable({installed.__name__!r}, default_set=True)
 import moderngl
 ctx = moderngl.create_context(standalone=True, backend="egl", require=430)
-print(moderngl.__file__, ctx.version_code, moderngl.__version__)
+print(moderngl.__file__, ctx.version_code, moderngl.__version__, flush=True)
+ctx.release()
+import os
+os._exit(0)  # bpy 4.2's module teardown can crash after a main-thread EGL context: not what this tests
 """
     env = dict(os.environ, PYTHONNOUSERSITE="1")
     env.pop("PYTHONPATH", None)

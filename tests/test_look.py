@@ -120,6 +120,9 @@ class Recorder:
 
     row = column = box = split = _sub
 
+    def progress(self, **kwargs):
+        self.calls.append(("progress", kwargs.get("text", "")))
+
     def prop(self, data, name, **kwargs):
         assert name in data.bl_rna.properties, f"{type(data).__name__} has no property {name}"
         self.calls.append(("prop", name))
@@ -156,9 +159,14 @@ def test_every_panel_draws(scene, installed, bpy_session):
         fake.layout = Recorder(bpy)
         cls.draw(fake, bpy.context)
         assert fake.layout.calls, cls.__name__
+        if hasattr(cls, "draw_header"):  # a layer's or the ocean's toggle in its header
+            fake.layout = Recorder(bpy)
+            cls.draw_header(fake, bpy.context)
+            assert [c for c in fake.layout.calls if c[0] == "prop"], cls.__name__
         drawn.add(cls.__name__)
-    assert {"VIEW3D_PT_planet", "VIEW3D_PT_planet_gradient", "OBJECT_PT_planet_layers"} <= drawn
-    assert len(drawn) == 12
+    assert {"VIEW3D_PT_planet", "VIEW3D_PT_planet_gradient", "OBJECT_PT_planet_layers",
+            "OBJECT_PT_planet_layer_caves", "VIEW3D_PT_planet_advanced"} <= drawn
+    assert len(drawn) == 2 * len(panels.planet_panel.CONTENT)
     obj.select_set(False)
     bpy.context.view_layer.objects.active = None
     assert panels.VIEW3D_PT_planet_add.poll(bpy.context)

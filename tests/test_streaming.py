@@ -123,10 +123,10 @@ def test_invalid_settings_report_an_error_and_create_nothing(scene, installed, b
     obj.planet.radius = 5e6
     obj.planet.voxel_size = 1e-3  # more than 2^29 voxels from the centre
     counts = (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.collections))
-    with pytest.raises(RuntimeError, match="voxel_size"):
+    with pytest.raises(RuntimeError, match="Voxel Size"):
         bpy.ops.planet.refresh()  # the operator's ERROR report becomes a RuntimeError in scripts
     assert (len(bpy.data.objects), len(bpy.data.meshes), len(bpy.data.collections)) == counts
-    assert "voxel_size" in ext(installed, "scene.live").settings_error(obj)
+    assert "Voxel Size" in ext(installed, "scene.live").settings_error(obj)  # as the panel labels it
 
 
 def test_changing_voxel_size_keeps_every_chunk_on_the_planet(scene, installed, bpy_session):
