@@ -18,11 +18,15 @@ def register():
     from . import properties
     from .operators.add_planet import menu_func
     from .operators.planet_presets import install_shipped_presets
+    from .properties.preferences import apply, preferences
     from .scene.handlers import register_handlers
 
     for cls in _classes():
         bpy.utils.register_class(cls)
     properties.register_properties()
+    prefs = preferences()
+    if prefs is not None:
+        apply(prefs)
     bpy.types.VIEW3D_MT_add.append(menu_func)
     register_handlers()
     install_shipped_presets()

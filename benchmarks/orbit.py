@@ -272,3 +272,4 @@ def plot(traces, path: Path, device: str) -> None:
 
 if __name__ == "__main__":
     main()
+    blender_session.finish()

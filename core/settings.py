@@ -122,7 +122,8 @@ class TerrainLayers:
         if not 0 < self.cave_thickness < 1:
             raise ValueError(f"layers.cave_thickness must be in (0, 1), got {self.cave_thickness}")
         if self.cave_depth_max <= self.cave_depth_min:
-            raise ValueError(f"layers.cave_depth_max must exceed cave_depth_min, got {self.cave_depth_max}")
+            raise ValueError(f"layers.cave_depth_max {self.cave_depth_max:g} must exceed layers.cave_depth_min "
+                             f"{self.cave_depth_min:g}")
 
 
 @dataclass(frozen=True)

@@ -14,11 +14,27 @@ from .worker import ChunkWorker
 
 _shared: dict[tuple, ChunkWorker] = {}
 _shared_lock = threading.Lock()
+# What shared_worker() gives when asked for no backend or settings in particular (the add-on's
+# preferences set these; VOXEL_PLANETS_BACKEND, read by the worker, overrides the backend).
+_defaults: dict = {"backend": "auto", "generator": GeneratorSettings()}
 
 
-def shared_worker(backend: str = "auto", generator: GeneratorSettings | None = None) -> ChunkWorker:
-    """A process-wide worker per (backend, generator settings), started on first use."""
+def configure(backend: str = "auto", generator: GeneratorSettings | None = None) -> None:
+    """Set the default backend ("auto", "gpu", "cpu") and generator settings. Workers started with
+    other defaults are stopped, so the next job starts one as configured."""
     generator = generator or GeneratorSettings()
+    if backend not in ("auto", "gpu", "cpu"):
+        raise ValueError(f"backend must be auto, gpu or cpu, got {backend!r}")
+    if (backend, generator) != (_defaults["backend"], _defaults["generator"]):
+        _defaults.update(backend=backend, generator=generator)
+        stop_shared_workers()
+
+
+def shared_worker(backend: str | None = None, generator: GeneratorSettings | None = None) -> ChunkWorker:
+    """A process-wide worker per (backend, generator settings), started on first use; without
+    arguments, the configured ones."""
+    backend = backend or _defaults["backend"]
+    generator = generator or _defaults["generator"]
     with _shared_lock:
         worker = _shared.get((backend, generator))
         if worker is None or not worker.running:
@@ -41,7 +57,7 @@ def generate_chunks(
     keys: Sequence[ChunkKey],
     planet: PlanetSettings,
     generator: GeneratorSettings | None = None,
-    backend: str = "auto",
+    backend: str | None = None,
     transitions: Sequence[int] | None = None,
 ) -> list[ChunkMesh]:
     """Meshes for `keys` in order, generated on the GPU (or the CPU fallback), synchronously.

@@ -1,3 +1,5 @@
+import time
+
 import bpy
 from bpy.props import BoolProperty, EnumProperty, IntProperty
 
@@ -44,10 +46,6 @@ class PLANET_OT_bake(bpy.types.Operator):
     def poll(cls, context):
         return has_planet(cls, context)
 
-    def invoke(self, context, event):
-        self.frame_start, self.frame_end = context.scene.frame_start, context.scene.frame_end
-        return context.window_manager.invoke_props_dialog(self)
-
     def draw(self, context):
         layout = self.layout
         layout.prop(self, "source")
@@ -73,36 +71,143 @@ class PLANET_OT_bake(bpy.types.Operator):
             if self.bake_image:
                 layout.prop(self, "image_size")
 
+    def invoke(self, context, event):
+        self.frame_start, self.frame_end = context.scene.frame_start, context.scene.frame_end
+        self._interactive = not bpy.app.background and context.window is not None
+        return context.window_manager.invoke_props_dialog(self)
+
     def execute(self, context):
+        """Synchronous for scripts and background mode; from the dialog, the work runs modal: the
+        camera path is planned a few frames a tick and the chunks made on the generator thread, with
+        progress in the status bar, and Esc cancels with nothing made."""
         obj = active_planet(context)
         try:
             planet, lod = obj.planet.to_settings(render=self.source != "SHOWN")  # what it shows is the viewport's
         except ValueError as exc:
             self.report({"ERROR"}, f"Invalid planet settings: {exc}")
             return {"CANCELLED"}
+        error = self._refusal(context, obj, planet)
+        if error:
+            self.report({"ERROR"}, error)
+            return {"CANCELLED"}
+        self._obj, self._uid, self._planet, self._lod = obj, obj.planet.uid, planet, lod
+        if getattr(self, "_interactive", False):
+            return self._start_modal(context)
+        if self.source == "CAMERA_PATH":
+            plans = [self._plan_frame(context, frame) for frame in self._frames()]
+            self._restore_frame(context)
+            keys = refine_union(plans, planet)
+        else:
+            keys = self._fixed_keys(obj, planet)
+        keys = sorted(keys)
+        masks = transition_masks(keys)  # mixed levels join through transition cells, without cracks
+        meshes = shared_worker().generate(keys, planet, transitions=[masks[k] for k in keys])
+        return self._write(context, keys, meshes)
+
+    def _refusal(self, context, obj, planet) -> str | None:
+        """Why this conversion cannot start, or None."""
         if self.source == "UNIFORM":
             tris, size = estimate_uniform_bake(planet, self.level)
             available = available_memory_bytes()
             if size > 0.8 * available:
-                self.report({"ERROR"}, f"A uniform bake at voxel {planet.voxel_size * 2 ** self.level:g} needs "
-                                       f"about {size / 2**30:.1f} GB for {tris:,} triangles; "
-                                       f"{available / 2**30:.1f} GB are available. Use a higher level.")
-                return {"CANCELLED"}
-            keys = uniform_chunks(planet, self.level)
+                return (f"A uniform conversion at voxel {planet.voxel_size * 2 ** self.level:g} needs about "
+                        f"{size / 2**30:.1f} GB for {tris:,} triangles; {available / 2**30:.1f} GB are "
+                        f"available. Use a higher 'Level'.")
         elif self.source == "CAMERA_PATH":
             if context.scene.camera is None:
-                self.report({"ERROR"}, "A camera-path bake needs a scene camera")
-                return {"CANCELLED"}
-            keys = self._path_keys(context, obj, planet, lod)
+                return "A camera-path conversion needs a scene camera"
+            self._current_frame = context.scene.frame_current
         else:
             stream = existing_stream(obj.planet.uid)
             if stream is None or not stream.chunks or stream.settings != planet:
-                self.report({"ERROR"}, "The planet shows no up-to-date chunks: refresh it first")
-                return {"CANCELLED"}
-            keys = sorted(stream.chunks)
-        keys = sorted(keys)
-        masks = transition_masks(keys)  # mixed levels join through transition cells, without cracks
-        meshes = shared_worker().generate(keys, planet, transitions=[masks[k] for k in keys])
+                return "The planet shows no up-to-date chunks: refresh it first"
+        return None
+
+    def _fixed_keys(self, obj, planet):
+        if self.source == "UNIFORM":
+            return uniform_chunks(planet, self.level)
+        return list(existing_stream(obj.planet.uid).chunks)
+
+    def _frames(self) -> range:
+        return range(self.frame_start, self.frame_end + 1, self.frame_step)
+
+    def _plan_frame(self, context, frame: int):
+        """The LOD plan of the camera at `frame` (reading the camera only: no refresh on the way)."""
+        scene = context.scene
+        with handlers.suspended():
+            scene.frame_set(frame)
+            viewer = viewer_position(self._obj, scene, context.evaluated_depsgraph_get())
+        return pure_plan(viewer, self._planet, self._lod)
+
+    def _restore_frame(self, context) -> None:
+        with handlers.suspended():  # back where the artist was, without building for it on the way
+            context.scene.frame_set(self._current_frame)
+
+    # -- modal ----------------------------------------------------------------------------------
+    def _start_modal(self, context):
+        self._plans, self._todo_frames, self._job, self._keys = [], list(self._frames()), None, None
+        if self.source != "CAMERA_PATH":
+            self._submit(self._fixed_keys(self._obj, self._planet))
+        wm = context.window_manager
+        wm.progress_begin(0, 100)
+        self._timer = wm.event_timer_add(0.05, window=context.window)
+        wm.modal_handler_add(self)
+        context.workspace.status_text_set("Converting the planet to mesh… Esc to cancel")
+        return {"RUNNING_MODAL"}
+
+    def _submit(self, keys) -> None:
+        self._keys = sorted(keys)
+        masks = transition_masks(self._keys)
+        self._worker = shared_worker()
+        self._job = self._worker.submit(self._keys, self._planet, transitions=[masks[k] for k in self._keys],
+                                        collect=True)
+
+    def modal(self, context, event):
+        if event.type == "ESC":
+            self._stop(context)
+            self.report({"INFO"}, "Conversion cancelled: nothing was made")
+            return {"CANCELLED"}
+        if event.type != "TIMER":
+            return {"PASS_THROUGH"}
+        wm = context.window_manager
+        if self._job is None:  # planning the camera path, a few frames a tick
+            until = time.perf_counter() + 0.03
+            while self._todo_frames and time.perf_counter() < until:
+                self._plans.append(self._plan_frame(context, self._todo_frames.pop(0)))
+            done = len(self._plans) / max(1, len(self._plans) + len(self._todo_frames))
+            wm.progress_update(int(20 * done))
+            if not self._todo_frames:
+                self._restore_frame(context)
+                self._submit(refine_union(self._plans, self._planet))
+            return {"PASS_THROUGH"}
+        wm.progress_update(20 + int(75 * self._worker.chunks_done(self._job) / max(1, len(self._keys))))
+        if not self._worker.finished(self._job):
+            return {"PASS_THROUGH"}
+        meshes = self._worker.collect(self._job)
+        self._job = None
+        self._stop(context)
+        if self._obj.name not in bpy.data.objects or self._obj.planet.uid != self._uid:
+            return {"CANCELLED"}  # the planet went meanwhile
+        return self._write(context, self._keys, meshes)
+
+    def cancel(self, context):
+        self._stop(context)
+
+    def _stop(self, context) -> None:
+        if self._job is not None:
+            self._worker.discard(self._job)
+            self._job = None
+        if self.source == "CAMERA_PATH" and self._todo_frames:
+            self._restore_frame(context)
+        wm = context.window_manager
+        wm.event_timer_remove(self._timer)
+        wm.progress_end()
+        if context.workspace is not None:
+            context.workspace.status_text_set(None)
+
+    # -- the result -----------------------------------------------------------------------------
+    def _write(self, context, keys, meshes):
+        obj, planet = self._obj, self._planet
         groups = {}
         for mesh in meshes:
             groups.setdefault(mesh.key.level if self.split_levels else None, []).append(mesh)
@@ -127,15 +232,3 @@ class PLANET_OT_bake(bpy.types.Operator):
             ocean.hide_viewport = ocean.hide_render = True
         self.report({"INFO"}, f"Converted {len(keys)} chunks into {len(groups)} meshes, {triangles:,} triangles")
         return {"FINISHED"}
-
-    def _path_keys(self, context, obj, planet, lod):
-        scene = context.scene
-        current = scene.frame_current
-        plans = []
-        with handlers.suspended():  # no per-frame refresh while we only read the camera
-            for frame in range(self.frame_start, self.frame_end + 1, self.frame_step):
-                scene.frame_set(frame)
-                viewer = viewer_position(obj, scene, context.evaluated_depsgraph_get())
-                plans.append(pure_plan(viewer, planet, lod))
-            scene.frame_set(current)
-        return refine_union(plans, planet)

@@ -38,7 +38,7 @@ class PLANET_OT_refresh(bpy.types.Operator):
             return {"CANCELLED"}
         finally:
             wm.progress_end()
-        self.report({"INFO"}, report.message())
+        self.report({"INFO"} if report.triangles else {"WARNING"}, report.message())
         return {"FINISHED"}
 
     def invoke(self, context, event):
@@ -83,7 +83,7 @@ class PLANET_OT_refresh(bpy.types.Operator):
             self.report({"ERROR"}, f"Refresh failed: {exc}")
             return {"CANCELLED"}
         self._end(context)
-        self.report({"INFO"}, report.message())
+        self.report({"INFO"} if report.triangles else {"WARNING"}, report.message())
         return {"FINISHED"}
 
     def cancel(self, context):

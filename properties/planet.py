@@ -85,21 +85,25 @@ def _set_look(self, value: str) -> None:
         surface.apply_look(surface.surface_material(self.id_data), json.loads(value))
 
 
-def _slope_range(self) -> tuple[float, float]:
-    from ..material import surface
+def _slope_property(index: int, name: str, description: str):
+    """An angle shown for one end of the surface material's slope range (read and written there)."""
+    socket = "From Min" if index == 0 else "From Max"
 
-    mat = self.surface_material
-    if mat is None:
-        return surface.DEFAULT_SLOPE_RANGE
-    inputs = mat.node_tree.nodes[surface.SLOPE_RANGE].inputs
-    return inputs["From Min"].default_value, inputs["From Max"].default_value
+    def get(self):
+        from ..material import surface
 
+        mat = self.surface_material
+        if mat is None:
+            return surface.DEFAULT_SLOPE_RANGE[index]
+        return mat.node_tree.nodes[surface.SLOPE_RANGE].inputs[socket].default_value
 
-def _set_slope(self, index: int, value: float) -> None:
-    from ..material import surface
+    def set(self, value):
+        from ..material import surface
 
-    inputs = surface.surface_material(self.id_data).node_tree.nodes[surface.SLOPE_RANGE].inputs
-    inputs["From Min" if index == 0 else "From Max"].default_value = value
+        surface.surface_material(self.id_data).node_tree.nodes[surface.SLOPE_RANGE].inputs[socket].default_value = value
+
+    return FloatProperty(name=name, description=description, subtype="ANGLE", min=0.0, max=1.5708, soft_min=0.0,
+                         soft_max=1.5708, get=get, set=set)
 
 
 class PlanetProperties(bpy.types.PropertyGroup):
@@ -217,12 +221,8 @@ class PlanetProperties(bpy.types.PropertyGroup):
     look: StringProperty(
         name="Look", description="The surface material's ramp, ranges and rock color as JSON (presets store it)",
         get=_get_look, set=_set_look, options={"HIDDEN", "SKIP_SAVE"})
-    rock_slope_start: FloatProperty(
-        name="Rock From Slope", description="Steepness where bare rock starts to show", subtype="ANGLE",
-        min=0.0, max=1.5708, get=lambda self: _slope_range(self)[0], set=lambda self, v: _set_slope(self, 0, v))
-    rock_slope_full: FloatProperty(
-        name="All Rock At", description="Steepness from which the ground is all rock", subtype="ANGLE",
-        min=0.0, max=1.5708, get=lambda self: _slope_range(self)[1], set=lambda self, v: _set_slope(self, 1, v))
+    rock_slope_start: _slope_property(0, "Rock From Slope", "Steepness where bare rock starts to show")
+    rock_slope_full: _slope_property(1, "All Rock At", "Steepness from which the ground is all rock")
     ocean: BoolProperty(name="Ocean", description="A water sphere at sea level", default=True,
                         update=_ocean_changed)
     ocean_level: FloatProperty(name="Sea Level", description="Ocean surface above the planet radius (just "

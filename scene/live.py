@@ -97,6 +97,7 @@ def step(scene, window_manager, budget_s: float = TICK_BUDGET_S) -> bool:
     if not planets:
         return bool(_edited) and any(is_planet(o) and o.planet.uid in _edited for o in scene.objects)
     worker = shared_worker()
+    shown_before = _shown_state(planets)
     for obj in planets:
         _plan(obj, scene, window_manager, worker, follow_viewport=obj.planet.live)
     for result in worker.poll():
@@ -115,8 +116,19 @@ def step(scene, window_manager, budget_s: float = TICK_BUDGET_S) -> bool:
         if stream.touched or stream.rewrite_all:
             stream.touched = write_regions(obj, stream, stream.touched, deadline)
     _finish_auto(auto)
-    _redraw_panels(window_manager)
+    if _shown_state(planets) != shown_before:  # only then do the panels' status lines change
+        _redraw_panels(window_manager)
     return True
+
+
+def _shown_state(planets) -> tuple:
+    """What the panels show of the planets' streams: redrawing is needed only when it changes."""
+    out = []
+    for obj in planets:
+        stream = existing_stream(obj.planet.uid)
+        out.append(None if stream is None else (len(stream.pending), stream.triangles, stream.error,
+                                                stream.job_id is None, updating(obj)))
+    return tuple(out)
 
 
 def _plan(obj, scene, window_manager, worker, follow_viewport: bool = True) -> None:

@@ -37,6 +37,9 @@ class RefreshReport:
     held: bool = False  # the look-ahead kept the plan one more frame (its switch was not ready)
 
     def message(self) -> str:
+        if not self.triangles:
+            return (f"No surface to show: the {self.chunks} chunks around the camera are all inside or "
+                    "outside the planet (move the camera near the surface, or raise 'Max Levels')")
         return (f"{self.chunks} chunks ({self.built} built), {self.triangles:,} triangles in "
                 f"{self.objects} objects, {self.seconds:.2f} s on {self.backend}")
 

@@ -323,7 +323,9 @@ import numpy as np
 for o in sorted((o for o in bpy.data.objects if "voxel_planet_uid" in o), key=lambda o: o.name):
     co = np.zeros(len(o.data.vertices) * 3, np.float32); o.data.vertices.foreach_get("co", co)
     h.update(o.name.encode() + co.tobytes())
-print("DIGEST", h.hexdigest(), len(bpy.data.objects))
+print("DIGEST", h.hexdigest(), len(bpy.data.objects), flush=True)
+import os
+os._exit(0)  # bpy 4.2's C exit handlers can crash after the work is done (tools/blender_session.finish)
 """
 
 

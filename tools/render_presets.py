@@ -16,9 +16,12 @@ PRESETS = ("Earth-like", "Moon", "Ice world", "Desert", "Lava")
 
 
 def preset_file(name: str) -> Path:
-    import bpy
+    """Where the installed extension keeps the preset `name` (its own user directory)."""
+    import sys
 
-    return Path(bpy.utils.user_resource("SCRIPTS", path="presets/voxel_planets")) / f"{name}.py"
+    suffix = "voxel_planets.operators.planet_presets"
+    module = next(m for name, m in list(sys.modules.items()) if name.endswith(suffix))
+    return module.preset_path(name)
 
 
 def render_preset(name: str, path: Path, size: int = 128, samples: int = 4):
@@ -83,3 +86,6 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
+    from tools import blender_session  # main() put the repository on the path
+
+    blender_session.finish()

@@ -14,7 +14,7 @@ ROOT = Path(__file__).resolve().parent.parent
 NAME = "voxel_planets"
 
 
-DEV_SITE = ROOT / "out" / "dev-site"
+DEV_SITE = ROOT / "out" / f"dev-site-cp{sys.version_info.major}{sys.version_info.minor}"  # one per Python
 
 
 def add_bundled_wheels(offline: bool = False) -> Path:

@@ -1,9 +1,15 @@
 #!/usr/bin/env bash
-# The test command: set up (idempotent), lint, then the whole suite on the bpy module.
-# Extra arguments go to pytest, e.g. tools/test.sh -k lod
+# The test command: set up (idempotent), lint, then the whole suite on each Blender the project
+# supports: bpy 4.2 (.venv) and bpy 5.3 (.venv-5.3). Extra arguments go to pytest,
+# e.g. tools/test.sh -k lod
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup.sh
 .venv/bin/ruff check .
 .venv/bin/python tools/build_extension.py >/dev/null  # fetches the bundled wheels; the tests stay offline
-.venv/bin/python -m pytest "$@"
+status=0
+for venv in .venv .venv-5.3; do
+  echo "== the suite on $("$venv/bin/python" -c 'import bpy; print("Blender", bpy.app.version_string)')"
+  "$venv/bin/python" -m pytest "$@" || status=$?
+done
+exit "$status"
