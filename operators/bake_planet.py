@@ -38,7 +38,7 @@ class PLANET_OT_bake(bpy.types.Operator):
     frame_step: IntProperty(name="Step", default=5, min=1)
     uvs: BoolProperty(name="UVs", description="Unwrap with xatlas (charts packed into 0-1) for export",
                       default=False)
-    bake_image: BoolProperty(name="Bake Colour to Image", description="With UVs: Cycles-bake the base colour "
+    bake_image: BoolProperty(name="Bake Color to Image", description="With UVs: Cycles-bake the base color "
                              "into a packed image, for game engines", default=False)
     image_size: IntProperty(name="Image Size", default=1024, min=64, max=16384)
 

@@ -105,3 +105,14 @@ def factory_scene(installed, bpy_session):
     bpy.ops.wm.read_homefile(use_factory_startup=True)
     assert hasattr(bpy.ops.planet, "add") and hasattr(bpy.types.Object, "planet")
     yield bpy.context.scene
+
+
+@pytest.fixture(scope="module")
+def gl():
+    """A GPU backend on a standalone context of this thread's own (the generator tests share one per
+    module: making a context costs more than most tests)."""
+    from voxel_planets.gpu.gl_backend import GlBackend
+
+    backend = GlBackend()
+    yield backend
+    backend.close()

@@ -200,3 +200,56 @@ def test_a_background_refresh_builds_what_a_synchronous_one_does(factory_scene, 
     bpy.ops.planet.clear()
     bpy.ops.planet.refresh()
     assert mesh_digest(chunk_objects(bpy, obj)) == background
+
+
+def test_a_user_preset_keeps_the_hand_edited_look(factory_scene, installed, bpy_session):
+    bpy = bpy_session
+    surface = ext(installed, "material.surface")
+    obj = small_planet(bpy, seed=321)
+    bpy.ops.planet.refresh()
+    nodes = obj.planet.surface_material.node_tree.nodes
+    ramp = nodes[surface.GRADIENT].color_ramp
+    ramp.elements[0].color = (0.9, 0.1, 0.6, 1.0)
+    nodes[surface.ROCK_MIX].inputs[7].default_value = (0.5, 0.4, 0.3, 1.0)
+    obj.planet.rock_slope_start = 0.3
+    edited = surface.look_of(obj.planet.surface_material)
+    assert bpy.ops.planet.preset_add(name="Hand Made") == {"FINISHED"}
+    obj.planet.gradient = "LAVA"  # replaces the ramp
+    obj.planet.seed = 1
+    assert surface.look_of(obj.planet.surface_material) != edited
+    path = ext(installed, "operators.planet_presets").preset_path("Hand Made")
+    assert bpy.ops.script.execute_preset(filepath=str(path), menu_idname="PLANET_MT_presets") == {"FINISHED"}
+    assert surface.look_of(obj.planet.surface_material) == edited and obj.planet.seed == 321
+    assert obj.planet.rock_slope_start == pytest.approx(0.3)
+
+
+def test_renders_use_the_render_detail_and_the_viewport_its_own(factory_scene, installed, bpy_session, tmp_path):
+    bpy = bpy_session
+    stream_mod = ext(installed, "schedule.stream")
+    obj = small_planet(bpy, voxel_size=8.0, render_voxel_size=4.0)
+    factory_scene.camera.location = (0.0, -420.0, 120.0)
+    bpy.context.view_layer.update()
+    bpy.ops.planet.refresh()
+    assert stream_mod.existing_stream(obj.planet.uid).settings.voxel_size == 8.0
+    render_coverage(bpy, factory_scene, tmp_path, size=32)  # render handlers build with the render detail
+    assert stream_mod.existing_stream(obj.planet.uid).settings.voxel_size == 4.0
+    bpy.ops.planet.refresh()
+    assert stream_mod.existing_stream(obj.planet.uid).settings.voxel_size == 8.0
+
+
+def test_the_preferences_choose_the_generator(factory_scene, installed, bpy_session):
+    bpy = bpy_session
+    api = ext(installed, "gpu.api")
+    prefs = bpy.context.preferences.addons[installed.__name__].preferences
+    obj = small_planet(bpy)
+    try:
+        prefs.backend = "CPU"
+        bpy.ops.planet.refresh()
+        assert api.backend_status().startswith("CPU fallback: CPU backend requested")
+        cpu = mesh_digest(chunk_objects(bpy, obj))
+    finally:
+        prefs.backend = "AUTO"
+    bpy.ops.planet.clear()
+    bpy.ops.planet.refresh()
+    assert api.backend_status().startswith("GPU")
+    assert mesh_digest(chunk_objects(bpy, obj)) == cpu  # the same planet either way

@@ -14,12 +14,10 @@ ROUND_BUDGET_S = 3.0  # a refresh still generating after this is cancelled, as E
 
 def panel_numbers(props):
     """The numeric settings an artist can drag: not hidden, not read-only, with a soft range."""
-    out = []
-    for prop in props.bl_rna.properties:
-        if prop.type not in {"FLOAT", "INT"} or prop.is_hidden or prop.is_readonly or prop.array_length:
-            continue
-        out.append(prop)
-    return out
+    ours = type(props).__annotations__
+    return [prop for prop in props.bl_rna.properties
+            if prop.identifier in ours and prop.type in {"FLOAT", "INT"} and not prop.is_hidden
+            and not prop.is_readonly and not prop.array_length]
 
 
 def test_every_numeric_setting_has_a_soft_range_a_drag_stays_useful_in(factory_scene, installed, bpy_session):
@@ -28,7 +26,8 @@ def test_every_numeric_setting_has_a_soft_range_a_drag_stays_useful_in(factory_s
     props = bpy.context.active_object.planet
     for prop in panel_numbers(props):
         assert -1e9 < prop.soft_min < prop.soft_max < 1e9, (prop.identifier, prop.soft_min, prop.soft_max)
-    labels = [p.name for p in props.bl_rna.properties if not p.is_hidden and p.identifier != "rna_type"]
+    ours = type(props).__annotations__  # Blender's own (name, rna_type) are not the panel's
+    labels = [p.name for p in props.bl_rna.properties if not p.is_hidden and p.identifier in ours]
     assert len(labels) == len(set(labels)), sorted(n for n in labels if labels.count(n) > 1)
 
 

@@ -21,13 +21,6 @@ from voxel_planets.gpu.reference_mc import mesh_from_grid
 ROOT = Path(__file__).resolve().parent.parent
 
 
-@pytest.fixture(scope="module")
-def gl():
-    backend = GlBackend()
-    yield backend
-    backend.close()
-
-
 def test_gpu_density_and_meshes_match_reference(gl):
     keys = surface_keys(NOISY, 0, 40) + surface_keys(NOISY, 1, 12) + surface_keys(NOISY, 3)
     grids = gl.density_grids(keys, NOISY)

@@ -57,7 +57,9 @@ def test_fill_mesh_writes_triangles_normals_and_point_attributes(scene, installe
             mesh.attributes["height"].data.foreach_get("value", values)
             assert (values == height).all()
             corner_normals = np.array([n.vector[:] for n in mesh.corner_normals[:30]])
-            assert np.allclose(corner_normals, normals[triangles.ravel()[:30]], atol=1e-5)
+            # Before 4.5 Blender stores custom normals in 16-bit form, good to about 1e-4.
+            atol = 1e-5 if writer.FREE_NORMALS else 2e-4
+            assert np.allclose(corner_normals, normals[triangles.ravel()[:30]], atol=atol)
         finally:
             bpy.data.meshes.remove(mesh)
     assert writer.triangle_loop_starts(4) == [0, 3, 6, 9]

@@ -28,13 +28,6 @@ def with_layers(**on) -> PlanetSettings:
     return replace(BASE, layers=replace(LAYERS, **on))
 
 
-@pytest.fixture(scope="module")
-def gl():
-    backend = GlBackend()
-    yield backend
-    backend.close()
-
-
 @pytest.mark.parametrize("layer", ["continents", "ridges", "warp", "terraces", "caves", "all"])
 def test_gpu_and_reference_agree_for_every_layer(gl, layer):
     planet = with_layers(**(ALL if layer == "all" else {layer: True}))

@@ -19,20 +19,12 @@ from voxel_planets.bake.weld import _edge_keys
 from voxel_planets.core.chunks import ChunkKey
 from voxel_planets.core.settings import LodSettings
 from voxel_planets.gpu import transvoxel_tables as tv
-from voxel_planets.gpu.gl_backend import GlBackend
 from voxel_planets.gpu.layout import CELLS
 from voxel_planets.gpu.reference import ReferenceBackend
 from voxel_planets.lod import face_bit, plan, transition_masks
 from voxel_planets.schedule.stream import PlanetStream
 
 ROOT = Path(__file__).resolve().parent.parent
-
-
-@pytest.fixture(scope="module")
-def gl():
-    backend = GlBackend()
-    yield backend
-    backend.close()
 
 
 def generate(gl, keys, planet, transitions=True):

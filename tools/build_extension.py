@@ -41,7 +41,7 @@ PLATFORMS = {
     ),
 }
 STAGE_IGNORE = shutil.ignore_patterns(
-    ".git", ".venv", "out", "wheels", "dist", "__pycache__", ".pytest_cache", ".ruff_cache", ".hypothesis",
+    ".git", ".venv*", "out", "wheels", "dist", "__pycache__", ".pytest_cache", ".ruff_cache", ".hypothesis",
     "*.blend1",
 )
 

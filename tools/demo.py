@@ -58,32 +58,17 @@ def main() -> None:
 
 
 def setup_scene(scene) -> None:
-    import bpy
-
-    radius = 2000.0
-    cam_data = bpy.data.cameras.new("Camera")
-    cam_data.lens = 35
-    cam_data.clip_end = 100000
-    cam = bpy.data.objects.new("Camera", cam_data)
-    scene.collection.objects.link(cam)
-    scene.camera = cam
     from mathutils import Vector
 
-    cam.location = Vector((1.0, -0.3, 0.6)).normalized() * radius * 2.5
-    cam.rotation_euler = (-cam.location).to_track_quat("-Z", "Y").to_euler()
+    from tools import render_scene
 
-    sun_data = bpy.data.lights.new("Sun", "SUN")
-    sun_data.energy = 3.0
-    sun = bpy.data.objects.new("Sun", sun_data)
-    sun.rotation_euler = (-cam.location).to_track_quat("-Z", "Y").to_euler()
-    sun.rotation_euler.z += math.radians(40)  # light from the side: the terminator shows the relief
-    scene.collection.objects.link(sun)
-
-    world = bpy.data.worlds.new("Space")
-    if not world.use_nodes:
-        world.use_nodes = True
-    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.005, 0.007, 0.015, 1)
-    scene.world = world
+    radius = 2000.0
+    eye = Vector((1.0, -0.3, 0.6)).normalized() * radius * 2.5
+    render_scene.add_camera(scene, eye, lens=35, clip_end=100000)
+    sun_rotation = (-eye).to_track_quat("-Z", "Y").to_euler()
+    sun_rotation.z += math.radians(40)  # light from the side: the terminator shows the relief
+    render_scene.add_sun(scene, sun_rotation)
+    render_scene.plain_world(scene, (0.005, 0.007, 0.015, 1))
     scene.render.engine = "CYCLES"
     scene.cycles.device = "CPU"
     scene.render.image_settings.file_format = "PNG"

@@ -29,26 +29,20 @@ def render_preset(name: str, path: Path, size: int = 128, samples: int = 4):
     import bpy
     from mathutils import Vector
 
+    from tools import render_scene
+
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = bpy.context.scene
     bpy.ops.planet.add(generate=False, frame_camera=False)
     planet = bpy.context.active_object
     bpy.ops.script.execute_preset(filepath=str(preset_file(name)), menu_idname="PLANET_MT_presets")
     radius = planet.planet.radius
-    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-    cam.data.clip_end = radius * 20
-    scene.collection.objects.link(cam)
-    scene.camera = cam
-    cam.location = Vector((1.0, -0.4, 0.5)).normalized() * radius * 3.2
-    cam.rotation_euler = (-cam.location).to_track_quat("-Z", "Y").to_euler()
-    sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
-    sun.data.energy = 3.0
-    sun.rotation_euler = (-cam.location).to_track_quat("-Z", "Y").to_euler()
-    sun.rotation_euler.z += math.radians(35)
-    scene.collection.objects.link(sun)
-    world = bpy.data.worlds.new("Space")
-    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.0, 0.0, 0.0, 1)
-    scene.world = world
+    eye = Vector((1.0, -0.4, 0.5)).normalized() * radius * 3.2
+    render_scene.add_camera(scene, eye, clip_end=radius * 20)
+    sun_rotation = (-eye).to_track_quat("-Z", "Y").to_euler()
+    sun_rotation.z += math.radians(35)
+    render_scene.add_sun(scene, sun_rotation)
+    render_scene.plain_world(scene, (0.0, 0.0, 0.0, 1))
     bpy.context.view_layer.update()
     bpy.ops.planet.refresh()
     scene.render.engine = "CYCLES"

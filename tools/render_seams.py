@@ -40,7 +40,8 @@ def render_seam(path: Path, transition_cells: bool, width: int = 192, samples: i
     the fraction of pixels the background shows through."""
     import bpy
     import numpy as np
-    from mathutils import Vector
+
+    from tools import render_scene
 
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = bpy.context.scene
@@ -50,19 +51,9 @@ def render_seam(path: Path, transition_cells: bool, width: int = 192, samples: i
     props.voxel_size, props.amplitude, props.frequency, props.octaves = VOXEL, AMPLITUDE, 1 / 90, 5
     props.seed, props.min_height, props.rings, props.ocean = 7, 0.2, 1, False
     props.transition_cells = transition_cells
-    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-    cam.data.lens = 30
-    scene.collection.objects.link(cam)
-    scene.camera = cam
-    cam.location = Vector(CAMERA)
-    cam.rotation_euler = (Vector(TARGET) - cam.location).to_track_quat("-Z", "Y").to_euler()
-    sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
-    sun.data.energy = 3.0
-    sun.rotation_euler = (math.radians(40), math.radians(20), math.radians(30))
-    scene.collection.objects.link(sun)
-    world = bpy.data.worlds.new("Space")
-    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.05, 0.05, 0.08, 1)
-    scene.world = world
+    render_scene.add_camera(scene, CAMERA, TARGET, lens=30)
+    render_scene.add_sun(scene, (math.radians(40), math.radians(20), math.radians(30)))
+    render_scene.plain_world(scene, (0.05, 0.05, 0.08, 1))
     bpy.context.view_layer.update()
     bpy.ops.planet.refresh()
     from importlib import import_module

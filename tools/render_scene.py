@@ -1,0 +1,41 @@
+"""The pieces of the pictures the tools render: a camera aimed at a point, a sun, a plain world."""
+
+from __future__ import annotations
+
+
+def add_camera(scene, location, target=(0.0, 0.0, 0.0), lens: float | None = None, clip_end: float | None = None):
+    """A camera at `location` looking at `target`, made the scene's camera."""
+    import bpy
+    from mathutils import Vector
+
+    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    if lens is not None:
+        cam.data.lens = lens
+    if clip_end is not None:
+        cam.data.clip_end = clip_end
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    cam.location = Vector(location)
+    cam.rotation_euler = (Vector(target) - cam.location).to_track_quat("-Z", "Y").to_euler()
+    return cam
+
+
+def add_sun(scene, rotation_euler, energy: float = 3.0):
+    import bpy
+
+    sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
+    sun.data.energy = energy
+    sun.rotation_euler = rotation_euler
+    scene.collection.objects.link(sun)
+    return sun
+
+
+def plain_world(scene, color) -> None:
+    """A world of one background color (node-based: a new world has no nodes before Blender 5.0)."""
+    import bpy
+
+    world = bpy.data.worlds.new("Space")
+    if not world.use_nodes:
+        world.use_nodes = True
+    world.node_tree.nodes["Background"].inputs["Color"].default_value = color
+    scene.world = world
