@@ -121,7 +121,7 @@ def _fixed(cycles: float) -> tuple[int, int]:
     return fixed, f - 32
 
 
-@lru_cache(maxsize=16)  # settings are frozen and hashable; every batch asks, and deriving costs 0.4 ms
+@lru_cache(maxsize=16)  # settings are frozen and hashable; every batch asks, and deriving costs far more than a lookup
 def noise_params(planet: PlanetSettings) -> NoiseParams:
     """The shared constants of a planet's density (cached: treat the arrays as read-only)."""
     n, layers = planet.noise, planet.layers

@@ -77,7 +77,7 @@ class PLANET_OT_refresh(bpy.types.Operator):
             self._end(context)
             return {"CANCELLED"}
         try:
-            report = refresh_planet(obj, context.scene, prepared=self._build.meshes())
+            report = refresh_planet(obj, context.scene, prepared=self._build.meshes_for(obj))
         except (ValueError, RuntimeError) as exc:
             self._end(context)
             self.report({"ERROR"}, f"Refresh failed: {exc}")

@@ -160,12 +160,14 @@ class BackgroundBuild:
 
     def __init__(self, planet_obj, scene):
         planet, lod = planet_obj.planet.to_settings()  # ValueError before anything starts
+        self.planet = planet
         stream = stream_for(planet_obj.planet.uid)
         plan = stream.planner.update(viewer_position(planet_obj, scene), planet, lod)
         masks = transition_masks(plan) if lod.transition_cells else dict.fromkeys(plan, 0)
         shown = stream.chunks if stream.settings == planet else {}
         self.keys = sorted(k for k in plan if k not in shown or _rebuild(shown[k], masks[k]))
         self.worker = shared_worker()
+        self._meshes = None
         self.job_id = self.worker.submit(self.keys, planet, transitions=[masks[k] for k in self.keys],
                                          collect=True) if self.keys else None
 
@@ -179,12 +181,25 @@ class BackgroundBuild:
         return self.job_id is None or self.worker.finished(self.job_id)
 
     def meshes(self) -> list:
-        return [] if self.job_id is None else self.worker.collect(self.job_id)
+        """All the meshes, once finished (collected from the generator once, then kept)."""
+        if self._meshes is None:
+            self._meshes = [] if self.job_id is None else self.worker.collect(self.job_id)
+        return self._meshes
+
+    def meshes_for(self, planet_obj) -> list:
+        """The meshes, if the planet's settings are still those they were made for (else none: an
+        edit during the build makes them stale, and the refresh generates what it needs itself)."""
+        meshes = self.meshes()
+        try:
+            current, _ = planet_obj.planet.to_settings()
+        except ValueError:
+            return []
+        return meshes if current == self.planet else []
 
     def cancel(self) -> None:
-        if self.job_id is not None:
+        if self.job_id is not None and self._meshes is None:
             self.worker.discard(self.job_id)
-            self.job_id = None
+        self.job_id = None
 
 
 def _rebuild(mesh, mask: int) -> bool:

@@ -253,3 +253,19 @@ def test_the_preferences_choose_the_generator(factory_scene, installed, bpy_sess
     bpy.ops.planet.refresh()
     assert api.backend_status().startswith("GPU")
     assert mesh_digest(chunk_objects(bpy, obj)) == cpu  # the same planet either way
+
+
+def test_an_edit_during_a_background_refresh_is_not_shown_stale(factory_scene, installed, bpy_session):
+    bpy = bpy_session
+    refresh = ext(installed, "scene.refresh")
+    obj = small_planet(bpy)
+    build = refresh.BackgroundBuild(obj, factory_scene)
+    obj.planet.seed = 77  # while it generates
+    while not build.finished():
+        pass
+    assert build.meshes_for(obj) == []
+    refresh.refresh_planet(obj, factory_scene, prepared=build.meshes_for(obj))
+    edited = mesh_digest(chunk_objects(bpy, obj))
+    bpy.ops.planet.clear()
+    bpy.ops.planet.refresh()
+    assert mesh_digest(chunk_objects(bpy, obj)) == edited  # the seed-77 planet, not the build's
