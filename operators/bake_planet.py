@@ -14,6 +14,9 @@ from ..scene.region_objects import chunk_collection
 from ..scene.viewer import viewer_position
 from ..schedule.stream import existing_stream
 
+# Conversions running in the interface, by planet uid: their progress (0-1), for the panel.
+CONVERTING: dict[str, float] = {}
+
 
 class PLANET_OT_bake(bpy.types.Operator):
     """Convert the planet into permanent meshes, with their own materials, that no planet operation
@@ -150,6 +153,7 @@ class PLANET_OT_bake(bpy.types.Operator):
             self._submit(self._fixed_keys(self._obj, self._planet))
         wm = context.window_manager
         wm.progress_begin(0, 100)
+        CONVERTING[self._uid] = 0.0
         self._timer = wm.event_timer_add(0.05, window=context.window)
         wm.modal_handler_add(self)
         context.workspace.status_text_set("Converting the planet to mesh… Esc to cancel")
@@ -169,18 +173,17 @@ class PLANET_OT_bake(bpy.types.Operator):
             return {"CANCELLED"}
         if event.type != "TIMER":
             return {"PASS_THROUGH"}
-        wm = context.window_manager
         if self._job is None:  # planning the camera path, a few frames a tick
             until = time.perf_counter() + 0.03
             while self._todo_frames and time.perf_counter() < until:
                 self._plans.append(self._plan_frame(context, self._todo_frames.pop(0)))
             done = len(self._plans) / max(1, len(self._plans) + len(self._todo_frames))
-            wm.progress_update(int(20 * done))
+            self._progress(context, 0.2 * done)
             if not self._todo_frames:
                 self._restore_frame(context)
                 self._submit(refine_union(self._plans, self._planet))
             return {"PASS_THROUGH"}
-        wm.progress_update(20 + int(75 * self._worker.chunks_done(self._job) / max(1, len(self._keys))))
+        self._progress(context, 0.2 + 0.75 * self._worker.chunks_done(self._job) / max(1, len(self._keys)))
         if not self._worker.finished(self._job):
             return {"PASS_THROUGH"}
         meshes = self._worker.collect(self._job)
@@ -193,12 +196,20 @@ class PLANET_OT_bake(bpy.types.Operator):
     def cancel(self, context):
         self._stop(context)
 
+    def _progress(self, context, fraction: float) -> None:
+        context.window_manager.progress_update(int(100 * fraction))
+        CONVERTING[self._uid] = fraction
+        for area in getattr(context.screen, "areas", ()):
+            if area.type in {"VIEW_3D", "PROPERTIES"}:
+                area.tag_redraw()
+
     def _stop(self, context) -> None:
         if self._job is not None:
             self._worker.discard(self._job)
             self._job = None
         if self.source == "CAMERA_PATH" and self._todo_frames:
             self._restore_frame(context)
+        CONVERTING.pop(self._uid, None)
         wm = context.window_manager
         wm.event_timer_remove(self._timer)
         wm.progress_end()

@@ -10,6 +10,7 @@ import bpy
 from ..core.settings import TerrainLayers
 from ..gpu.api import backend_status
 from ..material import surface as material
+from ..operators.bake_planet import CONVERTING
 from ..operators.refresh_planet import RUNNING
 from ..properties.planet import SHOWN_AS, TOGGLE_LABELS
 from ..scene import live
@@ -43,11 +44,9 @@ def draw_planet(layout, obj) -> None:
             layout.label(text=f"About {chunks:,} chunks: generating will take a while", icon="INFO")
     build = RUNNING.get(props.uid)
     if build is not None:
-        text = f"Generating {len(build.keys):,} chunks… Esc cancels"
-        if hasattr(layout, "progress"):  # Blender 4.0+
-            layout.progress(factor=build.fraction, type="BAR", text=text)
-        else:
-            layout.label(text=text, icon="TIME")
+        _progress(layout, build.fraction, f"Generating {len(build.keys):,} chunks… Esc cancels")
+    if props.uid in CONVERTING:
+        _progress(layout, CONVERTING[props.uid], "Converting to mesh… Esc cancels")
     if props.converted:
         layout.label(text="Converted to mesh: the live planet is hidden", icon="INFO")
         layout.operator("planet.restore", icon="LOOP_BACK")
@@ -57,6 +56,13 @@ def draw_planet(layout, obj) -> None:
     row.operator("planet.clear", icon="TRASH", text="")
     layout.label(text=live.status_line(obj), icon="ERROR" if live.out_of_date(obj) else "MESH_DATA")
     layout.label(text=backend_status(), icon="INFO")
+
+
+def _progress(layout, fraction: float, text: str) -> None:
+    if hasattr(layout, "progress"):  # Blender 4.0+
+        layout.progress(factor=fraction, type="BAR", text=text)
+    else:
+        layout.label(text=text, icon="TIME")
 
 
 def draw_noise(layout, obj) -> None:

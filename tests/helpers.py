@@ -158,3 +158,39 @@ def mesh_digest(objects) -> str:
 
 def orphan_meshes(bpy):
     return [m for m in bpy.data.meshes if m.users == 0]
+
+
+class Recorder:
+    """A stand-in for bpy's UILayout that checks every property and operator a panel names."""
+
+    def __init__(self, bpy):
+        self.bpy, self.calls = bpy, []
+
+    def _sub(self, *args, **kwargs):
+        return self
+
+    row = column = box = split = _sub
+
+    def progress(self, **kwargs):
+        self.calls.append(("progress", kwargs.get("text", "")))
+
+    def prop(self, data, name, **kwargs):
+        assert name in data.bl_rna.properties, f"{type(data).__name__} has no property {name}"
+        self.calls.append(("prop", name))
+
+    def operator(self, idname, **kwargs):
+        category, name = idname.split(".")
+        assert getattr(getattr(self.bpy.ops, category), name).get_rna_type(), idname
+        self.calls.append(("operator", idname))
+        return type("Props", (), {})()
+
+    def menu(self, idname, **kwargs):
+        assert hasattr(self.bpy.types, idname), idname
+        self.calls.append(("menu", idname))
+
+    def label(self, **kwargs):
+        self.calls.append(("label", kwargs.get("text", "")))
+
+    def template_color_ramp(self, data, name, **kwargs):
+        assert name in data.bl_rna.properties
+        self.calls.append(("ramp", name))

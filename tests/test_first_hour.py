@@ -4,7 +4,7 @@ stands alone, the artist's material edits survive, and long work can be cancelle
 
 import numpy as np
 import pytest
-from helpers import chunk_objects, ext, mesh_digest, orphan_meshes
+from helpers import Recorder, chunk_objects, ext, mesh_digest, orphan_meshes
 
 
 def render_coverage(bpy, scene, tmp_path, size=64) -> float:
@@ -269,3 +269,23 @@ def test_an_edit_during_a_background_refresh_is_not_shown_stale(factory_scene, i
     bpy.ops.planet.clear()
     bpy.ops.planet.refresh()
     assert mesh_digest(chunk_objects(bpy, obj)) == edited  # the seed-77 planet, not the build's
+
+
+def test_the_panel_shows_work_in_progress(factory_scene, installed, bpy_session):
+    bpy = bpy_session
+    panels = ext(installed, "panels.planet_panel")
+    converting = ext(installed, "operators.bake_planet").CONVERTING
+    running = ext(installed, "operators.refresh_planet").RUNNING
+    refresh = ext(installed, "scene.refresh")
+    obj = small_planet(bpy)
+    build = refresh.BackgroundBuild(obj, factory_scene)
+    running[obj.planet.uid], converting[obj.planet.uid] = build, 0.4
+    try:
+        layout = Recorder(bpy)
+        panels.draw_planet(layout, obj)
+    finally:
+        running.pop(obj.planet.uid)
+        converting.pop(obj.planet.uid)
+        build.cancel()
+    shown = [text for kind, text in layout.calls if kind == "progress"]
+    assert shown == [f"Generating {len(build.keys):,} chunks… Esc cancels", "Converting to mesh… Esc cancels"]

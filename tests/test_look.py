@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import chunk_objects, ext, make_camera, make_planet, mesh_digest
+from helpers import Recorder, chunk_objects, ext, make_camera, make_planet, mesh_digest
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -107,42 +107,6 @@ def test_saving_a_user_preset(scene, installed, bpy_session):
     assert len(saved) == 1
     text = saved[0].read_text()
     assert "planet.seed = 4242" in text and "planet.caves" in text
-
-
-class Recorder:
-    """A stand-in for bpy's UILayout that checks every property and operator a panel names."""
-
-    def __init__(self, bpy):
-        self.bpy, self.calls = bpy, []
-
-    def _sub(self, *args, **kwargs):
-        return self
-
-    row = column = box = split = _sub
-
-    def progress(self, **kwargs):
-        self.calls.append(("progress", kwargs.get("text", "")))
-
-    def prop(self, data, name, **kwargs):
-        assert name in data.bl_rna.properties, f"{type(data).__name__} has no property {name}"
-        self.calls.append(("prop", name))
-
-    def operator(self, idname, **kwargs):
-        category, name = idname.split(".")
-        assert getattr(getattr(self.bpy.ops, category), name).get_rna_type(), idname
-        self.calls.append(("operator", idname))
-        return type("Props", (), {})()
-
-    def menu(self, idname, **kwargs):
-        assert hasattr(self.bpy.types, idname), idname
-        self.calls.append(("menu", idname))
-
-    def label(self, **kwargs):
-        self.calls.append(("label", kwargs.get("text", "")))
-
-    def template_color_ramp(self, data, name, **kwargs):
-        assert name in data.bl_rna.properties
-        self.calls.append(("ramp", name))
 
 
 def test_every_panel_draws(scene, installed, bpy_session):
