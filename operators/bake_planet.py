@@ -13,6 +13,7 @@ from ..scene.planets import active_planet, has_planet
 from ..scene.region_objects import chunk_collection
 from ..scene.viewer import viewer_position
 from ..schedule.stream import existing_stream
+from . import modal_work
 
 # Conversions running in the interface, by planet uid: their progress (0-1), for the panel.
 CONVERTING: dict[str, float] = {}
@@ -151,12 +152,8 @@ class PLANET_OT_bake(bpy.types.Operator):
         self._plans, self._todo_frames, self._job, self._keys = [], list(self._frames()), None, None
         if self.source != "CAMERA_PATH":
             self._submit(self._fixed_keys(self._obj, self._planet))
-        wm = context.window_manager
-        wm.progress_begin(0, 100)
         CONVERTING[self._uid] = 0.0
-        self._timer = wm.event_timer_add(0.05, window=context.window)
-        wm.modal_handler_add(self)
-        context.workspace.status_text_set("Converting the planet to mesh… Esc to cancel")
+        modal_work.begin(self, context, "Converting the planet to mesh… Esc to cancel")
         return {"RUNNING_MODAL"}
 
     def _submit(self, keys) -> None:
@@ -197,11 +194,8 @@ class PLANET_OT_bake(bpy.types.Operator):
         self._stop(context)
 
     def _progress(self, context, fraction: float) -> None:
-        context.window_manager.progress_update(int(100 * fraction))
         CONVERTING[self._uid] = fraction
-        for area in getattr(context.screen, "areas", ()):
-            if area.type in {"VIEW_3D", "PROPERTIES"}:
-                area.tag_redraw()
+        modal_work.progress(context, fraction)
 
     def _stop(self, context) -> None:
         if self._job is not None:
@@ -210,11 +204,7 @@ class PLANET_OT_bake(bpy.types.Operator):
         if self.source == "CAMERA_PATH" and self._todo_frames:
             self._restore_frame(context)
         CONVERTING.pop(self._uid, None)
-        wm = context.window_manager
-        wm.event_timer_remove(self._timer)
-        wm.progress_end()
-        if context.workspace is not None:
-            context.workspace.status_text_set(None)
+        modal_work.end(self, context)
 
     # -- the result -----------------------------------------------------------------------------
     def _write(self, context, keys, meshes):

@@ -2,10 +2,10 @@ import bpy
 
 from ..scene.planets import active_planet, has_live_planet
 from ..scene.refresh import BackgroundBuild, refresh_planet
+from . import modal_work
 
 # Refreshes running in the interface, by planet uid: the panel draws their progress.
 RUNNING: dict[str, BackgroundBuild] = {}
-POLL_S = 0.05
 
 
 class PLANET_OT_refresh(bpy.types.Operator):
@@ -52,11 +52,7 @@ class PLANET_OT_refresh(bpy.types.Operator):
             return {"CANCELLED"}
         self._uid = obj.planet.uid
         RUNNING[self._uid] = self._build
-        wm = context.window_manager
-        wm.progress_begin(0, 100)
-        self._timer = wm.event_timer_add(POLL_S, window=context.window)
-        wm.modal_handler_add(self)
-        context.workspace.status_text_set(f"Refreshing {obj.name}… Esc to cancel")
+        modal_work.begin(self, context, f"Refreshing {obj.name}… Esc to cancel")
         return {"RUNNING_MODAL"}
 
     def modal(self, context, event):
@@ -67,8 +63,7 @@ class PLANET_OT_refresh(bpy.types.Operator):
             return {"CANCELLED"}
         if event.type != "TIMER":
             return {"PASS_THROUGH"}
-        context.window_manager.progress_update(int(100 * self._build.fraction))
-        _redraw(context)
+        modal_work.progress(context, self._build.fraction)
         if not self._build.finished():
             return {"PASS_THROUGH"}
         obj = next((o for o in bpy.data.objects if o.planet.is_planet and o.planet.uid == self._uid), None)
@@ -93,15 +88,4 @@ class PLANET_OT_refresh(bpy.types.Operator):
 
     def _end(self, context) -> None:
         RUNNING.pop(self._uid, None)
-        wm = context.window_manager
-        wm.event_timer_remove(self._timer)
-        wm.progress_end()
-        if context.workspace is not None:
-            context.workspace.status_text_set(None)
-        _redraw(context)
-
-
-def _redraw(context) -> None:
-    for area in getattr(context.screen, "areas", ()):
-        if area.type in {"VIEW_3D", "PROPERTIES"}:
-            area.tag_redraw()
+        modal_work.end(self, context)
