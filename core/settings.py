@@ -33,11 +33,11 @@ class NoiseSettings:
 
     seed: int = 0
     frequency: float = 1.0 / 600.0  # cycles per Blender unit for the first octave
-    amplitude: float = 160.0  # elevation in Blender units when the normalised fBm reaches 1
+    amplitude: float = 34.0  # elevation in Blender units when the normalised fBm reaches 1
     octaves: int = 6
     lacunarity: float = 2.0
     persistence: float = 0.5
-    min_height: float = 0.3  # flat plains: elevation = max(0, fbm - min_height), fbm in [0, 1]
+    min_height: float = 0.1  # flat plains: elevation = max(0, fbm - min_height), fbm in [0, 1]
 
     def __post_init__(self) -> None:
         _check_int("noise", "seed", self.seed, -(2**31), 2**31 - 1)
@@ -69,13 +69,13 @@ class TerrainLayers:
     (ridged multifractal: sum of weighted (1 - |n|)^2), so they cost almost nothing.
     """
 
-    continents: bool = False  # a low-frequency mask: land keeps the terrain, sea sinks to the ocean floor
+    continents: bool = True  # a low-frequency mask: land keeps the terrain, sea sinks to the ocean floor
     continent_seed: int = 11
-    continent_frequency: float = 1.0 / 4000.0
-    continent_threshold: float = 0.0  # -1..1: higher means less land
-    ocean_depth: float = 80.0
-    ridges: bool = False  # ridged multifractal mountains, added to the land
-    ridge_height: float = 120.0
+    continent_frequency: float = 1.0 / 2800.0
+    continent_threshold: float = 0.15  # -1..1: higher means less land
+    ocean_depth: float = 20.0
+    ridges: bool = True  # ridged multifractal mountains, added to the land
+    ridge_height: float = 12.0
     warp: bool = False  # domain warping of the terrain noise: folds the surface into overhangs
     warp_seed: int = 23
     warp_frequency: float = 1.0 / 400.0
@@ -128,7 +128,8 @@ class TerrainLayers:
 
 @dataclass(frozen=True)
 class PlanetSettings:
-    """A planet centred on the origin of planet space."""
+    """A planet centred on the origin of planet space. The defaults read as a planet from orbit: about
+    2.8 % of the radius between the deepest sea floor and the highest peak, two thirds of it sea."""
 
     radius: float = 2000.0
     voxel_size: float = 8.0  # edge of one level-0 cell, Blender units

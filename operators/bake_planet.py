@@ -7,8 +7,9 @@ from ..bake import available_memory_bytes, estimate_uniform_bake, refine_union, 
 from ..gpu.api import shared_worker
 from ..lod import plan as pure_plan
 from ..lod import transition_masks
+from ..material.shells import shell_objects
 from ..scene import handlers
-from ..scene.bake_writer import bake_base_colour, baked_collection, baked_material, write_baked, write_baked_ocean
+from ..scene.bake_writer import bake_base_colour, baked_collection, baked_material, write_baked, write_baked_shells
 from ..scene.planets import active_planet, has_planet
 from ..scene.region_objects import chunk_collection
 from ..scene.viewer import viewer_position
@@ -222,14 +223,13 @@ class PLANET_OT_bake(bpy.types.Operator):
             if self.uvs and self.bake_image:
                 bake_base_colour(context, baked, self.image_size)
             triangles += welded.triangle_count
-        write_baked_ocean(obj, collection)
+        write_baked_shells(obj, collection)
         obj.planet.live = False
         obj.planet.converted = True  # renders and frame changes generate nothing for it any more
         chunks = chunk_collection(obj, create=False)
         if chunks is not None:  # hidden, not deleted: Restore Live Planet brings it back
             chunks.hide_viewport = chunks.hide_render = True
-        ocean = obj.planet.ocean_object
-        if ocean is not None:
-            ocean.hide_viewport = ocean.hide_render = True
+        for shell in shell_objects(obj.planet):
+            shell.hide_viewport = shell.hide_render = True
         self.report({"INFO"}, f"Converted {len(keys)} chunks into {len(groups)} meshes, {triangles:,} triangles")
         return {"FINISHED"}

@@ -1,5 +1,6 @@
 import bpy
 
+from ..material.shells import shell_objects
 from ..scene.planets import active_planet, has_planet
 
 
@@ -22,7 +23,7 @@ class PLANET_OT_restore(bpy.types.Operator):
 
     def execute(self, context):
         props = active_planet(context).planet
-        for data in (props.chunk_collection, props.ocean_object):
+        for data in (props.chunk_collection, *shell_objects(props)):
             if data is not None:
                 data.hide_viewport = data.hide_render = False
         props.converted = False

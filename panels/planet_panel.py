@@ -88,22 +88,61 @@ def _layer_drawer(toggle: str, names: tuple[str, ...]):
     return draw, draw_header
 
 
-def draw_gradient(layout, obj) -> None:
+def draw_surface(layout, obj) -> None:
     props = obj.planet
-    layout.prop(props, "gradient")
     mat = material.surface_material_if_any(obj)
     if mat is None:
         layout.label(text="Refresh the planet to create its material", icon="INFO")
+        return
+    nodes = mat.node_tree.nodes
+    if material.STYLE in nodes:
+        layout.row().prop(props, "surface_style", expand=True)
+    if props.surface_style == "BIOMES" and material.STYLE in nodes:
+        col = layout.column(align=True)
+        for name in ("polar_caps", "snow_line", "moisture", "climate_noise", "beach_width", "shelf_depth"):
+            col.prop(props, name)
+        col = layout.column(align=True)
+        for name in material.BIOME_COLORS:
+            col.prop(nodes[name].outputs[0], "default_value", text=name)
+        col.prop(nodes[material.ROCK_MIX].inputs[7], "default_value", text="Rock")
     else:
-        nodes = mat.node_tree.nodes
+        layout.prop(props, "gradient")
         layout.template_color_ramp(nodes[material.GRADIENT], "color_ramp", expand=True)
         col = layout.column(align=True)
         height = nodes[material.HEIGHT_RANGE]
         col.prop(height.inputs["From Min"], "default_value", text="Gradient Start")
         col.prop(height.inputs["From Max"], "default_value", text="Gradient End")
-        col.prop(props, "rock_slope_start")
-        col.prop(props, "rock_slope_full")
         col.prop(nodes[material.ROCK_MIX].inputs[7], "default_value", text="Rock Color")
+    col = layout.column(align=True)
+    col.prop(props, "rock_slope_start")
+    col.prop(props, "rock_slope_full")
+    if material.STYLE in nodes:
+        col = layout.column(align=True)
+        col.prop(props, "detail_strength")
+        col.prop(props, "detail_size")
+
+
+def draw_atmosphere(layout, obj) -> None:
+    col = layout.column(align=True)
+    col.active = obj.planet.atmosphere
+    for name in ("atmosphere_style", "atmosphere_thickness", "atmosphere_density", "atmosphere_falloff",
+                 "atmosphere_color"):
+        col.prop(obj.planet, name)
+
+
+def draw_atmosphere_header(layout, obj) -> None:
+    layout.prop(obj.planet, "atmosphere", text="")
+
+
+def draw_clouds(layout, obj) -> None:
+    col = layout.column(align=True)
+    col.active = obj.planet.clouds
+    for name in ("cloud_coverage", "cloud_height", "cloud_scale", "cloud_seed", "cloud_opacity"):
+        col.prop(obj.planet, name)
+
+
+def draw_clouds_header(layout, obj) -> None:
+    layout.prop(obj.planet, "clouds", text="")
 
 
 def draw_ocean(layout, obj) -> None:
@@ -145,8 +184,10 @@ CONTENT = (
     ("_layers", "Terrain Layers", draw_layers, None, "", True),
     *((f"_layer_{toggle}", TOGGLE_LABELS[toggle], *_layer_drawer(toggle, names), "_layers", False)
       for toggle, names in LAYERS),
-    ("_gradient", "Gradient", draw_gradient, None, "", False),
+    ("_surface", "Surface", draw_surface, None, "", False),
     ("_ocean", "Ocean", draw_ocean, draw_ocean_header, "", False),
+    ("_atmosphere", "Atmosphere", draw_atmosphere, draw_atmosphere_header, "", True),
+    ("_clouds", "Clouds", draw_clouds, draw_clouds_header, "", True),
     ("_lod", "Level of Detail", draw_lod, None, "", False),
     ("_advanced", "Advanced", draw_advanced, None, "_lod", True),
     ("_bake", "Convert to Mesh", draw_bake, None, "", True),

@@ -26,15 +26,19 @@ def baked_collection(planet_obj):
 
 def standalone_copy(data, name: str):
     """A copy of a planet's material or mesh that no planet operation finds: the planet's tags go."""
-    from ..material.ocean import OCEAN_PROP
+    from ..material import shells
     from ..material.surface import ROLE_PROP
     from .region_objects import UID_PROP
 
     copy = data.copy()
     copy.name = name
-    for tag in (UID_PROP, ROLE_PROP, OCEAN_PROP):
+    for tag in (UID_PROP, ROLE_PROP, shells.SHELL_PROP, shells.ROLE_PROP):
         if tag in copy:
             del copy[tag]
+    if isinstance(copy, bpy.types.Material) and copy.node_tree is not None:
+        for node in copy.node_tree.nodes:
+            if node.type == "TEX_COORD":
+                node.object = None  # a bake's own space is planet space: it needs no planet to shade
     return copy
 
 
@@ -45,19 +49,23 @@ def baked_material(planet_obj):
     return standalone_copy(material.surface_material(planet_obj), f"{planet_obj.name} Mesh Surface")
 
 
-def write_baked_ocean(planet_obj, collection):
-    """A standalone copy of the planet's ocean sphere in the bake's collection, or None."""
-    ocean = planet_obj.planet.ocean_object
-    if ocean is None or not planet_obj.planet.ocean:
-        return None
-    mesh = standalone_copy(ocean.data, f"{planet_obj.name} Mesh Ocean")
-    mesh.materials.clear()
-    for mat in ocean.data.materials:
-        mesh.materials.append(standalone_copy(mat, f"{planet_obj.name} Mesh Water") if mat else None)
-    obj = bpy.data.objects.new(f"{planet_obj.name} Mesh Ocean", mesh)
-    obj.matrix_world = ocean.matrix_world.copy()
-    collection.objects.link(obj)
-    return obj
+def write_baked_shells(planet_obj, collection) -> list:
+    """Standalone copies of the planet's ocean, atmosphere and clouds in the bake's collection, so the
+    converted planet renders as the live one did."""
+    from ..material.shells import shell_objects
+
+    copies = []
+    for shell in shell_objects(planet_obj.planet):
+        label = shell.name.removeprefix(planet_obj.name).strip() or "Shell"
+        mesh = standalone_copy(shell.data, f"{planet_obj.name} Mesh {label}")
+        mesh.materials.clear()
+        for mat in shell.data.materials:
+            mesh.materials.append(standalone_copy(mat, f"{planet_obj.name} Mesh {label}") if mat else None)
+        obj = bpy.data.objects.new(f"{planet_obj.name} Mesh {label}", mesh)
+        obj.matrix_world = shell.matrix_world.copy()
+        collection.objects.link(obj)
+        copies.append(obj)
+    return copies
 
 
 def write_baked(planet_obj, collection, name: str, welded, planet, uvs: bool, material) -> bpy.types.Object:

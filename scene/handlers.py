@@ -10,6 +10,7 @@ from bpy.app.handlers import persistent
 
 from ..gpu.api import cancel_all_jobs
 from ..material.ocean import OCEAN_PROP
+from ..material.surface import upgrade_surface
 from ..schedule.stream import all_streams, forget, forget_all
 from . import live
 from .planets import is_planet
@@ -110,6 +111,7 @@ def on_load_post(*args):
     for obj in bpy.data.objects:
         if is_planet(obj):
             adopt_tagged_data(obj)
+            upgrade_surface(obj)
 
 
 @persistent
@@ -144,12 +146,16 @@ def _give_duplicates_their_own_uid() -> None:
 
 def _own_copy(props, uid: str) -> None:
     """A duplicated planet's settings point at the original's data: it gets its own chunk collection
-    and ocean (made at its next refresh) and copies of the materials, so the artist's edits carry over
+    and shells (made at its next refresh) and copies of the materials, so the artist's edits carry over
     and deleting either planet leaves the other's look intact."""
+    from ..material.shells import SHELLS
+    from ..material.surface import POINTERS
+
     props.uid = uid
     props.chunk_collection = None
-    props.ocean_object = None
-    for pointer in ("surface_material", "ocean_material"):
+    for pointer in SHELLS:
+        setattr(props, pointer, None)
+    for pointer in POINTERS.values():
         mat = getattr(props, pointer)
         if mat is not None:
             copy = mat.copy()

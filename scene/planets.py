@@ -1,5 +1,5 @@
 """Which planet an object belongs to: the planet Empty itself, or anything the planet made (region
-objects, its ocean, baked meshes), which panels and operators resolve to their planet."""
+objects, its ocean, atmosphere and clouds, baked meshes), which panels and operators resolve to their planet."""
 
 from __future__ import annotations
 
@@ -22,12 +22,12 @@ def planet_of(obj):
 
 
 def _made_by(obj, planet) -> bool:
-    from ..material.ocean import OCEAN_PROP
+    from ..material.shells import SHELL_PROP, shell_objects
     from .bake_writer import BAKED_PROP
     from .region_objects import REGION_PROP
 
     props = planet.planet
-    return (REGION_PROP in obj or obj == props.ocean_object or obj.get(OCEAN_PROP) == props.uid
+    return (REGION_PROP in obj or obj in shell_objects(props) or obj.get(SHELL_PROP) == props.uid
             or obj.get(BAKED_PROP) == props.uid)
 
 

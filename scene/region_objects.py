@@ -30,14 +30,17 @@ def chunk_collection(planet_obj, create: bool = True):
 
 def adopt_tagged_data(planet_obj) -> None:
     """Point a planet from a file that predates the pointers at the data tagged with its uid."""
-    from ..material.ocean import OCEAN_PROP
+    from ..material import shells
     from ..material.surface import POINTERS, ROLE_PROP
 
     props = planet_obj.planet
     if props.chunk_collection is None:
         props.chunk_collection = next((c for c in bpy.data.collections if c.get(UID_PROP) == props.uid), None)
-    if props.ocean_object is None:
-        props.ocean_object = next((o for o in bpy.data.objects if o.get(OCEAN_PROP) == props.uid), None)
+    for pointer in shells.SHELLS:
+        if getattr(props, pointer) is None:
+            found = (o for o in bpy.data.objects if o.get(shells.SHELL_PROP) == props.uid
+                     and o.get(shells.ROLE_PROP, "ocean_object") == pointer)
+            setattr(props, pointer, next(found, None))
     for role, pointer in POINTERS.items():
         if getattr(props, pointer) is None:
             found = (m for m in bpy.data.materials if m.get(UID_PROP) == props.uid and m.get(ROLE_PROP) == role)

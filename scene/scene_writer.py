@@ -25,9 +25,9 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
     the deadline (a perf_counter time) passed."""
     if not touched and not stream.rewrite_all:
         return set()
-    from ..material import ocean
+    from ..material import shells
 
-    ocean.update_ocean(planet_obj)  # follows radius edits, which rebuild (touch) every region
+    shells.update_shells(planet_obj)  # follows radius edits, which rebuild (touch) every region
     existing = region_objects(planet_obj)
     wanted = stream.by_region
     regions = set(touched)

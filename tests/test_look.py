@@ -38,6 +38,7 @@ def preset_renders(installed, bpy_session, tmp_path_factory):
         planet = render_preset(name, path, size=128, samples=4)
         props = planet.planet
         renders[name] = (planet_pixels(path), props.gradient, tuple(props.ocean_color)[:3] if props.ocean else None)
+        props.surface_style = "GRADIENT"  # the biome presets too: the gradient is one click away
         material.set_gradient(material.surface_material(planet), [(0.0, (0.03, 0.8, 0.03, 1.0))])
         bpy.context.scene.render.filepath = str(out / f"{name} green.png")
         bpy.ops.render.render(write_still=True)
@@ -128,7 +129,7 @@ def test_every_panel_draws(scene, installed, bpy_session):
             cls.draw_header(fake, bpy.context)
             assert [c for c in fake.layout.calls if c[0] == "prop"], cls.__name__
         drawn.add(cls.__name__)
-    assert {"VIEW3D_PT_planet", "VIEW3D_PT_planet_gradient", "OBJECT_PT_planet_layers",
+    assert {"VIEW3D_PT_planet", "VIEW3D_PT_planet_surface", "OBJECT_PT_planet_layers",
             "OBJECT_PT_planet_layer_caves", "VIEW3D_PT_planet_advanced"} <= drawn
     assert len(drawn) == 2 * len(panels.planet_panel.CONTENT)
     obj.select_set(False)

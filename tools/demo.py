@@ -7,12 +7,12 @@ user's own Blender configuration. Usage: .venv/bin/python tools/demo.py [--sampl
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+SUN_FROM_VIEW_DEG = 75.0  # between the view direction and the light: a lit disc with a terminator
 OUT = ROOT / "out"
 USER_DIR = OUT / "blender-user"
 
@@ -58,20 +58,18 @@ def main() -> None:
 
 
 def setup_scene(scene) -> None:
+    """The picture: the planet seen from 4 radii, lit by a sun 75° from the view direction so the
+    terminator crosses the disc, against black space, in AgX with denoising."""
     from mathutils import Vector
 
     from tools import render_scene
 
     radius = 2000.0
-    eye = Vector((1.0, -0.3, 0.6)).normalized() * radius * 2.5
-    render_scene.add_camera(scene, eye, lens=35, clip_end=100000)
-    sun_rotation = (-eye).to_track_quat("-Z", "Y").to_euler()
-    sun_rotation.z += math.radians(40)  # light from the side: the terminator shows the relief
-    render_scene.add_sun(scene, sun_rotation)
-    render_scene.plain_world(scene, (0.005, 0.007, 0.015, 1))
-    scene.render.engine = "CYCLES"
-    scene.cycles.device = "CPU"
-    scene.render.image_settings.file_format = "PNG"
+    eye = Vector((1.0, -0.35, 0.45)).normalized() * radius * 4.0
+    render_scene.add_camera(scene, eye, lens=36, clip_end=100000)
+    render_scene.add_sun(scene, render_scene.sun_from(eye, SUN_FROM_VIEW_DEG, 25.0), energy=4.0)
+    render_scene.plain_world(scene, (0.0, 0.0, 0.0, 1))
+    render_scene.film(scene)
 
 
 if __name__ == "__main__":

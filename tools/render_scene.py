@@ -39,3 +39,29 @@ def plain_world(scene, color) -> None:
         world.use_nodes = True
     world.node_tree.nodes["Background"].inputs["Color"].default_value = color
     scene.world = world
+
+
+def sun_from(eye, angle_deg: float, tilt_deg: float = 0.0):
+    """A sun's rotation that lights the origin from `angle_deg` away from the direction to `eye`
+    (turned about the world's up, then tilted `tilt_deg` toward it)."""
+    import math
+
+    from mathutils import Matrix, Vector
+
+    toward_eye = Vector(eye).normalized()
+    light = Matrix.Rotation(math.radians(angle_deg), 3, "Z") @ toward_eye
+    side = light.cross(Vector((0, 0, 1)))
+    if side.length > 1e-6:
+        light = Matrix.Rotation(math.radians(tilt_deg), 3, side.normalized()) @ light
+    return (-light).to_track_quat("-Z", "Y").to_euler()
+
+
+def film(scene, engine: str = "CYCLES") -> None:
+    """Cycles on the CPU with denoising, AgX, PNG: how the tools' pictures are made."""
+    scene.render.engine = engine
+    scene.cycles.device = "CPU"
+    scene.cycles.use_denoising = True
+    scene.cycles.denoiser = "OPENIMAGEDENOISE"
+    scene.view_settings.view_transform = "AgX"
+    scene.view_settings.look = "None"
+    scene.render.image_settings.file_format = "PNG"

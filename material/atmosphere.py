@@ -1,0 +1,106 @@
+"""The atmosphere: a shell around the planet, as thick as a fraction of its radius.
+
+Cycles renders it as volume scattering whose color is Rayleigh's λ⁻⁴ law (blue scatters most, so the
+limb glows blue and light that crosses much air reddens), with a density that falls off exponentially
+with height and reaches zero at the shell's edge, so the shell itself never shows. The density is
+divided by the shell's thickness in Blender units, so a planet looks the same at any size. EEVEE gets a
+rim instead, cheap in a rasteriser: a diffuse layer that is transparent where the shell faces the view
+and opaque toward its edge, lit by the scene's lights like the ground. The material's two outputs are
+targeted by engine, so each engine picks its own with no switch to flip; the Style setting can force
+either on both.
+"""
+
+from __future__ import annotations
+
+import math
+
+from . import shells
+from .node_builder import NodeBuilder, set_if_changed
+from .surface import new_material
+
+WAVELENGTHS_NM = (680.0, 550.0, 440.0)  # red, green, blue
+RAYLEIGH_COLOR = tuple((WAVELENGTHS_NM[2] / w) ** 4 for w in WAVELENGTHS_NM) + (1.0,)  # relative to blue
+INNER, INVERSE_FALLOFF, EDGE, NORMALISE, DENSITY, COLOR = (
+    "Ground", "Inverse Falloff", "Edge Density", "Normalise", "Density", "Air Color")
+CYCLES_OUT, EEVEE_OUT, SCATTER, RIM = "Cycles Output", "EEVEE Output", "Scattering", "Rim"
+DEFAULTS = {"thickness": 0.035, "density": 0.9, "falloff": 0.25}  # a new planet's air
+RIM_SHARPNESS = 4.0  # power of the rim's edge factor: how close to the limb the rim shows
+
+
+def update_atmosphere(planet_obj) -> None:
+    props = planet_obj.planet
+    if not props.atmosphere:
+        shells.remove_shell(planet_obj, "atmosphere_object")
+        return
+    mat = atmosphere_material(planet_obj)
+    shells.ensure_shell(planet_obj, "atmosphere_object", "Atmosphere", mat,
+                        props.radius * (1.0 + props.atmosphere_thickness))
+
+
+def atmosphere_material(planet_obj):
+    props = planet_obj.planet
+    mat = props.atmosphere_material
+    if mat is None:
+        mat = new_material(planet_obj, "atmosphere", "Atmosphere")
+        _build(mat)
+    nodes = mat.node_tree.nodes
+    thickness, falloff = props.atmosphere_thickness, max(props.atmosphere_falloff, 1e-3)
+    edge = math.exp(-1.0 / falloff)
+    set_if_changed(nodes[INNER].outputs[0], 1.0 / (1.0 + thickness))  # the ground, in the shell's own space
+    set_if_changed(nodes[INVERSE_FALLOFF].outputs[0], -1.0 / falloff)
+    set_if_changed(nodes[EDGE].outputs[0], edge)
+    set_if_changed(nodes[NORMALISE].outputs[0], 1.0 / (1.0 - edge))
+    # Per Blender unit: the vertical optical depth stays the same whatever the radius.
+    set_if_changed(nodes[DENSITY].outputs[0], props.atmosphere_density / max(props.radius * thickness, 1e-9))
+    set_if_changed(nodes[COLOR].outputs[0], tuple(props.atmosphere_color))
+    _route(mat, props.atmosphere_style)
+    return mat
+
+
+def _build(mat) -> None:
+    tree = mat.node_tree
+    for node in list(tree.nodes):
+        tree.nodes.remove(node)
+    nb = NodeBuilder(tree)
+    coords = nb.node("ShaderNodeTexCoord")
+    r = nb.vector_math("LENGTH", coords.outputs["Object"])  # 1 at the shell, the shell's own unit sphere
+    height = nb.map_range(r, nb.value(INNER, 0.97), 1.0)  # 0 on the ground, 1 at the edge
+    profile = nb.math("EXPONENT", nb.math("MULTIPLY", height, nb.value(INVERSE_FALLOFF, -4.0)))
+    profile = nb.math("MULTIPLY", nb.math("SUBTRACT", profile, nb.value(EDGE, 0.0)), nb.value(NORMALISE, 1.0))
+    density = nb.math("MULTIPLY", nb.math("MAXIMUM", profile, 0.0), nb.value(DENSITY, 1.0))
+    color = nb.color(COLOR, RAYLEIGH_COLOR)
+    scatter = nb.node("ShaderNodeVolumeScatter", SCATTER)
+    nb.feed(scatter.inputs["Color"], color)
+    nb.feed(scatter.inputs["Density"], density)
+    facing = nb.node("ShaderNodeLayerWeight")
+    facing.inputs["Blend"].default_value = 0.5
+    rim = nb.math("POWER", nb.math("SUBTRACT", 1.0, facing.outputs["Facing"]), RIM_SHARPNESS)
+    diffuse = nb.node("ShaderNodeBsdfDiffuse")
+    nb.feed(diffuse.inputs["Color"], color)
+    mix = nb.node("ShaderNodeMixShader", RIM)
+    nb.feed(mix.inputs[0], rim)
+    nb.feed(mix.inputs[1], nb.node("ShaderNodeBsdfTransparent").outputs[0])
+    nb.feed(mix.inputs[2], diffuse.outputs[0])
+    for name, target in ((CYCLES_OUT, "CYCLES"), (EEVEE_OUT, "EEVEE")):
+        nb.node("ShaderNodeOutputMaterial", name, target=target)
+    if hasattr(mat, "surface_render_method"):  # EEVEE Next (4.2+): blend the rim over what is behind
+        mat.surface_render_method = "BLENDED"
+    mat.cycles.volume_step_rate = 4.0  # the air is smooth: coarse steps miss nothing
+
+
+def _route(mat, style: str) -> None:
+    """Link each engine's output to the scattering or the rim, by the Style setting."""
+    tree = mat.node_tree
+    nodes = tree.nodes
+    for name, engine in ((CYCLES_OUT, "CYCLES"), (EEVEE_OUT, "EEVEE")):
+        out = nodes[name]
+        use_volume = style == "VOLUME" or (style == "AUTO" and engine == "CYCLES")
+        want = {"Volume": nodes[SCATTER].outputs[0] if use_volume else None,
+                "Surface": None if use_volume else nodes[RIM].outputs[0]}
+        for socket, source in want.items():
+            links = out.inputs[socket].links
+            if source is None:
+                for link in links:
+                    tree.links.remove(link)
+            elif not links or links[0].from_socket != source:
+                tree.links.new(source, out.inputs[socket])
