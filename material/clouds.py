@@ -11,12 +11,12 @@ from .node_builder import NodeBuilder, set_if_changed
 from .surface import new_material
 
 THRESHOLD, SEED, SCALE, OPACITY = "Threshold", "Seed", "Scale", "Opacity"
-NOISE_DETAIL, NOISE_ROUGHNESS = 8.0, 0.62
+NOISE_DETAIL, NOISE_ROUGHNESS, NOISE_DISTORTION = 8.0, 0.62, 0.5
 # Blender's noise at the detail and roughness above is close to normal about its mean: the threshold
 # for a coverage is a quantile of it (measured over the sphere by benchmarks/looks.py).
 NOISE_MEAN, NOISE_SD = 0.5, 0.06
 DEFAULTS = {"coverage": 0.4, "height": 0.004, "scale": 4.0, "opacity": 0.95}  # a new planet's clouds
-EDGE_SOFTNESS = 0.03  # noise units from clear sky to full cloud
+EDGE_SOFTNESS = 0.08  # noise units from clear sky to full cloud: thin edges, dense cores
 
 
 def coverage_threshold(coverage: float) -> float:
@@ -62,6 +62,7 @@ def _build(tree) -> None:
     coords = nb.node("ShaderNodeTexCoord")
     direction = nb.vector_math("NORMALIZE", coords.outputs["Object"])  # the shell's own sphere
     noise = nb.noise(direction, nb.value(SCALE, 4.0), NOISE_DETAIL, NOISE_ROUGHNESS, w=nb.value(SEED, 0.0))
+    noise.node.inputs["Distortion"].default_value = NOISE_DISTORTION  # swirls rather than blobs
     threshold = nb.value(THRESHOLD, 0.5)
     cover = nb.map_range(noise, nb.math("SUBTRACT", threshold, EDGE_SOFTNESS / 2),
                          nb.math("ADD", threshold, EDGE_SOFTNESS / 2), smooth=True)

@@ -43,7 +43,7 @@ STYLES = ("GRADIENT", "BIOMES")
 # The climate's settings, as named Value nodes (the panel edits them through PlanetProperties).
 BIOME_VALUES = {
     "Polar Caps": math.radians(64.0),  # latitude where ice reaches sea level
-    "Snow Line": 0.72,  # height (fraction of the terrain's reach) where snow starts at the equator
+    "Snow Line": 0.9,  # height (fraction of the terrain's reach) where snow starts at the equator
     "Moisture": 0.0,  # added to the moisture noise: wetter (forests) or drier (deserts)
     "Climate Noise": 0.22,  # how far noise moves every climate border
     "Beach Width": 0.035,  # height above sea level that is sand
@@ -136,8 +136,9 @@ def build_surface(tree, planet_obj) -> None:
     nb.feed(z.inputs[0], direction)
     latitude = nb.math("ABSOLUTE", nb.math("ARCSINE", z.outputs["Z"]), name=LATITUDE)
     land_height = nb.math("MAXIMUM", nb.math("SUBTRACT", height, sea_level), 0.0)
-    # Coldness reaches 1 at the polar caps' latitude at sea level, and at the snow line on the equator.
-    coldness = nb.math("ADD", nb.math("ADD", nb.math("DIVIDE", latitude, v["Polar Caps"]),
+    # Coldness reaches 1 at the polar caps' latitude at sea level, and at the snow line on the equator;
+    # it grows with the square of latitude, as the sunlight's warmth falls off slowly near the equator.
+    coldness = nb.math("ADD", nb.math("ADD", nb.math("POWER", nb.math("DIVIDE", latitude, v["Polar Caps"]), 2.0),
                                       nb.math("DIVIDE", land_height, v["Snow Line"])), jitter)
     snow = nb.map_range(coldness, 0.97, 1.03, smooth=True)
     tundra = nb.map_range(coldness, 0.80, 0.86, smooth=True)
