@@ -13,6 +13,12 @@ CHUNK_CELLS = 16  # marching-cubes cells per chunk edge, at every level
 MAX_OCTAVES = 16
 # Voxel lattice coordinates run through int32 on the GPU; keep the planet (plus margin) well inside it.
 MAX_LATTICE_EXTENT = 2**30
+# Craters (TerrainLayers.craters): each cell of a crater field holds at most one crater, centred in the
+# cell's middle half, whose profile reaches CRATER_REACH of its radius; a radius of at most CRATER_RADIUS
+# cells keeps the whole crater inside its own cell, so a point needs only its own cell's hash.
+CRATER_REACH = 1.5
+CRATER_RADIUS = 0.25 / CRATER_REACH
+CRATER_FINE = 2.5  # the second, smaller crater field has this many times the cells per unit
 
 
 def _check_finite(owner: str, name: str, value: float) -> None:
@@ -89,6 +95,14 @@ class TerrainLayers:
     cave_thickness: float = 0.15  # (0, 1): tunnel width in noise units
     cave_depth_min: float = 15.0  # the crust above every cave is at least this thick
     cave_depth_max: float = 150.0
+    erosion: bool = False  # eroded look without simulation: derivative-damped fBm, smooth valleys, sharp peaks
+    erosion_strength: float = 1.0  # how strongly steep ground damps the finer octaves (slope damping)
+    erosion_valleys: float = 0.9  # [0, 1]: how far the finer octaves fade out in the lowlands
+    craters: bool = False  # bowl-shaped impact craters with raised rims, at two scales
+    crater_seed: int = 53
+    crater_frequency: float = 1.0 / 500.0  # cells per unit of the large craters (one crater at most per cell)
+    crater_depth: float = 0.25  # bowl depth over crater radius
+    crater_rim: float = 0.3  # rim height over bowl depth
 
     @classmethod
     def groups(cls) -> tuple[tuple[str, tuple[str, ...]], ...]:
@@ -102,17 +116,29 @@ class TerrainLayers:
                 groups[-1][1].append(f.name)
         return tuple((toggle, tuple(names)) for toggle, names in groups)
 
+    @property
+    def crater_reach(self) -> tuple[float, float]:
+        """(highest rim, deepest bowl) the craters can add to the elevation, in Blender units: a large
+        crater's and a fine one's, which may overlap, at their largest radius."""
+        if not self.craters:
+            return 0.0, 0.0
+        radius = CRATER_RADIUS / self.crater_frequency * (1.0 + 1.0 / CRATER_FINE)
+        depth = self.crater_depth * radius
+        return self.crater_rim * depth, depth
+
     def __post_init__(self) -> None:
-        for name in ("continent_seed", "warp_seed", "cave_seed"):
+        for name in ("continent_seed", "warp_seed", "cave_seed", "crater_seed"):
             _check_int("layers", name, getattr(self, name), -(2**31), 2**31 - 1)
         for name in ("continent_frequency", "continent_threshold", "ocean_depth", "ridge_height",
                      "warp_frequency", "warp_amplitude", "terrace_step", "terrace_sharpness", "cave_frequency",
-                     "cave_thickness", "cave_depth_min", "cave_depth_max"):
+                     "cave_thickness", "cave_depth_min", "cave_depth_max", "erosion_strength", "erosion_valleys",
+                     "crater_frequency", "crater_depth", "crater_rim"):
             _check_finite("layers", name, getattr(self, name))
-        for name in ("continent_frequency", "warp_frequency", "cave_frequency", "terrace_step"):
+        for name in ("continent_frequency", "warp_frequency", "cave_frequency", "terrace_step", "crater_frequency"):
             if getattr(self, name) <= 0:
                 raise ValueError(f"layers.{name} must be > 0, got {getattr(self, name)}")
-        for name in ("ocean_depth", "ridge_height", "warp_amplitude", "cave_depth_min"):
+        for name in ("ocean_depth", "ridge_height", "warp_amplitude", "cave_depth_min", "erosion_strength",
+                     "crater_depth", "crater_rim"):
             if getattr(self, name) < 0:
                 raise ValueError(f"layers.{name} must be >= 0, got {getattr(self, name)}")
         if not -1 <= self.continent_threshold <= 1:
@@ -121,6 +147,8 @@ class TerrainLayers:
             raise ValueError(f"layers.terrace_sharpness must be in (0, 1], got {self.terrace_sharpness}")
         if not 0 < self.cave_thickness < 1:
             raise ValueError(f"layers.cave_thickness must be in (0, 1), got {self.cave_thickness}")
+        if not 0 <= self.erosion_valleys <= 1:
+            raise ValueError(f"layers.erosion_valleys must be in [0, 1], got {self.erosion_valleys}")
         if self.cave_depth_max <= self.cave_depth_min:
             raise ValueError(f"layers.cave_depth_max {self.cave_depth_max:g} must exceed layers.cave_depth_min "
                              f"{self.cave_depth_min:g}")
@@ -155,7 +183,8 @@ class PlanetSettings:
             layers = self.layers
             lifts = {"noise.amplitude": self.noise.elevation_bound,
                      "layers.ridge_height": layers.ridge_height if layers.ridges else 0.0,
-                     "layers.terrace_step": layers.terrace_step if layers.terraces else 0.0}
+                     "layers.terrace_step": layers.terrace_step if layers.terraces else 0.0,
+                     "layers.crater_rim": layers.crater_reach[0]}
             name = max(lifts, key=lifts.get)
             raise ValueError(f"{name} is too large for radius {self.radius:g} at voxel size {self.voxel_size:g}: "
                              f"the terrain would reach more than {limit} voxels from the centre")
@@ -164,12 +193,16 @@ class PlanetSettings:
             if on and getattr(self.layers, name) * self.voxel_size >= 0.5:
                 raise ValueError(f"layers.{name} {getattr(self.layers, name):g} is finer than two voxels "
                                  f"of {self.voxel_size:g}: it would only alias")
+        if self.layers.craters and self.layers.crater_frequency * CRATER_FINE * self.voxel_size >= 0.5:
+            raise ValueError(f"layers.crater_frequency {self.layers.crater_frequency:g} is too fine for voxels of "
+                             f"{self.voxel_size:g}: the small craters' cells ({CRATER_FINE:g} times finer) would be "
+                             f"under two voxels")
 
     @property
     def land_bound(self) -> float:
         """Highest elevation any layer combination reaches above the radius."""
         layers = self.layers
-        top = self.noise.elevation_bound + (layers.ridge_height if layers.ridges else 0.0)
+        top = self.noise.elevation_bound + (layers.ridge_height if layers.ridges else 0.0) + layers.crater_reach[0]
         if layers.terraces:
             top = layers.terrace_step * math.ceil(top / layers.terrace_step)
         return top
@@ -181,10 +214,10 @@ class PlanetSettings:
 
     @property
     def inner_radius(self) -> float:
-        """No surface lies nearer the centre than this: the ocean floor, then the deepest caves."""
+        """No surface lies nearer the centre than this: the ocean floor, crater bowls, then the deepest caves."""
         layers = self.layers
         depth = (layers.ocean_depth if layers.continents else 0.0) + (layers.cave_depth_max if layers.caves else 0.0)
-        return self.radius - depth
+        return self.radius - depth - layers.crater_reach[1]
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..core.settings import MAX_OCTAVES, PlanetSettings
+from ..core.settings import CRATER_FINE, CRATER_RADIUS, CRATER_REACH, MAX_OCTAVES, PlanetSettings
 
 # Octaves with more than this many cycles per level-0 voxel only alias; they are replaced by their mean.
 MAX_CYCLES_PER_VOXEL = 0.5
@@ -25,14 +25,25 @@ MAX_CYCLES_PER_VOXEL = 0.5
 # normal reads one step further (central differences), so 3 steps would do; 4 leaves room for rounding.
 # Such a sample gets its distance to the shell instead, which has the sign of the true density.
 SHELL_SKIP_STEPS = 4
-# Noise channels: the 16 octaves, then one each for the continent mask, the warp field and the caves.
+# Noise channels: the 16 octaves, then one each for the continent mask, the warp field and the caves,
+# then the two crater fields' cells (large, fine).
 CONTINENT, WARP, CAVE = MAX_OCTAVES, MAX_OCTAVES + 1, MAX_OCTAVES + 2
-CHANNELS = MAX_OCTAVES + 3
-# Seeds: one per octave, then continent, three warp axes, two cave fields.
-SEED_CONTINENT, SEED_WARP, SEED_CAVE = MAX_OCTAVES, MAX_OCTAVES + 1, MAX_OCTAVES + 4
-SEEDS = MAX_OCTAVES + 6
+CRATER = MAX_OCTAVES + 3  # CRATER + 1: the fine craters
+CHANNELS = MAX_OCTAVES + 5
+# Seeds: one per octave, then continent, three warp axes, two cave fields, two crater fields.
+SEED_CONTINENT, SEED_WARP, SEED_CAVE, SEED_CRATER = MAX_OCTAVES, MAX_OCTAVES + 1, MAX_OCTAVES + 4, MAX_OCTAVES + 6
+SEEDS = MAX_OCTAVES + 8
 # Layer flags (bit mask shared with params.glsl).
 FLAG_CONTINENTS, FLAG_RIDGES, FLAG_WARP, FLAG_TERRACES, FLAG_CAVES = 1, 2, 4, 8, 16
+FLAG_EROSION, FLAG_CRATERS = 32, 64
+# Craters: the share of cells that hold one, the smallest radius as a share of the largest, and the flat
+# floor's radius as a share of the crater's.
+# Erosion: the land height (as a share of the land's range) from which the finer octaves keep their full
+# detail. fBm seldom nears its top, so the peaks sit at about half the range.
+EROSION_SPAN = 0.5
+CRATER_PRESENCE = 0.6
+CRATER_SMALLEST = 0.3
+CRATER_FLOOR = 0.35
 
 
 # The terrain layers' constants (NoiseParams.layer, float32 on both backends), in block order, each
@@ -49,6 +60,18 @@ LAYER_CONSTANTS = {
     "cave_reach": lambda planet: 0.5 / planet.layers.cave_frequency,
     "cave_depth_min": lambda planet: planet.layers.cave_depth_min,
     "cave_depth_max": lambda planet: planet.layers.cave_depth_max,
+    "erosion_strength": lambda planet: planet.layers.erosion_strength,
+    "erosion_valleys": lambda planet: planet.layers.erosion_valleys,
+    # Bowl depth in Blender units per cell of crater radius, for the large and the fine craters.
+    "crater_unit": lambda planet: planet.layers.crater_depth / planet.layers.crater_frequency,
+    "crater_fine_unit": lambda planet: planet.layers.crater_depth / (planet.layers.crater_frequency * CRATER_FINE),
+    "crater_rim": lambda planet: planet.layers.crater_rim,
+    "crater_presence": lambda planet: CRATER_PRESENCE,
+    "crater_radius": lambda planet: CRATER_RADIUS,  # the largest radius, in cells
+    "crater_smallest": lambda planet: CRATER_SMALLEST,
+    "crater_floor2": lambda planet: CRATER_FLOOR**2,  # profiles work on x^2 (no square root)
+    "crater_bowl": lambda planet: 1.0 / (1.0 - CRATER_FLOOR**2),
+    "crater_reach2": lambda planet: CRATER_REACH**2,
 }
 # The Params uniform block, field by field: (GLSL type, name, array length or None). Both the std140
 # packer (gl_backend.pack_params) and the block params.glsl declares (params_block_glsl) come from this
@@ -65,6 +88,9 @@ PARAMS_BLOCK = (
     ("float", "cycles", CHANNELS),
     ("uint", "seeds", SEEDS),  # octaves, continent, warp x/y/z, cave a/b
     ("float", "weights", MAX_OCTAVES),
+    ("float", "erosion_slope", MAX_OCTAVES),  # erosion: octave noise gradient to elevation slope
+    ("float", "erosion_scale", MAX_OCTAVES),  # erosion: fbm so far to normalised land height, scale...
+    ("float", "erosion_offset", MAX_OCTAVES),  # ...and offset
     ("float", "fbm_base", None),
     ("float", "amplitude", None),
     ("float", "min_height", None),
@@ -98,6 +124,11 @@ class NoiseParams:
     cycles: np.ndarray  # float32: cycles per voxel (scales the warp offset, in voxels)
     seeds: np.ndarray  # uint32 [SEEDS]
     weights: np.ndarray  # float32 [MAX_OCTAVES]: persistence**o, normalised so the fBm spans [0, 1]
+    # float32 [MAX_OCTAVES], erosion only: slope (elevation per unit) per unit of noise gradient in noise
+    # space, and fbm * scale + offset = the land height (0 at min_height, 1 at the top) of the octaves so far.
+    erosion_slope: np.ndarray
+    erosion_scale: np.ndarray
+    erosion_offset: np.ndarray
     octaves: int  # octaves evaluated (the finest, aliasing ones are folded into fbm_base)
     fbm_base: np.float32  # mean contribution of the folded octaves
     voxel_size: float
@@ -139,6 +170,8 @@ def noise_params(planet: PlanetSettings) -> NoiseParams:
     cycles[CONTINENT] = planet.voxel_size * layers.continent_frequency if layers.continents else 0.0
     cycles[WARP] = planet.voxel_size * layers.warp_frequency if layers.warp else 0.0
     cycles[CAVE] = planet.voxel_size * layers.cave_frequency if layers.caves else 0.0
+    cycles[CRATER] = planet.voxel_size * layers.crater_frequency if layers.craters else 0.0
+    cycles[CRATER + 1] = cycles[CRATER] * CRATER_FINE
     scale_fixed = np.zeros(CHANNELS, np.int64)
     shift = np.zeros(CHANNELS, np.int32)
     for ch in range(CHANNELS):
@@ -152,12 +185,23 @@ def noise_params(planet: PlanetSettings) -> NoiseParams:
             seeds[SEED_WARP + i] = pcg_hash(np.uint32(layers.warp_seed & 0xFFFFFFFF) + base[SEED_WARP + i])
         for i in range(2):
             seeds[SEED_CAVE + i] = pcg_hash(np.uint32(layers.cave_seed & 0xFFFFFFFF) + base[SEED_CAVE + i])
+        for i in range(2):
+            seeds[SEED_CRATER + i] = pcg_hash(np.uint32(layers.crater_seed & 0xFFFFFFFF) + base[SEED_CRATER + i])
     fbm_base = np.float32(0)
     for o in range(active, n.octaves):
         fbm_base += np.float32(0.5) * weights[o]
+    # Erosion: d(elevation)/d(world) of octave o is amplitude * weight * 0.5 * dn/dq * cycles / voxel_size.
+    slope = np.zeros(MAX_OCTAVES)
+    scale, offset = np.zeros(MAX_OCTAVES), np.ones(MAX_OCTAVES)  # octave 0: nothing below it yet, no fade
+    slope[:active] = [n.amplitude * float(weights[o]) * 0.5 * cycles[o] / planet.voxel_size for o in range(active)]
+    for o in range(1, active):
+        so_far = float(weights[:o].astype(np.float64).sum())  # the octaves so far span [0, so_far]
+        scale[o] = 1.0 / (so_far * (1.0 - n.min_height) * EROSION_SPAN)
+        offset[o] = -(float(fbm_base) + n.min_height * so_far) * scale[o]
     flags = ((FLAG_CONTINENTS if layers.continents else 0) | (FLAG_RIDGES if layers.ridges else 0)
              | (FLAG_WARP if layers.warp else 0) | (FLAG_TERRACES if layers.terraces else 0)
-             | (FLAG_CAVES if layers.caves else 0))
+             | (FLAG_CAVES if layers.caves else 0) | (FLAG_EROSION if layers.erosion else 0)
+             | (FLAG_CRATERS if layers.craters else 0))
     layer = {name: np.float32(value(planet)) for name, value in LAYER_CONSTANTS.items()}
     params = NoiseParams(
         scale_fixed=scale_fixed.astype(np.int32),
@@ -167,6 +211,9 @@ def noise_params(planet: PlanetSettings) -> NoiseParams:
         cycles=cycles.astype(np.float32),
         seeds=seeds.astype(np.uint32),
         weights=weights,
+        erosion_slope=slope.astype(np.float32),
+        erosion_scale=scale.astype(np.float32),
+        erosion_offset=offset.astype(np.float32),
         octaves=active,
         fbm_base=fbm_base,
         voxel_size=float(planet.voxel_size),

@@ -11,13 +11,17 @@ import numpy as np
 from .noise_params import (
     CAVE,
     CONTINENT,
+    CRATER,
     FLAG_CAVES,
     FLAG_CONTINENTS,
+    FLAG_CRATERS,
+    FLAG_EROSION,
     FLAG_RIDGES,
     FLAG_TERRACES,
     FLAG_WARP,
     SEED_CAVE,
     SEED_CONTINENT,
+    SEED_CRATER,
     SEED_WARP,
     WARP,
     NoiseParams,
@@ -31,7 +35,7 @@ G3 = np.float32(1.0 / 6.0)
 KERNEL_R2 = np.float32(0.5)
 NOISE_SCALE = np.float32(76.0)
 LATTICE_MASK = np.uint32(0xFFFFFF)  # noise lattice period 2**24 cells
-
+_AXES = np.eye(3, dtype=np.float32)
 
 
 def corner_hash(cell: np.ndarray, seed: np.uint32) -> np.ndarray:
@@ -56,6 +60,25 @@ def _corner(x: np.ndarray, cell: np.ndarray, seed: np.uint32) -> np.ndarray:
                    np.float32(0))
     t2 = t * t
     return t2 * t2 * gradient_dot(corner_hash(cell, seed), x)
+
+
+def gradient_vector(h: np.ndarray) -> np.ndarray:
+    """The gradient vector gradient_dot() dots with (float32 [..., 3])."""
+    b = h >> np.uint32(28)
+    u = np.where((b < 8)[..., None], _AXES[0], _AXES[1])
+    v = np.where((b < 4)[..., None], _AXES[1], np.where(((b == 12) | (b == 14))[..., None], _AXES[0], _AXES[2]))
+    return np.where((b & 1 == 0)[..., None], u, -u) + np.where((b & 2 == 0)[..., None], v, -v)
+
+
+def _corner_grad(x: np.ndarray, cell: np.ndarray, seed: np.uint32, grad: np.ndarray) -> np.ndarray:
+    """_corner() and its noise-space gradient, added to grad: dv/dx = t^4 g - 8 t^3 (g.x) x."""
+    t = np.maximum(KERNEL_R2 - (x[..., 0] * x[..., 0] + x[..., 1] * x[..., 1] + x[..., 2] * x[..., 2]),
+                   np.float32(0))
+    t2 = t * t
+    h = corner_hash(cell, seed)
+    gx = gradient_dot(h, x)
+    grad += (t2 * t2)[..., None] * gradient_vector(h) - ((np.float32(8) * t2 * t) * gx)[..., None] * x
+    return t2 * t2 * gx
 
 
 def split_fixed(lattice: np.ndarray, p: NoiseParams, o: int) -> tuple[np.ndarray, np.ndarray]:
@@ -95,6 +118,28 @@ def simplex3(anchor: np.ndarray, f: np.ndarray, seed: np.uint32) -> np.ndarray:
     return np.clip(NOISE_SCALE * n, np.float32(-1), np.float32(1))
 
 
+def simplex3_grad(anchor: np.ndarray, f: np.ndarray, seed: np.uint32) -> tuple[np.ndarray, np.ndarray]:
+    """simplex3() (the same values, bit for bit) and its analytic noise-space gradient (unclamped)."""
+    s = anchor[..., 0] + anchor[..., 1] + anchor[..., 2]
+    m = np.floor_divide(s, 3)
+    r = (s - 3 * m).astype(np.float32)
+    u = f + ((r + (f[..., 0] + f[..., 1] + f[..., 2])) * F3)[..., None]
+    fl = np.floor(u)
+    x0 = f - fl + ((r + (fl[..., 0] + fl[..., 1] + fl[..., 2])) * G3)[..., None]
+    cell = (anchor + m[..., None] + fl.astype(np.int64)).astype(np.uint32)
+    gx, gy, gz = x0[..., 0] >= x0[..., 1], x0[..., 1] >= x0[..., 2], x0[..., 2] > x0[..., 0]
+    lx, ly, lz = ~gx, ~gy, ~gz
+    i1 = np.stack([gx & lz, gy & lx, gz & ly], axis=-1)
+    i2 = np.stack([gx | lz, gy | lx, gz | ly], axis=-1)
+
+    d = np.zeros(f.shape, dtype=np.float32)
+    n = _corner_grad(x0, cell, seed, d)
+    n += _corner_grad(x0 - i1.astype(np.float32) + G3, cell + i1.astype(np.uint32), seed, d)
+    n += _corner_grad(x0 - i2.astype(np.float32) + np.float32(2.0) * G3, cell + i2.astype(np.uint32), seed, d)
+    n += _corner_grad(x0 - (np.float32(1.0) - np.float32(3.0) * G3), cell + np.uint32(1), seed, d)
+    return np.clip(NOISE_SCALE * n, np.float32(-1), np.float32(1)), NOISE_SCALE * d
+
+
 def smoothstep(e0, e1, x):
     """GLSL's smoothstep, written out so both backends round alike."""
     t = np.clip((x - np.float32(e0)) / np.float32(e1 - e0), np.float32(0), np.float32(1))
@@ -112,6 +157,39 @@ def noise_at(lattice, p: NoiseParams, channel: int, seed, warp=None) -> np.ndarr
     return simplex3(anchor, frac, seed)
 
 
+def noise_grad_at(lattice, p: NoiseParams, channel: int, seed, warp=None) -> tuple[np.ndarray, np.ndarray]:
+    """noise_at() and its noise-space gradient (the warp's own derivative left out)."""
+    anchor, frac = split_fixed(lattice, p, channel)
+    if warp is not None:
+        frac = frac + warp * p.cycles[channel]
+        whole = np.floor(frac)
+        anchor = anchor + whole.astype(np.int64)
+        frac = frac - whole
+    return simplex3_grad(anchor, frac, seed)
+
+
+def crater_field(lattice, p: NoiseParams, channel: int, seed, unit) -> np.ndarray:
+    """Elevation of one crater field: the crater of each point's own cell, if any (see noise.glsl)."""
+    layer = p.layer
+    cell, f = split_fixed(lattice, p, channel)
+    h = corner_hash(cell.astype(np.uint32), seed)
+    present = (h >> np.uint32(8)).astype(np.float32) * np.float32(1.0 / 16777216.0) < layer["crater_presence"]
+    j = pcg_hash(h)
+    bits = np.stack([j, j >> np.uint32(10), j >> np.uint32(20)], axis=-1) & np.uint32(1023)
+    centre = np.float32(0.25) + np.float32(0.5) * (bits.astype(np.float32) * np.float32(1.0 / 1024.0))
+    size = (h & np.uint32(255)).astype(np.float32) * np.float32(1.0 / 256.0)
+    small = layer["crater_smallest"]
+    radius = layer["crater_radius"] * (small + (np.float32(1) - small) * (size * size))
+    o = f - centre
+    s = (o[..., 0] * o[..., 0] + o[..., 1] * o[..., 1] + o[..., 2] * o[..., 2]) / (radius * radius)
+    rim_height = layer["crater_rim"]
+    bowl = ((np.maximum(s, layer["crater_floor2"]) - np.float32(1)) * layer["crater_bowl"]
+            * (np.float32(1) + rim_height) + rim_height)
+    rim = rim_height * (np.float32(1) - smoothstep(np.float32(1), layer["crater_reach2"], s))
+    e = (unit * radius) * np.where(s < 1, bowl, rim)
+    return np.where(present, e, np.float32(0))
+
+
 def density(lattice: np.ndarray, p: NoiseParams) -> np.ndarray:
     """Signed density at integer lattice points (int64 [..., 3]); negative inside the planet."""
     g = lattice.astype(np.float64) * p.voxel_size
@@ -124,7 +202,26 @@ def density(lattice: np.ndarray, p: NoiseParams) -> np.ndarray:
         warp = warp * layer["warp_voxels"]
     fbm = np.full(sphere.shape, p.fbm_base, dtype=np.float32)
     ridge = np.zeros(sphere.shape, dtype=np.float32)
+    if p.flags & FLAG_EROSION:
+        # Derivative-damped fBm (Quilez): each octave's deviation shrinks where the terrain so far is steep
+        # (its slope, the undamped gradient of the elevation across the ground) and where it is low.
+        r64 = np.sqrt(g[..., 0] * g[..., 0] + g[..., 1] * g[..., 1] + g[..., 2] * g[..., 2])
+        up = (g / r64[..., None]).astype(np.float32)
+        slope = np.zeros(g.shape, dtype=np.float32)
+        strength, valleys = layer["erosion_strength"], layer["erosion_valleys"]
     for o in range(p.octaves):
+        if p.flags & FLAG_EROSION:
+            n, dn = noise_grad_at(lattice, p, o, p.seeds[o], warp)
+            along = slope[..., 0] * up[..., 0] + slope[..., 1] * up[..., 1] + slope[..., 2] * up[..., 2]
+            steep = np.maximum(slope[..., 0] * slope[..., 0] + slope[..., 1] * slope[..., 1]
+                               + slope[..., 2] * slope[..., 2] - along * along, np.float32(0))
+            high = np.clip(fbm * p.erosion_scale[o] + p.erosion_offset[o], np.float32(0), np.float32(1))
+            keep = (np.float32(1) - valleys * (np.float32(1) - high)) / (np.float32(1) + strength * steep)
+            fbm += p.weights[o] * (np.float32(0.5) + np.float32(0.5) * (n * keep))
+            slope += p.erosion_slope[o] * dn
+            r = np.float32(1) - np.abs(n)
+            ridge += p.weights[o] * (r * r) * keep
+            continue
         n = noise_at(lattice, p, o, p.seeds[o], warp)
         fbm += p.weights[o] * (np.float32(0.5) + np.float32(0.5) * n)
         r = np.float32(1) - np.abs(n)
@@ -137,6 +234,11 @@ def density(lattice: np.ndarray, p: NoiseParams) -> np.ndarray:
         th = layer["continent_threshold"]
         land = smoothstep(th - np.float32(0.15), th + np.float32(0.15), c)
         elevation = land * elevation - (np.float32(1) - land) * layer["ocean_depth"]
+    if p.flags & FLAG_CRATERS:
+        # After the continents (craters dent land and sea floor alike), before the terraces (which step them).
+        elevation = elevation + (crater_field(lattice, p, CRATER, p.seeds[SEED_CRATER], layer["crater_unit"])
+                                 + crater_field(lattice, p, CRATER + 1, p.seeds[SEED_CRATER + 1],
+                                                layer["crater_fine_unit"]))
     if p.flags & FLAG_TERRACES:
         step, sharp = layer["terrace_step"], layer["terrace_sharpness"]
         t = elevation / step

@@ -65,6 +65,54 @@ float simplex3(ivec3 anchor, vec3 f, uint seed) {
     return clamp(76.0 * n, -1.0, 1.0);
 }
 
+// The gradient vector gradient_dot() dots with: u-axis and v-axis unit vectors with the same signs.
+vec3 gradient_vector(uint h) {
+    uint b = h >> 28u;
+    vec3 u = b < 8u ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0);
+    vec3 v = b < 4u ? vec3(0.0, 1.0, 0.0) : ((b == 12u || b == 14u) ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 0.0, 1.0));
+    return ((b & 1u) == 0u ? u : -u) + ((b & 2u) == 0u ? v : -v);
+}
+
+// corner() and its gradient in noise space, added to `grad`: v = t^4 (g.x), dv/dx = t^4 g - 8 t^3 (g.x) x.
+float corner_grad(vec3 x, uvec3 cell, uint seed, inout vec3 grad) {
+    precise float t = max(0.5 - (x.x * x.x + x.y * x.y + x.z * x.z), 0.0);
+    precise float t2 = t * t;
+    uint h = corner_hash(cell, seed);
+    float gx = gradient_dot(h, x);
+    precise float v = t2 * t2 * gx;
+    precise vec3 dv = (t2 * t2) * gradient_vector(h) - ((8.0 * t2 * t) * gx) * x;
+    grad += dv;
+    return v;
+}
+
+// simplex3() (the same value, bit for bit) with its analytic gradient in noise space (unclamped).
+float simplex3_grad(ivec3 anchor, vec3 f, uint seed, out vec3 grad) {
+    int s = anchor.x + anchor.y + anchor.z;
+    int m, lo;
+    imulExtended(s, 0x55555556, m, lo);
+    int rest = s - 3 * m;
+    m += (rest < 0 ? -1 : 0) + (rest >= 3 ? 1 : 0);
+    float r = float(s - 3 * m);
+    const float F3 = 1.0 / 3.0;
+    const float G3 = 1.0 / 6.0;
+    precise vec3 u = f + (r + (f.x + f.y + f.z)) * F3;
+    vec3 fl = floor(u);
+    precise vec3 x0 = f - fl + (r + (fl.x + fl.y + fl.z)) * G3;
+    uvec3 cell = uvec3(anchor + m + ivec3(fl));
+    bvec3 g = bvec3(x0.x >= x0.y, x0.y >= x0.z, x0.z > x0.x);
+    bvec3 l = not(g);
+    uvec3 i1 = uvec3(g.x && l.z, g.y && l.x, g.z && l.y);
+    uvec3 i2 = uvec3(g.x || l.z, g.y || l.x, g.z || l.y);
+
+    precise vec3 d = vec3(0.0);
+    precise float n = corner_grad(x0, cell, seed, d);
+    n += corner_grad(x0 - vec3(i1) + G3, cell + i1, seed, d);
+    n += corner_grad(x0 - vec3(i2) + 2.0 * G3, cell + i2, seed, d);
+    n += corner_grad(x0 - (1.0 - 3.0 * G3), cell + uvec3(1u), seed, d);
+    grad = 76.0 * d;
+    return clamp(76.0 * n, -1.0, 1.0);
+}
+
 // Noise-space point of a lattice point for channel o, as integer anchor and fraction in [0, 1).
 void split_fixed(ivec3 lattice, int o, out ivec3 anchor, out vec3 frac) {
     ivec3 msb, lsb;
@@ -86,10 +134,44 @@ float noise_at(ivec3 lattice, int channel, uint seed, vec3 warp) {
     return simplex3(anchor + ivec3(whole), rest, seed);
 }
 
+// noise_at() with the noise-space gradient (the warp's own derivative is left out).
+float noise_grad_at(ivec3 lattice, int channel, uint seed, vec3 warp, out vec3 grad) {
+    ivec3 anchor;
+    vec3 frac;
+    split_fixed(lattice, channel, anchor, frac);
+    precise vec3 moved = frac + warp * cycles[channel];
+    vec3 whole = floor(moved);
+    precise vec3 rest = moved - whole;
+    return simplex3_grad(anchor + ivec3(whole), rest, seed, grad);
+}
+
 float smooth_step(float e0, float e1, float x) {  // written out, as gpu/reference_density.py does
     precise float t = clamp((x - e0) / (e1 - e0), 0.0, 1.0);
     precise float v = t * t * (3.0 - 2.0 * t);
     return v;
+}
+
+// Elevation of one crater field at a lattice point: the crater of the point's own cell, if it has one.
+// The crater is a sphere of influence around a centre in the cell's middle half, reaching no more than
+// a quarter cell (core.settings.CRATER_RADIUS), so no other cell's crater can touch the point. The profile,
+// in s = (distance / radius)^2 and units of the bowl depth: a bowl from -1 (flat floor) up to the rim
+// height at s = 1, then the rim falling smoothly to 0 at the reach; continuous everywhere.
+float crater_field(ivec3 lattice, int channel, uint seed, float unit) {
+    ivec3 cell;
+    vec3 f;
+    split_fixed(lattice, channel, cell, f);
+    uint h = corner_hash(uvec3(cell), seed);
+    if (float(h >> 8u) * (1.0 / 16777216.0) >= crater_presence) return 0.0;
+    uint j = pcg_hash(h);
+    vec3 centre = 0.25 + 0.5 * (vec3(uvec3(j, j >> 10u, j >> 20u) & uvec3(1023u)) * (1.0 / 1024.0));
+    precise float size = float(h & 255u) * (1.0 / 256.0);
+    precise float radius = crater_radius * (crater_smallest + (1.0 - crater_smallest) * (size * size));
+    precise vec3 o = f - centre;
+    precise float s = (o.x * o.x + o.y * o.y + o.z * o.z) / (radius * radius);
+    precise float bowl = (max(s, crater_floor2) - 1.0) * crater_bowl * (1.0 + crater_rim) + crater_rim;
+    precise float rim = crater_rim * (1.0 - smooth_step(1.0, crater_reach2, s));
+    precise float e = (unit * radius) * (s < 1.0 ? bowl : rim);
+    return e;
 }
 
 // Signed density at an integer lattice point (level-0 voxels); negative inside. The layers follow
@@ -107,7 +189,33 @@ float planet_density(ivec3 lattice) {
 #if (LAYER_FLAGS & FLAG_RIDGES)
     precise float ridge = 0.0;
 #endif
+#if (LAYER_FLAGS & FLAG_EROSION)
+    // Derivative-damped fBm (Quilez): each octave's deviation shrinks where the terrain so far is steep
+    // (its slope, the undamped gradient of the elevation across the ground) and where it is low.
+    precise dvec3 pu = dvec3(lattice) * voxel_size;
+    precise double pr = sqrt(pu.x * pu.x + pu.y * pu.y + pu.z * pu.z);
+    vec3 up = vec3(pu / pr);
+    precise vec3 slope = vec3(0.0);
+#endif
     for (int o = 0; o < octaves; ++o) {
+#if (LAYER_FLAGS & FLAG_EROSION)
+        vec3 dn;
+  #if (LAYER_FLAGS & FLAG_WARP)
+        float n = noise_grad_at(lattice, o, seeds[o], warp, dn);
+  #else
+        float n = noise_grad_at(lattice, o, seeds[o], vec3(0.0), dn);
+  #endif
+        precise float along = slope.x * up.x + slope.y * up.y + slope.z * up.z;
+        precise float steep = max(slope.x * slope.x + slope.y * slope.y + slope.z * slope.z - along * along, 0.0);
+        precise float high = clamp(fbm * erosion_scale[o] + erosion_offset[o], 0.0, 1.0);
+        precise float keep = (1.0 - erosion_valleys * (1.0 - high)) / (1.0 + erosion_strength * steep);
+        fbm += weights[o] * (0.5 + 0.5 * (n * keep));
+        slope += erosion_slope[o] * dn;
+  #if (LAYER_FLAGS & FLAG_RIDGES)
+        float r = 1.0 - abs(n);
+        ridge += weights[o] * (r * r) * keep;
+  #endif
+#else
 #if (LAYER_FLAGS & FLAG_WARP)
         float n = noise_at(lattice, o, seeds[o], warp);
 #else
@@ -121,6 +229,7 @@ float planet_density(ivec3 lattice) {
         float r = 1.0 - abs(n);
         ridge += weights[o] * (r * r);
 #endif
+#endif  // FLAG_EROSION
     }
     float elevation = amplitude * max(0.0, fbm - min_height);
 #if (LAYER_FLAGS & FLAG_RIDGES)
@@ -130,6 +239,11 @@ float planet_density(ivec3 lattice) {
     float c = noise_at(lattice, CONTINENT, seeds[SEED_CONTINENT], vec3(0.0));
     float land = smooth_step(continent_threshold - 0.15, continent_threshold + 0.15, c);
     elevation = land * elevation - (1.0 - land) * ocean_depth;
+#endif
+#if (LAYER_FLAGS & FLAG_CRATERS)
+    // After the continents (craters dent land and sea floor alike), before the terraces (which step them).
+    elevation = elevation + (crater_field(lattice, CRATER, seeds[SEED_CRATER], crater_unit)
+                             + crater_field(lattice, CRATER + 1, seeds[SEED_CRATER + 1], crater_fine_unit));
 #endif
 #if (LAYER_FLAGS & FLAG_TERRACES)
     if (elevation > 0.0) {
