@@ -14,11 +14,16 @@ MAX_OCTAVES = 16
 # Voxel lattice coordinates run through int32 on the GPU; keep the planet (plus margin) well inside it.
 MAX_LATTICE_EXTENT = 2**30
 # Craters (TerrainLayers.craters): each cell of a crater field holds at most one crater, centred in the
-# cell's middle half, whose profile reaches CRATER_REACH of its radius; a radius of at most CRATER_RADIUS
-# cells keeps the whole crater inside its own cell, so a point needs only its own cell's hash.
+# cell's middle half. It is cut into whatever ground lies in a column along the local up through its
+# centre (fading out over the column's outer half), so it keeps its full depth wherever the surface
+# crosses it. Its profile reaches CRATER_REACH of its radius (at most CRATER_RADIUS cells) across the
+# column, and the column reaches CRATER_COLUMN cells up and down: within a quarter cell of the centre
+# (checked below), so the crater stays inside its own cell and a point needs only its own cell's hash.
 CRATER_REACH = 1.5
-CRATER_RADIUS = 0.25 / CRATER_REACH
+CRATER_RADIUS = 0.1
+CRATER_COLUMN = 0.2
 CRATER_FINE = 2.5  # the second, smaller crater field has this many times the cells per unit
+assert (CRATER_RADIUS * CRATER_REACH) ** 2 + CRATER_COLUMN**2 <= 0.25**2 + 1e-12
 
 
 def _check_finite(owner: str, name: str, value: float) -> None:

@@ -15,7 +15,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..core.settings import CRATER_FINE, CRATER_RADIUS, CRATER_REACH, MAX_OCTAVES, PlanetSettings
+from ..core.settings import CRATER_COLUMN, CRATER_FINE, CRATER_RADIUS, CRATER_REACH, MAX_OCTAVES, PlanetSettings
 
 # Octaves with more than this many cycles per level-0 voxel only alias; they are replaced by their mean.
 MAX_CYCLES_PER_VOXEL = 0.5
@@ -41,8 +41,8 @@ FLAG_EROSION, FLAG_CRATERS = 32, 64
 # Erosion: the land height (as a share of the land's range) from which the finer octaves keep their full
 # detail. fBm seldom nears its top, so the peaks sit at about half the range.
 EROSION_SPAN = 0.5
-CRATER_PRESENCE = 0.6
-CRATER_SMALLEST = 0.3
+CRATER_PRESENCE = 0.8
+CRATER_SMALLEST = 0.4
 CRATER_FLOOR = 0.35
 
 
@@ -72,6 +72,7 @@ LAYER_CONSTANTS = {
     "crater_floor2": lambda planet: CRATER_FLOOR**2,  # profiles work on x^2 (no square root)
     "crater_bowl": lambda planet: 1.0 / (1.0 - CRATER_FLOOR**2),
     "crater_reach2": lambda planet: CRATER_REACH**2,
+    "crater_column": lambda planet: CRATER_COLUMN,
 }
 # The Params uniform block, field by field: (GLSL type, name, array length or None). Both the std140
 # packer (gl_backend.pack_params) and the block params.glsl declares (params_block_glsl) come from this

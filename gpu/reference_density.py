@@ -168,7 +168,7 @@ def noise_grad_at(lattice, p: NoiseParams, channel: int, seed, warp=None) -> tup
     return simplex3_grad(anchor, frac, seed)
 
 
-def crater_field(lattice, p: NoiseParams, channel: int, seed, unit) -> np.ndarray:
+def crater_field(lattice, up, p: NoiseParams, channel: int, seed, unit) -> np.ndarray:
     """Elevation of one crater field: the crater of each point's own cell, if any (see noise.glsl)."""
     layer = p.layer
     cell, f = split_fixed(lattice, p, channel)
@@ -181,12 +181,16 @@ def crater_field(lattice, p: NoiseParams, channel: int, seed, unit) -> np.ndarra
     small = layer["crater_smallest"]
     radius = layer["crater_radius"] * (small + (np.float32(1) - small) * (size * size))
     o = f - centre
-    s = (o[..., 0] * o[..., 0] + o[..., 1] * o[..., 1] + o[..., 2] * o[..., 2]) / (radius * radius)
+    a = o[..., 0] * up[..., 0] + o[..., 1] * up[..., 1] + o[..., 2] * up[..., 2]
+    across = np.maximum(o[..., 0] * o[..., 0] + o[..., 1] * o[..., 1] + o[..., 2] * o[..., 2] - a * a, np.float32(0))
+    s = across / (radius * radius)
     rim_height = layer["crater_rim"]
     bowl = ((np.maximum(s, layer["crater_floor2"]) - np.float32(1)) * layer["crater_bowl"]
             * (np.float32(1) + rim_height) + rim_height)
     rim = rim_height * (np.float32(1) - smoothstep(np.float32(1), layer["crater_reach2"], s))
-    e = (unit * radius) * np.where(s < 1, bowl, rim)
+    column = layer["crater_column"]
+    fade = np.float32(1) - smoothstep(np.float32(0.5) * column, column, np.abs(a))
+    e = (unit * radius) * np.where(s < 1, bowl, rim) * fade
     return np.where(present, e, np.float32(0))
 
 
@@ -202,11 +206,12 @@ def density(lattice: np.ndarray, p: NoiseParams) -> np.ndarray:
         warp = warp * layer["warp_voxels"]
     fbm = np.full(sphere.shape, p.fbm_base, dtype=np.float32)
     ridge = np.zeros(sphere.shape, dtype=np.float32)
+    if p.flags & (FLAG_EROSION | FLAG_CRATERS):
+        r64 = np.maximum(np.sqrt(g[..., 0] * g[..., 0] + g[..., 1] * g[..., 1] + g[..., 2] * g[..., 2]), 1e-30)
+        up = (g / r64[..., None]).astype(np.float32)
     if p.flags & FLAG_EROSION:
         # Derivative-damped fBm (Quilez): each octave's deviation shrinks where the terrain so far is steep
         # (its slope, the undamped gradient of the elevation across the ground) and where it is low.
-        r64 = np.sqrt(g[..., 0] * g[..., 0] + g[..., 1] * g[..., 1] + g[..., 2] * g[..., 2])
-        up = (g / r64[..., None]).astype(np.float32)
         slope = np.zeros(g.shape, dtype=np.float32)
         strength, valleys = layer["erosion_strength"], layer["erosion_valleys"]
     for o in range(p.octaves):
@@ -236,8 +241,8 @@ def density(lattice: np.ndarray, p: NoiseParams) -> np.ndarray:
         elevation = land * elevation - (np.float32(1) - land) * layer["ocean_depth"]
     if p.flags & FLAG_CRATERS:
         # After the continents (craters dent land and sea floor alike), before the terraces (which step them).
-        elevation = elevation + (crater_field(lattice, p, CRATER, p.seeds[SEED_CRATER], layer["crater_unit"])
-                                 + crater_field(lattice, p, CRATER + 1, p.seeds[SEED_CRATER + 1],
+        elevation = elevation + (crater_field(lattice, up, p, CRATER, p.seeds[SEED_CRATER], layer["crater_unit"])
+                                 + crater_field(lattice, up, p, CRATER + 1, p.seeds[SEED_CRATER + 1],
                                                 layer["crater_fine_unit"]))
     if p.flags & FLAG_TERRACES:
         step, sharp = layer["terrace_step"], layer["terrace_sharpness"]

@@ -151,12 +151,11 @@ float smooth_step(float e0, float e1, float x) {  // written out, as gpu/referen
     return v;
 }
 
-// Elevation of one crater field at a lattice point: the crater of the point's own cell, if it has one.
-// The crater is a sphere of influence around a centre in the cell's middle half, reaching no more than
-// a quarter cell (core.settings.CRATER_RADIUS), so no other cell's crater can touch the point. The profile,
-// in s = (distance / radius)^2 and units of the bowl depth: a bowl from -1 (flat floor) up to the rim
+// Elevation of one crater field at a lattice point: the crater of the point's own cell, if it has one
+// (core.settings explains why no other cell's crater can reach the point). In s = (distance across the
+// column / radius)^2 and units of the bowl depth, the profile is a bowl from -1 (flat floor) up to the rim
 // height at s = 1, then the rim falling smoothly to 0 at the reach; continuous everywhere.
-float crater_field(ivec3 lattice, int channel, uint seed, float unit) {
+float crater_field(ivec3 lattice, vec3 up, int channel, uint seed, float unit) {
     ivec3 cell;
     vec3 f;
     split_fixed(lattice, channel, cell, f);
@@ -167,10 +166,13 @@ float crater_field(ivec3 lattice, int channel, uint seed, float unit) {
     precise float size = float(h & 255u) * (1.0 / 256.0);
     precise float radius = crater_radius * (crater_smallest + (1.0 - crater_smallest) * (size * size));
     precise vec3 o = f - centre;
-    precise float s = (o.x * o.x + o.y * o.y + o.z * o.z) / (radius * radius);
+    precise float a = o.x * up.x + o.y * up.y + o.z * up.z;
+    precise float across = max(o.x * o.x + o.y * o.y + o.z * o.z - a * a, 0.0);
+    precise float s = across / (radius * radius);
     precise float bowl = (max(s, crater_floor2) - 1.0) * crater_bowl * (1.0 + crater_rim) + crater_rim;
     precise float rim = crater_rim * (1.0 - smooth_step(1.0, crater_reach2, s));
-    precise float e = (unit * radius) * (s < 1.0 ? bowl : rim);
+    float fade = 1.0 - smooth_step(0.5 * crater_column, crater_column, abs(a));
+    precise float e = (unit * radius) * (s < 1.0 ? bowl : rim) * fade;
     return e;
 }
 
@@ -189,12 +191,13 @@ float planet_density(ivec3 lattice) {
 #if (LAYER_FLAGS & FLAG_RIDGES)
     precise float ridge = 0.0;
 #endif
+#if (LAYER_FLAGS & (FLAG_EROSION | FLAG_CRATERS))
+    precise double pr = max(sqrt(p.x * p.x + p.y * p.y + p.z * p.z), 1e-30lf);  // the centre: any up
+    vec3 up = vec3(p / pr);
+#endif
 #if (LAYER_FLAGS & FLAG_EROSION)
     // Derivative-damped fBm (Quilez): each octave's deviation shrinks where the terrain so far is steep
     // (its slope, the undamped gradient of the elevation across the ground) and where it is low.
-    precise dvec3 pu = dvec3(lattice) * voxel_size;
-    precise double pr = sqrt(pu.x * pu.x + pu.y * pu.y + pu.z * pu.z);
-    vec3 up = vec3(pu / pr);
     precise vec3 slope = vec3(0.0);
 #endif
     for (int o = 0; o < octaves; ++o) {
@@ -242,8 +245,8 @@ float planet_density(ivec3 lattice) {
 #endif
 #if (LAYER_FLAGS & FLAG_CRATERS)
     // After the continents (craters dent land and sea floor alike), before the terraces (which step them).
-    elevation = elevation + (crater_field(lattice, CRATER, seeds[SEED_CRATER], crater_unit)
-                             + crater_field(lattice, CRATER + 1, seeds[SEED_CRATER + 1], crater_fine_unit));
+    elevation = elevation + (crater_field(lattice, up, CRATER, seeds[SEED_CRATER], crater_unit)
+                             + crater_field(lattice, up, CRATER + 1, seeds[SEED_CRATER + 1], crater_fine_unit));
 #endif
 #if (LAYER_FLAGS & FLAG_TERRACES)
     if (elevation > 0.0) {
