@@ -16,7 +16,7 @@ PLANET, NOISE, LAYERS, LOD = PlanetSettings(), NoiseSettings(), TerrainLayers(),
 LAYER_PROPERTIES = tuple(TerrainLayers.__dataclass_fields__)
 # The terrain layers' toggles as the panel labels them (its sub-panels are named so too).
 TOGGLE_LABELS = {"continents": "Continents", "ridges": "Ridged Mountains", "warp": "Domain Warp",
-                 "terraces": "Terraces", "caves": "Caves"}
+                 "terraces": "Terraces", "caves": "Caves", "erosion": "Erosion", "craters": "Craters"}
 # Every setting a preset stores (everything but the planet's identity and live state).
 # The look last: it sets the ramp after the gradient has.
 PRESET_PROPERTIES = (
@@ -210,6 +210,31 @@ class PlanetProperties(bpy.types.PropertyGroup):
     cave_depth_max: FloatProperty(name="Cave Depth", description="Deepest the caves reach below the surface",
                                   default=LAYERS.cave_depth_max, min=0.0, soft_min=0.0, soft_max=1000.0,
                                   unit="LENGTH", update=_settings_changed)
+    erosion: BoolProperty(name=TOGGLE_LABELS["erosion"], description="An eroded look without simulation: steep "
+                          "slopes and lowlands lose the finer detail, so valleys are smooth and peaks sharp",
+                          default=LAYERS.erosion, update=_settings_changed)
+    erosion_strength: FloatProperty(name="Slope Smoothing", description="How strongly steep ground smooths the "
+                                    "finer detail on it", default=LAYERS.erosion_strength, min=0.0, soft_min=0.0,
+                                    soft_max=10.0, update=_settings_changed)
+    erosion_valleys: FloatProperty(name="Valley Smoothing", description="How far the finer detail fades out "
+                                   "in the lowlands", default=LAYERS.erosion_valleys, min=0.0, max=1.0,
+                                   subtype="FACTOR", update=_settings_changed)
+    craters: BoolProperty(name=TOGGLE_LABELS["craters"], description="Impact craters: bowls with raised rims, "
+                          "large and small", default=LAYERS.craters, update=_settings_changed)
+    crater_seed: IntProperty(name="Crater Seed", description="Seed of the crater fields", default=LAYERS.crater_seed,
+                             soft_min=0, soft_max=9999, update=_settings_changed)
+    crater_frequency: FloatProperty(name="Crater Frequency", description="Cells per unit of the large craters, "
+                                    "one crater at most per cell (Crater Spacing is its inverse)",
+                                    default=LAYERS.crater_frequency, min=1e-9, soft_min=1e-5, soft_max=0.1,
+                                    precision=6, update=_settings_changed)
+    crater_size: _size_of("crater_frequency", "Crater Spacing", "Distance between large craters (the largest "
+                          "is a third of it across)", 10.0, 20000.0)
+    crater_depth: FloatProperty(name="Crater Depth", description="Bowl depth as a share of the crater's radius",
+                                default=LAYERS.crater_depth, min=0.0, soft_min=0.0, soft_max=1.0,
+                                update=_settings_changed)
+    crater_rim: FloatProperty(name="Rim Height", description="Rim height as a share of the bowl's depth",
+                              default=LAYERS.crater_rim, min=0.0, soft_min=0.0, soft_max=1.0,
+                              update=_settings_changed)
 
     # Look: material and ocean (never regenerates geometry).
     gradient: EnumProperty(
@@ -286,7 +311,7 @@ class PlanetProperties(bpy.types.PropertyGroup):
 
 # A frequency is shown as its inverse, a length: the field at fault is the one the panel shows.
 SHOWN_AS = {"frequency": "feature_size", "continent_frequency": "continent_size",
-            "warp_frequency": "warp_size", "cave_frequency": "cave_size"}
+            "warp_frequency": "warp_size", "cave_frequency": "cave_size", "crater_frequency": "crater_size"}
 
 
 def labelled(message: str) -> str:
