@@ -1,4 +1,5 @@
-"""Terrain layers: continents, ridges, domain warping (overhangs), terraces and caves, in both backends."""
+"""Terrain layers: continents, ridges, domain warping (overhangs), terraces, caves, erosion and craters,
+in both backends."""
 
 from dataclasses import replace
 
@@ -6,7 +7,7 @@ import numpy as np
 import pytest
 from helpers import chunk_boxes, digest, surface_keys
 from voxel_planets.core.chunks import ChunkKey
-from voxel_planets.core.settings import NoiseSettings, PlanetSettings, TerrainLayers
+from voxel_planets.core.settings import CRATER_RADIUS, CRATER_REACH, NoiseSettings, PlanetSettings, TerrainLayers
 from voxel_planets.gpu.gl_backend import GlBackend
 from voxel_planets.gpu.noise_params import noise_params
 from voxel_planets.gpu.reference import ReferenceBackend, density_grid
@@ -14,21 +15,23 @@ from voxel_planets.gpu.reference_density import density
 from voxel_planets.gpu.reference_mc import chunk_mesh_arrays
 from voxel_planets.gpu.reference_transvoxel import sibling_faces
 
+from benchmarks.terrain_stats import erosion_slope_ratios, surface_radii
+
 BASE = PlanetSettings(radius=300.0, voxel_size=4.0,
                       noise=NoiseSettings(seed=5, frequency=1 / 200, amplitude=20.0, octaves=4, min_height=0.0))
 LAYERS = TerrainLayers(
     continent_frequency=1 / 300, ocean_depth=25.0, ridge_height=15.0, warp_frequency=1 / 80,
     warp_amplitude=60.0, terrace_step=6.0, cave_frequency=1 / 40, cave_thickness=0.2,
-    cave_depth_min=8.0, cave_depth_max=60.0,
+    cave_depth_min=8.0, cave_depth_max=60.0, crater_frequency=1 / 150, crater_depth=0.4,
 )
-ALL = dict(continents=True, ridges=True, warp=True, terraces=True, caves=True)
+ALL = dict(continents=True, ridges=True, warp=True, terraces=True, caves=True, erosion=True, craters=True)
 
 
 def with_layers(**on) -> PlanetSettings:
     return replace(BASE, layers=replace(LAYERS, **on))
 
 
-@pytest.mark.parametrize("layer", ["continents", "ridges", "warp", "terraces", "caves", "all"])
+@pytest.mark.parametrize("layer", ["continents", "ridges", "warp", "terraces", "caves", "erosion", "craters", "all"])
 def test_gpu_and_reference_agree_for_every_layer(gl, layer):
     planet = with_layers(**(ALL if layer == "all" else {layer: True}))
     keys = surface_keys(planet, 0, 24) + surface_keys(planet, 2)
@@ -136,7 +139,8 @@ def test_continents_make_ocean_floors_and_terraces_make_steps():
     assert terraced.max() <= with_layers(terraces=True).land_bound  # ...and the bound still holds
 
 
-@pytest.mark.parametrize("layers", [ALL, {"caves": True}, {"continents": True, "warp": True}])
+@pytest.mark.parametrize("layers", [ALL, {"caves": True}, {"continents": True, "warp": True}, {"craters": True},
+                                    {"erosion": True, "ridges": True, "terraces": True}])
 def test_band_culling_keeps_every_chunk_with_surface(layers):
     planet = with_layers(**layers)
     size = 16 * planet.voxel_size
@@ -157,3 +161,76 @@ def test_layer_settings_are_validated():
         TerrainLayers(terrace_sharpness=0)
     with pytest.raises(ValueError, match="layers.cave_frequency"):
         PlanetSettings(voxel_size=10.0, layers=TerrainLayers(caves=True, cave_frequency=0.1))
+    with pytest.raises(ValueError, match="layers.erosion_strength must be >= 0"):
+        TerrainLayers(erosion_strength=-1.0)
+    with pytest.raises(ValueError, match="layers.erosion_valleys must be in"):
+        TerrainLayers(erosion_valleys=1.5)
+    with pytest.raises(ValueError, match="layers.crater_frequency must be > 0"):
+        TerrainLayers(crater_frequency=0.0)
+    for name in ("crater_depth", "crater_rim"):
+        with pytest.raises(ValueError, match=f"layers.{name} must be >= 0"):
+            TerrainLayers(**{name: -0.1})
+    with pytest.raises(ValueError, match="layers.crater_seed must be an integer"):
+        TerrainLayers(crater_seed=1.5)
+    with pytest.raises(ValueError, match="layers.crater_frequency"):  # its small craters would alias
+        PlanetSettings(voxel_size=10.0, layers=TerrainLayers(craters=True, crater_frequency=0.03))
+    PlanetSettings(voxel_size=10.0, layers=TerrainLayers(craters=False, crater_frequency=0.03))  # off: unchecked
+
+
+def test_new_layers_default_off_and_leave_the_bounds_alone():
+    layers = TerrainLayers()
+    assert not layers.erosion and not layers.craters and layers.crater_reach == (0.0, 0.0)
+    planet = PlanetSettings()
+    assert planet.land_bound == planet.noise.elevation_bound and planet.inner_radius == planet.radius
+
+
+# Rolling hills with plains (min_height), as on the default planet, at the test planet's size.
+HILLS = replace(BASE, noise=replace(BASE.noise, min_height=0.3, octaves=5, frequency=1 / 150, amplitude=30.0))
+
+
+def test_erosion_smooths_the_valleys_more_than_the_peaks(gl):
+    """erosion_slope_ratio (benchmarks/terrain_stats.py): mean slope of the lowest land quartile over
+    that of the highest, on meshes of the same surface chunks; plain fBm's slopes do not depend on height."""
+    small = erosion_slope_ratios(replace(HILLS, layers=LAYERS), 120, gl)
+    assert small["plain_slope_ratio"] > 0.85 and small["erosion_slope_ratio"] < 0.7, small
+    default = erosion_slope_ratios(PlanetSettings(), 120, gl)
+    assert default["plain_slope_ratio"] > 0.85 and default["erosion_slope_ratio"] <= 0.6, default
+
+
+def test_erosion_keeps_the_fbm_in_its_range():
+    for layers in ({}, {"ridges": True}, {"erosion_strength": 50.0, "erosion_valleys": 1.0}):
+        planet = replace(HILLS, layers=replace(LAYERS, erosion=True, **layers))
+        eroded = elevation(planet)
+        assert eroded.min() >= -1e-3 and eroded.max() <= planet.land_bound
+    # No damping and no fade: bit for bit the terrain without the layer (simplex3_grad's values are simplex3's).
+    idle = replace(HILLS, layers=replace(LAYERS, erosion=True, ridges=True, erosion_strength=0.0, erosion_valleys=0.0))
+    np.testing.assert_array_equal(elevation(idle), elevation(replace(HILLS, layers=replace(LAYERS, ridges=True))))
+
+
+def test_craters_make_bowls_below_their_rims():
+    """The surface with and without craters along many directions: their difference has bowls nearly as
+    deep as the crater depth allows, the deepest one ringed by a raised rim, and flat ground between."""
+    flat = replace(BASE, noise=replace(BASE.noise, amplitude=2.0))
+    cratered = replace(flat, layers=replace(LAYERS, craters=True))
+    rim, depth = cratered.layers.crater_reach
+
+    def dent(dirs):
+        return surface_radii(cratered, dirs) - surface_radii(flat, dirs)
+
+    rng = np.random.default_rng(3)
+    dirs = rng.normal(size=(20000, 3))
+    dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    found = dent(dirs)
+    assert found.min() >= -depth - 0.1 and found.max() <= rim + 0.1
+    assert (found < -0.5).mean() > 0.002 and (np.abs(found) < 1e-3).mean() > 0.8  # craters, flat between
+    deepest = dirs[found.argmin()]
+    assert found.min() < -0.6 * depth, found.min()
+    # A grid in the tangent plane around the deepest bowl, as far as a large crater's rim reaches.
+    east = np.cross(deepest, [0.0, 0.0, 1.0])
+    east /= np.linalg.norm(east)
+    north = np.cross(deepest, east)
+    u = np.linspace(-1, 1, 41) * CRATER_REACH * CRATER_RADIUS / cratered.layers.crater_frequency
+    a, b = np.meshgrid(u, u, indexing="ij")
+    grid = cratered.radius * deepest + a[..., None] * east + b[..., None] * north
+    around = dent((grid / np.linalg.norm(grid, axis=-1, keepdims=True)).reshape(-1, 3))
+    assert around.max() > 0.3 * rim and around.max() - around.min() > 0.8 * depth, (around.min(), around.max())
