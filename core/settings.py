@@ -44,7 +44,7 @@ class NoiseSettings:
 
     seed: int = 0
     frequency: float = 1.0 / 600.0  # cycles per Blender unit for the first octave
-    amplitude: float = 34.0  # elevation in Blender units when the normalised fBm reaches 1
+    amplitude: float = 40.0  # elevation in Blender units when the normalised fBm reaches 1
     octaves: int = 6
     lacunarity: float = 2.0
     persistence: float = 0.5
@@ -83,7 +83,7 @@ class TerrainLayers:
     continents: bool = True  # a low-frequency mask: land keeps the terrain, sea sinks to the ocean floor
     continent_seed: int = 11
     continent_frequency: float = 1.0 / 2800.0
-    continent_threshold: float = 0.15  # -1..1: higher means less land
+    continent_threshold: float = 0.1  # -1..1: higher means less land
     ocean_depth: float = 20.0
     ridges: bool = True  # ridged multifractal mountains, added to the land
     ridge_height: float = 12.0
@@ -100,9 +100,11 @@ class TerrainLayers:
     cave_thickness: float = 0.15  # (0, 1): tunnel width in noise units
     cave_depth_min: float = 15.0  # the crust above every cave is at least this thick
     cave_depth_max: float = 150.0
-    erosion: bool = False  # eroded look without simulation: derivative-damped fBm, smooth valleys, sharp peaks
-    erosion_strength: float = 1.0  # how strongly steep ground damps the finer octaves (slope damping)
-    erosion_valleys: float = 0.9  # [0, 1]: how far the finer octaves fade out in the lowlands
+    erosion: bool = True  # eroded look without simulation: derivative-damped fBm, smooth valleys, sharp peaks
+    erosion_strength: float = 2.0  # how strongly steep ground damps the finer octaves (slope damping)
+    erosion_valleys: float = 1.0  # [0, 1]: how far the finer octaves fade out in the lowlands
+    erosion_plains: float = 60.0  # land below this height flattens toward the shore: sediment's plains
+    erosion_peaks: float = 1.0  # [0, 1]: heights blended toward their square, so valleys widen and peaks sharpen
     craters: bool = False  # bowl-shaped impact craters with raised rims, at two scales
     crater_seed: int = 53
     crater_frequency: float = 1.0 / 500.0  # cells per unit of the large craters (one crater at most per cell)
@@ -137,13 +139,13 @@ class TerrainLayers:
         for name in ("continent_frequency", "continent_threshold", "ocean_depth", "ridge_height",
                      "warp_frequency", "warp_amplitude", "terrace_step", "terrace_sharpness", "cave_frequency",
                      "cave_thickness", "cave_depth_min", "cave_depth_max", "erosion_strength", "erosion_valleys",
-                     "crater_frequency", "crater_depth", "crater_rim"):
+                     "erosion_plains", "erosion_peaks", "crater_frequency", "crater_depth", "crater_rim"):
             _check_finite("layers", name, getattr(self, name))
         for name in ("continent_frequency", "warp_frequency", "cave_frequency", "terrace_step", "crater_frequency"):
             if getattr(self, name) <= 0:
                 raise ValueError(f"layers.{name} must be > 0, got {getattr(self, name)}")
         for name in ("ocean_depth", "ridge_height", "warp_amplitude", "cave_depth_min", "erosion_strength",
-                     "crater_depth", "crater_rim"):
+                     "erosion_plains", "crater_depth", "crater_rim"):
             if getattr(self, name) < 0:
                 raise ValueError(f"layers.{name} must be >= 0, got {getattr(self, name)}")
         if not -1 <= self.continent_threshold <= 1:
@@ -152,6 +154,8 @@ class TerrainLayers:
             raise ValueError(f"layers.terrace_sharpness must be in (0, 1], got {self.terrace_sharpness}")
         if not 0 < self.cave_thickness < 1:
             raise ValueError(f"layers.cave_thickness must be in (0, 1), got {self.cave_thickness}")
+        if not 0 <= self.erosion_peaks <= 1:
+            raise ValueError(f"layers.erosion_peaks must be in [0, 1], got {self.erosion_peaks}")
         if not 0 <= self.erosion_valleys <= 1:
             raise ValueError(f"layers.erosion_valleys must be in [0, 1], got {self.erosion_valleys}")
         if self.cave_depth_max <= self.cave_depth_min:
@@ -162,7 +166,7 @@ class TerrainLayers:
 @dataclass(frozen=True)
 class PlanetSettings:
     """A planet centred on the origin of planet space. The defaults read as a planet from orbit: about
-    2.8 % of the radius between the deepest sea floor and the highest peak, two thirds of it sea."""
+    1.8 % of the radius between the deepest sea floor and the highest peak, two thirds of it sea."""
 
     radius: float = 2000.0
     voxel_size: float = 8.0  # edge of one level-0 cell, Blender units

@@ -62,6 +62,10 @@ LAYER_CONSTANTS = {
     "cave_depth_max": lambda planet: planet.layers.cave_depth_max,
     "erosion_strength": lambda planet: planet.layers.erosion_strength,
     "erosion_valleys": lambda planet: planet.layers.erosion_valleys,
+    "erosion_plains": lambda planet: planet.layers.erosion_plains,
+    "erosion_peaks": lambda planet: planet.layers.erosion_peaks,
+    # 1 / the highest the base fBm reaches (the peaks' remap works on the height as a share of it)
+    "erosion_peaks_scale": lambda planet: 1.0 / max(planet.noise.elevation_bound, 1e-30),
     # Bowl depth in Blender units per cell of crater radius, for the large and the fine craters.
     "crater_unit": lambda planet: planet.layers.crater_depth / planet.layers.crater_frequency,
     "crater_fine_unit": lambda planet: planet.layers.crater_depth / (planet.layers.crater_frequency * CRATER_FINE),

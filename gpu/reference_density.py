@@ -232,6 +232,11 @@ def density(lattice: np.ndarray, p: NoiseParams) -> np.ndarray:
         r = np.float32(1) - np.abs(n)
         ridge += p.weights[o] * (r * r)
     elevation = p.amplitude * np.maximum(np.float32(0), fbm - p.min_height)
+    if p.flags & FLAG_EROSION:
+        # Peaks sharp, valleys wide: the height above the plains, as a share of the most it can be, is
+        # blended toward its square (slopes shrink low down and grow high up; never above the bound).
+        x = elevation * layer["erosion_peaks_scale"]
+        elevation = elevation + layer["erosion_peaks"] * (elevation * x - elevation)
     if p.flags & FLAG_RIDGES:
         elevation = elevation + layer["ridge_height"] * ridge
     if p.flags & FLAG_CONTINENTS:
@@ -239,6 +244,13 @@ def density(lattice: np.ndarray, p: NoiseParams) -> np.ndarray:
         th = layer["continent_threshold"]
         land = smoothstep(th - np.float32(0.15), th + np.float32(0.15), c)
         elevation = land * elevation - (np.float32(1) - land) * layer["ocean_depth"]
+    if p.flags & FLAG_EROSION:
+        # Sediment: land below the plains' height flattens toward the shore, by a cubic that meets the
+        # terrain above it in height and slope and never raises it (so the band bounds still hold).
+        plains, e = layer["erosion_plains"], elevation
+        with np.errstate(divide="ignore", invalid="ignore"):
+            flat = e * e * (np.float32(2) * plains - e) / (plains * plains)
+        elevation = np.where((e > 0) & (e < plains), flat, e)
     if p.flags & FLAG_CRATERS:
         # After the continents (craters dent land and sea floor alike), before the terraces (which step them).
         elevation = elevation + (crater_field(lattice, up, p, CRATER, p.seeds[SEED_CRATER], layer["crater_unit"])

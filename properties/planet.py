@@ -63,6 +63,7 @@ def _shells_changed(self, context):
 def _radius_changed(self, context):
     # The Empty's sphere shows the planet's size in the viewport.
     self.id_data.empty_display_size = self.radius
+    _shells_changed(self, context)  # the sea, air and clouds follow at once; the terrain regenerates
     _settings_changed(self, context)
 
 
@@ -273,6 +274,12 @@ class PlanetProperties(bpy.types.PropertyGroup):
     erosion_valleys: FloatProperty(name="Valley Smoothing", description="How far the finer detail fades out "
                                    "in the lowlands", default=LAYERS.erosion_valleys, min=0.0, max=1.0,
                                    subtype="FACTOR", update=_settings_changed)
+    erosion_plains: FloatProperty(name="Coastal Plains", description="Land below this height flattens toward "
+                                  "the shore, as sediment fills the lowlands", default=LAYERS.erosion_plains,
+                                  min=0.0, soft_min=0.0, soft_max=200.0, unit="LENGTH", update=_settings_changed)
+    erosion_peaks: FloatProperty(name="Peak Sharpness", description="Widen the valleys and sharpen the peaks "
+                                 "(heights blended toward their square)", default=LAYERS.erosion_peaks, min=0.0,
+                                 max=1.0, subtype="FACTOR", update=_settings_changed)
     craters: BoolProperty(name=TOGGLE_LABELS["craters"], description="Impact craters: bowls with raised rims, "
                           "large and small", default=LAYERS.craters, update=_settings_changed)
     crater_seed: IntProperty(name="Crater Seed", description="Seed of the crater fields", default=LAYERS.crater_seed,

@@ -17,10 +17,11 @@ from voxel_planets.gpu.reference_transvoxel import sibling_faces
 
 from benchmarks.terrain_stats import erosion_slope_ratios, surface_radii
 
-BASE = PlanetSettings(radius=300.0, voxel_size=4.0,
+OFF = dict(continents=False, ridges=False, erosion=False)  # the layers a default planet has on
+BASE = PlanetSettings(radius=300.0, voxel_size=4.0, layers=TerrainLayers(**OFF),
                       noise=NoiseSettings(seed=5, frequency=1 / 200, amplitude=20.0, octaves=4, min_height=0.0))
-LAYERS = TerrainLayers(
-    continent_frequency=1 / 300, ocean_depth=25.0, ridge_height=15.0, warp_frequency=1 / 80,
+LAYERS = TerrainLayers(  # every layer off (each test turns on its own), with settings fit for this planet
+    **OFF, continent_frequency=1 / 300, ocean_depth=25.0, ridge_height=15.0, warp_frequency=1 / 80,
     warp_amplitude=60.0, terrace_step=6.0, cave_frequency=1 / 40, cave_thickness=0.2,
     cave_depth_min=8.0, cave_depth_max=60.0, crater_frequency=1 / 150, crater_depth=0.4,
 )
@@ -177,11 +178,11 @@ def test_layer_settings_are_validated():
     PlanetSettings(voxel_size=10.0, layers=TerrainLayers(craters=False, crater_frequency=0.03))  # off: unchecked
 
 
-def test_new_layers_default_off_and_leave_the_bounds_alone():
-    layers = TerrainLayers()
-    assert not layers.erosion and not layers.craters and layers.crater_reach == (0.0, 0.0)
+def test_erosion_never_raises_the_bounds_and_craters_are_off_by_default():
     planet = PlanetSettings()
-    assert planet.land_bound == planet.noise.elevation_bound and planet.inner_radius == planet.radius
+    assert planet.layers.erosion and not planet.layers.craters and planet.layers.crater_reach == (0.0, 0.0)
+    plain = replace(planet, layers=replace(planet.layers, erosion=False))
+    assert (planet.land_bound, planet.inner_radius) == (plain.land_bound, plain.inner_radius)
 
 
 # Rolling hills with plains (min_height), as on the default planet, at the test planet's size.
@@ -193,17 +194,22 @@ def test_erosion_smooths_the_valleys_more_than_the_peaks(gl):
     that of the highest, on meshes of the same surface chunks; plain fBm's slopes do not depend on height."""
     small = erosion_slope_ratios(replace(HILLS, layers=LAYERS), 120, gl)
     assert small["plain_slope_ratio"] > 0.85 and small["erosion_slope_ratio"] < 0.7, small
+    # The default planet: its coasts (the continents' slopes) make the plain terrain's lowlands the
+    # steepest; erosion's plains and peaks turn that around.
     default = erosion_slope_ratios(PlanetSettings(), 120, gl)
-    assert default["plain_slope_ratio"] > 0.85 and default["erosion_slope_ratio"] <= 0.6, default
+    assert default["erosion_slope_ratio"] <= 0.6 < default["plain_slope_ratio"], default
 
 
 def test_erosion_keeps_the_fbm_in_its_range():
-    for layers in ({}, {"ridges": True}, {"erosion_strength": 50.0, "erosion_valleys": 1.0}):
+    for layers in ({}, {"ridges": True}, {"erosion_strength": 50.0, "erosion_valleys": 1.0},
+                   {"continents": True, "erosion_plains": 500.0}):
         planet = replace(HILLS, layers=replace(LAYERS, erosion=True, **layers))
         eroded = elevation(planet)
-        assert eroded.min() >= -1e-3 and eroded.max() <= planet.land_bound
+        floor = planet.layers.ocean_depth if planet.layers.continents else 0.0
+        assert eroded.min() >= -floor - 1e-3 and eroded.max() <= planet.land_bound
     # No damping and no fade: bit for bit the terrain without the layer (simplex3_grad's values are simplex3's).
-    idle = replace(HILLS, layers=replace(LAYERS, erosion=True, ridges=True, erosion_strength=0.0, erosion_valleys=0.0))
+    idle = replace(HILLS, layers=replace(LAYERS, erosion=True, ridges=True, erosion_strength=0.0, erosion_valleys=0.0,
+                                         erosion_peaks=0.0, erosion_plains=0.0))
     np.testing.assert_array_equal(elevation(idle), elevation(replace(HILLS, layers=replace(LAYERS, ridges=True))))
 
 

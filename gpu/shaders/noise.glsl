@@ -235,6 +235,13 @@ float planet_density(ivec3 lattice) {
 #endif  // FLAG_EROSION
     }
     float elevation = amplitude * max(0.0, fbm - min_height);
+#if (LAYER_FLAGS & FLAG_EROSION)
+    // Peaks sharp, valleys wide: the height above the plains, as a share of the most it can be, is
+    // blended toward its square (slopes shrink low down and grow high up; never above the bound).
+    precise float x = elevation * erosion_peaks_scale;
+    precise float remap = elevation + erosion_peaks * (elevation * x - elevation);
+    elevation = remap;
+#endif
 #if (LAYER_FLAGS & FLAG_RIDGES)
     elevation = elevation + ridge_height * ridge;
 #endif
@@ -242,6 +249,15 @@ float planet_density(ivec3 lattice) {
     float c = noise_at(lattice, CONTINENT, seeds[SEED_CONTINENT], vec3(0.0));
     float land = smooth_step(continent_threshold - 0.15, continent_threshold + 0.15, c);
     elevation = land * elevation - (1.0 - land) * ocean_depth;
+#endif
+#if (LAYER_FLAGS & FLAG_EROSION)
+    // Sediment: land below the plains' height flattens toward the shore, by a cubic that meets the
+    // terrain above it in height and slope and never raises it (so the band bounds still hold).
+    if (elevation > 0.0 && elevation < erosion_plains) {
+        precise float e = elevation;
+        precise float flat_ = e * e * (2.0 * erosion_plains - e) / (erosion_plains * erosion_plains);
+        elevation = flat_;
+    }
 #endif
 #if (LAYER_FLAGS & FLAG_CRATERS)
     // After the continents (craters dent land and sea floor alike), before the terraces (which step them).
