@@ -24,6 +24,7 @@ import argparse
 import json
 import math
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -38,76 +39,91 @@ USER_DIR = ROOT / "out" / "looks-user"
 PEAK_HEIGHT = 0.7  # heights above this (share of the terrain's reach) count as peaks
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--size", type=int, default=240)
-    parser.add_argument("--samples", type=int, default=16)
-    args = parser.parse_args()
+PARTS = ("terrain", "limb", "cost", "snow", "detail", "erosion")
 
-    blender_session.start(USER_DIR)
-    import bpy
+
+class Session:
+    """The scene every part renders: the default planet, a camera, a sun, black space."""
+
+    def __init__(self, size: int, samples: int):
+        import bpy
+
+        from tools import render_scene
+
+        bpy.ops.wm.read_homefile(use_empty=True)  # (factory settings would disable the extension)
+        self.scene = bpy.context.scene
+        self.scene.render.resolution_x = self.scene.render.resolution_y = size
+        self.samples = samples
+        self.cam = render_scene.add_camera(self.scene, (0, -8000, 0), clip_end=100000)
+        render_scene.add_sun(self.scene, (0, 0, 0), energy=4.0).name = "Sun"
+        render_scene.plain_world(self.scene, (0, 0, 0, 1))
+        render_scene.film(self.scene)
+        if bpy.ops.planet.add(frame_camera=False) != {"FINISHED"}:
+            raise SystemExit("planet.add failed")
+        self.obj = bpy.context.active_object
+        self.props = self.obj.planet
+        self.planet, _ = self.props.to_settings(render=True)
+        self.sea = self.props.ocean_level
+
+    def sun_dir(self) -> np.ndarray:
+        return np.array(self.scene.objects["Sun"].matrix_world.to_3x3().col[2])
+
+
+def measure_terrain(s: Session) -> dict:
+    from benchmarks import terrain_stats
+
+    radii = terrain_stats.surface_radii(s.planet, terrain_stats.directions(3000))
+    return {"relief_ratio": round(terrain_stats.relief_ratio(s.planet, radii), 4),
+            "ocean_fraction": round(terrain_stats.ocean_fraction(s.planet, radii, s.sea), 3)}
+
+
+def measure_limb(s: Session) -> dict:
+    """The whole disc, the sun 75° from the view: blue over red just outside the lit limb."""
     from mathutils import Vector
 
-    from benchmarks import terrain_stats
-    from tools import render_scene
-
-    OUT.mkdir(parents=True, exist_ok=True)
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    scene = bpy.context.scene
-    scene.render.resolution_x = scene.render.resolution_y = args.size
-    cam = render_scene.add_camera(scene, (0, -8000, 0), clip_end=100000)
-    render_scene.add_sun(scene, (0, 0, 0), energy=4.0).name = "Sun"
-    render_scene.plain_world(scene, (0, 0, 0, 1))
-    render_scene.film(scene)
-    if bpy.ops.planet.add(frame_camera=False) != {"FINISHED"}:
-        raise SystemExit("planet.add failed")
-    obj = bpy.context.active_object
-    props = obj.planet
-    planet, _ = props.to_settings(render=True)
-    sea = props.ocean_level
-    R = planet.radius
-    results: dict = {}
-    radii = terrain_stats.surface_radii(planet, terrain_stats.directions(3000))
-    results["relief_ratio"] = round(terrain_stats.relief_ratio(planet, radii), 4)
-    results["ocean_fraction"] = round(terrain_stats.ocean_fraction(planet, radii, sea), 3)
-
-    # The whole disc, sun 75° from the view: the limb.
-    eye = Vector((1.0, -0.35, 0.45)).normalized() * R * 4.0
-    aim(scene, cam, eye)
-    disc, _ = render(scene, OUT / "disc.png", args.samples)
-    origins, dirs = pixel_rays(scene, cam)
-    points, hit, closest = sphere_hits(origins, dirs, R)
-    sun_dir = np.array(scene.objects["Sun"].matrix_world.to_3x3() @ Vector((0, 0, 1)))
-    b = np.einsum("...i,...i->...", origins, dirs)
-    nearest = origins - dirs * b[..., None]  # the point of each ray closest to the centre
-    lit = np.einsum("...i,i->...", nearest, sun_dir) > 0
-    shell = R * props.atmosphere_thickness
-    annulus = (closest > planet.outer_radius + 2.0) & (closest < R + 0.5 * shell) & lit
+    R = s.planet.radius
+    aim(s.scene, s.cam, Vector((1.0, -0.35, 0.45)).normalized() * R * 4.0, lens=75.0)  # the disc fills the frame
+    disc, _ = render(s.scene, OUT / "disc.png", s.samples)
+    origins, dirs = pixel_rays(s.scene, s.cam)
+    _, hit, closest = sphere_hits(origins, dirs, R)
+    nearest = origins - dirs * np.einsum("...i,...i->...", origins, dirs)[..., None]  # closest to the centre
+    lit = np.einsum("...i,i->...", nearest, s.sun_dir()) > 0
+    shell = R * s.props.atmosphere_thickness
+    annulus = (closest > s.planet.outer_radius + 2.0) & (closest < R + 0.7 * shell) & lit
     centre = hit & (closest < 0.3 * R)
-    eps = 1e-4
-    limb = float(disc[annulus][:, 2].mean() / max(disc[annulus][:, 0].mean(), eps))
-    middle = float(disc[centre][:, 2].mean() / max(disc[centre][:, 0].mean(), eps))
-    results["limb_blue_ratio"] = round(limb, 3)
-    results["limb_minus_centre_blueness"] = round(limb - middle, 3)
+    limb = float(disc[annulus][:, 2].mean() / max(disc[annulus][:, 0].mean(), 1e-4))
+    middle = float(disc[centre][:, 2].mean() / max(disc[centre][:, 0].mean(), 1e-4))
+    return {"limb_blue_ratio": round(limb, 3), "limb_minus_centre_blueness": round(limb - middle, 3),
+            "limb_pixels": int(annulus.sum())}
 
-    # The atmosphere's cost: the same frame with and without, alternated.
+
+def measure_cost(s: Session) -> dict:
+    """The same frame with and without the atmosphere, alternated; the fastest of each."""
+    from mathutils import Vector
+
+    aim(s.scene, s.cam, Vector((1.0, -0.35, 0.45)).normalized() * s.planet.radius * 4.0)
     times = {True: [], False: []}
     for on in (False, True, False, True):
-        props.atmosphere = on
-        times[on].append(render(scene, OUT / f"cost_{int(on)}.png", args.samples)[1])
-    props.atmosphere = True
-    results["atmosphere_cost_ratio"] = round(min(times[True]) / min(times[False]), 3)
-    results["render_s"] = round(min(times[True]), 2)
+        s.props.atmosphere = on
+        times[on].append(render(s.scene, OUT / f"cost_{int(on)}.png", s.samples)[1])
+    s.props.atmosphere = True
+    return {"atmosphere_cost_ratio": round(min(times[True]) / min(times[False]), 3),
+            "render_s": round(min(times[True]), 2)}
 
-    # Snow at the pole and at the equator, and the sea's color (clouds off: the ground is measured).
-    props.clouds = False
+
+def measure_snow(s: Session) -> dict:
+    """Snow at the pole and on the equator's lowlands, and the sea's color (clouds off: the ground)."""
+    from mathutils import Vector
+
+    R, results = s.planet.radius, {}
+    clouds, s.props.clouds = s.props.clouds, False
     for name, eye in (("pole", Vector((0.05, -0.05, 1.0)) * R * 2.6), ("equator", Vector((1.0, -0.2, 0.0)) * R * 2.6)):
-        aim(scene, cam, eye)
-        picture, _ = render(scene, OUT / f"{name}.png", args.samples)
-        snow = mask_render(scene, obj, "Snow Mask", OUT / f"{name}_snow.png") > 0.5
-        origins, dirs = pixel_rays(scene, cam)
-        points, hit, _ = sphere_hits(origins, dirs, R + sea)
-        lat, land, height = surface_classes(points, hit, planet, sea)
+        aim(s.scene, s.cam, eye)
+        picture, _ = render(s.scene, OUT / f"{name}.png", s.samples)
+        snow = mask_render(s.scene, s.obj, "Snow Mask", OUT / f"{name}_snow.png") > 0.5
+        origins, dirs = pixel_rays(s.scene, s.cam)
+        points, hit, _ = sphere_hits(origins, dirs, R + s.sea)
+        lat, land, height = surface_classes(points, hit, s.planet, s.sea)
         if name == "pole":
             region = land & (np.abs(lat) > math.radians(70))
             results["polar_snow_share"] = round(float(snow[region].mean()), 3) if region.any() else None
@@ -116,39 +132,70 @@ def main() -> None:
             region = land & (np.abs(lat) < math.radians(30)) & (height < PEAK_HEIGHT)
             results["equator_snow_share"] = round(float(snow[region].mean()), 3) if region.any() else None
             results["equator_land_pixels"] = int(region.sum())
-            sea_pixels = hit & ~land & (np.einsum("...i,i->...", points, sun_dir) > 0)
-            r, g, b_ = (float(picture[sea_pixels][:, i].mean()) for i in range(3))
-            results["ocean_bgr"] = bool(b_ > g > r)
-            results["ocean_rgb"] = [round(r, 3), round(g, 3), round(b_, 3)]
+            sea_pixels = hit & ~land & (np.einsum("...i,i->...", points, s.sun_dir()) > 0)
+            r, g, b = (float(picture[sea_pixels][:, i].mean()) for i in range(3))
+            results["ocean_bgr"] = bool(b > g > r)
+            results["ocean_rgb"] = [round(r, 3), round(g, 3), round(b, 3)]
+    s.props.clouds = clouds
+    return results
 
-    # A close-up of land, bump on and off, lit from low (denoising off: it would smooth the bump away).
-    rng = np.random.default_rng(4)
-    candidates = rng.normal(size=(4000, 3))
-    candidates /= np.linalg.norm(candidates, axis=1, keepdims=True)
+
+def measure_detail(s: Session) -> dict:
+    """A close-up of the highest land near the equator, bump on and off (no denoising: it would
+    smooth the bump away), air and clouds off."""
+    from mathutils import Vector
+
+    from benchmarks import terrain_stats
+
+    R = s.planet.radius
+    candidates = terrain_stats.directions(4000, seed=4)
     candidates = candidates[np.abs(candidates[:, 2]) < 0.5]
-    radii = terrain_stats.surface_radii(planet, candidates)
-    target = candidates[int(np.argmax(radii > R + sea + 0.4 * planet.noise.elevation_bound))]
-    ground = Vector(target) * (R + sea)
-    eye = ground + Vector(target) * 260.0 + Vector(np.cross(target, (0, 0, 1))).normalized() * 140.0
-    aim(scene, cam, eye, ground, lens=30.0)
-    props.atmosphere = False
+    radii = terrain_stats.surface_radii(s.planet, candidates)
+    target = candidates[int(np.argmax(radii))]
+    ground = Vector(target) * float(radii.max())
+    eye = ground + Vector(target) * 160.0 + Vector(np.cross(target, (0, 0, 1))).normalized() * 120.0
+    aim(s.scene, s.cam, eye, ground, lens=30.0)
+    air, clouds = s.props.atmosphere, s.props.clouds
+    s.props.atmosphere = s.props.clouds = False
     lums = {}
-    strength = props.detail_strength
+    strength = s.props.detail_strength
     for on in (True, False):
-        props.detail_strength = strength if on else 0.0
-        picture, _ = render(scene, OUT / f"closeup_{int(on)}.png", 4 * args.samples, denoise=False)
+        s.props.detail_strength = strength if on else 0.0
+        picture, _ = render(s.scene, OUT / f"closeup_{int(on)}.png", 4 * s.samples, denoise=False)
         lums[on] = picture @ np.array([0.2126, 0.7152, 0.0722])
-    props.detail_strength = strength
-    origins, dirs = pixel_rays(scene, cam)
-    points, hit, _ = sphere_hits(origins, dirs, R + sea)
-    _, land, _ = surface_classes(points, hit, planet, sea)
+    s.props.detail_strength, s.props.atmosphere, s.props.clouds = strength, air, clouds
+    origins, dirs = pixel_rays(s.scene, s.cam)
+    points, hit, _ = sphere_hits(origins, dirs, R + s.sea)
+    _, land, _ = surface_classes(points, hit, s.planet, s.sea)
     inner = land[1:-1, 1:-1]
     on, off = (float(laplacian(lums[k])[inner].mean()) for k in (True, False))
-    results["detail_ratio"] = round(on / off, 3)
-    results["closeup_land_pixels"] = int(inner.sum())
+    return {"detail_ratio": round(on / off, 3), "closeup_land_pixels": int(inner.sum())}
 
-    results.update(terrain_stats.erosion_slope_ratios(planet))
-    results["machine"] = "Cycles CPU, " + str(args.size) + " px, " + str(args.samples) + " samples"
+
+def measure_erosion(s: Session) -> dict:
+    from benchmarks import terrain_stats
+
+    return {k: round(v, 3) for k, v in terrain_stats.erosion_slope_ratios(s.planet).items()}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--size", type=int, default=240)
+    parser.add_argument("--samples", type=int, default=16)
+    parser.add_argument("--parts", nargs="+", choices=PARTS, default=PARTS)
+    args = parser.parse_args()
+
+    blender_session.start(USER_DIR)
+    import bpy
+
+    OUT.mkdir(parents=True, exist_ok=True)
+    session = Session(args.size, args.samples)
+    results: dict = {}
+    for part in args.parts:
+        t0 = time.perf_counter()
+        results.update(globals()[f"measure_{part}"](session))
+        print(f"{part}: {time.perf_counter() - t0:.1f} s", flush=True)
+    results["machine"] = f"Cycles CPU, {args.size} px, {args.samples} samples"
     results["bpy"] = bpy.app.version_string
     print(json.dumps(results))
 

@@ -103,7 +103,7 @@ class TerrainLayers:
     erosion: bool = True  # eroded look without simulation: derivative-damped fBm, smooth valleys, sharp peaks
     erosion_strength: float = 2.0  # how strongly steep ground damps the finer octaves (slope damping)
     erosion_valleys: float = 1.0  # [0, 1]: how far the finer octaves fade out in the lowlands
-    erosion_plains: float = 60.0  # land below this height flattens toward the shore: sediment's plains
+    erosion_plains: float = 1.6  # land below this share of the fBm's reach flattens toward the shore: sediment
     erosion_peaks: float = 1.0  # [0, 1]: heights blended toward their square, so valleys widen and peaks sharpen
     craters: bool = False  # bowl-shaped impact craters with raised rims, at two scales
     crater_seed: int = 53

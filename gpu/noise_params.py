@@ -62,7 +62,7 @@ LAYER_CONSTANTS = {
     "cave_depth_max": lambda planet: planet.layers.cave_depth_max,
     "erosion_strength": lambda planet: planet.layers.erosion_strength,
     "erosion_valleys": lambda planet: planet.layers.erosion_valleys,
-    "erosion_plains": lambda planet: planet.layers.erosion_plains,
+    "erosion_plains": lambda planet: planet.layers.erosion_plains * planet.noise.elevation_bound,  # in units
     "erosion_peaks": lambda planet: planet.layers.erosion_peaks,
     # 1 / the highest the base fBm reaches (the peaks' remap works on the height as a share of it)
     "erosion_peaks_scale": lambda planet: 1.0 / max(planet.noise.elevation_bound, 1e-30),

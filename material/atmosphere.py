@@ -20,10 +20,14 @@ from .surface import new_material
 
 WAVELENGTHS_NM = (680.0, 550.0, 440.0)  # red, green, blue
 RAYLEIGH_COLOR = tuple((WAVELENGTHS_NM[2] / w) ** 4 for w in WAVELENGTHS_NM) + (1.0,)  # relative to blue
-INNER, INVERSE_FALLOFF, EDGE, NORMALISE, DENSITY, COLOR = (
-    "Ground", "Inverse Falloff", "Edge Density", "Normalise", "Density", "Air Color")
+# Ozone's absorption at the same wavelengths (Chappuis band, relative to its green peak): it takes red and
+# green out of light that crosses much air, which deepens the limb's blue.
+OZONE_ABSORPTION = (0.345, 1.0, 0.045)
+OZONE_SHARE = 0.35  # ozone absorption over the air's blue scattering, per unit of density
+INNER, INVERSE_FALLOFF, EDGE, NORMALISE, DENSITY, COLOR, OZONE = (
+    "Ground", "Inverse Falloff", "Edge Density", "Normalise", "Density", "Air Color", "Ozone")
 CYCLES_OUT, EEVEE_OUT, SCATTER, RIM = "Cycles Output", "EEVEE Output", "Scattering", "Rim"
-DEFAULTS = {"thickness": 0.035, "density": 0.9, "falloff": 0.25}  # a new planet's air
+DEFAULTS = {"thickness": 0.045, "density": 1.4, "falloff": 0.3}  # a new planet's air
 RIM_SHARPNESS = 4.0  # power of the rim's edge factor: how close to the limb the rim shows
 
 
@@ -69,9 +73,15 @@ def _build(mat) -> None:
     profile = nb.math("MULTIPLY", nb.math("SUBTRACT", profile, nb.value(EDGE, 0.0)), nb.value(NORMALISE, 1.0))
     density = nb.math("MULTIPLY", nb.math("MAXIMUM", profile, 0.0), nb.value(DENSITY, 1.0))
     color = nb.color(COLOR, RAYLEIGH_COLOR)
-    scatter = nb.node("ShaderNodeVolumeScatter", SCATTER)
+    scatter = nb.node("ShaderNodeVolumeScatter")
     nb.feed(scatter.inputs["Color"], color)
     nb.feed(scatter.inputs["Density"], density)
+    ozone = nb.node("ShaderNodeVolumeAbsorption", OZONE)
+    ozone.inputs["Color"].default_value = tuple(1.0 - a for a in OZONE_ABSORPTION) + (1.0,)  # what passes
+    nb.feed(ozone.inputs["Density"], nb.math("MULTIPLY", density, OZONE_SHARE))
+    air = nb.node("ShaderNodeAddShader", SCATTER)
+    nb.feed(air.inputs[0], scatter.outputs[0])
+    nb.feed(air.inputs[1], ozone.outputs[0])
     facing = nb.node("ShaderNodeLayerWeight")
     facing.inputs["Blend"].default_value = 0.5
     rim = nb.math("POWER", nb.math("SUBTRACT", 1.0, facing.outputs["Facing"]), RIM_SHARPNESS)

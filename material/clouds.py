@@ -15,7 +15,7 @@ NOISE_DETAIL, NOISE_ROUGHNESS, NOISE_DISTORTION = 8.0, 0.62, 0.5
 # Blender's noise at the detail and roughness above is close to normal about its mean: the threshold
 # for a coverage is a quantile of it (measured over the sphere by benchmarks/looks.py).
 NOISE_MEAN, NOISE_SD = 0.5, 0.06
-DEFAULTS = {"coverage": 0.4, "height": 0.004, "scale": 4.0, "opacity": 0.95}  # a new planet's clouds
+DEFAULTS = {"coverage": 0.35, "height": 0.004, "scale": 4.0, "opacity": 0.95}  # a new planet's clouds
 EDGE_SOFTNESS = 0.08  # noise units from clear sky to full cloud: thin edges, dense cores
 
 

@@ -274,9 +274,10 @@ class PlanetProperties(bpy.types.PropertyGroup):
     erosion_valleys: FloatProperty(name="Valley Smoothing", description="How far the finer detail fades out "
                                    "in the lowlands", default=LAYERS.erosion_valleys, min=0.0, max=1.0,
                                    subtype="FACTOR", update=_settings_changed)
-    erosion_plains: FloatProperty(name="Coastal Plains", description="Land below this height flattens toward "
-                                  "the shore, as sediment fills the lowlands", default=LAYERS.erosion_plains,
-                                  min=0.0, soft_min=0.0, soft_max=200.0, unit="LENGTH", update=_settings_changed)
+    erosion_plains: FloatProperty(name="Coastal Plains", description="Land below this height (a share of the "
+                                  "terrain's reach) flattens toward the shore, as sediment fills the lowlands",
+                                  default=LAYERS.erosion_plains, min=0.0, soft_min=0.0, soft_max=2.0,
+                                  update=_settings_changed)
     erosion_peaks: FloatProperty(name="Peak Sharpness", description="Widen the valleys and sharpen the peaks "
                                  "(heights blended toward their square)", default=LAYERS.erosion_peaks, min=0.0,
                                  max=1.0, subtype="FACTOR", update=_settings_changed)

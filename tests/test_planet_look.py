@@ -72,10 +72,10 @@ def test_each_engine_gets_its_own_atmosphere(scene, installed, bpy_session):
         return {socket: out.inputs[socket].links[0].from_node.type if out.inputs[socket].links else None
                 for socket in ("Surface", "Volume")}
 
-    assert shading("CYCLES") == {"Surface": None, "Volume": "VOLUME_SCATTER"}
+    assert shading("CYCLES") == {"Surface": None, "Volume": "ADD_SHADER"}
     assert shading("EEVEE") == {"Surface": "MIX_SHADER", "Volume": None}  # the rim
     props.atmosphere_style = "VOLUME"
-    assert shading("EEVEE") == shading("CYCLES") == {"Surface": None, "Volume": "VOLUME_SCATTER"}
+    assert shading("EEVEE") == shading("CYCLES") == {"Surface": None, "Volume": "ADD_SHADER"}
     props.atmosphere_style = "RIM"
     assert shading("EEVEE") == shading("CYCLES") == {"Surface": "MIX_SHADER", "Volume": None}
     # Density per Blender unit falls with the radius: the optical depth across the air stays the same.
@@ -91,14 +91,15 @@ def limb_regions(scene, cam, obj, planet):
     nearest = origins - dirs * np.einsum("...i,...i->...", origins, dirs)[..., None]
     lit = np.einsum("...i,i->...", nearest, sun) > 0
     shell = planet.radius * obj.planet.atmosphere_thickness
-    annulus = (closest > planet.outer_radius + 2.0) & (closest < planet.radius + 0.5 * shell) & lit
+    annulus = (closest > planet.outer_radius + 2.0) & (closest < planet.radius + 0.7 * shell) & lit
     return annulus, hit & (closest < 0.3 * planet.radius)
 
 
 def test_the_air_glows_blue_at_the_limb(scene, installed, bpy_session, tmp_path):
     bpy = bpy_session
-    obj, cam = look_planet(bpy, clouds=False)
-    measure.aim(scene, cam, (4 * 600.0, -1200.0, 900.0))
+    obj, cam = look_planet(bpy, clouds=False, atmosphere_thickness=0.1)  # thick enough for 128 pixels
+    scene.render.resolution_x = scene.render.resolution_y = 128
+    measure.aim(scene, cam, (1700.0, -800.0, 700.0), lens=50.0)
     planet, _ = obj.planet.to_settings(render=True)
     annulus, centre = limb_regions(scene, cam, obj, planet)
     assert annulus.sum() > 20 and centre.sum() > 20
@@ -107,34 +108,28 @@ def test_the_air_glows_blue_at_the_limb(scene, installed, bpy_session, tmp_path)
     off, _ = measure.render(scene, tmp_path / "off.png", 8)
     limb = on[annulus].mean(axis=0)
     assert limb[2] / limb[0] >= 1.3, limb  # Rayleigh: blue scatters most
-    assert limb[2] > off[annulus].mean(axis=0)[2] + 0.05  # the glow is the air's
-    middle = on[centre].mean(axis=0)
-    assert limb[2] / limb[0] > middle[2] / max(middle[0], 1e-4)  # bluer at the limb than at the centre
+    gain = limb[2] - off[annulus].mean(axis=0)[2]
+    assert gain > 0.05  # the glow is the air's
+    # Seen edge-on the light crosses far more air than straight down: the limb gains more blue.
+    assert gain > on[centre].mean(axis=0)[2] - off[centre].mean(axis=0)[2]
 
 
 def test_cloud_cover_follows_the_coverage_and_clouds_cast_shadows(scene, installed, bpy_session, tmp_path):
     bpy = bpy_session
-    obj, cam = look_planet(bpy, atmosphere=False)
+    obj, cam = look_planet(bpy, atmosphere=False, cloud_scale=12.0)  # small systems: a fair sample in one view
     props = obj.planet
     measure.aim(scene, cam, (0.0, -4 * 600.0, 0.0))
     bpy.ops.planet.refresh()
     clouds = props.clouds_object
-    tree = props.clouds_material.node_tree
-    output = next(n for n in tree.nodes if n.type == "OUTPUT_MATERIAL")
-    shading = output.inputs["Surface"].links[0].from_socket
-    emission = tree.nodes.new("ShaderNodeEmission")
-    tree.links.new(tree.nodes["Cloud Mask"].outputs[0], emission.inputs["Color"])
-    tree.links.new(emission.outputs[0], output.inputs["Surface"])
     origins, dirs = measure.pixel_rays(scene, cam)
     _, hit, closest = measure.sphere_hits(origins, dirs, clouds.scale[0])
     middle = hit & (closest < 0.7 * clouds.scale[0])  # where the shell faces the camera
     shares = {}
     for coverage in (0.3, 0.6):
         props.cloud_coverage = coverage
-        mask, _ = measure.render(scene, tmp_path / f"cover{coverage}.png", 2, denoise=False)
-        shares[coverage] = float((mask[..., 0][middle] > 0.5).mean())
-    tree.links.new(shading, output.inputs["Surface"])
-    tree.nodes.remove(emission)
+        mask = measure.value_render(scene, props.clouds_material, "Cloud Mask", tmp_path / f"cover{coverage}.png",
+                                    hide=[props.ocean_object])
+        shares[coverage] = float((mask[middle] > 0.5 * props.cloud_opacity).mean())
     for coverage, share in shares.items():
         assert abs(share - coverage) < 0.12, shares
     # Shadows: the clouds hidden from the camera still darken the ground they shade.
@@ -149,7 +144,7 @@ def test_cloud_cover_follows_the_coverage_and_clouds_cast_shadows(scene, install
 
 def test_biomes_put_snow_at_the_poles_and_not_on_equatorial_lowlands(scene, installed, bpy_session, tmp_path):
     bpy = bpy_session
-    obj, cam = look_planet(bpy, clouds=False, atmosphere=False)
+    obj, cam = look_planet(bpy, clouds=False, atmosphere=False, continent_threshold=-0.3)  # mostly land
     props = obj.planet
     planet, _ = props.to_settings(render=True)
     shares = {}

@@ -202,7 +202,7 @@ def test_erosion_smooths_the_valleys_more_than_the_peaks(gl):
 
 def test_erosion_keeps_the_fbm_in_its_range():
     for layers in ({}, {"ridges": True}, {"erosion_strength": 50.0, "erosion_valleys": 1.0},
-                   {"continents": True, "erosion_plains": 500.0}):
+                   {"continents": True, "erosion_plains": 3.0}):
         planet = replace(HILLS, layers=replace(LAYERS, erosion=True, **layers))
         eroded = elevation(planet)
         floor = planet.layers.ocean_depth if planet.layers.continents else 0.0

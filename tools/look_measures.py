@@ -70,37 +70,43 @@ def surface_classes(points, hit, planet, sea_level: float):
     return lat, land, height
 
 
-def mask_render(scene, planet_obj, node_name: str, path) -> np.ndarray:
-    """Render the value of one named node of the surface material as emission (clouds, air and ocean
-    hidden); returns (H, W) values."""
+def value_render(scene, material, node_name: str, path, hide=()) -> np.ndarray:
+    """Render the value of one named node of a material as its emission, with the `hide` objects
+    hidden; returns (H, W) linear values (the Standard view's sRGB encoding undone)."""
     import bpy
 
-    props = planet_obj.planet
-    mat = props.surface_material
-    tree = mat.node_tree
-    output = next(n for n in tree.nodes if n.type == "OUTPUT_MATERIAL")
+    tree = material.node_tree
+    output = next(n for n in tree.nodes if n.type == "OUTPUT_MATERIAL" and n.is_active_output)
     old = output.inputs["Surface"].links[0].from_socket
     emission = tree.nodes.new("ShaderNodeEmission")
     tree.links.new(tree.nodes[node_name].outputs[0], emission.inputs["Color"])
     tree.links.new(emission.outputs[0], output.inputs["Surface"])
-    hidden = [o for o in (props.ocean_object, props.atmosphere_object, props.clouds_object) if o is not None]
     view = scene.view_settings.view_transform
     scene.view_settings.view_transform = "Standard"
-    for o in hidden:
+    for o in hide:
         o.hide_render = True
     try:
         pixels, _ = render(scene, path, 4, denoise=False)
     finally:
-        for o in hidden:
+        for o in hide:
             o.hide_render = False
         scene.view_settings.view_transform = view
         tree.links.new(old, output.inputs["Surface"])
         tree.nodes.remove(emission)
         bpy.context.view_layer.update()
-    return pixels[..., 0]  # display-encoded, but 0 and 1 stay 0 and 1: thresholds at 0.5 are what matter
+    v = pixels[..., 0].astype(np.float64)
+    return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4)
+
+
+def mask_render(scene, planet_obj, node_name: str, path) -> np.ndarray:
+    """value_render of the surface material, with the ocean, air and clouds hidden."""
+    props = planet_obj.planet
+    shells = [o for o in (props.ocean_object, props.atmosphere_object, props.clouds_object) if o is not None]
+    return value_render(scene, props.surface_material, node_name, path, hide=shells)
 
 
 def aim(scene, cam, eye, target=(0.0, 0.0, 0.0), lens: float = 36.0):
+    import bpy
     from mathutils import Vector
 
     from tools import render_scene
@@ -110,6 +116,7 @@ def aim(scene, cam, eye, target=(0.0, 0.0, 0.0), lens: float = 36.0):
     cam.data.lens = lens
     sun = scene.objects["Sun"]
     sun.rotation_euler = render_scene.sun_from(Vector(eye) - Vector(target), SUN_FROM_VIEW_DEG, 20.0)
+    bpy.context.view_layer.update()  # the matrices the pixel rays are made from
 
 
 def laplacian(lum: np.ndarray) -> np.ndarray:
