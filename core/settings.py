@@ -13,17 +13,26 @@ CHUNK_CELLS = 16  # marching-cubes cells per chunk edge, at every level
 MAX_OCTAVES = 16
 # Voxel lattice coordinates run through int32 on the GPU; keep the planet (plus margin) well inside it.
 MAX_LATTICE_EXTENT = 2**30
-# Craters (TerrainLayers.craters): each cell of a crater field holds at most one crater, centred in the
-# cell's middle half. It is cut into whatever ground lies in a column along the local up through its
-# centre (fading out over the column's outer half), so it keeps its full depth wherever the surface
-# crosses it. Its profile reaches CRATER_REACH of its radius (at most CRATER_RADIUS cells) across the
-# column, and the column reaches CRATER_COLUMN cells up and down: within a quarter cell of the centre
-# (checked below), so the crater stays inside its own cell and a point needs only its own cell's hash.
+# Craters (TerrainLayers.craters): CRATER_FIELDS fields of cells, each CRATER_FINE times finer than the
+# one before (so each finer one holds CRATER_FINE**2 times the craters per area). Every cell holds one
+# crater, centred in the cell's middle half. It is cut along the local up into the ground under it where
+# its centre lies within CRATER_SELECT[0] cells of that ground, fading out by CRATER_SELECT[1], so about
+# sum(CRATER_SELECT) craters per cell of area reach the surface whatever the grid's orientation, each
+# cut whole wherever the ground under it lies. Its profile reaches CRATER_REACH of its radius (at most
+# CRATER_RADIUS cells) across, and the whole field fades out beyond its deepest bowl (plus CRATER_MARGIN
+# cells) above or below the ground. A crater's support then stays within CRATER_SUPPORT cells of its
+# centre, under the 0.75 that the 2x2x2 cells nearest a point can reach (a cell farther away has its
+# centre at least 0.75 from the point), checked below with the deepest bowls allowed.
+CRATER_FIELDS = 3
+CRATER_FINE = 2.5
+CRATER_RADIUS = 0.35
 CRATER_REACH = 1.5
-CRATER_RADIUS = 0.1
-CRATER_COLUMN = 0.2
-CRATER_FINE = 2.5  # the second, smaller crater field has this many times the cells per unit
-assert (CRATER_RADIUS * CRATER_REACH) ** 2 + CRATER_COLUMN**2 <= 0.25**2 + 1e-12
+CRATER_SELECT = (0.2, 0.3)
+CRATER_MARGIN = 0.05
+CRATER_MAX_DEPTH = 0.5  # crater_depth at most: the bowl half as deep as the crater's radius
+CRATER_SUPPORT = math.hypot(CRATER_RADIUS * CRATER_REACH,
+                            CRATER_SELECT[1] + CRATER_MAX_DEPTH * CRATER_RADIUS + CRATER_MARGIN)
+assert CRATER_SUPPORT <= 0.75 - 1e-3
 
 
 def _check_finite(owner: str, name: str, value: float) -> None:
@@ -105,11 +114,11 @@ class TerrainLayers:
     erosion_valleys: float = 1.0  # [0, 1]: how far the finer octaves fade out in the lowlands
     erosion_plains: float = 60.0  # land below this height flattens toward the shore: sediment's plains
     erosion_peaks: float = 1.0  # [0, 1]: heights blended toward their square, so valleys widen and peaks sharpen
-    craters: bool = False  # bowl-shaped impact craters with raised rims, at two scales
+    craters: bool = False  # bowl-shaped impact craters with raised rims, at three scales
     crater_seed: int = 53
-    crater_frequency: float = 1.0 / 500.0  # cells per unit of the large craters (one crater at most per cell)
-    crater_depth: float = 0.25  # bowl depth over crater radius
-    crater_rim: float = 0.3  # rim height over bowl depth
+    crater_frequency: float = 1.0 / 500.0  # cells per unit of the largest craters' field (one crater per cell)
+    crater_depth: float = 0.25  # bowl depth over crater radius, at most CRATER_MAX_DEPTH
+    crater_rim: float = 0.3  # rim height over bowl depth, at most 1
 
     @classmethod
     def groups(cls) -> tuple[tuple[str, tuple[str, ...]], ...]:
@@ -125,11 +134,11 @@ class TerrainLayers:
 
     @property
     def crater_reach(self) -> tuple[float, float]:
-        """(highest rim, deepest bowl) the craters can add to the elevation, in Blender units: a large
-        crater's and a fine one's, which may overlap, at their largest radius."""
+        """(highest rim, deepest bowl) the craters can add to the elevation, in Blender units: each field
+        adds its own (overlapping craters of one field never add up), at its largest radius."""
         if not self.craters:
             return 0.0, 0.0
-        radius = CRATER_RADIUS / self.crater_frequency * (1.0 + 1.0 / CRATER_FINE)
+        radius = CRATER_RADIUS / self.crater_frequency * sum(CRATER_FINE**-k for k in range(CRATER_FIELDS))
         depth = self.crater_depth * radius
         return self.crater_rim * depth, depth
 
@@ -156,6 +165,10 @@ class TerrainLayers:
             raise ValueError(f"layers.cave_thickness must be in (0, 1), got {self.cave_thickness}")
         if not 0 <= self.erosion_peaks <= 1:
             raise ValueError(f"layers.erosion_peaks must be in [0, 1], got {self.erosion_peaks}")
+        if self.crater_depth > CRATER_MAX_DEPTH:
+            raise ValueError(f"layers.crater_depth must be <= {CRATER_MAX_DEPTH:g}, got {self.crater_depth}")
+        if self.crater_rim > 1:
+            raise ValueError(f"layers.crater_rim must be <= 1, got {self.crater_rim}")
         if not 0 <= self.erosion_valleys <= 1:
             raise ValueError(f"layers.erosion_valleys must be in [0, 1], got {self.erosion_valleys}")
         if self.cave_depth_max <= self.cave_depth_min:
@@ -203,9 +216,10 @@ class PlanetSettings:
             if on and getattr(self.layers, name) * self.voxel_size >= 0.5:
                 raise ValueError(f"layers.{name} {getattr(self.layers, name):g} is finer than two voxels "
                                  f"of {self.voxel_size:g}: it would only alias")
-        if self.layers.craters and self.layers.crater_frequency * CRATER_FINE * self.voxel_size >= 0.5:
+        finest = CRATER_FINE ** (CRATER_FIELDS - 1)
+        if self.layers.craters and self.layers.crater_frequency * finest * self.voxel_size >= 0.5:
             raise ValueError(f"layers.crater_frequency {self.layers.crater_frequency:g} is too fine for voxels of "
-                             f"{self.voxel_size:g}: the small craters' cells ({CRATER_FINE:g} times finer) would be "
+                             f"{self.voxel_size:g}: the smallest craters' cells ({finest:g} times finer) would be "
                              f"under two voxels")
 
     @property

@@ -15,7 +15,16 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..core.settings import CRATER_COLUMN, CRATER_FINE, CRATER_RADIUS, CRATER_REACH, MAX_OCTAVES, PlanetSettings
+from ..core.settings import (
+    CRATER_FIELDS,
+    CRATER_FINE,
+    CRATER_MARGIN,
+    CRATER_RADIUS,
+    CRATER_REACH,
+    CRATER_SELECT,
+    MAX_OCTAVES,
+    PlanetSettings,
+)
 
 # Octaves with more than this many cycles per level-0 voxel only alias; they are replaced by their mean.
 MAX_CYCLES_PER_VOXEL = 0.5
@@ -26,24 +35,28 @@ MAX_CYCLES_PER_VOXEL = 0.5
 # Such a sample gets its distance to the shell instead, which has the sign of the true density.
 SHELL_SKIP_STEPS = 4
 # Noise channels: the 16 octaves, then one each for the continent mask, the warp field and the caves,
-# then the two crater fields' cells (large, fine).
+# then the crater fields' cells (largest first).
 CONTINENT, WARP, CAVE = MAX_OCTAVES, MAX_OCTAVES + 1, MAX_OCTAVES + 2
-CRATER = MAX_OCTAVES + 3  # CRATER + 1: the fine craters
-CHANNELS = MAX_OCTAVES + 5
-# Seeds: one per octave, then continent, three warp axes, two cave fields, two crater fields.
+CRATER = MAX_OCTAVES + 3  # CRATER + k: crater field k
+CHANNELS = CRATER + CRATER_FIELDS
+# Seeds: one per octave, then continent, three warp axes, two cave fields, the crater fields.
 SEED_CONTINENT, SEED_WARP, SEED_CAVE, SEED_CRATER = MAX_OCTAVES, MAX_OCTAVES + 1, MAX_OCTAVES + 4, MAX_OCTAVES + 6
-SEEDS = MAX_OCTAVES + 8
+SEEDS = SEED_CRATER + CRATER_FIELDS
 # Layer flags (bit mask shared with params.glsl).
 FLAG_CONTINENTS, FLAG_RIDGES, FLAG_WARP, FLAG_TERRACES, FLAG_CAVES = 1, 2, 4, 8, 16
 FLAG_EROSION, FLAG_CRATERS = 32, 64
-# Craters: the share of cells that hold one, the smallest radius as a share of the largest, and the flat
-# floor's radius as a share of the crater's.
+# Craters: the smallest radius as a share of the largest, and the flat floor's radius as a share of the
+# crater's.
 # Erosion: the land height (as a share of the land's range) from which the finer octaves keep their full
 # detail. fBm seldom nears its top, so the peaks sit at about half the range.
 EROSION_SPAN = 0.5
-CRATER_PRESENCE = 0.8
 CRATER_SMALLEST = 0.4
 CRATER_FLOOR = 0.35
+
+
+def _crater_cells(planet: PlanetSettings, k: int) -> float:
+    """Cells per Blender unit of crater field k."""
+    return planet.layers.crater_frequency * CRATER_FINE**k
 
 
 # The terrain layers' constants (NoiseParams.layer, float32 on both backends), in block order, each
@@ -66,17 +79,27 @@ LAYER_CONSTANTS = {
     "erosion_peaks": lambda planet: planet.layers.erosion_peaks,
     # 1 / the highest the base fBm reaches (the peaks' remap works on the height as a share of it)
     "erosion_peaks_scale": lambda planet: 1.0 / max(planet.noise.elevation_bound, 1e-30),
-    # Bowl depth in Blender units per cell of crater radius, for the large and the fine craters.
-    "crater_unit": lambda planet: planet.layers.crater_depth / planet.layers.crater_frequency,
-    "crater_fine_unit": lambda planet: planet.layers.crater_depth / (planet.layers.crater_frequency * CRATER_FINE),
     "crater_rim": lambda planet: planet.layers.crater_rim,
-    "crater_presence": lambda planet: CRATER_PRESENCE,
     "crater_radius": lambda planet: CRATER_RADIUS,  # the largest radius, in cells
     "crater_smallest": lambda planet: CRATER_SMALLEST,
     "crater_floor2": lambda planet: CRATER_FLOOR**2,  # profiles work on x^2 (no square root)
     "crater_bowl": lambda planet: 1.0 / (1.0 - CRATER_FLOOR**2),
     "crater_reach2": lambda planet: CRATER_REACH**2,
-    "crater_column": lambda planet: CRATER_COLUMN,
+    "crater_reach_scale": lambda planet: 1.0 / (CRATER_REACH**2 - 1.0),  # the rim's fall-off, as a product
+    # A crater whose centre lies this many cells or less above or below the ground is cut whole, one this
+    # many or more not at all.
+    "crater_select_full": lambda planet: CRATER_SELECT[0],
+    "crater_select_none": lambda planet: CRATER_SELECT[1],
+    "crater_select_scale": lambda planet: 1.0 / (CRATER_SELECT[1] - CRATER_SELECT[0]),
+}
+# Per crater field k (largest first), arrays of CRATER_FIELDS floats on both backends: bowl depth in
+# Blender units per cell of crater radius, cells per unit, and the height above or below the ground from
+# which the field fades out (its deepest bowl; rims are never higher), over CRATER_MARGIN cells.
+CRATER_FIELD_CONSTANTS = {
+    "crater_unit": lambda planet, k: planet.layers.crater_depth / _crater_cells(planet, k),
+    "crater_cells": _crater_cells,
+    "crater_band": lambda planet, k: planet.layers.crater_depth * CRATER_RADIUS / _crater_cells(planet, k),
+    "crater_band_scale": lambda planet, k: _crater_cells(planet, k) / CRATER_MARGIN,  # 1 / the fade's width
 }
 # The Params uniform block, field by field: (GLSL type, name, array length or None). Both the std140
 # packer (gl_backend.pack_params) and the block params.glsl declares (params_block_glsl) come from this
@@ -101,6 +124,7 @@ PARAMS_BLOCK = (
     ("float", "min_height", None),
     ("int", "octaves", None),
     ("int", "flags", None),  # the layer bit mask; the density shader is compiled per mask (LAYER_FLAGS)
+    *(("float", name, CRATER_FIELDS) for name in CRATER_FIELD_CONSTANTS),
     *(("float", name, None) for name in LAYER_CONSTANTS),
 )
 
@@ -143,7 +167,7 @@ class NoiseParams:
     amplitude: np.float32
     min_height: np.float32
     flags: int
-    layer: dict  # float32 layer constants by name (see params.glsl)
+    layer: dict  # float32 layer constants by name (see params.glsl); the crater fields' are arrays
 
 
 def _fixed(cycles: float) -> tuple[int, int]:
@@ -175,8 +199,8 @@ def noise_params(planet: PlanetSettings) -> NoiseParams:
     cycles[CONTINENT] = planet.voxel_size * layers.continent_frequency if layers.continents else 0.0
     cycles[WARP] = planet.voxel_size * layers.warp_frequency if layers.warp else 0.0
     cycles[CAVE] = planet.voxel_size * layers.cave_frequency if layers.caves else 0.0
-    cycles[CRATER] = planet.voxel_size * layers.crater_frequency if layers.craters else 0.0
-    cycles[CRATER + 1] = cycles[CRATER] * CRATER_FINE
+    for k in range(CRATER_FIELDS):
+        cycles[CRATER + k] = planet.voxel_size * _crater_cells(planet, k) if layers.craters else 0.0
     scale_fixed = np.zeros(CHANNELS, np.int64)
     shift = np.zeros(CHANNELS, np.int32)
     for ch in range(CHANNELS):
@@ -190,7 +214,7 @@ def noise_params(planet: PlanetSettings) -> NoiseParams:
             seeds[SEED_WARP + i] = pcg_hash(np.uint32(layers.warp_seed & 0xFFFFFFFF) + base[SEED_WARP + i])
         for i in range(2):
             seeds[SEED_CAVE + i] = pcg_hash(np.uint32(layers.cave_seed & 0xFFFFFFFF) + base[SEED_CAVE + i])
-        for i in range(2):
+        for i in range(CRATER_FIELDS):
             seeds[SEED_CRATER + i] = pcg_hash(np.uint32(layers.crater_seed & 0xFFFFFFFF) + base[SEED_CRATER + i])
     fbm_base = np.float32(0)
     for o in range(active, n.octaves):
@@ -208,6 +232,9 @@ def noise_params(planet: PlanetSettings) -> NoiseParams:
              | (FLAG_CAVES if layers.caves else 0) | (FLAG_EROSION if layers.erosion else 0)
              | (FLAG_CRATERS if layers.craters else 0))
     layer = {name: np.float32(value(planet)) for name, value in LAYER_CONSTANTS.items()}
+    for name, value in CRATER_FIELD_CONSTANTS.items():
+        layer[name] = np.array([value(planet, k) for k in range(CRATER_FIELDS)], dtype=np.float32)
+        layer[name].flags.writeable = False
     params = NoiseParams(
         scale_fixed=scale_fixed.astype(np.int32),
         shift=shift,

@@ -12,6 +12,7 @@ from .noise_params import (
     CAVE,
     CONTINENT,
     CRATER,
+    CRATER_FIELDS,
     FLAG_CAVES,
     FLAG_CONTINENTS,
     FLAG_CRATERS,
@@ -168,30 +169,61 @@ def noise_grad_at(lattice, p: NoiseParams, channel: int, seed, warp=None) -> tup
     return simplex3_grad(anchor, frac, seed)
 
 
-def crater_field(lattice, up, p: NoiseParams, channel: int, seed, unit) -> np.ndarray:
-    """Elevation of one crater field: the crater of each point's own cell, if any (see noise.glsl)."""
+def _scaled_step(e0, scale, x):
+    """smoothstep(e0, e0 + 1 / scale, x) with the reciprocal of the range given (a product, not a quotient)."""
+    t = np.clip((x - e0) * scale, np.float32(0), np.float32(1))
+    return t * t * (np.float32(3) - np.float32(2) * t)
+
+
+_CUBE = np.array([[i & 1, i >> 1 & 1, i >> 2 & 1] for i in range(8)], dtype=np.int64)
+
+
+def crater_field(lattice, up, above, p: NoiseParams, k: int) -> np.ndarray:
+    """Elevation of crater field k at lattice points whose height above the ground so far is `above`
+    (float32 units): the craters of the 2x2x2 cells nearest each point, deepest bowl and highest rim (see
+    noise.glsl)."""
     layer = p.layer
-    cell, f = split_fixed(lattice, p, channel)
-    h = corner_hash(cell.astype(np.uint32), seed)
-    present = (h >> np.uint32(8)).astype(np.float32) * np.float32(1.0 / 16777216.0) < layer["crater_presence"]
-    j = pcg_hash(h)
-    bits = np.stack([j, j >> np.uint32(10), j >> np.uint32(20)], axis=-1) & np.uint32(1023)
-    centre = np.float32(0.25) + np.float32(0.5) * (bits.astype(np.float32) * np.float32(1.0 / 1024.0))
-    size = (h & np.uint32(255)).astype(np.float32) * np.float32(1.0 / 256.0)
-    small = layer["crater_smallest"]
-    radius = layer["crater_radius"] * (small + (np.float32(1) - small) * (size * size))
-    o = f - centre
-    a = o[..., 0] * up[..., 0] + o[..., 1] * up[..., 1] + o[..., 2] * up[..., 2]
-    across = np.maximum(o[..., 0] * o[..., 0] + o[..., 1] * o[..., 1] + o[..., 2] * o[..., 2] - a * a, np.float32(0))
-    s = across / (radius * radius)
-    rim_height = layer["crater_rim"]
-    bowl = ((np.maximum(s, layer["crater_floor2"]) - np.float32(1)) * layer["crater_bowl"]
-            * (np.float32(1) + rim_height) + rim_height)
-    rim = rim_height * (np.float32(1) - smoothstep(np.float32(1), layer["crater_reach2"], s))
-    column = layer["crater_column"]
-    fade = np.float32(1) - smoothstep(np.float32(0.5) * column, column, np.abs(a))
-    e = (unit * radius) * np.where(s < 1, bowl, rim) * fade
-    return np.where(present, e, np.float32(0))
+    out = np.zeros(above.shape, dtype=np.float32)
+    # The field fades out above and below the ground; where it is 0 the shader skips the cells.
+    faded = _scaled_step(layer["crater_band"][k], layer["crater_band_scale"][k], np.abs(above))
+    near = np.nonzero(faded < np.float32(1))
+    if not near[0].size:
+        return out
+    cell, f = split_fixed(lattice[near], p, CRATER + k)
+    up, above, faded = up[near], above[near], faded[near]
+    seed = p.seeds[SEED_CRATER + k]
+    # The nearer neighbour along each axis: every crater that reaches the point lies in these 8 cells.
+    first = np.where(f >= np.float32(0.5), 0, -1).astype(np.int64)
+    height = above * layer["crater_cells"][k]  # the point's height above the ground, in cells
+    unit, small, rim_height = layer["crater_unit"][k], layer["crater_smallest"], layer["crater_rim"]
+    low = np.zeros(above.shape, dtype=np.float32)
+    high = np.zeros(above.shape, dtype=np.float32)
+    for corner in _CUBE:
+        rel = first + corner
+        h = corner_hash((cell + rel).astype(np.uint32), seed)
+        bits = np.stack([h, h >> np.uint32(8), h >> np.uint32(16)], axis=-1) & np.uint32(255)
+        centre = rel.astype(np.float32) + (np.float32(0.25) + np.float32(0.5)
+                                           * (bits.astype(np.float32) * np.float32(1.0 / 256.0)))
+        size = (h >> np.uint32(24)).astype(np.float32) * np.float32(1.0 / 256.0)
+        radius = layer["crater_radius"] * (small + (np.float32(1) - small) * (size * size))
+        o = f - centre
+        a = o[..., 0] * up[..., 0] + o[..., 1] * up[..., 1] + o[..., 2] * up[..., 2]
+        across = np.maximum(o[..., 0] * o[..., 0] + o[..., 1] * o[..., 1] + o[..., 2] * o[..., 2] - a * a,
+                            np.float32(0))
+        r2 = radius * radius
+        centre_height = np.abs(height - a)
+        # Where neither the profile nor the cut reaches, the shader skips the rest (the crater adds 0).
+        reaches = (centre_height < layer["crater_select_none"]) & (across < layer["crater_reach2"] * r2)
+        s = across / r2
+        bowl = ((np.maximum(s, layer["crater_floor2"]) - np.float32(1)) * layer["crater_bowl"]
+                * (np.float32(1) + rim_height) + rim_height)
+        rim = rim_height * (np.float32(1) - _scaled_step(np.float32(1), layer["crater_reach_scale"], s))
+        cut = np.float32(1) - _scaled_step(layer["crater_select_full"], layer["crater_select_scale"], centre_height)
+        e = np.where(reaches, ((unit * radius) * np.where(s < 1, bowl, rim)) * cut, np.float32(0))
+        low = np.minimum(low, e)
+        high = np.maximum(high, e)
+    out[near] = (low + high) * (np.float32(1) - faded)
+    return out
 
 
 def density(lattice: np.ndarray, p: NoiseParams) -> np.ndarray:
@@ -253,9 +285,9 @@ def density(lattice: np.ndarray, p: NoiseParams) -> np.ndarray:
         elevation = np.where((e > 0) & (e < plains), flat, e)
     if p.flags & FLAG_CRATERS:
         # After the continents (craters dent land and sea floor alike), before the terraces (which step them).
-        elevation = elevation + (crater_field(lattice, up, p, CRATER, p.seeds[SEED_CRATER], layer["crater_unit"])
-                                 + crater_field(lattice, up, p, CRATER + 1, p.seeds[SEED_CRATER + 1],
-                                                layer["crater_fine_unit"]))
+        # Largest field first: each finer one is cut into the ground the coarser ones left.
+        for k in range(CRATER_FIELDS):
+            elevation = elevation + crater_field(lattice, up, sphere - elevation, p, k)
     if p.flags & FLAG_TERRACES:
         step, sharp = layer["terrace_step"], layer["terrace_sharpness"]
         t = elevation / step

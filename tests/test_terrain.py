@@ -15,6 +15,7 @@ from voxel_planets.gpu.reference_density import density
 from voxel_planets.gpu.reference_mc import chunk_mesh_arrays
 from voxel_planets.gpu.reference_transvoxel import sibling_faces
 
+from benchmarks.craters import MOON_TEST, crater_dents
 from benchmarks.terrain_stats import erosion_slope_ratios, surface_radii
 
 OFF = dict(continents=False, ridges=False, erosion=False)  # the layers a default planet has on
@@ -141,6 +142,7 @@ def test_continents_make_ocean_floors_and_terraces_make_steps():
 
 
 @pytest.mark.parametrize("layers", [ALL, {"caves": True}, {"continents": True, "warp": True}, {"craters": True},
+                                    {"craters": True, "crater_depth": 0.5, "crater_rim": 1.0},
                                     {"erosion": True, "ridges": True, "terraces": True}])
 def test_band_culling_keeps_every_chunk_with_surface(layers):
     planet = with_layers(**layers)
@@ -171,6 +173,10 @@ def test_layer_settings_are_validated():
     for name in ("crater_depth", "crater_rim"):
         with pytest.raises(ValueError, match=f"layers.{name} must be >= 0"):
             TerrainLayers(**{name: -0.1})
+    with pytest.raises(ValueError, match="layers.crater_depth must be <= 0.5"):  # deeper bowls would leave the cells
+        TerrainLayers(crater_depth=0.6)
+    with pytest.raises(ValueError, match="layers.crater_rim must be <= 1"):
+        TerrainLayers(crater_rim=1.5)
     with pytest.raises(ValueError, match="layers.crater_seed must be an integer"):
         TerrainLayers(crater_seed=1.5)
     with pytest.raises(ValueError, match="layers.crater_frequency"):  # its small craters would alias
@@ -214,23 +220,29 @@ def test_erosion_keeps_the_fbm_in_its_range():
 
 
 def test_craters_make_bowls_below_their_rims():
-    """The surface with and without craters along many directions: their difference has bowls nearly as
-    deep as the crater depth allows, the deepest one ringed by a raised rim, and flat ground between."""
+    """The surface with and without craters along many directions: their difference stays within the
+    bounds, has bowls nearly as deep as the largest craters allow, the deepest one ringed by a raised
+    rim, and undisturbed ground between the craters."""
     flat = replace(BASE, noise=replace(BASE.noise, amplitude=2.0))
     cratered = replace(flat, layers=replace(LAYERS, craters=True))
     rim, depth = cratered.layers.crater_reach
+    # The largest field's deepest bowl and highest rim (each finer field's are CRATER_FINE times less).
+    large_depth = cratered.layers.crater_depth * CRATER_RADIUS / cratered.layers.crater_frequency
+    large_rim = cratered.layers.crater_rim * large_depth
 
     def dent(dirs):
         return surface_radii(cratered, dirs) - surface_radii(flat, dirs)
 
     rng = np.random.default_rng(3)
-    dirs = rng.normal(size=(20000, 3))
+    dirs = rng.normal(size=(8000, 3))
     dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
     found = dent(dirs)
     assert found.min() >= -depth - 0.1 and found.max() <= rim + 0.1
-    assert (found < -0.5).mean() > 0.002 and (np.abs(found) < 1e-3).mean() > 0.8  # craters, flat between
+    assert (np.abs(found) > 0.5).mean() > 0.2 and (np.abs(found) < 1e-3).mean() > 0.2  # craters, flat between
     deepest = dirs[found.argmin()]
-    assert found.min() < -0.6 * depth, found.min()
+    assert found.min() < -0.8 * large_depth, found.min()
+    # Overlapping rims keep the highest: no rim rises much above the largest craters' own.
+    assert found.max() < 1.5 * large_rim, found.max()
     # A grid in the tangent plane around the deepest bowl, as far as a large crater's rim reaches.
     east = np.cross(deepest, [0.0, 0.0, 1.0])
     east /= np.linalg.norm(east)
@@ -238,5 +250,21 @@ def test_craters_make_bowls_below_their_rims():
     u = np.linspace(-1, 1, 41) * CRATER_REACH * CRATER_RADIUS / cratered.layers.crater_frequency
     a, b = np.meshgrid(u, u, indexing="ij")
     grid = cratered.radius * deepest + a[..., None] * east + b[..., None] * north
-    around = dent((grid / np.linalg.norm(grid, axis=-1, keepdims=True)).reshape(-1, 3))
-    assert around.max() > 0.3 * rim and around.max() - around.min() > 0.8 * depth, (around.min(), around.max())
+    around = dent((grid / np.linalg.norm(grid, axis=-1, keepdims=True)).reshape(-1, 3)).reshape(41, 41)
+    assert around.max() > 0.5 * large_rim and around.max() - around.min() > 0.9 * large_depth, (around.min(),
+                                                                                                   around.max())
+    # The rim rings the bowl: higher than the bowl's middle all round, on the grid's axes.
+    middle = around[17:24, 17:24].min()
+    for ray in (around[20, :20], around[20, 21:], around[:20, 20], around[21:, 20]):
+        assert ray.max() > middle + 0.9 * large_depth, ray
+
+
+def test_craters_cover_a_moon():
+    """On a moon-like planet (radius 1800, voxel 8, low fBm) with the default crater settings, at least a
+    quarter of the surface lies in a bowl or on a rim (dented more than a unit), at every scale: large
+    basins (deeper than 20 units) as well as small pits (1 to 5 units)."""
+    dent = crater_dents(MOON_TEST, 3000)
+    rim, depth = MOON_TEST.layers.crater_reach
+    assert dent.min() >= -depth - 0.1 and dent.max() <= rim + 0.1
+    assert (np.abs(dent) > 1.0).mean() >= 0.25, (np.abs(dent) > 1.0).mean()
+    assert (dent < -20.0).mean() > 0.01 and ((dent < -1.0) & (dent > -5.0)).mean() > 0.05

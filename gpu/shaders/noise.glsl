@@ -151,29 +151,58 @@ float smooth_step(float e0, float e1, float x) {  // written out, as gpu/referen
     return v;
 }
 
-// Elevation of one crater field at a lattice point: the crater of the point's own cell, if it has one
-// (core.settings explains why no other cell's crater can reach the point). In s = (distance across the
-// column / radius)^2 and units of the bowl depth, the profile is a bowl from -1 (flat floor) up to the rim
-// height at s = 1, then the rim falling smoothly to 0 at the reach; continuous everywhere.
-float crater_field(ivec3 lattice, vec3 up, int channel, uint seed, float unit) {
+// smooth_step(e0, e0 + 1 / scale, x), the range's reciprocal given (as gpu/reference_density.py has it).
+float scaled_step(float e0, float scale, float x) {
+    precise float t = clamp((x - e0) * scale, 0.0, 1.0);
+    precise float v = t * t * (3.0 - 2.0 * t);
+    return v;
+}
+
+// Elevation of crater field k at a lattice point `above` units above the ground so far (core.settings
+// explains the geometry). Each cell holds one crater; every crater that reaches the point lies in the
+// 2x2x2 cells nearest it. In s = (distance across the local up / radius)^2 and units of the bowl depth, the
+// profile is a bowl from -1 (flat floor) up to the rim height at s = 1, then the rim falling smoothly to 0
+// at the reach; a crater is cut whole where its centre lies near the ground, fading out farther from it.
+// Overlapping craters keep the deepest bowl and the highest rim, so neither piles up.
+float crater_field(ivec3 lattice, vec3 up, float above, int k) {
+    // The field fades out above and below the ground; where it is 0, no cell needs hashing.
+    precise float faded = scaled_step(crater_band[k], crater_band_scale[k], abs(above));
+    if (faded >= 1.0) return 0.0;
     ivec3 cell;
     vec3 f;
-    split_fixed(lattice, channel, cell, f);
-    uint h = corner_hash(uvec3(cell), seed);
-    if (float(h >> 8u) * (1.0 / 16777216.0) >= crater_presence) return 0.0;
-    uint j = pcg_hash(h);
-    vec3 centre = 0.25 + 0.5 * (vec3(uvec3(j, j >> 10u, j >> 20u) & uvec3(1023u)) * (1.0 / 1024.0));
-    precise float size = float(h & 255u) * (1.0 / 256.0);
-    precise float radius = crater_radius * (crater_smallest + (1.0 - crater_smallest) * (size * size));
-    precise vec3 o = f - centre;
-    precise float a = o.x * up.x + o.y * up.y + o.z * up.z;
-    precise float across = max(o.x * o.x + o.y * o.y + o.z * o.z - a * a, 0.0);
-    precise float s = across / (radius * radius);
-    precise float bowl = (max(s, crater_floor2) - 1.0) * crater_bowl * (1.0 + crater_rim) + crater_rim;
-    precise float rim = crater_rim * (1.0 - smooth_step(1.0, crater_reach2, s));
-    float fade = 1.0 - smooth_step(0.5 * crater_column, crater_column, abs(a));
-    precise float e = (unit * radius) * (s < 1.0 ? bowl : rim) * fade;
-    return e;
+    split_fixed(lattice, CRATER + k, cell, f);
+    uint seed = seeds[SEED_CRATER + k];
+    ivec3 first = ivec3(f.x >= 0.5 ? 0 : -1, f.y >= 0.5 ? 0 : -1, f.z >= 0.5 ? 0 : -1);
+    precise float height = above * crater_cells[k];  // the point's height above the ground, in cells
+    precise float low = 0.0;
+    precise float high = 0.0;
+    // How far a centre in a cell's middle half can lie along up from the cell's middle (and some slack).
+    float spread = 0.25 * (abs(up.x) + abs(up.y) + abs(up.z)) + 1e-3;
+    for (int i = 0; i < CUBE_CORNERS; ++i) {  // the 2x2x2 cells
+        ivec3 rel = first + ivec3(i & 1, (i >> 1) & 1, (i >> 2) & 1);
+        uint h = corner_hash(uvec3(cell + rel), seed);
+        precise vec3 centre = vec3(rel) + (0.25 + 0.5 * (vec3(uvec3(h, h >> 8u, h >> 16u) & uvec3(255u))
+                                                          * (1.0 / 256.0)));
+        precise float size = float(h >> 24u) * (1.0 / 256.0);
+        precise float radius = crater_radius * (crater_smallest + (1.0 - crater_smallest) * (size * size));
+        precise vec3 o = f - centre;
+        precise float a = o.x * up.x + o.y * up.y + o.z * up.z;
+        precise float across = max(o.x * o.x + o.y * o.y + o.z * o.z - a * a, 0.0);
+        precise float r2 = radius * radius;
+        precise float centre_height = abs(height - a);
+        // Most cells' craters reach neither this point nor the ground near it: skip their profile.
+        if (centre_height < crater_select_none && across < crater_reach2 * r2) {
+            precise float s = across / r2;
+            precise float bowl = (max(s, crater_floor2) - 1.0) * crater_bowl * (1.0 + crater_rim) + crater_rim;
+            precise float rim = crater_rim * (1.0 - scaled_step(1.0, crater_reach_scale, s));
+            precise float cut = 1.0 - scaled_step(crater_select_full, crater_select_scale, centre_height);
+            precise float e = ((crater_unit[k] * radius) * (s < 1.0 ? bowl : rim)) * cut;
+            low = min(low, e);
+            high = max(high, e);
+        }
+    }
+    precise float v = (low + high) * (1.0 - faded);
+    return v;
 }
 
 // Signed density at an integer lattice point (level-0 voxels); negative inside. The layers follow
@@ -261,8 +290,11 @@ float planet_density(ivec3 lattice) {
 #endif
 #if (LAYER_FLAGS & FLAG_CRATERS)
     // After the continents (craters dent land and sea floor alike), before the terraces (which step them).
-    elevation = elevation + (crater_field(lattice, up, CRATER, seeds[SEED_CRATER], crater_unit)
-                             + crater_field(lattice, up, CRATER + 1, seeds[SEED_CRATER + 1], crater_fine_unit));
+    // Largest field first: each finer one is cut into the ground the coarser ones left.
+    for (int k = 0; k < CRATER_FIELDS; ++k) {
+        precise float cratered = elevation + crater_field(lattice, up, sphere - elevation, k);
+        elevation = cratered;
+    }
 #endif
 #if (LAYER_FLAGS & FLAG_TERRACES)
     if (elevation > 0.0) {
