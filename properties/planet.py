@@ -8,7 +8,17 @@ import re
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from ..core.settings import MAX_OCTAVES, LodSettings, NoiseSettings, PlanetSettings, TerrainLayers
+from ..core.settings import (
+    CRATER_FIELDS,
+    CRATER_FINE,
+    CRATER_MAX_DEPTH,
+    CRATER_RADIUS,
+    MAX_OCTAVES,
+    LodSettings,
+    NoiseSettings,
+    PlanetSettings,
+    TerrainLayers,
+)
 from ..material.atmosphere import DEFAULTS as AIR
 from ..material.atmosphere import RAYLEIGH_COLOR
 from ..material.clouds import DEFAULTS as CLOUDS
@@ -281,20 +291,22 @@ class PlanetProperties(bpy.types.PropertyGroup):
                                  "(heights blended toward their square)", default=LAYERS.erosion_peaks, min=0.0,
                                  max=1.0, subtype="FACTOR", update=_settings_changed)
     craters: BoolProperty(name=TOGGLE_LABELS["craters"], description="Impact craters: bowls with raised rims, "
-                          "large and small", default=LAYERS.craters, update=_settings_changed)
+                          f"from basins to small pits, at {CRATER_FIELDS} scales", default=LAYERS.craters,
+                          update=_settings_changed)
     crater_seed: IntProperty(name="Crater Seed", description="Seed of the crater fields", default=LAYERS.crater_seed,
                              soft_min=0, soft_max=9999, update=_settings_changed)
-    crater_frequency: FloatProperty(name="Crater Frequency", description="Cells per unit of the large craters, "
-                                    "one crater at most per cell (Crater Spacing is its inverse)",
+    crater_frequency: FloatProperty(name="Crater Frequency", description="Cells per unit of the largest craters, "
+                                    "one crater per cell (Crater Spacing is its inverse)",
                                     default=LAYERS.crater_frequency, min=1e-9, soft_min=1e-5, soft_max=0.1,
                                     precision=6, update=_settings_changed)
-    crater_size: _size_of("crater_frequency", "Crater Spacing", "Distance between large craters (the largest "
-                          "is a third of it across)", 10.0, 20000.0)
+    crater_size: _size_of("crater_frequency", "Crater Spacing", f"Cell of the largest craters (the largest is "
+                          f"{2 * CRATER_RADIUS:g} of it across); {CRATER_FIELDS - 1} finer fields, each "
+                          f"{CRATER_FINE:g} times smaller, hold the smaller ones", 10.0, 20000.0)
     crater_depth: FloatProperty(name="Crater Depth", description="Bowl depth as a share of the crater's radius",
-                                default=LAYERS.crater_depth, min=0.0, soft_min=0.0, soft_max=1.0,
+                                default=LAYERS.crater_depth, min=0.0, max=CRATER_MAX_DEPTH, subtype="FACTOR",
                                 update=_settings_changed)
     crater_rim: FloatProperty(name="Rim Height", description="Rim height as a share of the bowl's depth",
-                              default=LAYERS.crater_rim, min=0.0, soft_min=0.0, soft_max=1.0,
+                              default=LAYERS.crater_rim, min=0.0, max=1.0, subtype="FACTOR",
                               update=_settings_changed)
 
     # Look: material and ocean (never regenerates geometry).
