@@ -35,7 +35,7 @@ from benchmarks.terrain_stats import directions, surface_chunk_keys, surface_rad
 MOON_TEST = PlanetSettings(radius=1800.0, voxel_size=8.0,
                            noise=NoiseSettings(seed=17, frequency=1 / 600, amplitude=20.0, octaves=5, min_height=0.0),
                            layers=TerrainLayers(continents=False, ridges=False, erosion=False, craters=True))
-# The suggested Moon preset (presets/planet/Moon.py): gentle hills under basins up to ~520 units across.
+# The Moon preset (presets/planet/Moon.py): gentle hills under basins up to 490 units across.
 MOON = PlanetSettings(radius=1700.0, voxel_size=8.0,
                       noise=NoiseSettings(seed=17, frequency=1 / 500, amplitude=30.0, octaves=6, lacunarity=2.1,
                                           persistence=0.5, min_height=0.0),
