@@ -23,16 +23,19 @@ from tools import repo_package  # noqa: E402
 
 repo_package.load()
 from voxel_planets.core.chunks import ChunkKey  # noqa: E402
-from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings  # noqa: E402
+from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings, TerrainLayers  # noqa: E402
 from voxel_planets.gpu.gl_backend import GlBackend  # noqa: E402
 from voxel_planets.gpu.noise_params import SHELL_SKIP_STEPS  # noqa: E402
 from voxel_planets.gpu.reference import ReferenceBackend  # noqa: E402
 from voxel_planets.lod import plan  # noqa: E402
 
+# Plain fBm, as the tables in docs/performance.md were measured (the default planet has more layers on).
+PLAIN_LAYERS = TerrainLayers(continents=False, ridges=False, erosion=False)
+
 
 def report_planet(octaves: int) -> PlanetSettings:
     """The orbit test's planet: radius 50,000, 8-unit voxels, a fixed seed."""
-    return PlanetSettings(radius=50_000.0, voxel_size=8.0,
+    return PlanetSettings(layers=PLAIN_LAYERS, radius=50_000.0, voxel_size=8.0,
                           noise=NoiseSettings(seed=1234, frequency=1 / 4000, amplitude=1500.0, octaves=octaves,
                                               min_height=0.2))
 

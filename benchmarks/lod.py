@@ -18,8 +18,11 @@ from tools import repo_package  # noqa: E402
 
 repo_package.load()
 
-from voxel_planets.core.settings import CHUNK_CELLS, LodSettings, NoiseSettings, PlanetSettings  # noqa: E402
+from voxel_planets.core.settings import CHUNK_CELLS, LodSettings, NoiseSettings, PlanetSettings, TerrainLayers  # noqa: E402
 from voxel_planets.lod import Planner, diff, droppable, plan  # noqa: E402
+
+# Plain fBm, as the tables in docs/performance.md were measured (the default planet has more layers on).
+PLAIN_LAYERS = TerrainLayers(continents=False, ridges=False, erosion=False)
 
 RUNS = 31
 DIRECTION = (0.3, -0.5, 0.8124038404635961)  # a generic unit vector: no axis symmetry to flatter us
@@ -87,10 +90,10 @@ def scene(name: str, planet: PlanetSettings, lod: LodSettings, viewer) -> dict:
 
 def main() -> None:
     lod = LodSettings(rings=4, max_levels=24)
-    report = PlanetSettings(radius=50_000.0, voxel_size=8.0, noise=NoiseSettings(frequency=1 / 2000, min_height=0.0,
-                                                                              amplitude=1000.0))
-    earth = PlanetSettings(radius=6_371_000.0, voxel_size=1.0, noise=NoiseSettings(frequency=1 / 2000, min_height=0.0,
-                                                                              amplitude=8000.0))
+    report = PlanetSettings(layers=PLAIN_LAYERS, radius=50_000.0, voxel_size=8.0,
+                            noise=NoiseSettings(frequency=1 / 2000, min_height=0.0, amplitude=1000.0))
+    earth = PlanetSettings(layers=PLAIN_LAYERS, radius=6_371_000.0, voxel_size=1.0,
+                           noise=NoiseSettings(frequency=1 / 2000, min_height=0.0, amplitude=8000.0))
     print(f"lod: rings {lod.rings}, max_levels {lod.max_levels}, hysteresis {lod.hysteresis}")
     r = scene("report planet, camera 5000 above the surface", report, lod, at_height(report, 5000.0))
     e = scene("earth, camera 100 m above the sphere", earth, lod, at_height(earth, 100.0))

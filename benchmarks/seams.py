@@ -30,12 +30,16 @@ from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettin
 from voxel_planets.gpu.gl_backend import GlBackend  # noqa: E402
 from voxel_planets.lod import plan, transition_masks  # noqa: E402
 
+# Plain fBm, as the tables in docs/performance.md were measured (the default planet has more layers on).
+PLAIN_LAYERS = TerrainLayers(continents=False, ridges=False, erosion=False)
+
 PLANETS = {
-    "rough": PlanetSettings(radius=300.0, voxel_size=4.0,
+    "rough": PlanetSettings(layers=PLAIN_LAYERS, radius=300.0, voxel_size=4.0,
                             noise=NoiseSettings(seed=7, frequency=1 / 90, amplitude=40.0, octaves=5, min_height=0.2)),
     "caves": PlanetSettings(radius=300.0, voxel_size=4.0,
                             noise=NoiseSettings(seed=3, frequency=1 / 70, amplitude=30.0, octaves=4, min_height=0.2),
-                            layers=TerrainLayers(warp=True, warp_frequency=1 / 150, warp_amplitude=20.0, caves=True,
+                            layers=TerrainLayers(continents=False, ridges=False, erosion=False, warp=True,
+                                                 warp_frequency=1 / 150, warp_amplitude=20.0, caves=True,
                                                  cave_frequency=1 / 40, cave_depth_min=6.0)),
 }
 

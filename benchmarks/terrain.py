@@ -26,7 +26,7 @@ from voxel_planets.gpu.gl_backend import GlBackend  # noqa: E402
 ALL_LAYERS = TerrainLayers(continents=True, continent_frequency=1 / 40000, ocean_depth=600.0, ridges=True,
                            ridge_height=800.0, warp=True, warp_frequency=1 / 3000, warp_amplitude=500.0,
                            terraces=True, terrace_step=150.0, caves=True, cave_frequency=1 / 600,
-                           cave_depth_min=60.0, cave_depth_max=1200.0)
+                           cave_depth_min=60.0, cave_depth_max=1200.0, erosion=False)
 
 
 def main() -> None:

@@ -12,14 +12,18 @@ from voxel_planets.core.settings import NoiseSettings, PlanetSettings, TerrainLa
 
 # -- meshes and planets without Blender ---------------------------------------------------------
 
+# The layers a default planet has on, off: the tests' small planets are plain fBm unless a test says so.
+PLAIN_TERRAIN = dict(continents=False, ridges=False, erosion=False)
+PLAIN_LAYERS = TerrainLayers(**PLAIN_TERRAIN)
+
 # A small rough planet at a fine voxel: steep relief in every chunk, so meshes and seams get tested hard.
-NOISY = PlanetSettings(radius=300.0, voxel_size=4.0,
+NOISY = PlanetSettings(layers=PLAIN_LAYERS, radius=300.0, voxel_size=4.0,
                        noise=NoiseSettings(seed=7, frequency=1 / 90, amplitude=40.0, octaves=5, min_height=0.2))
 # The same with overhangs and tunnels: warp and caves on.
 CAVES = PlanetSettings(radius=300.0, voxel_size=4.0,
                        noise=NoiseSettings(seed=3, frequency=1 / 70, amplitude=30.0, octaves=4, min_height=0.2),
-                       layers=TerrainLayers(warp=True, warp_frequency=1 / 150, warp_amplitude=20.0, caves=True,
-                                            cave_frequency=1 / 40, cave_depth_min=6.0))
+                       layers=TerrainLayers(**PLAIN_TERRAIN, warp=True, warp_frequency=1 / 150, warp_amplitude=20.0,
+                                            caves=True, cave_frequency=1 / 40, cave_depth_min=6.0))
 
 
 def join(meshes):
@@ -111,7 +115,7 @@ def tall_planet(settings=None, voxel_size: float = 8.0):
     settings: the core.settings module to build it from (the installed extension's, for its code)."""
     if settings is None:
         from voxel_planets.core import settings
-    return settings.PlanetSettings(radius=300.0, voxel_size=voxel_size,
+    return settings.PlanetSettings(layers=PLAIN_LAYERS, radius=300.0, voxel_size=voxel_size,
                                    noise=settings.NoiseSettings(frequency=1 / 2000, amplitude=600.0, min_height=0.0))
 
 
@@ -125,7 +129,8 @@ def make_planet(bpy, location=(0, 0, 0), **settings):
     obj = bpy.context.active_object
     obj.location = location
     props = obj.planet
-    defaults = dict(voxel_size=8.0, amplitude=40.0, frequency=1 / 120, octaves=4, rings=2, min_height=0.2)
+    defaults = dict(voxel_size=8.0, amplitude=40.0, frequency=1 / 120, octaves=4, rings=2, min_height=0.2,
+                    **PLAIN_TERRAIN)
     for name, value in {**defaults, **settings}.items():
         setattr(props, name, value)
     return obj

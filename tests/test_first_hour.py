@@ -4,7 +4,7 @@ stands alone, the artist's material edits survive, and long work can be cancelle
 
 import numpy as np
 import pytest
-from helpers import Recorder, chunk_objects, ext, mesh_digest, orphan_meshes
+from helpers import PLAIN_TERRAIN, Recorder, chunk_objects, ext, mesh_digest, orphan_meshes
 
 
 def render_coverage(bpy, scene, tmp_path, size=64) -> float:
@@ -28,7 +28,8 @@ def small_planet(bpy, **settings):
     """Add a planet as the menu does, smaller than the default so the suite stays quick."""
     bpy.ops.planet.add(radius=settings.pop("radius", 300.0), generate=False)
     obj = bpy.context.active_object
-    values = dict(voxel_size=8.0, amplitude=40.0, frequency=1 / 120, octaves=4, rings=2, min_height=0.2)
+    values = dict(voxel_size=8.0, amplitude=40.0, frequency=1 / 120, octaves=4, rings=2, min_height=0.2,
+                  **PLAIN_TERRAIN)
     for name, value in {**values, **settings}.items():
         setattr(obj.planet, name, value)
     return obj

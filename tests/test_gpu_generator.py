@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import NOISY, area_volume, digest, join, surface_keys, topology
+from helpers import NOISY, PLAIN_LAYERS, area_volume, digest, join, surface_keys, topology
 from voxel_planets.core.chunks import ChunkKey
 from voxel_planets.core.settings import NoiseSettings, PlanetSettings
 from voxel_planets.gpu import ChunkWorker, GeneratorSettings, generate_chunks
@@ -42,7 +42,7 @@ def test_gpu_density_and_meshes_match_reference(gl):
 @pytest.mark.parametrize("axis", [0, 1, 2])
 def test_shared_face_vertices_and_normals_are_bitwise_equal(gl, voxel_size, axis):
     scale = voxel_size / 4.0
-    planet = PlanetSettings(radius=300.0 * scale, voxel_size=voxel_size,
+    planet = PlanetSettings(layers=PLAIN_LAYERS, radius=300.0 * scale, voxel_size=voxel_size,
                             noise=NoiseSettings(seed=3, frequency=1 / (90 * scale), amplitude=40.0 * scale,
                                                                 min_height=0.0))
     a = ChunkKey(0, *[0 if i != axis else -1 for i in range(3)])
@@ -70,7 +70,7 @@ def test_shared_face_vertices_and_normals_are_bitwise_equal(gl, voxel_size, axis
 @pytest.mark.parametrize("backend", ["gpu", "cpu"])
 def test_no_noise_sphere_across_chunks_is_closed(gl, backend):
     r = 100.0
-    planet = PlanetSettings(radius=r, voxel_size=3.0,
+    planet = PlanetSettings(layers=PLAIN_LAYERS, radius=r, voxel_size=3.0,
                             noise=NoiseSettings(frequency=1 / 2000, amplitude=0.0, min_height=0.0))
     keys = [ChunkKey(0, x, y, z) for x in range(-3, 3) for y in range(-3, 3) for z in range(-3, 3)]
     meshes = gl.generate(keys, planet) if backend == "gpu" else ReferenceBackend().generate(keys, planet)
@@ -150,7 +150,7 @@ def test_density_cache_reuses_grids_and_never_changes_the_output():
 
 
 def test_earth_radius_at_one_metre_voxels_has_no_float32_jitter(gl):
-    earth = PlanetSettings(radius=6_371_000.0, voxel_size=1.0,
+    earth = PlanetSettings(layers=PLAIN_LAYERS, radius=6_371_000.0, voxel_size=1.0,
                            noise=NoiseSettings(frequency=1 / 2000, amplitude=0.0, min_height=0.0))
     # A chunk on the surface, 45 degrees up from the x axis.
     s = 6_371_000.0 / np.sqrt(2) / CELLS
@@ -167,16 +167,16 @@ def test_earth_radius_at_one_metre_voxels_has_no_float32_jitter(gl):
 @pytest.mark.parametrize(
     "make, field",
     [
-        (lambda: PlanetSettings(radius=0.0), "planet.radius"),
-        (lambda: PlanetSettings(radius=-5.0), "planet.radius"),
-        (lambda: PlanetSettings(voxel_size=0.0), "planet.voxel_size"),
-        (lambda: PlanetSettings(radius=float("nan")), "planet.radius"),
-        (lambda: PlanetSettings(voxel_size=float("inf")), "planet.voxel_size"),
+        (lambda: PlanetSettings(layers=PLAIN_LAYERS, radius=0.0), "planet.radius"),
+        (lambda: PlanetSettings(layers=PLAIN_LAYERS, radius=-5.0), "planet.radius"),
+        (lambda: PlanetSettings(layers=PLAIN_LAYERS, voxel_size=0.0), "planet.voxel_size"),
+        (lambda: PlanetSettings(layers=PLAIN_LAYERS, radius=float("nan")), "planet.radius"),
+        (lambda: PlanetSettings(layers=PLAIN_LAYERS, voxel_size=float("inf")), "planet.voxel_size"),
         (lambda: NoiseSettings(octaves=0), "noise.octaves"),
         (lambda: NoiseSettings(octaves=17), "noise.octaves"),
         (lambda: NoiseSettings(amplitude=float("nan")), "noise.amplitude"),
         (lambda: NoiseSettings(frequency=-1.0), "noise.frequency"),
-        (lambda: PlanetSettings(radius=1e9, voxel_size=0.1), "planet.voxel_size"),
+        (lambda: PlanetSettings(layers=PLAIN_LAYERS, radius=1e9, voxel_size=0.1), "planet.voxel_size"),
         (lambda: GeneratorSettings(batch_chunks=1024, memory_cap_mb=16), "generator.batch_chunks"),
         (lambda: GeneratorSettings(batch_chunks=0), "generator.batch_chunks"),
     ],

@@ -12,6 +12,7 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
+from helpers import PLAIN_LAYERS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from voxel_planets.core.chunks import ChunkKey, key_array
@@ -38,7 +39,7 @@ def _noise(amplitude: float) -> NoiseSettings:
 
 
 SETTINGS = settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-EARTH = PlanetSettings(radius=6_371_000.0, voxel_size=1.0, noise=_noise(8000.0))
+EARTH = PlanetSettings(layers=PLAIN_LAYERS, radius=6_371_000.0, voxel_size=1.0, noise=_noise(8000.0))
 
 
 # ---------------------------------------------------------------- strategies
@@ -50,7 +51,7 @@ def planets(draw, max_cells: float = 1500.0):
     voxel = draw(st.sampled_from([0.25, 0.5, 1.0, 1.5, 2.0, 8.0]))
     radius = draw(st.floats(8.0 * voxel, max_cells * voxel))
     amplitude = draw(st.floats(0.0, radius * 0.6))
-    return PlanetSettings(radius=radius, voxel_size=voxel, noise=_noise(amplitude))
+    return PlanetSettings(layers=PLAIN_LAYERS, radius=radius, voxel_size=voxel, noise=_noise(amplitude))
 
 
 lods = st.builds(
@@ -325,7 +326,7 @@ def bumpy_elevation(p: np.ndarray, bound: float, radius: float) -> np.ndarray:
 )
 def test_band_culling_keeps_every_surface_chunk(radius, voxel, amp_frac, rings, height, direction):
     """Brute force: every chunk of the un-culled tiling whose 17^3 samples change sign is planned."""
-    planet = PlanetSettings(radius=radius, voxel_size=voxel, noise=_noise(amp_frac * radius))
+    planet = PlanetSettings(layers=PLAIN_LAYERS, radius=radius, voxel_size=voxel, noise=_noise(amp_frac * radius))
     lod = LodSettings(rings=rings)
     d = np.array(direction)
     d = d / np.linalg.norm(d) if np.linalg.norm(d) > 1e-3 else np.array([0.0, 0.6, 0.8])
@@ -369,7 +370,7 @@ def test_plan_is_deterministic_and_piecewise_constant(scene, fx, fy, fz):
 
 
 def test_far_viewer_is_fast_and_still_sees_the_planet():
-    planet = PlanetSettings(radius=50_000.0, voxel_size=8.0, noise=_noise(1000.0))
+    planet = PlanetSettings(layers=PLAIN_LAYERS, radius=50_000.0, voxel_size=8.0, noise=_noise(1000.0))
     lod = LodSettings(rings=4, max_levels=24)
     viewer = (0.0, 0.0, 100.0 * planet.radius)
     start = time.perf_counter()
@@ -427,7 +428,7 @@ def test_earth_from_far_away_with_enough_levels():
 
 
 def test_capped_levels_keep_what_fits():
-    planet = PlanetSettings(radius=50_000.0, voxel_size=8.0, noise=_noise(1000.0))
+    planet = PlanetSettings(layers=PLAIN_LAYERS, radius=50_000.0, voxel_size=8.0, noise=_noise(1000.0))
     lod = LodSettings(rings=4, max_levels=3)
     viewer = (0.0, 0.0, planet.radius + 10.0)
     keys = plan(viewer, planet, lod)
@@ -437,7 +438,7 @@ def test_capped_levels_keep_what_fits():
 
 
 def test_bad_viewer_is_rejected():
-    planet = PlanetSettings(radius=20000.0, voxel_size=32.0, noise=_noise(600.0))
+    planet = PlanetSettings(layers=PLAIN_LAYERS, radius=20000.0, voxel_size=32.0, noise=_noise(600.0))
     lod = LodSettings(rings=4, max_levels=24)
     with pytest.raises(ValueError):
         plan((0.0, float("nan"), 0.0), planet, lod)
@@ -541,20 +542,20 @@ def test_zero_hysteresis_planner_matches_plan(scene, steps):
 
 
 def test_planner_replans_on_settings_change():
-    planet = PlanetSettings(radius=2000.0, voxel_size=2.0)
+    planet = PlanetSettings(layers=PLAIN_LAYERS, radius=2000.0, voxel_size=2.0)
     viewer = (0.0, 0.0, 2100.0)
     planner = Planner()
     a = planner.update(viewer, planet, LodSettings(rings=2))
     assert planner.update(viewer, planet, LodSettings(rings=2)) is a
     b = planner.update(viewer, planet, LodSettings(rings=3))
     assert b == plan(viewer, planet, LodSettings(rings=3)) != a
-    bigger = PlanetSettings(radius=2500.0, voxel_size=2.0)
+    bigger = PlanetSettings(layers=PLAIN_LAYERS, radius=2500.0, voxel_size=2.0)
     c = planner.update(viewer, bigger, LodSettings(rings=3))
     assert c == plan(viewer, bigger, LodSettings(rings=3))
 
 
 def test_planner_reapplies_a_changed_frustum():
-    planet = PlanetSettings(radius=2000.0, voxel_size=2.0)
+    planet = PlanetSettings(layers=PLAIN_LAYERS, radius=2000.0, voxel_size=2.0)
     lod = LodSettings(rings=4, max_levels=24, frustum_culling=True)
     viewer = (0.0, 0.0, 2100.0)
     planner = Planner()

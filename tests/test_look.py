@@ -69,8 +69,9 @@ def test_each_preset_renders_a_distinct_look_from_its_own_gradient(preset_render
     # preset turns green where its land shows.
     for name, (pixels, _, _) in preset_renders.items():
         green = preset_renders.green[name]
-        shift = np.median(chroma(green)[:, 1]) - np.median(chroma(pixels)[:, 1])
-        assert shift > 0.1, (name, shift)  # Earth-like the least: its ocean covers half of it
+        # The greenest twentieth: land (Earth-like's sea and clouds cover most of its disc).
+        shift = np.quantile(chroma(green)[:, 1], 0.95) - np.quantile(chroma(pixels)[:, 1], 0.95)
+        assert shift > 0.1, (name, shift)
 
 
 def test_editing_the_gradient_and_ocean_leaves_meshes_untouched(scene, installed, bpy_session):

@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 
 import pytest
+from helpers import PLAIN_LAYERS
 from voxel_planets.core.chunks import ChunkKey
 from voxel_planets.core.regions import group_by_region, region_of
 from voxel_planets.core.settings import CHUNK_CELLS, LodSettings, NoiseSettings, PlanetSettings
@@ -33,7 +34,7 @@ from voxel_planets.schedule.lookahead import (
 )
 from voxel_planets.schedule.stream import PlanetStream
 
-PLANET = PlanetSettings(radius=300.0, voxel_size=8.0,
+PLANET = PlanetSettings(layers=PLAIN_LAYERS, radius=300.0, voxel_size=8.0,
                         noise=NoiseSettings(frequency=1 / 2000, amplitude=600.0, min_height=0.0))
 LOD = LodSettings(rings=2)
 EDGE = CHUNK_CELLS * PLANET.voxel_size  # a level-0 chunk, in Blender units

@@ -398,7 +398,8 @@ def test_animation_render_gets_per_frame_lod(scene, installed, bpy_session, tmp_
 
 def test_layer_properties_reach_the_generator(scene, installed, bpy_session):
     bpy = bpy_session
-    obj = make_planet(bpy, cave_frequency=1 / 40, cave_depth_min=8.0, cave_depth_max=60.0)
+    obj = make_planet(bpy, cave_frequency=1 / 40, cave_depth_min=8.0, cave_depth_max=60.0,
+                      continent_threshold=-0.8)  # continents on below leave nearly all of it land
     make_camera(bpy, (0, 0, 400))
     bpy.ops.planet.refresh()
     plain = ext(installed, "schedule.stream").existing_stream(obj.planet.uid).triangles

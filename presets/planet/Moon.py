@@ -27,3 +27,6 @@ planet.ocean = False
 planet.ocean_level = 0.0
 planet.ocean_color = (0.02, 0.1, 0.22, 1.0)
 planet.ocean_emission = 0.0
+planet.surface_style = 'GRADIENT'
+planet.atmosphere = False
+planet.clouds = False
