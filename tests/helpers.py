@@ -115,7 +115,7 @@ def tall_planet(settings=None, voxel_size: float = 8.0):
     settings: the core.settings module to build it from (the installed extension's, for its code)."""
     if settings is None:
         from voxel_planets.core import settings
-    return settings.PlanetSettings(layers=PLAIN_LAYERS, radius=300.0, voxel_size=voxel_size,
+    return settings.PlanetSettings(layers=settings.TerrainLayers(**PLAIN_TERRAIN), radius=300.0, voxel_size=voxel_size,
                                    noise=settings.NoiseSettings(frequency=1 / 2000, amplitude=600.0, min_height=0.0))
 
 
@@ -130,7 +130,7 @@ def make_planet(bpy, location=(0, 0, 0), **settings):
     obj.location = location
     props = obj.planet
     defaults = dict(voxel_size=8.0, amplitude=40.0, frequency=1 / 120, octaves=4, rings=2, min_height=0.2,
-                    **PLAIN_TERRAIN)
+                    atmosphere=False, clouds=False, **PLAIN_TERRAIN)  # geometry tests: the bare ground
     for name, value in {**defaults, **settings}.items():
         setattr(props, name, value)
     return obj

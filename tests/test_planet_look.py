@@ -18,7 +18,7 @@ from tools import render_scene  # noqa: E402
 # A small planet with the default planet's proportions (relief a few % of the radius, continents).
 LOOK = dict(radius=600.0, voxel_size=8.0, amplitude=14.0, frequency=1 / 240, octaves=5, min_height=0.1,
             continents=True, continent_frequency=1 / 900, continent_threshold=0.1, ocean_depth=8.0, ridges=True,
-            ridge_height=5.0, erosion=True, rings=2)
+            ridge_height=5.0, erosion=True, atmosphere=True, clouds=True, rings=2)
 
 
 def look_planet(bpy, **settings):

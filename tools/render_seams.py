@@ -50,6 +50,8 @@ def render_seam(path: Path, transition_cells: bool, width: int = 192, samples: i
     props = planet.planet
     props.voxel_size, props.amplitude, props.frequency, props.octaves = VOXEL, AMPLITUDE, 1 / 90, 5
     props.seed, props.min_height, props.rings, props.ocean = 7, 0.2, 1, False
+    # The bare ground of plain fBm: nothing between the camera and a crack, nothing in a crack's place.
+    props.atmosphere = props.clouds = props.continents = props.ridges = props.erosion = False
     props.transition_cells = transition_cells
     render_scene.add_camera(scene, CAMERA, TARGET, lens=30)
     render_scene.add_sun(scene, (math.radians(40), math.radians(20), math.radians(30)))
