@@ -7,7 +7,9 @@ hash keys caches and lets streaming discard results computed for stale settings.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
+
+from .edits import NO_EDITS, Edits
 
 CHUNK_CELLS = 16  # marching-cubes cells per chunk edge, at every level
 MAX_OCTAVES = 16
@@ -185,6 +187,7 @@ class PlanetSettings:
     voxel_size: float = 8.0  # edge of one level-0 cell, Blender units
     noise: NoiseSettings = field(default_factory=NoiseSettings)
     layers: TerrainLayers = field(default_factory=TerrainLayers)
+    edits: Edits = NO_EDITS  # sculpted raises, digs and flattens, applied in order after the terrain
 
     def __post_init__(self) -> None:
         _check_finite("planet", "radius", self.radius)
@@ -197,6 +200,11 @@ class PlanetSettings:
             raise ValueError(f"planet.radius must be > 0, got {self.radius}")
         if self.voxel_size <= 0:
             raise ValueError(f"planet.voxel_size must be > 0, got {self.voxel_size}")
+        if not isinstance(self.edits, Edits):
+            raise ValueError(f"planet.edits must be Edits, got {type(self.edits).__name__}")
+        if self.edits.max_radius > self.radius:
+            raise ValueError(f"Stamp radius {self.edits.max_radius:g} is beyond the planet: at most the "
+                             f"planet's radius {self.radius:g}")
         limit = MAX_LATTICE_EXTENT // 2
         if self.radius / self.voxel_size > limit:
             raise ValueError(f"planet.voxel_size {self.voxel_size:g} is too small for radius {self.radius:g}: "
@@ -221,6 +229,17 @@ class PlanetSettings:
             raise ValueError(f"layers.crater_frequency {self.layers.crater_frequency:g} is too fine for voxels of "
                              f"{self.voxel_size:g}: the smallest craters' cells ({finest:g} times finer) would be "
                              f"under two voxels")
+
+    @property
+    def base(self) -> PlanetSettings:
+        """These settings without the edits: what the terrain alone depends on."""
+        if not len(self.edits):
+            return self
+        cached = self.__dict__.get("_base")
+        if cached is None:
+            cached = replace(self, edits=NO_EDITS)
+            object.__setattr__(self, "_base", cached)
+        return cached
 
     @property
     def land_bound(self) -> float:

@@ -183,7 +183,10 @@ def _fixed(cycles: float) -> tuple[int, int]:
 
 @lru_cache(maxsize=16)  # settings are frozen and hashable; every batch asks, and deriving costs far more than a lookup
 def noise_params(planet: PlanetSettings) -> NoiseParams:
-    """The shared constants of a planet's density (cached: treat the arrays as read-only)."""
+    """The shared constants of a planet's density (cached: treat the arrays as read-only). They do not
+    depend on the edits, which the density pass gets per chunk (core/edits.py)."""
+    if len(planet.edits):
+        return noise_params(planet.base)
     n, layers = planet.noise, planet.layers
     raw = np.array([n.persistence**o if o < n.octaves else 0.0 for o in range(MAX_OCTAVES)])
     weights = (raw / raw.sum()).astype(np.float32)

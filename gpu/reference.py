@@ -7,11 +7,13 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..core.chunks import ChunkKey
+from ..core.edits import touching
 from ..core.settings import PlanetSettings
 from .layout import GRID
 from .mesh import ChunkMesh
 from .noise_params import SHELL_SKIP_STEPS, noise_params
 from .reference_density import density
+from .reference_edits import apply_edits
 from .reference_mc import chunk_mesh_arrays
 from .reference_transvoxel import sibling_faces
 
@@ -27,6 +29,10 @@ def density_grid(key: ChunkKey, planet: PlanetSettings, params=None,
     as density.comp does (see noise_params.SHELL_SKIP_STEPS); None evaluates every sample."""
     params = params or noise_params(planet)
     lattice = key.origin_array() + _OFFSETS * key.step
+    edits = touching([key], planet.edits, planet.voxel_size)[0]
+    if len(edits):  # edits reach outside the band: a chunk they touch evaluates every sample
+        return apply_edits(lattice, density(lattice, params), planet.edits.records(planet.voxel_size),
+                           edits, planet.voxel_size)
     if skip_steps is None:
         return density(lattice, params)
     g = lattice.astype(np.float64) * params.voxel_size

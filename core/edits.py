@@ -1,0 +1,322 @@
+"""Sculpt edits: an ordered list of shapes that raise, dig or flatten the planet's density. Pure.
+
+An edit is one row of a packed float64 array (EDIT_COLUMNS), in planet space and Blender units, so ten
+thousand of them are one array to store, hash and upload, not ten thousand objects. `Edits` is immutable
+and hashable by the digest of its bytes: it is part of `PlanetSettings`, keys the density cache per
+chunk (with only the edits that touch the chunk) and tells the stream which chunks an edit changed.
+
+What an edit does to the density d at a point (both backends follow this step for step, in float32):
+
+  p       = point - centre                        (exact: from the integer lattice, see records())
+  shape   = sphere |p| - r, box (local frame, half-size r), capsule to `end` (radius r)
+  target  = ADD: smooth_min(d, shape, blend); SUBTRACT: -smooth_min(-d, shape, blend);
+            FLATTEN: the plane through the centre across the local up (the shape is a sphere then)
+  w       = strength * (1 - smoothstep(fade_start, fade_end, shape))
+  d'      = (1 - w) * d + w * target              only where shape < fade_end; elsewhere d, bit for bit
+
+The fade starts where the smooth minimum has become the plain minimum near the surface (1.25 blend),
+so it never moves a surface an ADD or SUBTRACT does not reach; FLATTEN fades from the sphere's edge.
+The fade is at least FADE_VOXELS voxels wide, so the field stays continuous with no blend at all.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from collections.abc import Iterable, Sequence
+from functools import cached_property
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from .chunks import ChunkKey
+
+OPS = ("ADD", "SUBTRACT", "FLATTEN")
+SHAPES = ("SPHERE", "BOX", "CAPSULE")
+ADD, SUBTRACT, FLATTEN = range(3)
+SPHERE, BOX, CAPSULE = range(3)
+# One edit per row: what it does, where, and how strongly. end_* is a capsule's second point (the centre
+# for other shapes).
+EDIT_COLUMNS = ("op", "shape", "x", "y", "z", "end_x", "end_y", "end_z", "radius", "strength", "blend")
+COLUMN = {name: i for i, name in enumerate(EDIT_COLUMNS)}
+FADE_VOXELS = 2.0  # narrowest fade, in level-0 voxels: keeps the field continuous without a blend
+SMOOTH_REACH = 1.25  # past blend * this, smooth_min(a, b) equals min(a, b) wherever |a| < blend / 4
+
+
+class Edits:
+    """An immutable, hashable list of edits (rows of EDIT_COLUMNS)."""
+
+    __slots__ = ("array", "digest", "__dict__")
+
+    def __init__(self, array: np.ndarray | None = None) -> None:
+        rows = np.zeros((0, len(EDIT_COLUMNS))) if array is None else np.array(array, dtype=np.float64)
+        rows = rows.reshape(-1, len(EDIT_COLUMNS))
+        check_rows(rows)
+        rows.flags.writeable = False
+        self.array = rows
+        self.digest = hashlib.blake2b(rows.tobytes(), digest_size=16).hexdigest()
+
+    @classmethod
+    def from_bytes(cls, data: bytes) -> Edits:
+        if len(data) % (8 * len(EDIT_COLUMNS)):
+            raise ValueError("stored edits are not a whole number of rows")
+        return cls(np.frombuffer(data, dtype="<f8"))
+
+    def to_bytes(self) -> bytes:
+        return self.array.astype("<f8").tobytes()
+
+    def __len__(self) -> int:
+        return len(self.array)
+
+    def __hash__(self) -> int:
+        return hash(self.digest)
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Edits) and other.digest == self.digest
+
+    def __repr__(self) -> str:
+        return f"Edits({len(self)} edits, {self.digest[:8]})"
+
+    def __reduce__(self):
+        return Edits, (np.array(self.array),)
+
+    def appended(self, rows: np.ndarray) -> Edits:
+        rows = np.asarray(rows, dtype=np.float64).reshape(-1, len(EDIT_COLUMNS))
+        return Edits(np.concatenate([self.array, rows]))
+
+    def head(self, count: int) -> Edits:
+        """The first `count` edits (undoing the rest)."""
+        return Edits(self.array[:max(0, count)])
+
+    @cached_property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lo, hi) float64 [n, 3]: each edit changes the density only inside its box (planet space)."""
+        return edit_bounds(self.array, 0.0)
+
+    def bounds_for(self, voxel_size: float) -> tuple[np.ndarray, np.ndarray]:
+        """The boxes at a voxel size (the fade's narrowest width is in voxels)."""
+        cache = self.__dict__.setdefault("_bounds", {})
+        if voxel_size not in cache:
+            cache[voxel_size] = edit_bounds(self.array, voxel_size)
+        return cache[voxel_size]
+
+    def records(self, voxel_size: float) -> dict[str, np.ndarray]:
+        """edit_records() at a voxel size, made once."""
+        cache = self.__dict__.setdefault("_records", {})
+        if voxel_size not in cache:
+            cache[voxel_size] = edit_records(self, voxel_size)
+        return cache[voxel_size]
+
+    @property
+    def max_radius(self) -> float:
+        return float(self.array[:, COLUMN["radius"]].max()) if len(self) else 0.0
+
+
+
+
+def check_rows(rows: np.ndarray) -> None:
+    """Raise ValueError, naming the field as the Edits panel labels it, for a row no backend can apply."""
+    if not len(rows):
+        return
+    bad = ~np.isfinite(rows).all(axis=1)
+    if bad.any():
+        raise ValueError(f"Stamp location must be finite (edit {int(np.flatnonzero(bad)[0]) + 1} is not)")
+    for name, choices in (("op", OPS), ("shape", SHAPES)):
+        column = rows[:, COLUMN[name]]
+        if ((column != np.round(column)) | (column < 0) | (column >= len(choices))).any():
+            raise ValueError(f"Stamp {'mode' if name == 'op' else 'shape'} must be one of {', '.join(choices)}")
+    if (rows[:, COLUMN["radius"]] <= 0).any():
+        raise ValueError("Stamp radius must be > 0")
+    strength = rows[:, COLUMN["strength"]]
+    if ((strength <= 0) | (strength > 1)).any():
+        raise ValueError("Stamp strength must be in (0, 1]")
+    if (rows[:, COLUMN["blend"]] < 0).any():
+        raise ValueError("Stamp blend must be >= 0")
+
+
+NO_EDITS = Edits()
+
+
+def make_edit(op: str, centre: Sequence[float], radius: float, strength: float = 1.0, blend: float = 0.0,
+              shape: str = "SPHERE", end: Sequence[float] | None = None,
+              planet_radius: float | None = None) -> np.ndarray:
+    """One edit row, validated: a ValueError names the field as the panel labels it and adds nothing."""
+    if op not in OPS:
+        raise ValueError(f"Stamp mode must be one of {', '.join(OPS)}, got {op!r}")
+    if shape not in SHAPES:
+        raise ValueError(f"Stamp shape must be one of {', '.join(SHAPES)}, got {shape!r}")
+    if op == "FLATTEN" and shape != "SPHERE":
+        raise ValueError("Flatten works on a sphere: Stamp shape must be SPHERE")
+    centre = tuple(float(c) for c in centre)
+    end = centre if end is None else tuple(float(c) for c in end)
+    if len(centre) != 3 or len(end) != 3 or not all(map(math.isfinite, centre + end)):
+        raise ValueError(f"Stamp location must be three finite numbers, got {centre}")
+    for name, value in (("radius", radius), ("strength", strength), ("blend", blend)):
+        if not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ValueError(f"Stamp {name} must be a finite number, got {value!r}")
+    if planet_radius is not None and radius > planet_radius:
+        raise ValueError(f"Stamp radius {radius:g} is beyond the planet: at most the planet's radius "
+                         f"{planet_radius:g}")
+    row = np.array([[OPS.index(op), SHAPES.index(shape), *centre, *end, radius, strength, blend]])
+    check_rows(row)
+    return row[0]
+
+
+def local_frames(centres: np.ndarray) -> np.ndarray:
+    """float64 [n, 3, 3]: rows u, v, up, the frame a box is aligned to and a flatten's plane normal
+    (up is the direction from the planet's centre; a point at the centre gets +z)."""
+    r = np.linalg.norm(centres, axis=1, keepdims=True)
+    up = np.where(r > 0, centres / np.where(r > 0, r, 1.0), [0.0, 0.0, 1.0])
+    ref = np.where((np.abs(up[:, 2]) < 0.9)[:, None], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0])
+    u = np.cross(ref, up)
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    v = np.cross(up, u)
+    return np.stack([u, v, up], axis=1)
+
+
+def fades(rows: np.ndarray, voxel_size: float) -> tuple[np.ndarray, np.ndarray]:
+    """(fade_start, fade_end) float64 [n]: the shape distances where an edit starts and stops fading."""
+    blend = rows[:, COLUMN["blend"]]
+    start = np.where(rows[:, COLUMN["op"]] == FLATTEN, 0.0, SMOOTH_REACH * blend)
+    return start, start + np.maximum(blend, FADE_VOXELS * voxel_size)
+
+
+def edit_bounds(rows: np.ndarray, voxel_size: float) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) float64 [n, 3]: the box outside which an edit leaves the density as it was."""
+    centre = rows[:, 2:5]
+    end = rows[:, 5:8]
+    radius = rows[:, COLUMN["radius"]]
+    reach = np.where(rows[:, COLUMN["shape"]] == BOX, radius * math.sqrt(3.0), radius)
+    reach = reach + fades(rows, voxel_size)[1] + 1e-6 * (1.0 + np.abs(centre).max(axis=1))  # rounding
+    lo = np.minimum(centre, end) - reach[:, None]
+    hi = np.maximum(centre, end) + reach[:, None]
+    return lo, hi
+
+
+def chunk_boxes(keys: Sequence[ChunkKey], voxel_size: float) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) float64 [m, 3]: the planet-space box of each chunk's samples, its one-sample apron included."""
+    from .chunks import key_array  # here, not at the top: settings.py imports this module, chunks.py it
+    from .settings import CHUNK_CELLS
+    arr = key_array(keys)
+    step = np.left_shift(1, arr[:, 0]).astype(np.float64)
+    origin = arr[:, 1:].astype(np.float64) * (CHUNK_CELLS * step)[:, None]
+    lo = (origin - step[:, None]) * voxel_size
+    hi = (origin + (CHUNK_CELLS + 1) * step[:, None]) * voxel_size
+    return lo, hi
+
+
+def touching(keys: Sequence[ChunkKey], edits: Edits, voxel_size: float,
+             rows: np.ndarray | None = None) -> list[np.ndarray]:
+    """Per key, the indices (ascending: the order they apply in) of the edits whose box meets the chunk's
+    sample box. rows: only these edit indices are considered."""
+    keys = list(keys)
+    if not keys or not len(edits):
+        return [np.zeros(0, dtype=np.int64) for _ in keys]
+    lo, hi = edits.bounds_for(voxel_size)
+    index = np.arange(len(edits)) if rows is None else np.asarray(rows, dtype=np.int64)
+    lo, hi = lo[index], hi[index]
+    klo, khi = chunk_boxes(keys, voxel_size)
+    out = []
+    for start in range(0, len(keys), 256):  # bounded memory: 256 chunks x n edits at a time
+        a, b = klo[start:start + 256, None, :], khi[start:start + 256, None, :]
+        meets = ((a <= hi[None]) & (b >= lo[None])).all(axis=2)
+        out.extend(index[row] for row in meets)
+    return out
+
+
+def changed_edits(old: Edits, new: Edits) -> np.ndarray:
+    """The rows of both lists past their common prefix: the only edits whose boxes can hold a sample
+    where the two lists' densities differ (undo and clear drop a tail; a stamp adds one)."""
+    a, b = old.array, new.array
+    n = min(len(a), len(b))
+    same = np.flatnonzero((a[:n] != b[:n]).any(axis=1))
+    prefix = int(same[0]) if len(same) else n
+    parts = [arr[prefix:] for arr in (a, b)]
+    rows = np.concatenate(parts) if any(len(p) for p in parts) else np.zeros((0, len(EDIT_COLUMNS)))
+    return rows
+
+
+def stale_keys(keys: Iterable[ChunkKey], old: Edits, new: Edits, voxel_size: float) -> set[ChunkKey]:
+    """The chunks among `keys` whose samples a change from `old` to `new` edits can reach."""
+    rows = changed_edits(old, new)
+    keys = list(keys)
+    if not len(rows) or not keys:
+        return set()
+    lo, hi = edit_bounds(rows, voxel_size)
+    klo, khi = chunk_boxes(keys, voxel_size)
+    stale = set()
+    for start in range(0, len(keys), 1024):
+        a, b = klo[start:start + 1024, None, :], khi[start:start + 1024, None, :]
+        meets = ((a <= hi[None]) & (b >= lo[None])).all(axis=2).any(axis=1)
+        stale.update(k for k, m in zip(keys[start:start + 1024], meets) if m)
+    return stale
+
+
+def lattice_boxes(edits: Edits, voxel_size: float) -> tuple[np.ndarray, np.ndarray]:
+    """The edits' boxes in level-0 lattice units, for the planner's additions outside the band."""
+    lo, hi = edits.bounds_for(voxel_size)
+    return lo / voxel_size, hi / voxel_size
+
+
+def stroke_stamps(points: Sequence[Sequence[float]], spacing: float,
+                  carried: float | None = None) -> tuple[list[tuple[float, float, float]], float]:
+    """Stamp centres along a polyline, one every `spacing` units of length.
+
+    A new stroke (carried None) stamps at its first point. To go on with a stroke, pass the last point
+    of the previous call first and the `carried` it returned (the length walked since its last stamp),
+    so a stroke fed point by point stamps exactly where one fed all at once does.
+    """
+    if not (isinstance(spacing, (int, float)) and math.isfinite(spacing) and spacing > 0):
+        raise ValueError(f"Brush spacing must be > 0, got {spacing!r}")
+    pts = [tuple(float(c) for c in p) for p in points]
+    if any(len(p) != 3 or not all(map(math.isfinite, p)) for p in pts):
+        raise ValueError("stroke points must be finite (x, y, z) positions")
+    stamps: list[tuple[float, float, float]] = []
+    if not pts:
+        return stamps, 0.0 if carried is None else carried
+    if carried is None:
+        stamps.append(pts[0])
+        carried = 0.0
+    for a, b in zip(pts, pts[1:]):
+        length = math.dist(a, b)
+        if length == 0.0:
+            continue
+        walked = spacing - carried  # distance along this segment of the next stamp
+        while walked <= length:
+            t = walked / length
+            stamps.append(tuple(a[i] + (b[i] - a[i]) * t for i in range(3)))
+            walked += spacing
+        carried = length - (walked - spacing)
+    return stamps, carried
+
+
+def edit_records(edits: Edits, voxel_size: float) -> dict[str, np.ndarray]:
+    """The edits as both backends apply them: float32 values precomputed in float64 (frames, inverses),
+    and each centre as an integer lattice anchor plus a float32 offset, so a sample's position relative
+    to the centre is exact at any planet size (the lattice difference is an exact integer)."""
+    rows = edits.array
+    centre = rows[:, 2:5]
+    anchor = np.round(centre / voxel_size).astype(np.int64)
+    offset = centre - anchor * voxel_size
+    radius, strength, blend = (rows[:, COLUMN[c]] for c in ("radius", "strength", "blend"))
+    end = rows[:, 5:8] - centre
+    len2 = (end * end).sum(axis=1)
+    start, stop = fades(rows, voxel_size)
+    f32 = np.float32
+    return {
+        "op": rows[:, COLUMN["op"]].astype(np.int32),
+        "shape": rows[:, COLUMN["shape"]].astype(np.int32),
+        "anchor": anchor,
+        "offset": offset.astype(f32),
+        "end": end.astype(f32),
+        "frame": local_frames(centre).astype(f32),
+        "radius": radius.astype(f32),
+        "strength": strength.astype(f32),
+        "blend": blend.astype(f32),
+        "inv_blend": np.where(blend > 0, 1.0 / np.where(blend > 0, blend, 1.0), 0.0).astype(f32),
+        "inv_len2": np.where(len2 > 0, 1.0 / np.where(len2 > 0, len2, 1.0), 0.0).astype(f32),
+        "fade_start": start.astype(f32),
+        "fade_end": stop.astype(f32),
+        "inv_fade": (1.0 / (stop - start)).astype(f32),
+    }

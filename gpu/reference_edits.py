@@ -1,0 +1,69 @@
+"""Sculpt edits applied to a density grid in numpy: the oracle for edits.glsl and the CPU fallback.
+
+core/edits.py states what an edit does; this mirrors edits.glsl operation by operation in float32, so
+the two backends agree bit for bit on llvmpipe.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..core.edits import ADD, BOX, CAPSULE, FLATTEN, SUBTRACT
+
+F0, F1, QUARTER, THREE, TWO = (np.float32(v) for v in (0.0, 1.0, 0.25, 3.0, 2.0))
+
+
+def _length(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+    return np.sqrt(x * x + y * y + z * z)
+
+
+def _dot(x, y, z, v: np.ndarray) -> np.ndarray:
+    return x * v[0] + y * v[1] + z * v[2]
+
+
+def smooth_min(a: np.ndarray, b: np.ndarray, blend: np.float32, inv_blend: np.float32) -> np.ndarray:
+    """Polynomial smooth minimum of width `blend` (the plain minimum where blend is 0)."""
+    if inv_blend == F0:
+        return np.minimum(a, b)
+    h = np.maximum(blend - np.abs(a - b), F0) * inv_blend
+    return np.minimum(a, b) - h * h * blend * QUARTER
+
+
+def shape_distance(rec: dict, i: int, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Signed distance (float32) from points relative to edit i's centre to its shape."""
+    radius = rec["radius"][i]
+    shape = rec["shape"][i]
+    if shape == BOX:
+        u, v, w = rec["frame"][i]
+        qx = np.abs(_dot(x, y, z, u)) - radius
+        qy = np.abs(_dot(x, y, z, v)) - radius
+        qz = np.abs(_dot(x, y, z, w)) - radius
+        outside = _length(np.maximum(qx, F0), np.maximum(qy, F0), np.maximum(qz, F0))
+        return outside + np.minimum(np.maximum(qx, np.maximum(qy, qz)), F0)
+    if shape == CAPSULE:
+        e = rec["end"][i]
+        t = np.clip(_dot(x, y, z, e) * rec["inv_len2"][i], F0, F1)
+        return _length(x - e[0] * t, y - e[1] * t, z - e[2] * t) - radius
+    return _length(x, y, z) - radius
+
+
+def apply_edits(lattice: np.ndarray, d: np.ndarray, rec: dict, indices, voxel_size: float) -> np.ndarray:
+    """The density after the edits `indices` (in order) at integer lattice points (int64 [..., 3])."""
+    vs = np.float32(voxel_size)
+    d = d.astype(np.float32, copy=True)
+    for i in indices:
+        rel = (lattice - rec["anchor"][i]).astype(np.float32) * vs
+        x, y, z = (rel[..., k] - rec["offset"][i][k] for k in range(3))
+        shape = shape_distance(rec, i, x, y, z)
+        op = rec["op"][i]
+        if op == ADD:
+            target = smooth_min(d, shape, rec["blend"][i], rec["inv_blend"][i])
+        elif op == SUBTRACT:
+            target = -smooth_min(-d, shape, rec["blend"][i], rec["inv_blend"][i])
+        else:
+            assert op == FLATTEN
+            target = _dot(x, y, z, rec["frame"][i][2])  # height above the plane across the local up
+        t = np.clip((shape - rec["fade_start"][i]) * rec["inv_fade"][i], F0, F1)
+        w = rec["strength"][i] * (F1 - t * t * (THREE - TWO * t))
+        d = np.where(shape < rec["fade_end"][i], (F1 - w) * d + w * target, d)
+    return d
