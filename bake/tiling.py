@@ -5,31 +5,45 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
+import numpy as np
+
 from ..core.chunks import ChunkKey
 from ..core.settings import PlanetSettings
 from ..lod.band import Box, band_chunks, planet_range
 from ..lod.cubes import inner_lattice_radius, outer_lattice_radius
+from ..lod.edit_chunks import extra_chunks, in_box, protruding, reach, with_edit_chunks
 
 
 def uniform_chunks(planet: PlanetSettings, level: int) -> list[ChunkKey]:
     """Every chunk of `level` that can hold surface: the whole planet at one voxel size."""
     r_out, r_in = outer_lattice_radius(planet), inner_lattice_radius(planet)
-    lo, hi = planet_range(level, r_out)
-    _, xyz = band_chunks([Box(level, (lo,) * 3, (hi + 1,) * 3)], r_in, r_out)
+    lo, hi = planet_range(level, reach(planet.edits, planet.voxel_size, r_in, r_out))
+    box = Box(level, (lo,) * 3, (hi + 1,) * 3)
+    levels, xyz = band_chunks([box], r_in, r_out)
+    if len(planet.edits):
+        extra = in_box(extra_chunks(planet.edits, planet.voxel_size, level, r_in, r_out), box.lo, box.hi)
+        levels, xyz = with_edit_chunks(levels, xyz, [(level, extra)])
     return [ChunkKey(level, *map(int, c)) for c in xyz]
 
 
-def _in_band(key: ChunkKey, r_in: float, r_out: float) -> bool:
+def _in_band(key: ChunkKey, r_in: float, r_out: float, edit_boxes=None) -> bool:
+    """Whether the chunk meets the band, or the box of an edit that reaches outside it."""
     lo = [c * key.size for c in key[1:]]
     near = sum(max(a, -(a + key.size), 0) ** 2 for a in lo) ** 0.5
     far = sum(max(abs(a), abs(a + key.size)) ** 2 for a in lo) ** 0.5
-    return near <= r_out and far >= r_in
+    if near <= r_out and far >= r_in:
+        return True
+    if edit_boxes is None or not len(edit_boxes[0]):
+        return False
+    a, b = np.array(lo, dtype=np.float64), np.array(lo, dtype=np.float64) + key.size
+    return bool(((a <= edit_boxes[1]) & (b >= edit_boxes[0])).all(axis=1).any())
 
 
 def refine_union(plans: Iterable[Iterable[ChunkKey]], planet: PlanetSettings) -> frozenset[ChunkKey]:
     """One tiling as fine everywhere as the finest plan that covered it: a chunk that contains finer
     chunks of the union is replaced by its children (band-culled), repeatedly. No overlaps, no gaps."""
     r_out, r_in = outer_lattice_radius(planet), inner_lattice_radius(planet)
+    edit_boxes = protruding(planet.edits, planet.voxel_size, r_in, r_out)
     keys = set()
     for plan in plans:
         keys |= set(plan)
@@ -47,7 +61,7 @@ def refine_union(plans: Iterable[Iterable[ChunkKey]], planet: PlanetSettings) ->
             for dy in (0, 1):
                 for dz in (0, 1):
                     child = ChunkKey(key.level - 1, 2 * key.x + dx, 2 * key.y + dy, 2 * key.z + dz)
-                    if child in keys or not _in_band(child, r_in, r_out):
+                    if child in keys or not _in_band(child, r_in, r_out, edit_boxes):
                         continue
                     keys.add(child)
                     if tuple(child) in ancestors:

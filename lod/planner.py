@@ -3,7 +3,8 @@
 Level 0 is a (2*rings)^3 cube of level-0 chunks around the viewer; each coarser level is the shell
 between its own cube (half-width max(rings, 3): narrower cannot stay 2:1 balanced once snapped) and the
 finer one (see cubes.py for the snapping). Chunks whose closed AABB misses
-the shell between inner_radius and outer_radius are dropped, since they cannot hold surface.
+the shell between inner_radius and outer_radius are dropped, since they cannot hold surface, unless a
+sculpt edit reaches them (edit_chunks.py).
 
 Guarantees (proved by tests/test_lod.py):
   * no two chunks overlap, and together they cover every point of the surface band inside the
@@ -24,6 +25,7 @@ from ..core.chunks import ChunkKey
 from ..core.settings import LodSettings, PlanetSettings
 from .band import Box, band_chunks, planet_range
 from .cubes import inner_lattice_radius, level_cubes, outer_lattice_radius, snap_centre
+from .edit_chunks import extra_chunks, in_box, reach, with_edit_chunks
 from .frustum import as_planes, inside_mask
 
 Plane = Sequence[float]
@@ -34,11 +36,12 @@ Chunks = tuple[np.ndarray, np.ndarray]  # levels (n,) and chunk coordinates xyz 
 
 def chunk_arrays(centre: Sequence[int], planet: PlanetSettings, lod: LodSettings) -> Chunks:
     """The plan for a level-0 cube centre as arrays (no frustum culling), grouped by level."""
-    r_out = outer_lattice_radius(planet)
+    r_out, r_in = outer_lattice_radius(planet), inner_lattice_radius(planet)
+    r_range = reach(planet.edits, planet.voxel_size, r_in, r_out)  # edits may raise land above r_out
     boxes = []
     child = None
     for cube in level_cubes(centre, planet, lod):
-        pmin, pmax = planet_range(cube.level, r_out)
+        pmin, pmax = planet_range(cube.level, r_range)
         # Clip to the planet's bounding box in Python ints first: far viewers have huge coordinates.
         lo = tuple(max(c, pmin) for c in cube.lo)
         hi = tuple(min(c, pmax + 1) for c in cube.hi)
@@ -48,7 +51,12 @@ def chunk_arrays(centre: Sequence[int], planet: PlanetSettings, lod: LodSettings
             hole_lo, hole_hi = child.in_parent()
             boxes.append(Box(cube.level, lo, hi, hole_lo, hole_hi))
         child = cube
-    return band_chunks(boxes, inner_lattice_radius(planet), r_out)
+    levels, xyz = band_chunks(boxes, r_in, r_out)
+    if not len(planet.edits):
+        return levels, xyz
+    extras = [(b.level, in_box(extra_chunks(planet.edits, planet.voxel_size, b.level, r_in, r_out), *b[1:]))
+              for b in boxes]
+    return with_edit_chunks(levels, xyz, extras)
 
 
 def keys_from_arrays(chunks: Chunks, known: dict | None = None) -> frozenset[ChunkKey]:

@@ -12,9 +12,11 @@ from ..gpu.api import backend_status
 from ..material import surface as material
 from ..operators.bake_planet import CONVERTING
 from ..operators.refresh_planet import RUNNING
+from ..properties.edits import stored_edits
 from ..properties.planet import SHOWN_AS, TOGGLE_LABELS
 from ..scene import live
 from ..scene.planets import active_planet
+from ..scene.sculpt import stroke_summaries
 
 SLOW_CHUNKS = 3000  # plans bigger than this take many seconds on a CPU renderer
 LAYERS = TerrainLayers.groups()  # (toggle, its settings) per terrain layer, from the dataclass
@@ -170,6 +172,26 @@ def draw_advanced(layout, obj) -> None:
     col.prop(obj.planet, "hysteresis")
 
 
+def draw_edits(layout, obj) -> None:
+    brush = bpy.context.scene.planet_brush
+    layout.row().prop(brush, "mode", expand=True)
+    col = layout.column(align=True)
+    col.prop(brush, "shape")
+    col.prop(brush, "radius")
+    col.prop(brush, "strength")
+    col.prop(brush, "blend")
+    col.prop(brush, "spacing")
+    row = layout.row(align=True)
+    row.operator("planet.sculpt", text="Sculpt", icon="SCULPTMODE_HLT")
+    row.operator("planet.stamp", text="Stamp at Cursor", icon="PIVOT_CURSOR").source = "CURSOR"
+    count = len(stored_edits(obj.planet))
+    row = layout.row()
+    row.label(text=f"{count:,} edits" if count else "No edits yet", icon="MOD_DYNAMICPAINT")
+    row.operator("planet.clear_edits", text="", icon="TRASH")
+    for line in stroke_summaries(obj):
+        layout.label(text=line)
+
+
 def draw_bake(layout, obj) -> None:
     col = layout.column(align=True)
     col.operator("planet.bake", text="What It Shows…", icon="MESH_ICOSPHERE").source = "SHOWN"
@@ -190,6 +212,7 @@ CONTENT = (
     ("_clouds", "Clouds", draw_clouds, draw_clouds_header, "", True),
     ("_lod", "Level of Detail", draw_lod, None, "", False),
     ("_advanced", "Advanced", draw_advanced, None, "_lod", True),
+    ("_edits", "Sculpt", draw_edits, None, "", True),
     ("_bake", "Convert to Mesh", draw_bake, None, "", True),
 )
 

@@ -23,6 +23,7 @@ from ..material.atmosphere import DEFAULTS as AIR
 from ..material.atmosphere import RAYLEIGH_COLOR
 from ..material.clouds import DEFAULTS as CLOUDS
 from ..material.surface import BIOME_VALUES, DEFAULT_DETAIL_STRENGTH, DETAIL_SIZE, DETAIL_STRENGTH
+from .edits import PlanetBrushSettings, stored_edits
 
 # The defaults of every generation setting are the core dataclasses' own: a script that builds
 # PlanetSettings() gets the planet the Add menu makes.
@@ -437,7 +438,8 @@ class PlanetProperties(bpy.types.PropertyGroup):
         layers = TerrainLayers(**{name: _plain(getattr(self, name)) for name in LAYER_PROPERTIES})
         voxel = float(self.render_voxel_size) if render and self.render_voxel_size > 0 else float(self.voxel_size)
         rings = int(self.render_rings) if render and self.render_rings > 0 else int(self.rings)
-        planet = PlanetSettings(radius=float(self.radius), voxel_size=voxel, noise=noise, layers=layers)
+        planet = PlanetSettings(radius=float(self.radius), voxel_size=voxel, noise=noise, layers=layers,
+                                edits=stored_edits(self))
         lod = LodSettings(rings=rings, max_levels=int(self.max_levels),
                           hysteresis=float(self.hysteresis), transition_cells=bool(self.transition_cells))
         return planet, lod
@@ -466,7 +468,9 @@ def labelled(message: str) -> str:
 
 def register_properties() -> None:
     bpy.types.Object.planet = bpy.props.PointerProperty(type=PlanetProperties)
+    bpy.types.Scene.planet_brush = bpy.props.PointerProperty(type=PlanetBrushSettings)
 
 
 def unregister_properties() -> None:
+    del bpy.types.Scene.planet_brush
     del bpy.types.Object.planet

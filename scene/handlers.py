@@ -11,7 +11,7 @@ from bpy.app.handlers import persistent
 from ..gpu.api import cancel_all_jobs
 from ..material.ocean import OCEAN_PROP
 from ..material.surface import upgrade_surface
-from ..schedule.stream import all_streams, forget, forget_all
+from ..schedule.stream import all_streams, existing_stream, forget, forget_all
 from . import live
 from .planets import is_planet
 from .refresh import refresh_planet
@@ -121,6 +121,24 @@ def on_undo_redo(*args):
     for stream in all_streams():
         stream.rewrite_all = True
     _remove_chunks_of_deleted_planets()
+    _regenerate_changed_planets()
+
+
+def _regenerate_changed_planets() -> None:
+    """Undo and redo can change a planet's settings (a stamp, a stroke, a slider): in the interface
+    the live timer regenerates what changed, as after any edit; in background mode the next refresh."""
+    from .live import settings_changed
+
+    for obj in bpy.data.objects:
+        if not is_planet(obj):
+            continue
+        stream = existing_stream(obj.planet.uid)
+        try:
+            planet, _ = obj.planet.to_settings()
+        except ValueError:
+            continue
+        if stream is not None and stream.settings is not None and stream.settings != planet:
+            settings_changed(obj, immediate=True)
 
 
 def _give_duplicates_their_own_uid() -> None:

@@ -164,7 +164,7 @@ class BackgroundBuild:
         stream = stream_for(planet_obj.planet.uid)
         plan = stream.planner.update(viewer_position(planet_obj, scene), planet, lod)
         masks = transition_masks(plan) if lod.transition_cells else dict.fromkeys(plan, 0)
-        shown = stream.chunks if stream.settings == planet else {}
+        shown = stream.reusable(planet)  # after a stamp, all but the chunks it reaches
         self.keys = sorted(k for k in plan if k not in shown or _rebuild(shown[k], masks[k]))
         self.worker = shared_worker()
         self._meshes = None

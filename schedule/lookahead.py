@@ -27,6 +27,7 @@ from itertools import islice
 from operator import is_
 
 from ..core.chunks import ChunkKey
+from ..core.edits import stale_keys
 from ..core.regions import RegionKey, group_by_region, region_of, region_pieces
 from ..core.settings import LodSettings, PlanetSettings
 from ..gpu.mesh import ChunkMesh
@@ -290,8 +291,14 @@ class PrefetchStore:
 
     def reset_for(self, planet: PlanetSettings) -> None:
         if planet != self.settings:
-            self.meshes.clear()
-            self.empty.clear()
+            if self.settings is not None and planet.base == self.settings.base:  # new edits: drop what they reach
+                keys = {k for k, _ in self.meshes} | set(self.empty)
+                stale = stale_keys(keys, self.settings.edits, planet.edits, planet.voxel_size)
+                self.meshes = {km: m for km, m in self.meshes.items() if km[0] not in stale}
+                self.empty = {k: m for k, m in self.empty.items() if k not in stale}
+            else:
+                self.meshes.clear()
+                self.empty.clear()
             self.settings = planet
 
     def has(self, key: ChunkKey, mask: int) -> bool:

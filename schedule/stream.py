@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..core.chunks import ChunkKey
+from ..core.edits import stale_keys
 from ..core.regions import RegionPiece, region_of, region_pieces
 from ..core.settings import PlanetSettings
 from ..gpu.mesh import ChunkMesh
@@ -41,6 +42,7 @@ class PlanetStream:
     objects: int | None = None  # region objects in the scene after the last write (refresh reports it)
     changes: int = 0  # counts changes of `chunks`: what was derived from them stands while it stands
     staged_for: tuple = ()  # (forecast plan, shown plan, changes) the staged meshes were checked against
+    edited: int = 0  # shown chunks made stale by edits (a new stamp, an undo), for tests and benchmarks
 
     def begin(self, plan: frozenset[ChunkKey], planet: PlanetSettings, viewer,
               transition_cells: bool = True) -> list[ChunkKey]:
@@ -53,8 +55,15 @@ class PlanetStream:
                 and (plan, transition_cells) == self.transitions_of):
             return []  # nothing moved: every chunk of the plan is in (most frames of a moving viewer)
         if planet != self.settings:
-            self.valid.clear()  # everything shown was made with other settings
-            self.pieces.clear()  # their region frames and attributes follow the settings
+            if self.settings is not None and planet.base == self.settings.base:
+                # Only the edits changed: the chunks they reach are stale, every other one stands.
+                stale = stale_keys(self.valid, self.settings.edits, planet.edits, planet.voxel_size)
+                self.valid -= stale
+                self.edited += len(stale)
+                self.changes += 1  # what was staged from the old chunks is checked again
+            else:
+                self.valid.clear()  # everything shown was made with other settings
+                self.pieces.clear()  # their region frames and attributes follow the settings
             self.settings = planet
         if (plan, transition_cells) != self.transitions_of:  # the masks depend on the plan alone
             self.transitions = self.lookahead.masks_for(plan, transition_cells)  # shared, read-only
@@ -67,6 +76,18 @@ class PlanetStream:
         self.pending = set(step.to_build)
         self.tag = self.tag_for(planet, plan, transition_cells)
         return list(step.to_build)
+
+    def reusable(self, planet: PlanetSettings) -> dict[ChunkKey, ChunkMesh]:
+        """The shown chunks that stand for `planet`: all of them for the same settings, those no changed
+        edit reaches when only the edits differ, none otherwise."""
+        if self.settings is None:
+            return {}
+        if planet == self.settings:
+            return self.chunks
+        if planet.base != self.settings.base:
+            return {}
+        stale = stale_keys(self.chunks, self.settings.edits, planet.edits, planet.voxel_size)
+        return {k: m for k, m in self.chunks.items() if k not in stale}
 
     def tag_for(self, planet: PlanetSettings, plan: frozenset[ChunkKey], transition_cells: bool) -> tuple:
         """The job tag of (settings, plan): results carrying another tag are stale."""
