@@ -14,6 +14,7 @@ come back. Every method must run on the thread that created the context (gpu/wor
 
 from __future__ import annotations
 
+import hashlib
 import os
 import time
 from collections import OrderedDict
@@ -24,6 +25,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..core.chunks import ChunkKey
+from ..core.edits import Edits, touching
 from ..core.settings import PlanetSettings
 from . import mc_tables as mc
 from . import native_gl
@@ -91,10 +93,58 @@ def llvmpipe_threads() -> None:
     os.environ.setdefault("LP_NUM_THREADS", str(min(32, 2 * (os.cpu_count() or 1))))
 
 
-@lru_cache(maxsize=16)
 def _packed_params(planet: PlanetSettings) -> bytes:
-    """The Params block for a planet (every batch needs it twice)."""
-    return _pack_params(noise_params(planet))
+    """The Params block for a planet (every batch needs it twice). The edits are not in it: a new edit
+    list packs nothing again, and keeps the planet's settings id (and so its cached grids)."""
+    return _packed_base_params(planet.base)
+
+
+@lru_cache(maxsize=16)
+def _packed_base_params(base: PlanetSettings) -> bytes:
+    return _pack_params(noise_params(base))
+
+
+EDIT_RECORD_INTS = 40  # one Edit of edits.glsl, std430: four ivec4 then six vec4
+
+
+@lru_cache(maxsize=4)
+def _pack_edit_records(edits: Edits, voxel_size: float) -> np.ndarray:
+    """Every edit as an Edit struct of edits.glsl: uint32 [n, EDIT_RECORD_INTS], from edits.records()
+    (the float32 values both backends apply). A batch uploads the rows its chunks touch."""
+    rec = edits.records(voxel_size)
+    n = len(edits)
+    out = np.zeros((n, EDIT_RECORD_INTS), dtype="<u4")
+    ints, floats = out.view("<i4"), out.view("<f4")
+    limit = 2**31 - 1
+    ints[:, 0:3] = np.clip(rec["anchor"], -limit, limit)  # beyond: never touches a chunk the GPU addresses
+    ints[:, 3] = rec["op"]
+    ints[:, 4] = rec["shape"]
+    lo, hi = edits.bounds_for(voxel_size)
+    ints[:, 8:11] = np.clip(np.floor(lo / voxel_size), -limit, limit)
+    ints[:, 12:15] = np.clip(np.ceil(hi / voxel_size), -limit, limit)
+    floats[:, 16:19] = rec["offset"]
+    floats[:, 19] = rec["radius"]
+    floats[:, 20:23] = rec["end"]
+    floats[:, 23] = rec["inv_len2"]
+    floats[:, 24:27] = rec["frame"][:, 0]
+    floats[:, 27] = rec["strength"]
+    floats[:, 28:31] = rec["frame"][:, 1]
+    floats[:, 31] = rec["blend"]
+    floats[:, 32:35] = rec["frame"][:, 2]
+    floats[:, 35] = rec["inv_blend"]
+    floats[:, 36] = rec["fade_start"]
+    floats[:, 37] = rec["fade_end"]
+    floats[:, 38] = rec["inv_fade"]
+    out.flags.writeable = False
+    return out
+
+
+def _edit_digest(edits: Edits, indices: np.ndarray) -> bytes:
+    """What a chunk's density depends on besides the terrain: the rows of the edits that touch it, in
+    order (b"" for none, so an untouched chunk keeps the key it had before any edit)."""
+    if not len(indices):
+        return b""
+    return hashlib.blake2b(edits.array[indices].tobytes(), digest_size=16).digest()
 
 
 _STD140_SCALARS = {"double": "<f8", "float": "<f4", "int": "<i4", "uint": "<u4"}
@@ -152,11 +202,13 @@ class GlBackend:
         self._programs = {}
         self._buffers: dict[str, object] = {}
         self._tables = self._params = self._transition_tables = None
-        self._density_variants: dict[int, object] = {}
+        self._density_variants: dict[tuple[int, int], object] = {}
         self._layer_flags = 0
-        # (settings id, key) -> slot, least recent first: planets with other settings (several in one
-        # scene share this worker) keep their grids side by side.
-        self._cached: OrderedDict[tuple[int, ChunkKey], int] = OrderedDict()
+        self._batch_edits = 0  # 1 when a chunk of the uploaded batch has edits (the EDITS variant)
+        # (settings id, key, digest of the edits that touch it) -> slot, least recent first: planets with
+        # other settings (several in one scene share this worker) keep their grids side by side, and an
+        # edit misses the cache in exactly the chunks it touches.
+        self._cached: OrderedDict[tuple[int, ChunkKey, bytes], int] = OrderedDict()
         self._settings_ids: dict[bytes, int] = {}
         self._cache_capacity = density_cache_chunks
         with self.ctx:
@@ -178,19 +230,20 @@ class GlBackend:
 
     def _compile(self, name: str, **defines):
         source = ShaderSource(f"{name}.comp", {"LOCAL_SIZE": LOCAL_SIZE, "SHELL_SKIP_STEPS": self._shell_skip_steps,
-                                               **defines})
+                                               "EDITS": 0, **defines})
         try:
             return self.ctx.compute_shader(source.text)
         except Exception as exc:
             raise GlUnavailable(f"{name}.comp failed to compile: {source.describe_error(str(exc))}") from exc
 
-    def _density_program(self, flags: int):
-        """The density pass compiled for this combination of terrain layers (compiled on first use)."""
-        if flags == 0:
+    def _density_program(self, flags: int, edits: int = 0):
+        """The density pass compiled for this combination of terrain layers, with the edit code or
+        without (compiled on first use)."""
+        if flags == 0 and not edits:
             return self._programs["density"]
-        if flags not in self._density_variants:
-            self._density_variants[flags] = self._compile("density", LAYER_FLAGS=flags)
-        return self._density_variants[flags]
+        if (flags, edits) not in self._density_variants:
+            self._density_variants[flags, edits] = self._compile("density", LAYER_FLAGS=flags, EDITS=edits)
+        return self._density_variants[flags, edits]
 
     # -- buffers ---------------------------------------------------------------------------------
     def _buffer(self, name: str, nbytes: int):
@@ -249,14 +302,16 @@ class GlBackend:
         t0 = time.perf_counter()
         with self.ctx:  # current for this call only: several backends may share a thread in tests
             settings = self._settings_ids.setdefault(_packed_params(planet), len(self._settings_ids))
+            touched = touching(keys, planet.edits, planet.voxel_size)
+            cache_keys = [(settings, k, _edit_digest(planet.edits, t)) for k, t in zip(keys, touched)]
             # Chunks without a cached density first: the density pass runs over those alone.
-            order = sorted(range(len(keys)), key=lambda i: (settings, keys[i]) in self._cached)
+            order = sorted(range(len(keys)), key=lambda i: cache_keys[i] in self._cached)
             keys_in, masks_in = [keys[i] for i in order], [masks[i] for i in order]
-            missing = sum(1 for k in keys_in if (settings, k) not in self._cached)
-            self._upload(keys_in, planet, masks_in)
+            missing = sum(1 for i in order if cache_keys[i] not in self._cached)
+            self._upload(keys_in, planet, masks_in, [touched[i] for i in order[:missing]])
             if missing:
                 self._run_density(missing)
-            self._exchange_cache([(settings, k) for k in keys_in], missing)
+            self._exchange_cache([cache_keys[i] for i in order], missing)
             density_s = 0.0
             if self.profile:
                 self._finish()
@@ -279,7 +334,7 @@ class GlBackend:
             self._buffers[name] = self.ctx.buffer(reserve=DENSITY_CACHE_PAGE * GRID_POINTS * 4)
         return self._buffers[name], index * GRID_POINTS * 4
 
-    def _exchange_cache(self, keys: Sequence[tuple[int, ChunkKey]], missing: int) -> None:
+    def _exchange_cache(self, keys: Sequence[tuple[int, ChunkKey, bytes]], missing: int) -> None:
         """Copy cached grids into the batch after its first `missing` chunks, then keep the new ones."""
         size = GRID_POINTS * 4
         density = self._buffers["density"]
@@ -305,18 +360,21 @@ class GlBackend:
     def density_grids(self, keys: Sequence[ChunkKey], planet: PlanetSettings) -> np.ndarray:
         """The density pass alone, read back as float32 [chunk, z, y, x] grids (tests, benchmarks)."""
         with self.ctx:
-            self._upload(keys, planet)
+            self._upload(keys, planet, touched=touching(keys, planet.edits, planet.voxel_size))
             self._run_density(len(keys))
             raw = self._buffers["density"].read(size=len(keys) * GRID_POINTS * 4)
         return np.frombuffer(raw, dtype="<f4").reshape(len(keys), GRID, GRID, GRID).copy()
 
     def _run_density(self, n: int) -> None:
-        self._run(self._density_program(self._layer_flags), -(-GRID_POINTS // LOCAL_SIZE), n, 1)
+        self._run(self._density_program(self._layer_flags, self._batch_edits), -(-GRID_POINTS // LOCAL_SIZE), n, 1)
         self._barrier()
 
-    def _upload(self, keys: Sequence[ChunkKey], planet: PlanetSettings, masks: Sequence[int] | None = None) -> None:
+    def _upload(self, keys: Sequence[ChunkKey], planet: PlanetSettings, masks: Sequence[int] | None = None,
+                touched: Sequence[np.ndarray] = ()) -> None:
+        """The batch's inputs. touched: the edit indices (core.edits.touching) of the first chunks, the
+        ones the density pass computes."""
         n = len(keys)
-        params = noise_params(planet)
+        params = noise_params(planet.base)
         self._params.write(_packed_params(planet))
         self._layer_flags = params.flags
         info = np.array([(*k.origin, k.step) for k in keys], dtype=np.int64)
@@ -340,6 +398,23 @@ class GlBackend:
         self._storage("transition_slots", n * COARSE_SLOTS * 4)
         self._storage("transition_vertex_slots", n * COARSE_SLOTS * 4)
         self._transition_tables.bind_to_storage_buffer(STORAGE_BINDINGS["transition_tables"])
+        self._upload_edits(planet, touched)
+
+    def _upload_edits(self, planet: PlanetSettings, touched: Sequence[np.ndarray]) -> None:
+        """The records of the edits the batch's chunks touch (only those, renumbered), the chunks' index
+        lists one after the other, and each chunk's (first, count) range of them."""
+        counts = np.array([len(t) for t in touched], dtype=np.int64)
+        self._batch_edits = int(counts.sum() > 0)
+        if not self._batch_edits:
+            return
+        indices = np.concatenate(list(touched))
+        used, local = np.unique(indices, return_inverse=True)
+        records = _pack_edit_records(planet.edits, planet.voxel_size)[used]
+        ranges = np.stack([np.cumsum(counts) - counts, counts], axis=1)
+        for name, data in (("edits", records), ("edit_indices", local.astype("<i4")),
+                           ("edit_ranges", ranges.astype("<i4"))):
+            buf = self._storage(name, data.nbytes)
+            buf.write(np.ascontiguousarray(data).tobytes())
 
     def _mesh(self, keys: Sequence[ChunkKey], planet: PlanetSettings, masks: Sequence[int],
               t0: float) -> list[ChunkMesh]:

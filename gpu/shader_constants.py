@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from functools import cache
 
+from ..core.edits import ADD, BOX, CAPSULE, FLATTEN, SPHERE, SUBTRACT
 from . import mc_tables as mc
 from . import transvoxel_tables as tv
 from .layout import CELLS, GRID, GRID_POINTS, GRID_ROWS, ROWS, SAMPLE_COUNT, SAMPLES
@@ -60,6 +61,9 @@ STORAGE_BINDINGS = {
     "transition_vertices": 17,
     "transition_indices": 18,
     "transition_vertex_slots": 19,
+    "edits": 20,
+    "edit_indices": 21,
+    "edit_ranges": 22,
 }
 
 
@@ -89,6 +93,8 @@ def shader_constants() -> dict[str, str]:
         "MC_CASES": len(mc.TRI_TABLE), "MC_TRIANGLE_SLOTS": mc.TRI_TABLE.shape[1], "CUBE_CORNERS": len(mc.CORNERS),
         "CUBE_EDGES": len(mc.EDGES), "TRANSITION_CASES": len(tv.TRANSITION_COUNT),
         "TRANSITION_TABLE_INTS": tv.TRANSITION_TABLE.size, "TRANSITION_EDGES": len(tv.TEDGE_START),
+        "EDIT_ADD": ADD, "EDIT_SUBTRACT": SUBTRACT, "EDIT_FLATTEN": FLATTEN,
+        "EDIT_SPHERE": SPHERE, "EDIT_BOX": BOX, "EDIT_CAPSULE": CAPSULE,
     }
     out = {name: f"{int(v)}u" for name, v in unsigned.items()}
     out.update({name: str(int(v)) for name, v in signed.items()})

@@ -4,6 +4,9 @@ layout(local_size_x = LOCAL_SIZE) in;
 #include "params.glsl"
 #include "noise.glsl"
 #include "chunk_grid.glsl"
+#if EDITS  // 0: no chunk of the batch has an edit, and this variant has no edit code at all
+#include "edits.glsl"
+#endif
 
 // Farther than SHELL_SKIP_STEPS sample steps outside the shell that holds all surface, no vertex reads
 // a sample's value, only its sign: the distance to the shell has that sign and costs no noise
@@ -25,5 +28,15 @@ void main() {
     if (s >= GRID_POINTS) return;
     ivec4 info = chunks[chunk];
     ivec3 offset = ivec3(s % GRID, (s / GRID) % GRID, s / (GRID * GRID)) - 1;
-    density[chunk * GRID_POINTS + s] = chunk_density(info.xyz + offset * info.w, info.w);
+    ivec3 lattice = info.xyz + offset * info.w;
+#if EDITS
+    // Edits reach outside the shell: a chunk they touch evaluates every sample, then applies its edits
+    // in order (gpu/reference.py density_grid does the same).
+    ivec2 range = edit_ranges[chunk];
+    if (range.y > 0) {
+        density[chunk * GRID_POINTS + s] = apply_edits(lattice, planet_density(lattice), range);
+        return;
+    }
+#endif
+    density[chunk * GRID_POINTS + s] = chunk_density(lattice, info.w);
 }

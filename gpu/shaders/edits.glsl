@@ -1,0 +1,82 @@
+// Sculpt edits on top of the terrain's density: core/edits.py states what an edit does, and this
+// follows gpu/reference_edits.py operation by operation in float32 (every sum written out, `precise`
+// everywhere, no built-in length/dot/smoothstep/mix), so the two backends agree bit for bit.
+// Records are packed by gl_backend.py (_pack_edit_records), one per edit the batch's chunks touch; each
+// chunk reads its own (first, count) range of indices into them, in the order the edits apply.
+
+struct Edit {
+    ivec4 anchor;  // xyz: the centre's nearest level-0 lattice point; w: op (EDIT_ADD, ...)
+    ivec4 kind;  // x: shape (EDIT_SPHERE, ...)
+    ivec4 box_lo;  // xyz: lattice box outside which the edit changes nothing (core.edits.edit_bounds)
+    ivec4 box_hi;
+    vec4 offset;  // xyz: centre - anchor * voxel_size; w: radius
+    vec4 end;  // xyz: a capsule's end relative to the centre; w: 1 / |end|^2 (0 for a point)
+    vec4 frame_u;  // xyz: local frame row u; w: strength
+    vec4 frame_v;  // xyz: local frame row v; w: blend
+    vec4 frame_up;  // xyz: local up (a flatten's plane normal); w: 1 / blend (0 for no blend)
+    vec4 fade;  // x: fade_start, y: fade_end, z: 1 / (fade_end - fade_start)
+};
+
+layout(std430, binding = BINDING_EDITS) readonly buffer EditRecords { Edit edits[]; };
+layout(std430, binding = BINDING_EDIT_INDICES) readonly buffer EditIndices { int edit_indices[]; };
+// Per chunk of the batch: (first, count) into edit_indices; count 0: no edit reaches the chunk.
+layout(std430, binding = BINDING_EDIT_RANGES) readonly buffer EditRanges { ivec2 edit_ranges[]; };
+
+float edit_dot(vec3 p, vec3 v) {
+    precise float s = p.x * v.x + p.y * v.y + p.z * v.z;
+    return s;
+}
+
+float edit_length(vec3 p) {
+    precise float s = sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
+    return s;
+}
+
+float smooth_min(float a, float b, float blend, float inv_blend) {
+    if (inv_blend == 0.0) return min(a, b);
+    precise float h = max(blend - abs(a - b), 0.0) * inv_blend;
+    precise float v = min(a, b) - h * h * blend * 0.25;
+    return v;
+}
+
+float edit_shape(Edit e, vec3 p) {
+    float radius = e.offset.w;
+    if (e.kind.x == EDIT_BOX) {
+        precise vec3 q = vec3(abs(edit_dot(p, e.frame_u.xyz)), abs(edit_dot(p, e.frame_v.xyz)),
+                              abs(edit_dot(p, e.frame_up.xyz))) - radius;
+        precise float v = edit_length(max(q, vec3(0.0))) + min(max(q.x, max(q.y, q.z)), 0.0);
+        return v;
+    }
+    if (e.kind.x == EDIT_CAPSULE) {
+        precise float t = clamp(edit_dot(p, e.end.xyz) * e.end.w, 0.0, 1.0);
+        precise vec3 away = p - e.end.xyz * t;
+        precise float v = edit_length(away) - radius;
+        return v;
+    }
+    precise float v = edit_length(p) - radius;
+    return v;
+}
+
+// The density d at `lattice` after the edits of one chunk's range, in order.
+float apply_edits(ivec3 lattice, float d, ivec2 range) {
+    precise float vs = float(voxel_size);
+    precise float dens = d;
+    for (int n = range.x; n < range.x + range.y; ++n) {
+        Edit e = edits[edit_indices[n]];
+        precise vec3 p = vec3(lattice - e.anchor.xyz) * vs - e.offset.xyz;
+        precise float shape = edit_shape(e, p);
+        if (!(shape < e.fade.y)) continue;  // beyond the fade: the density as it was, bit for bit
+        precise float target;
+        if (e.anchor.w == EDIT_ADD) {
+            target = smooth_min(dens, shape, e.frame_v.w, e.frame_up.w);
+        } else if (e.anchor.w == EDIT_SUBTRACT) {
+            target = -smooth_min(-dens, shape, e.frame_v.w, e.frame_up.w);
+        } else {
+            target = edit_dot(p, e.frame_up.xyz);  // height above the plane across the local up
+        }
+        precise float t = clamp((shape - e.fade.x) * e.fade.z, 0.0, 1.0);
+        precise float w = e.frame_u.w * (1.0 - t * t * (3.0 - 2.0 * t));
+        dens = (1.0 - w) * dens + w * target;
+    }
+    return dens;
+}
