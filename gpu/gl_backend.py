@@ -35,7 +35,7 @@ from .mesh import ChunkMesh
 from .noise_params import PARAMS_BLOCK, SHELL_SKIP_STEPS, NoiseParams, noise_params
 from .reference import check_transitions
 from .reference_transvoxel import COARSE_SLOTS
-from .shader_constants import GROUP_SIZE, STORAGE_BINDINGS, UNIFORM_BINDINGS
+from .shader_constants import EDITS_STORAGE, EDITS_UNIFORM, GROUP_SIZE, STORAGE_BINDINGS, UNIFORM_BINDINGS
 from .shader_source import ShaderSource
 
 PASSES = ("density", "signs", "classify", "group_offsets", "transition_count", "offsets", "compact", "emit_vertices",
@@ -104,7 +104,7 @@ def _packed_base_params(base: PlanetSettings) -> bytes:
     return _pack_params(noise_params(base))
 
 
-EDIT_RECORD_INTS = 40  # one Edit of edits.glsl, std430: four ivec4 then six vec4
+EDIT_RECORD_INTS = 32  # one Edit of edits.glsl (std140 and std430 alike): two ivec4, six vec4
 
 
 @lru_cache(maxsize=4)
@@ -119,22 +119,14 @@ def _pack_edit_records(edits: Edits, voxel_size: float) -> np.ndarray:
     ints[:, 0:3] = np.clip(rec["anchor"], -limit, limit)  # beyond: never touches a chunk the GPU addresses
     ints[:, 3] = rec["op"]
     ints[:, 4] = rec["shape"]
-    lo, hi = edits.bounds_for(voxel_size)
-    ints[:, 8:11] = np.clip(np.floor(lo / voxel_size), -limit, limit)
-    ints[:, 12:15] = np.clip(np.ceil(hi / voxel_size), -limit, limit)
-    floats[:, 16:19] = rec["offset"]
-    floats[:, 19] = rec["radius"]
-    floats[:, 20:23] = rec["end"]
-    floats[:, 23] = rec["inv_len2"]
-    floats[:, 24:27] = rec["frame"][:, 0]
-    floats[:, 27] = rec["strength"]
-    floats[:, 28:31] = rec["frame"][:, 1]
-    floats[:, 31] = rec["blend"]
-    floats[:, 32:35] = rec["frame"][:, 2]
-    floats[:, 35] = rec["inv_blend"]
-    floats[:, 36] = rec["fade_start"]
-    floats[:, 37] = rec["fade_end"]
-    floats[:, 38] = rec["inv_fade"]
+    frame = rec["frame"]
+    for start, xyz, w in ((8, rec["offset"], "radius"), (12, rec["end"], "inv_len2"), (16, frame[:, 0], "strength"),
+                          (20, frame[:, 1], "blend"), (24, frame[:, 2], "inv_blend")):
+        floats[:, start:start + 3] = xyz
+        floats[:, start + 3] = rec[w]
+    floats[:, 28] = rec["fade_start"]
+    floats[:, 29] = rec["fade_end"]
+    floats[:, 30] = rec["inv_fade"]
     out.flags.writeable = False
     return out
 
@@ -198,13 +190,15 @@ class GlBackend:
         # None evaluates the noise at every sample (tests and benchmarks compare against it).
         self._shell_skip_steps = -1 if shell_skip_steps is None else int(shell_skip_steps)
         self.ctx = ctx or create_context()
+        block = int(self.ctx.info.get("GL_MAX_UNIFORM_BLOCK_SIZE") or 16384)
+        self._max_uniform_edits = min(block, 65536) // (4 * EDIT_RECORD_INTS)
         self.name = self.ctx.info.get("GL_RENDERER", "OpenGL")
         self._programs = {}
         self._buffers: dict[str, object] = {}
         self._tables = self._params = self._transition_tables = None
         self._density_variants: dict[tuple[int, int], object] = {}
         self._layer_flags = 0
-        self._batch_edits = 0  # 1 when a chunk of the uploaded batch has edits (the EDITS variant)
+        self._batch_edits = 0  # the EDITS variant the uploaded batch needs (0: no chunk has an edit)
         # (settings id, key, digest of the edits that touch it) -> slot, least recent first: planets with
         # other settings (several in one scene share this worker) keep their grids side by side, and an
         # edit misses the cache in exactly the chunks it touches.
@@ -230,7 +224,8 @@ class GlBackend:
 
     def _compile(self, name: str, **defines):
         source = ShaderSource(f"{name}.comp", {"LOCAL_SIZE": LOCAL_SIZE, "SHELL_SKIP_STEPS": self._shell_skip_steps,
-                                               "EDITS": 0, **defines})
+                                               "EDITS": 0, "MAX_UNIFORM_EDITS": self._max_uniform_edits,
+                                               **defines})
         try:
             return self.ctx.compute_shader(source.text)
         except Exception as exc:
@@ -404,17 +399,23 @@ class GlBackend:
         """The records of the edits the batch's chunks touch (only those, renumbered), the chunks' index
         lists one after the other, and each chunk's (first, count) range of them."""
         counts = np.array([len(t) for t in touched], dtype=np.int64)
-        self._batch_edits = int(counts.sum() > 0)
-        if not self._batch_edits:
+        if not counts.sum():
+            self._batch_edits = 0
             return
         indices = np.concatenate(list(touched))
-        used, local = np.unique(indices, return_inverse=True)
-        records = _pack_edit_records(planet.edits, planet.voxel_size)[used]
-        ranges = np.stack([np.cumsum(counts) - counts, counts], axis=1)
-        for name, data in (("edits", records), ("edit_indices", local.astype("<i4")),
-                           ("edit_ranges", ranges.astype("<i4"))):
-            buf = self._storage(name, data.nbytes)
-            buf.write(np.ascontiguousarray(data).tobytes())
+        packed = _pack_edit_records(planet.edits, planet.voxel_size)
+        ranges = np.stack([np.cumsum(counts) - counts, counts], axis=1).astype("<i4")
+        self._storage("edit_ranges", ranges.nbytes).write(ranges.tobytes())
+        if len(indices) <= self._max_uniform_edits:  # each chunk's records in order, repeated as needed
+            self._batch_edits = EDITS_UNIFORM
+            block = self._buffer("edit_block", self._max_uniform_edits * packed.shape[1] * 4)
+            block.write(packed[indices].tobytes())
+            block.bind_to_uniform_block(UNIFORM_BINDINGS["edit_block"])
+        else:  # each touched record once, and the chunks' lists of indices into them
+            self._batch_edits = EDITS_STORAGE
+            used, local = np.unique(indices, return_inverse=True)
+            self._storage("edits", len(used) * packed.shape[1] * 4).write(packed[used].tobytes())
+            self._storage("edit_indices", len(indices) * 4).write(local.astype("<i4").tobytes())
 
     def _mesh(self, keys: Sequence[ChunkKey], planet: PlanetSettings, masks: Sequence[int],
               t0: float) -> list[ChunkMesh]:

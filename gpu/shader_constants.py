@@ -40,8 +40,14 @@ from .reference_transvoxel import COARSE, COARSE_SLOTS, TRANSITION_WIDTH
 # dispatches, one group per chunk for the transition cells).
 GROUP_SIZE = 64
 
+# The density pass's edit variants (the EDITS define; 0: no edit code): the batch's edit records in a
+# uniform block (llvmpipe loads a storage buffer lane by lane, see params.glsl) of MAX_UNIFORM_EDITS
+# records (a define from gl_backend.py: what the driver's block size holds), or in a storage buffer when
+# the batch's chunks touch more.
+EDITS_UNIFORM, EDITS_STORAGE = 1, 2
+
 # Uniform-block and storage-buffer binding points, by the buffer's name in gl_backend.py.
-UNIFORM_BINDINGS = {"params": 0, "tables": 1}
+UNIFORM_BINDINGS = {"params": 0, "tables": 1, "edit_block": 2}
 STORAGE_BINDINGS = {
     "chunks": 1,
     "density": 2,
@@ -94,6 +100,7 @@ def shader_constants() -> dict[str, str]:
         "CUBE_EDGES": len(mc.EDGES), "TRANSITION_CASES": len(tv.TRANSITION_COUNT),
         "TRANSITION_TABLE_INTS": tv.TRANSITION_TABLE.size, "TRANSITION_EDGES": len(tv.TEDGE_START),
         "EDIT_ADD": ADD, "EDIT_SUBTRACT": SUBTRACT, "EDIT_FLATTEN": FLATTEN,
+        "EDITS_UNIFORM": EDITS_UNIFORM, "EDITS_STORAGE": EDITS_STORAGE,
         "EDIT_SPHERE": SPHERE, "EDIT_BOX": BOX, "EDIT_CAPSULE": CAPSULE,
     }
     out = {name: f"{int(v)}u" for name, v in unsigned.items()}

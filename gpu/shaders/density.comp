@@ -10,16 +10,31 @@ layout(local_size_x = LOCAL_SIZE) in;
 
 // Farther than SHELL_SKIP_STEPS sample steps outside the shell that holds all surface, no vertex reads
 // a sample's value, only its sign: the distance to the shell has that sign and costs no noise
-// (gpu/noise_params.py explains the margin; gpu/reference.py does the same).
-float chunk_density(ivec3 lattice, int step) {
-#if SHELL_SKIP_STEPS >= 0  // -1: noise everywhere (GlBackend(shell_skip_steps=None))
-    precise dvec3 p = dvec3(lattice) * voxel_size;
-    precise double r = sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
-    precise double margin = double(SHELL_SKIP_STEPS) * double(step) * voxel_size;
-    if (r > outer_radius + margin) return float(r - outer_radius);
-    if (r < inner_radius - margin) return float(r - inner_radius);
+// (gpu/noise_params.py explains the margin; gpu/reference.py does the same). Edits reach outside the
+// shell: a chunk they touch evaluates every sample, then applies its edits in order (density_grid too).
+// One call of planet_density for both: llvmpipe runs a branch for all lanes of a vector unless none
+// takes it, so a second call would cost a second noise evaluation.
+float chunk_density(uint chunk, ivec3 lattice, int step) {
+#if EDITS
+    ivec2 range = edit_ranges[chunk];
+    bool edited = range.y > 0;
+#else
+    const bool edited = false;
 #endif
-    return planet_density(lattice);
+#if SHELL_SKIP_STEPS >= 0  // -1: noise everywhere (GlBackend(shell_skip_steps=None))
+    if (!edited) {
+        precise dvec3 p = dvec3(lattice) * voxel_size;
+        precise double r = sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
+        precise double margin = double(SHELL_SKIP_STEPS) * double(step) * voxel_size;
+        if (r > outer_radius + margin) return float(r - outer_radius);
+        if (r < inner_radius - margin) return float(r - inner_radius);
+    }
+#endif
+    float d = planet_density(lattice);
+#if EDITS
+    if (edited) d = apply_edits(lattice, d, range);
+#endif
+    return d;
 }
 
 void main() {
@@ -28,15 +43,5 @@ void main() {
     if (s >= GRID_POINTS) return;
     ivec4 info = chunks[chunk];
     ivec3 offset = ivec3(s % GRID, (s / GRID) % GRID, s / (GRID * GRID)) - 1;
-    ivec3 lattice = info.xyz + offset * info.w;
-#if EDITS
-    // Edits reach outside the shell: a chunk they touch evaluates every sample, then applies its edits
-    // in order (gpu/reference.py density_grid does the same).
-    ivec2 range = edit_ranges[chunk];
-    if (range.y > 0) {
-        density[chunk * GRID_POINTS + s] = apply_edits(lattice, planet_density(lattice), range);
-        return;
-    }
-#endif
-    density[chunk * GRID_POINTS + s] = chunk_density(lattice, info.w);
+    density[chunk * GRID_POINTS + s] = chunk_density(chunk, info.xyz + offset * info.w, info.w);
 }

@@ -1,14 +1,14 @@
 // Sculpt edits on top of the terrain's density: core/edits.py states what an edit does, and this
 // follows gpu/reference_edits.py operation by operation in float32 (every sum written out, `precise`
 // everywhere, no built-in length/dot/smoothstep/mix), so the two backends agree bit for bit.
-// Records are packed by gl_backend.py (_pack_edit_records), one per edit the batch's chunks touch; each
-// chunk reads its own (first, count) range of indices into them, in the order the edits apply.
+// Records are packed by gl_backend.py (_pack_edit_records). In a uniform block (EDITS_UNIFORM) each
+// chunk's records follow one another in the order they apply, and a chunk reads its (first, count)
+// range of them; in a storage buffer (EDITS_STORAGE, a batch touching more edits than a block holds)
+// each record is there once and the range is of indices into them.
 
 struct Edit {
     ivec4 anchor;  // xyz: the centre's nearest level-0 lattice point; w: op (EDIT_ADD, ...)
     ivec4 kind;  // x: shape (EDIT_SPHERE, ...)
-    ivec4 box_lo;  // xyz: lattice box outside which the edit changes nothing (core.edits.edit_bounds)
-    ivec4 box_hi;
     vec4 offset;  // xyz: centre - anchor * voxel_size; w: radius
     vec4 end;  // xyz: a capsule's end relative to the centre; w: 1 / |end|^2 (0 for a point)
     vec4 frame_u;  // xyz: local frame row u; w: strength
@@ -17,9 +17,14 @@ struct Edit {
     vec4 fade;  // x: fade_start, y: fade_end, z: 1 / (fade_end - fade_start)
 };
 
+#if EDITS == EDITS_UNIFORM  // the batch's records fit a uniform block: llvmpipe loads those fast
+layout(std140, binding = BINDING_EDIT_BLOCK) uniform EditBlock { Edit edits[MAX_UNIFORM_EDITS]; };
+#else
 layout(std430, binding = BINDING_EDITS) readonly buffer EditRecords { Edit edits[]; };
 layout(std430, binding = BINDING_EDIT_INDICES) readonly buffer EditIndices { int edit_indices[]; };
-// Per chunk of the batch: (first, count) into edit_indices; count 0: no edit reaches the chunk.
+#endif
+// Per chunk of the batch: (first, count) into edits (EDITS_UNIFORM) or edit_indices; count 0: no edit
+// reaches the chunk.
 layout(std430, binding = BINDING_EDIT_RANGES) readonly buffer EditRanges { ivec2 edit_ranges[]; };
 
 float edit_dot(vec3 p, vec3 v) {
@@ -62,7 +67,11 @@ float apply_edits(ivec3 lattice, float d, ivec2 range) {
     precise float vs = float(voxel_size);
     precise float dens = d;
     for (int n = range.x; n < range.x + range.y; ++n) {
+#if EDITS == EDITS_UNIFORM
+        Edit e = edits[n];  // each chunk's records one after the other: no index to load lane by lane
+#else
         Edit e = edits[edit_indices[n]];
+#endif
         precise vec3 p = vec3(lattice - e.anchor.xyz) * vs - e.offset.xyz;
         precise float shape = edit_shape(e, p);
         if (!(shape < e.fade.y)) continue;  // beyond the fade: the density as it was, bit for bit
