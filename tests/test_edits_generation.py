@@ -1,0 +1,261 @@
+"""Sculpt edits in the generator: the GPU density pass against the numpy reference bit for bit, what an
+edit does to the field (solid inside a raise, air inside a dig, the rest untouched), which chunks it
+changes, the density cache it invalidates, and closed surfaces across a LOD plan with edits. Pure."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from helpers import PLAIN_LAYERS, topology
+from voxel_planets.bake import weld_chunks
+from voxel_planets.core.chunks import ChunkKey
+from voxel_planets.core.edits import NO_EDITS, Edits, chunk_boxes, make_edit, stale_keys, touching
+from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings
+from voxel_planets.gpu.gl_backend import GlBackend
+from voxel_planets.gpu.layout import GRID
+from voxel_planets.gpu.reference import ReferenceBackend, density_grid
+from voxel_planets.lod import plan, transition_masks
+
+# A 300-unit planet at voxel 4 with gentle hills: level-0 chunks are 64 units, edits of 6-30 units.
+PLANET = PlanetSettings(layers=PLAIN_LAYERS, radius=300.0, voxel_size=4.0,
+                        noise=NoiseSettings(seed=11, frequency=1 / 120, amplitude=20.0, octaves=4, min_height=0.0))
+OPS_SHAPES = [("ADD", "SPHERE"), ("ADD", "BOX"), ("ADD", "CAPSULE"), ("SUBTRACT", "SPHERE"), ("SUBTRACT", "BOX"),
+              ("SUBTRACT", "CAPSULE"), ("FLATTEN", "SPHERE")]
+
+
+def on_surface(direction, height=0.0, planet=PLANET):
+    d = np.asarray(direction, dtype=float)
+    return d / np.linalg.norm(d) * (planet.radius + height)
+
+
+def directions(n):
+    """n directions spread over the sphere (a Fibonacci spiral)."""
+    i = np.arange(n) + 0.5
+    z = 1.0 - 2.0 * i / n
+    a = np.pi * (1.0 + 5**0.5) * i
+    return np.stack([np.sqrt(1 - z * z) * np.cos(a), np.sqrt(1 - z * z) * np.sin(a), z], axis=1)
+
+
+def stamp(op, shape, centre, radius, strength=1.0, blend=0.0):
+    end = None
+    if shape == "CAPSULE":  # along the ground, tilted a little
+        up = centre / np.linalg.norm(centre)
+        side = np.cross(up, [0.3, 0.5, 0.8])
+        end = centre + side / np.linalg.norm(side) * 1.5 * radius - up * 0.3 * radius
+    return make_edit(op, centre, radius, strength, blend, shape, end)
+
+
+def with_edits(rows, planet=PLANET):
+    return replace(planet, edits=Edits(np.array(rows)))
+
+
+def band_keys(planet, level):
+    """Every chunk of a level whose box meets the surface band."""
+    size = planet.voxel_size * (16 << level)
+    n = int(np.ceil(planet.outer_radius / size)) + 1
+    c = np.arange(-n, n)
+    x, y, z = (a.ravel() for a in np.meshgrid(c, c, c, indexing="ij"))
+    lo = np.stack([x, y, z], axis=1) * size
+    near = np.linalg.norm(np.clip(0.0, lo, lo + size), axis=1)
+    far = np.linalg.norm(np.maximum(np.abs(lo), np.abs(lo + size)), axis=1)
+    keep = (near <= planet.outer_radius) & (far >= planet.inner_radius)
+    return [ChunkKey(level, int(a), int(b), int(c)) for a, b, c in zip(x[keep], y[keep], z[keep])]
+
+
+def touched_keys(planet, levels=(0, 1)):
+    keys = [k for level in levels for k in band_keys(planet, level)]
+    return [k for k, t in zip(keys, touching(keys, planet.edits, planet.voxel_size)) if len(t)]
+
+
+def sample_points(key, planet):
+    """Planet-space positions of a chunk's GRID**3 samples [z, y, x, 3] (float64)."""
+    idx = np.arange(GRID) - 1
+    z, y, x = np.meshgrid(idx, idx, idx, indexing="ij")
+    return (np.array(key.origin)[None, None, None] + np.stack([x, y, z], axis=-1) * key.step) * planet.voxel_size
+
+
+@pytest.fixture(scope="module")
+def small_block():
+    """A backend whose uniform block holds two edit records: batches touching more take the storage
+    buffer path (EDITS_STORAGE). Its density cache starts empty for the cache test."""
+    backend = GlBackend()
+    backend._max_uniform_edits = 2  # before the first edit variant compiles: the block's length
+    yield backend
+    backend.close()
+
+
+# -- GPU against the reference ------------------------------------------------------------------
+
+EVERY_KIND = [stamp(op, shape, on_surface(d, 5.0 if op == "SUBTRACT" else -3.0), radius, strength, blend)
+              for (op, shape), (radius, strength, blend), d in zip(
+                  [(o, s) for o, s in OPS_SHAPES for _ in range(4)],
+                  [(12.0, 1.0, 0.0), (10.0, 0.5, 0.0), (14.0, 1.0, 6.0), (9.0, 0.5, 4.0)] * len(OPS_SHAPES),
+                  directions(4 * len(OPS_SHAPES)))]
+OVERLAP = on_surface((0.2, -0.4, 0.9))
+OVERLAPPING = [stamp("ADD", "SPHERE", OVERLAP, 18.0, 1.0, 4.0), stamp("SUBTRACT", "BOX", OVERLAP + 6, 10.0, 0.7, 3.0),
+               stamp("FLATTEN", "SPHERE", OVERLAP - 4, 16.0, 0.6, 2.0), stamp("SUBTRACT", "CAPSULE", OVERLAP, 5.0),
+               stamp("ADD", "BOX", OVERLAP - 8, 7.0, 1.0, 0.0)]
+EDITED = with_edits(EVERY_KIND + OVERLAPPING)
+
+
+def test_gpu_density_with_edits_equals_the_reference_bit_for_bit(gl, small_block):
+    keys = touched_keys(EDITED)[::2]
+    assert {k.level for k in keys} == {0, 1} and len(keys) > 60
+    grids = gl.density_grids(keys, EDITED)  # the records in a uniform block
+    # Two records fit small_block's: its batches take the storage buffer and its index list.
+    np.testing.assert_array_equal(small_block.density_grids(keys, EDITED), grids)
+    flipped = 0
+    for key, grid, unedited in zip(keys, grids, gl.density_grids(keys, PLANET)):
+        np.testing.assert_array_equal(grid, density_grid(key, EDITED), err_msg=str(key))
+        flipped += int((np.signbit(grid) != np.signbit(unedited)).any())
+    assert flipped > 0.3 * len(keys)  # the edits move the surface in many of the chunks they touch
+
+
+def test_gpu_meshes_with_edits_equal_the_reference(gl):
+    keys = touched_keys(with_edits(OVERLAPPING)) + touched_keys(with_edits(EVERY_KIND[::7]), levels=(1,))
+    masks = [(i * 37) % 64 for i in range(len(keys))]  # every face pattern, transition cells included
+    gpu = gl.generate(keys, EDITED, transitions=masks)
+    ref = ReferenceBackend().generate(keys, EDITED, transitions=masks)
+    assert sum(m.triangle_count for m in gpu) > 1000
+    for g, r in zip(gpu, ref):
+        np.testing.assert_array_equal(g.positions, r.positions)
+        np.testing.assert_array_equal(g.normals, r.normals)
+        np.testing.assert_array_equal(g.triangles, r.triangles)
+
+
+# -- what an edit does ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("op", ["ADD", "SUBTRACT"])
+def test_a_full_strength_sphere_fills_or_empties_its_inside_and_leaves_the_rest(gl, op):
+    centre, radius = on_surface((0.5, 0.7, -0.3), 2.0), 20.0
+    planet = with_edits([make_edit(op, centre, radius)])
+    keys = touched_keys(planet)
+    lo, hi = planet.edits.bounds_for(planet.voxel_size)
+    inside_count = changed = 0
+    for key, grid in zip(keys, gl.density_grids(keys, planet)):
+        p = sample_points(key, planet)
+        inside = np.linalg.norm(p - centre, axis=-1) < radius - 1e-3
+        assert ((grid[inside] < 0) if op == "ADD" else (grid[inside] > 0)).all()
+        inside_count += int(inside.sum())
+        beyond = ((p < lo[0]) | (p > hi[0])).any(axis=-1)
+        unedited = density_grid(key, PLANET, skip_steps=None)
+        np.testing.assert_array_equal(grid[beyond], unedited[beyond])
+        changed += int((grid != unedited).sum())
+    assert changed > inside_count > 0.9 * 4 / 3 * np.pi * (radius / planet.voxel_size) ** 3 / 1.5
+    assert inside_count > 0.9 * 4 / 3 * np.pi * (radius / planet.voxel_size) ** 3 / 1.5
+
+
+def test_a_dug_tunnel_goes_through_the_crust(gl):
+    """A capsule dug along a chord that enters and leaves above the highest ground: air all along its
+    axis, where the planet without it is solid ground for much of the way."""
+    top = PLANET.outer_radius + 6.0
+    half = np.arccos((PLANET.radius - 15.0) / top)  # the chord's middle 15 below the mean ground
+    a, b = (top * np.array([np.cos(s * half), np.sin(s * half), 0.0]) for s in (-1, 1))
+    radius = 6.0
+    planet = with_edits([make_edit("SUBTRACT", a, radius, shape="CAPSULE", end=b)])
+    keys = touched_keys(planet, levels=(0,))
+    solid_before = near_axis = 0
+    for key, grid in zip(keys, gl.density_grids(keys, planet)):
+        p = sample_points(key, planet)
+        t = np.clip(((p - a) @ (b - a)) / np.dot(b - a, b - a), 0.0, 1.0)
+        on_axis = np.linalg.norm(p - (a + t[..., None] * (b - a)), axis=-1) < 0.75 * radius
+        assert (grid[on_axis] > 0).all(), key
+        near_axis += int(on_axis.sum())
+        solid_before += int((density_grid(key, PLANET, skip_steps=None)[on_axis] < 0).sum())
+    depth = PLANET.radius - np.linalg.norm((a + b) / 2)
+    assert depth > 0 and near_axis > 250 and solid_before > 0.3 * near_axis
+
+
+# -- which chunks change ---------------------------------------------------------------------------
+
+def test_only_the_chunks_an_edit_touches_change(gl):
+    viewer = on_surface((0.3, 0.2, 1.0), 30.0)
+    keys = sorted(plan(viewer, PLANET, LodSettings(rings=2)))
+    assert len({k.level for k in keys}) > 2
+    edits = [make_edit("ADD", on_surface((0.3, 0.2, 1.0), 4.0), 14.0, 1.0, 5.0),
+             make_edit("SUBTRACT", on_surface((0.25, 0.3, 1.0)), 10.0, shape="BOX")]
+    planet = with_edits(edits)
+    before, after = gl.density_grids(keys, PLANET), gl.density_grids(keys, planet)
+    changed = {k for k, x, y in zip(keys, before, after) if (x != y).any()}
+    stale = stale_keys(keys, NO_EDITS, planet.edits, planet.voxel_size)
+    touched = {k for k, t in zip(keys, touching(keys, planet.edits, planet.voxel_size)) if len(t)}
+    assert changed and changed <= stale and stale == touched
+    # The definition: the chunks whose sample box (apron included) meets an edit's box.
+    lo, hi = planet.edits.bounds_for(planet.voxel_size)
+    klo, khi = chunk_boxes(keys, planet.voxel_size)
+    meets = {k for k, a, b in zip(keys, klo, khi) if any((a <= h).all() and (b >= q).all() for q, h in zip(lo, hi))}
+    assert stale == meets
+    assert len(stale) < len(keys) / 4
+
+
+def test_an_edit_recomputes_only_its_chunks_and_the_rest_come_from_the_cache(small_block):
+    keys = touched_keys(with_edits([make_edit("ADD", on_surface((0.6, -0.6, 0.5)), 40.0)]), levels=(0,))[:40]
+    edited = with_edits([make_edit("SUBTRACT", on_surface((0.6, -0.6, 0.5)), 12.0, 1.0, 3.0)])
+    touched = {k for k, t in zip(keys, touching(keys, edited.edits, edited.voxel_size)) if len(t)}
+    assert 0 < len(touched) < len(keys)
+    small_block.generate(keys, PLANET, batch_chunks=64)
+    assert small_block.last.cached == 0
+    meshes = small_block.generate(keys, edited, batch_chunks=64)
+    assert small_block.last.cached == len(keys) - len(touched)
+    small_block.generate(keys, edited, batch_chunks=64)
+    assert small_block.last.cached == len(keys)  # the edited grids are cached under their edits
+    undone = small_block.generate(keys, PLANET, batch_chunks=64)
+    assert small_block.last.cached == len(keys)  # and the unedited ones were kept: undo costs nothing
+    cold = GlBackend(density_cache_chunks=0)
+    try:
+        for a, b in ((meshes, cold.generate(keys, edited)), (undone, cold.generate(keys, PLANET))):
+            for m, c in zip(a, b):
+                assert m.key == c.key
+                np.testing.assert_array_equal(m.positions, c.positions)
+                np.testing.assert_array_equal(m.normals, c.normals)
+                np.testing.assert_array_equal(m.triangles, c.triangles)
+    finally:
+        cold.close()
+
+
+def test_a_new_edit_list_packs_no_new_params():
+    from voxel_planets.gpu.gl_backend import _packed_base_params, _packed_params
+
+    _packed_params(PLANET)
+    hits = _packed_base_params.cache_info().hits
+    assert _packed_params(EDITED) is _packed_params(PLANET)
+    assert _packed_base_params.cache_info().hits == hits + 2
+
+
+# -- closed surfaces --------------------------------------------------------------------------------
+
+def plan_meshes(gl, planet, viewer, rings=2):
+    keys = sorted(plan(viewer, planet, LodSettings(rings=rings)))
+    masks = transition_masks(keys)
+    return keys, gl.generate(keys, planet, transitions=[masks[k] for k in keys])
+
+
+def test_a_whole_plan_with_edits_is_closed(gl):
+    d = np.array([-0.4, 0.8, 0.3])
+    top = PLANET.outer_radius - PLANET.radius  # the raise stays inside the band (see the test below)
+    side = np.cross(d, [0, 0, 1.0])
+    edits = [make_edit("ADD", on_surface(d, top - 14.0), 12.0, 1.0, 4.0),  # a knoll up to the band's top
+             make_edit("SUBTRACT", on_surface(d + 0.05 * side, 2.0), 9.0),
+             make_edit("SUBTRACT", on_surface(d - 0.06 * side, 3.0), 5.0, shape="CAPSULE",
+                       end=on_surface(d - 0.12 * side, 3.0)),
+             make_edit("FLATTEN", on_surface(d + 0.1 * side), 14.0, 0.8, 2.0),
+             make_edit("ADD", on_surface(d - 0.05 * side), 8.0, 1.0, 0.0, "BOX")]
+    planet = with_edits(edits)
+    keys, meshes = plan_meshes(gl, planet, on_surface(d, 20.0))
+    assert len({k.level for k in keys}) > 1
+    assert sum(1 for t in touching(keys, planet.edits, planet.voxel_size) if len(t)) >= 3
+    welded = weld_chunks(meshes)
+    topo = topology(welded.positions, welded.triangles)
+    assert topo["boundary_edges"] == 0 and topo["nonmanifold_edges"] == 0
+
+
+@pytest.mark.skip(reason="enable when lod/planner.py adds the chunks outside the band that an edit reaches")
+def test_a_raise_above_the_band_is_closed(gl):
+    d = np.array([0.7, 0.1, -0.7])
+    planet = with_edits([make_edit("ADD", on_surface(d, PLANET.outer_radius - PLANET.radius), 20.0, 1.0, 4.0)])
+    keys, meshes = plan_meshes(gl, planet, on_surface(d, 40.0))
+    welded = weld_chunks(meshes)
+    topo = topology(welded.positions, welded.triangles)
+    assert topo["boundary_edges"] == 0 and topo["nonmanifold_edges"] == 0
+    top = max(np.linalg.norm(m.planet_positions(), axis=1).max() for m in meshes if m.vertex_count)
+    assert top > planet.outer_radius + 10.0
