@@ -232,7 +232,7 @@ def plan_meshes(gl, planet, viewer, rings=2):
 
 def test_a_whole_plan_with_edits_is_closed(gl):
     d = np.array([-0.4, 0.8, 0.3])
-    top = PLANET.outer_radius - PLANET.radius  # the raise stays inside the band (see the test below)
+    top = PLANET.outer_radius - PLANET.radius  # a knoll to the band's top (the test below goes above it)
     side = np.cross(d, [0, 0, 1.0])
     edits = [make_edit("ADD", on_surface(d, top - 14.0), 12.0, 1.0, 4.0),  # a knoll up to the band's top
              make_edit("SUBTRACT", on_surface(d + 0.05 * side, 2.0), 9.0),
@@ -249,7 +249,6 @@ def test_a_whole_plan_with_edits_is_closed(gl):
     assert topo["boundary_edges"] == 0 and topo["nonmanifold_edges"] == 0
 
 
-@pytest.mark.skip(reason="enable when lod/planner.py adds the chunks outside the band that an edit reaches")
 def test_a_raise_above_the_band_is_closed(gl):
     d = np.array([0.7, 0.1, -0.7])
     planet = with_edits([make_edit("ADD", on_surface(d, PLANET.outer_radius - PLANET.radius), 20.0, 1.0, 4.0)])
