@@ -225,6 +225,49 @@ def touching(keys: Sequence[ChunkKey], edits: Edits, voxel_size: float,
     return out
 
 
+def _shape_distances(rows: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """float64 [n, m]: each edit's shape distance at each point (planet space), as edits.glsl has it."""
+    p = points[None, :, :] - rows[:, None, 2:5]
+    radius = rows[:, COLUMN["radius"], None]
+    sphere = np.linalg.norm(p, axis=2) - radius
+    frames = local_frames(rows[:, 2:5])
+    q = np.abs(np.einsum("nmk,nak->nma", p, frames)) - radius[..., None]
+    box = np.linalg.norm(np.maximum(q, 0.0), axis=2) + np.minimum(q.max(axis=2), 0.0)
+    e = rows[:, 5:8] - rows[:, 2:5]
+    len2 = (e * e).sum(axis=1)
+    t = np.clip(np.einsum("nmk,nk->nm", p, e) / np.where(len2 > 0, len2, 1.0)[:, None], 0.0, 1.0)
+    capsule = np.linalg.norm(p - t[..., None] * e[:, None, :], axis=2) - radius
+    shape = rows[:, COLUMN["shape"], None]
+    return np.where(shape == BOX, box, np.where(shape == CAPSULE, capsule, sphere))
+
+
+def covered(keys: Sequence[ChunkKey], edits: Edits, voxel_size: float,
+            touched: list[np.ndarray] | None = None) -> list[bool]:
+    """Per key, whether the last edit reaching the chunk is a full-strength raise or dig whose shape
+    holds every sample of the chunk: then each sample is solid (a raise) or empty (a dig), whatever
+    the terrain, and the chunk has no surface, so it needs no density pass at all. The shapes are
+    convex, so a box whose corners are inside is inside; the margin covers float32 rounding."""
+    keys = list(keys)
+    if not len(edits) or not keys:
+        return [False] * len(keys)
+    touched = touching(keys, edits, voxel_size) if touched is None else touched
+    rows = edits.array
+    lo, hi = chunk_boxes(keys, voxel_size)
+    out = []
+    for i, t in enumerate(touched):
+        if not len(t):
+            out.append(False)
+            continue
+        row = rows[t[-1]]
+        if row[COLUMN["op"]] == FLATTEN or row[COLUMN["strength"]] != 1.0:
+            out.append(False)
+            continue
+        corners = np.array([[(lo, hi)[c >> a & 1][i][a] for a in range(3)] for c in range(8)])
+        margin = 1e-3 * voxel_size + 1e-6 * float(np.abs(row[2:5]).max())
+        out.append(bool((_shape_distances(row[None], corners) < -margin).all()))
+    return out
+
+
 def changed_edits(old: Edits, new: Edits) -> np.ndarray:
     """The rows of both lists past their common prefix: the only edits whose boxes can hold a sample
     where the two lists' densities differ (undo and clear drop a tail; a stamp adds one)."""

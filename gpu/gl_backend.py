@@ -33,7 +33,7 @@ from . import transvoxel_tables as tv
 from .layout import FLOATS_PER_VERTEX, GRID, GRID_POINTS, GRID_ROWS, ROWS, SAMPLE_COUNT
 from .mesh import ChunkMesh
 from .noise_params import PARAMS_BLOCK, SHELL_SKIP_STEPS, NoiseParams, noise_params
-from .reference import check_transitions
+from .reference import check_transitions, without_covered
 from .reference_transvoxel import COARSE_SLOTS
 from .shader_constants import EDITS_STORAGE, EDITS_UNIFORM, GROUP_SIZE, STORAGE_BINDINGS, UNIFORM_BINDINGS
 from .shader_source import ShaderSource
@@ -282,10 +282,12 @@ class GlBackend:
     def generate(self, keys: Sequence[ChunkKey], planet: PlanetSettings, batch_chunks: int = 64,
                  transitions: Sequence[int] | None = None):
         masks = check_transitions(keys, transitions)
-        meshes: list[ChunkMesh] = []
-        for start in range(0, len(keys), batch_chunks):
-            end = start + batch_chunks
-            meshes.extend(self.generate_batch(keys[start:end], planet, masks[start:end]))
+        meshes, todo = without_covered(keys, planet, masks)  # chunks a raise fills or a dig empties: no work
+        for start in range(0, len(todo), batch_chunks):
+            part = todo[start:start + batch_chunks]
+            made = self.generate_batch([keys[i] for i in part], planet, [masks[i] for i in part])
+            for i, mesh in zip(part, made):
+                meshes[i] = mesh
         return meshes
 
     def generate_batch(self, keys: Sequence[ChunkKey], planet: PlanetSettings,

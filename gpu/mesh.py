@@ -34,6 +34,13 @@ class ChunkMesh:
     coarse_vertices: int = 0
     regular_edges: np.ndarray | None = None
 
+    @classmethod
+    def empty(cls, key: ChunkKey, voxel_size: float, transitions: int = 0) -> ChunkMesh:
+        """A chunk without surface, as both backends return one."""
+        none = np.zeros((0, 3), dtype=np.float32)
+        return cls(key, voxel_size, none, none.copy(), np.zeros((0, 3), dtype=np.uint32), transitions, 0,
+                   np.zeros(0, dtype=np.uint32) if transitions else None)
+
     @property
     def origin(self) -> np.ndarray:
         """Chunk origin in planet space (float64, Blender units)."""

@@ -7,7 +7,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..core.chunks import ChunkKey
-from ..core.edits import touching
+from ..core.edits import covered, touching
 from ..core.settings import PlanetSettings
 from .layout import GRID
 from .mesh import ChunkMesh
@@ -46,6 +46,14 @@ def density_grid(key: ChunkKey, planet: PlanetSettings, params=None,
     return grid
 
 
+def without_covered(keys: Sequence[ChunkKey], planet: PlanetSettings, masks: list[int]) -> tuple[list, list[int]]:
+    """(meshes with the empty ones of chunks an edit wholly fills or empties already in, the indices
+    of the keys still to generate): such a chunk has no surface whatever the terrain (edits.covered)."""
+    full = covered(keys, planet.edits, planet.voxel_size)
+    meshes = [ChunkMesh.empty(k, planet.voxel_size, m) if c else None for k, m, c in zip(keys, masks, full)]
+    return meshes, [i for i, c in enumerate(full) if not c]
+
+
 def check_transitions(keys: Sequence[ChunkKey], transitions: Sequence[int] | None) -> list[int]:
     """The per-key transition masks (all 0 when None), validated."""
     if transitions is None:
@@ -65,12 +73,13 @@ class ReferenceBackend:
                  transitions: Sequence[int] | None = None):
         params = noise_params(planet)
         masks = check_transitions(keys, transitions)
-        meshes = []
-        for key, mask in zip(keys, masks):
+        meshes, todo = without_covered(keys, planet, masks)
+        for i in todo:
+            key, mask = keys[i], masks[i]
             grid = density_grid(key, planet, params)
             pos, nrm, tri, coarse, edges = chunk_mesh_arrays(grid, planet.voxel_size * key.step, mask,
                                                              sibling_faces(key))
-            meshes.append(ChunkMesh(key, planet.voxel_size, pos, nrm, tri, mask, coarse, edges if mask else None))
+            meshes[i] = ChunkMesh(key, planet.voxel_size, pos, nrm, tri, mask, coarse, edges if mask else None)
         return meshes
 
     def close(self) -> None:

@@ -258,3 +258,27 @@ def test_a_raise_above_the_band_is_closed(gl):
     assert topo["boundary_edges"] == 0 and topo["nonmanifold_edges"] == 0
     top = max(np.linalg.norm(m.planet_positions(), axis=1).max() for m in meshes if m.vertex_count)
     assert top > planet.outer_radius + 10.0
+
+
+def test_chunks_a_full_strength_edit_wholly_holds_are_skipped_and_truly_empty(gl):
+    from voxel_planets.core.edits import covered
+
+    big = with_edits([make_edit("SUBTRACT", on_surface([0, 0, 1]), 120.0, 1.0, 4.0),
+                      make_edit("ADD", on_surface([0, 1, 1], 60.0), 90.0),
+                      make_edit("ADD", on_surface([1, 0, 0]), 100.0, 0.5)])  # not full strength: never skipped
+    keys = sorted(plan(on_surface([0, 0.3, 1], 30.0), big, LodSettings(rings=3)))
+    full = covered(keys, big.edits, big.voxel_size)
+    assert sum(full) >= 3
+    for key, skip in zip(keys, full):
+        grid = density_grid(key, big)
+        if skip:
+            assert (grid > 0).all() or (grid < 0).all()  # a skipped chunk has one sign at every sample
+    masks = transition_masks(keys)
+    ours = gl.generate(keys, big, transitions=[masks[k] for k in keys])
+    reference = ReferenceBackend().generate(keys, big, transitions=[masks[k] for k in keys])
+    assert all(not m.vertex_count for m, skip in zip(ours, full) if skip)
+    for a, b in zip(ours, reference):
+        assert np.array_equal(a.positions, b.positions) and np.array_equal(a.triangles, b.triangles)
+    welded = weld_chunks(ours)
+    topo = topology(welded.positions, welded.triangles)
+    assert topo["boundary_edges"] == 0 and topo["nonmanifold_edges"] == 0
