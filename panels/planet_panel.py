@@ -181,6 +181,8 @@ def draw_edits(layout, obj) -> None:
     col.prop(brush, "strength")
     col.prop(brush, "blend")
     col.prop(brush, "spacing")
+    if not (obj.planet.live and obj.planet.viewer == "VIEWPORT"):
+        layout.label(text="Detail follows the scene camera (Live, Viewer: Viewport to sculpt close)", icon="INFO")
     row = layout.row(align=True)
     row.operator("planet.sculpt", text="Sculpt", icon="SCULPTMODE_HLT")
     row.operator("planet.stamp", text="Stamp at Cursor", icon="PIVOT_CURSOR").source = "CURSOR"
