@@ -206,21 +206,44 @@ def chunk_boxes(keys: Sequence[ChunkKey], voxel_size: float) -> tuple[np.ndarray
     return lo, hi
 
 
+def shape_reaches(rows: np.ndarray, voxel_size: float, klo: np.ndarray, khi: np.ndarray) -> np.ndarray:
+    """Whether boxes [klo, khi] can hold a point where edits `rows` change the density, beyond what
+    their boxes say (broadcasting: rows [..., columns], boxes [..., 3]): the box's distance to the
+    shape's core (the centre, or a capsule's segment), less the shape's reach, must fall short of the
+    fade's end. This leaves out the corners of a sphere's box, half its volume; it errs towards meeting."""
+    centre, end = rows[..., 2:5], rows[..., 5:8]
+    gap = np.maximum(np.maximum(np.minimum(centre, end) - khi, klo - np.maximum(centre, end)), 0.0)
+    radius = rows[..., COLUMN["radius"]]
+    blend = rows[..., COLUMN["blend"]]
+    fade_end = (np.where(rows[..., COLUMN["op"]] == FLATTEN, 0.0, SMOOTH_REACH * blend)
+                + np.maximum(blend, FADE_VOXELS * voxel_size))
+    reach = np.where(rows[..., COLUMN["shape"]] == BOX, radius * math.sqrt(3.0), radius) + fade_end
+    margin = 1e-3 * voxel_size + 1e-6 * (1.0 + np.abs(centre).max(axis=-1))  # float32 rounding in the shaders
+    return np.sqrt((gap * gap).sum(axis=-1)) < reach + margin
+
+
+def _meets(rows: np.ndarray, voxel_size: float, klo: np.ndarray, khi: np.ndarray,
+           lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """bool [m, n]: whether each of m sample boxes meets each of n edits' boxes and shapes."""
+    a, b = klo[:, None, :], khi[:, None, :]
+    meets = ((a <= hi[None]) & (b >= lo[None])).all(axis=2)
+    return meets & shape_reaches(rows[None], voxel_size, a, b)
+
+
 def touching(keys: Sequence[ChunkKey], edits: Edits, voxel_size: float,
              rows: np.ndarray | None = None) -> list[np.ndarray]:
-    """Per key, the indices (ascending: the order they apply in) of the edits whose box meets the chunk's
-    sample box. rows: only these edit indices are considered."""
+    """Per key, the indices (ascending: the order they apply in) of the edits that can change the
+    density somewhere in the chunk's sample box (see _meets). rows: only these edit indices."""
     keys = list(keys)
     if not keys or not len(edits):
         return [np.zeros(0, dtype=np.int64) for _ in keys]
     lo, hi = edits.bounds_for(voxel_size)
     index = np.arange(len(edits)) if rows is None else np.asarray(rows, dtype=np.int64)
-    lo, hi = lo[index], hi[index]
+    lo, hi, picked = lo[index], hi[index], edits.array[index]
     klo, khi = chunk_boxes(keys, voxel_size)
     out = []
     for start in range(0, len(keys), 256):  # bounded memory: 256 chunks x n edits at a time
-        a, b = klo[start:start + 256, None, :], khi[start:start + 256, None, :]
-        meets = ((a <= hi[None]) & (b >= lo[None])).all(axis=2)
+        meets = _meets(picked, voxel_size, klo[start:start + 256], khi[start:start + 256], lo, hi)
         out.extend(index[row] for row in meets)
     return out
 
@@ -290,8 +313,7 @@ def stale_keys(keys: Iterable[ChunkKey], old: Edits, new: Edits, voxel_size: flo
     klo, khi = chunk_boxes(keys, voxel_size)
     stale = set()
     for start in range(0, len(keys), 1024):
-        a, b = klo[start:start + 1024, None, :], khi[start:start + 1024, None, :]
-        meets = ((a <= hi[None]) & (b >= lo[None])).all(axis=2).any(axis=1)
+        meets = _meets(rows, voxel_size, klo[start:start + 1024], khi[start:start + 1024], lo, hi).any(axis=1)
         stale.update(k for k, m in zip(keys[start:start + 1024], meets) if m)
     return stale
 

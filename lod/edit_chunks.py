@@ -14,7 +14,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..core.edits import ADD, COLUMN, SUBTRACT, Edits, lattice_boxes
+from ..core.edits import ADD, COLUMN, EDIT_COLUMNS, SUBTRACT, Edits, lattice_boxes, shape_reaches
 from ..core.settings import CHUNK_CELLS
 
 _EMPTY = np.zeros((0, 3), dtype=np.int64)
@@ -29,13 +29,19 @@ def _corner_distances(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.nd
 
 def protruding(edits: Edits, voxel_size: float, r_in: float, r_out: float) -> tuple[np.ndarray, np.ndarray]:
     """(lo, hi) lattice boxes of the edits that can make surface outside the band r_in..r_out."""
+    lo, hi, _ = _protruding(edits, voxel_size, r_in, r_out)
+    return lo, hi
+
+
+def _protruding(edits: Edits, voxel_size: float, r_in: float, r_out: float):
+    """protruding() and the edits' rows."""
     if not len(edits):
-        return _EMPTY.astype(float), _EMPTY.astype(float)
+        return _EMPTY.astype(float), _EMPTY.astype(float), np.zeros((0, len(EDIT_COLUMNS)))
     lo, hi = lattice_boxes(edits, voxel_size)
     near, far = _corner_distances(lo, hi)
     op = edits.array[:, COLUMN["op"]]
     keep = np.where(op == ADD, far > r_out, np.where(op == SUBTRACT, near < r_in, (far > r_out) | (near < r_in)))
-    return lo[keep], hi[keep]
+    return lo[keep], hi[keep], edits.array[keep]
 
 
 def reach(edits: Edits, voxel_size: float, r_in: float, r_out: float) -> float:
@@ -48,7 +54,7 @@ def reach(edits: Edits, voxel_size: float, r_in: float, r_out: float) -> float:
 def extra_chunks(edits: Edits, voxel_size: float, level: int, r_in: float, r_out: float) -> np.ndarray:
     """int64 [n, 3]: chunk coordinates of `level` whose closed box meets a protruding edit's box, sorted
     and unique. Some meet the band too; the caller merges them with the band's chunks."""
-    lo, hi = protruding(edits, voxel_size, r_in, r_out)
+    lo, hi, rows = _protruding(edits, voxel_size, r_in, r_out)
     if not len(lo):
         return _EMPTY
     s = float(CHUNK_CELLS << level)
@@ -59,8 +65,11 @@ def extra_chunks(edits: Edits, voxel_size: float, level: int, r_in: float, r_out
     edit = np.repeat(np.arange(len(first)), per_edit)
     i = np.arange(edit.size) - (np.cumsum(per_edit) - per_edit)[edit]  # index inside the edit's range
     cx, cy = counts[edit, 0], counts[edit, 1]
-    offsets = np.stack([i % cx, (i // cx) % cy, i // (cx * cy)], axis=1)
-    return np.unique(first[edit] + offsets, axis=0)
+    chunks = first[edit] + np.stack([i % cx, (i // cx) % cy, i // (cx * cy)], axis=1)
+    # Only the chunks the shape itself reaches, not the corners of its box.
+    box_lo = chunks * (s * voxel_size)
+    reached = shape_reaches(rows[edit], voxel_size, box_lo, box_lo + s * voxel_size)
+    return np.unique(chunks[reached], axis=0)
 
 
 def with_edit_chunks(levels: np.ndarray, xyz: np.ndarray, extras: list[tuple[int, np.ndarray]]) -> tuple:

@@ -60,11 +60,14 @@ def test_settings_refuse_an_edit_bigger_than_the_planet():
 def test_stale_keys_are_the_chunks_whose_sample_box_meets_a_changed_edit():
     keys = sorted(plan((0.0, 0.0, 340.0), PLANET, LodSettings(rings=2)))
     first = Edits([make_edit("SUBTRACT", (0, 0, 300), 30.0, blend=5.0)])
-    second = first.appended(make_edit("ADD", (0, -300, 0), 20.0))
+    second = first.appended(make_edit("ADD", (40, -295, 30), 20.0))
     lo, hi = second.bounds_for(PLANET.voxel_size)
     klo, khi = chunk_boxes(keys, PLANET.voxel_size)
-    meets = [bool(((klo[i] <= hi[1]) & (khi[i] >= lo[1])).all()) for i in range(len(keys))]
-    expected = {k for k, m in zip(keys, meets) if m}
+    centre, reach = np.array([40.0, -295.0, 30.0]), 20.0 + 2 * PLANET.voxel_size  # radius + the narrowest fade
+    in_box = [bool(((klo[i] <= hi[1]) & (khi[i] >= lo[1])).all()) for i in range(len(keys))]
+    near = [np.linalg.norm(np.clip(centre, klo[i], khi[i]) - centre) < reach for i in range(len(keys))]
+    expected = {k for k, a, b in zip(keys, in_box, near) if a and b}
+    assert {k for k, a, b in zip(keys, in_box, near) if a and not b}  # its box's corners are left out
     assert expected and stale_keys(keys, first, second, PLANET.voxel_size) == expected  # only the new edit
     assert stale_keys(keys, second, first, PLANET.voxel_size) == expected  # its undo, the same chunks
     assert not stale_keys(keys, second, Edits(np.array(second.array)), PLANET.voxel_size)

@@ -180,10 +180,15 @@ def test_only_the_chunks_an_edit_touches_change(gl):
     stale = stale_keys(keys, NO_EDITS, planet.edits, planet.voxel_size)
     touched = {k for k, t in zip(keys, touching(keys, planet.edits, planet.voxel_size)) if len(t)}
     assert changed and changed <= stale and stale == touched
-    # The definition: the chunks whose sample box (apron included) meets an edit's box.
+    # The definition: the chunks whose sample box (apron included) meets an edit's box and comes
+    # nearer its centre than the shape's reach (radius, times sqrt 3 for a box) plus the fade.
     lo, hi = planet.edits.bounds_for(planet.voxel_size)
     klo, khi = chunk_boxes(keys, planet.voxel_size)
-    meets = {k for k, a, b in zip(keys, klo, khi) if any((a <= h).all() and (b >= q).all() for q, h in zip(lo, hi))}
+    reach = [14.0 + 1.25 * 5.0 + 5.0, 10.0 * 3**0.5 + 2 * planet.voxel_size]
+    centres = planet.edits.array[:, 2:5]
+    meets = {k for k, a, b in zip(keys, klo, khi)
+             if any((a <= h).all() and (b >= q).all() and np.linalg.norm(np.clip(c, a, b) - c) < r + 1e-3
+                    for q, h, c, r in zip(lo, hi, centres, reach))}
     assert stale == meets
     assert len(stale) < len(keys) / 4
 

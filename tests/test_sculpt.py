@@ -30,12 +30,13 @@ def _shown_vertices(bpy, obj) -> np.ndarray:
     return np.concatenate(out)
 
 
-def _chunk_box_meets(key, lo, hi, voxel_size) -> bool:
-    """Brute force: the chunk's sample box (apron included) meets the box [lo, hi]."""
+def _chunk_reached(key, lo, hi, centre, reach, voxel_size) -> bool:
+    """Brute force: the chunk's sample box (apron included) meets the sphere edit's box [lo, hi] and
+    comes nearer its centre than `reach` (the radius plus the fade)."""
     step, size = 1 << key.level, 16 << key.level
     origin = np.array(key[1:], dtype=np.float64) * size
     a, b = (origin - step) * voxel_size, (origin + size + step) * voxel_size
-    return bool(((a <= hi) & (b >= lo)).all())
+    return bool(((a <= hi) & (b >= lo)).all()) and np.linalg.norm(np.clip(centre, a, b) - centre) < reach
 
 
 def test_stamp_then_undo_restores_the_meshes_exactly(scene, installed, bpy_session):
@@ -78,7 +79,10 @@ def test_a_stamp_rebuilds_exactly_the_chunks_its_bounds_reach(scene, installed, 
         assert _stamp(bpy, mode="ADD", location=where, radius=20.0, blend=6.0) == {"FINISHED"}
         planet, _ = obj.planet.to_settings()
         lo, hi = planet.edits.bounds_for(planet.voxel_size)
-        reached = {k for k in shown_before if _chunk_box_meets(k, lo[n], hi[n], planet.voxel_size)}
+        # The radius, where the fade starts (1.25 blend), the fade (the blend, at least two voxels).
+        reach = 20.0 + 1.25 * 6.0 + max(6.0, 2 * planet.voxel_size)
+        reached = {k for k in shown_before
+                   if _chunk_reached(k, lo[n], hi[n], np.array(where), reach, planet.voxel_size)}
         rebuilt = {k for k, mesh in stream.chunks.items() if shown_before.get(k) is not mesh}
         assert reached and rebuilt == reached  # the chunks its box reaches, and nothing else
         levels |= {k.level for k in reached}
