@@ -2,8 +2,10 @@
 cost the density pass, and how a .blend holding 10,000 edits saves, loads and undoes.
 
 - stamp_to_shown_ms: the default planet, the camera 150 units above its surface, refreshed; then one
-  sphere stamp (a dig, and a raise) of radius 4 level-0 chunks at the ground under the camera, from
-  the operator call until the region meshes show it (background mode: the operator refreshes).
+  sphere stamp (a dig, and a raise) of radius 4 level-0 chunks at the ground under the camera (after a
+  first stamp on the far side, which compiles the density pass with edits), from
+  the operator call until the region meshes show it (background mode: the operator refreshes); and
+  a brush-sized dig (radius 40, a third of a chunk), stamp_brush_ms.
 - rebuilt_outside_bounds: chunks the stamp rebuilt whose sample box its bounds do not meet (brute force).
 - density_cost_1000_edits: the density pass for the 64 level-0 chunks nearest a surface point, on
   the default planet holding 1,000 edits spread over its surface (radius 8 to 40, raises and digs
@@ -66,7 +68,7 @@ def chunk_box_meets(key, lo, hi, voxel_size) -> bool:
     return bool(((a <= hi) & (b >= lo)).all())
 
 
-def stamp_figures(bpy, ext, mode: str) -> dict:
+def stamp_figures(bpy, ext, mode: str, radius_chunks: float = STAMP_CHUNKS) -> dict:
     stream_mod = mod(ext, "schedule.stream")
     obj = default_planet(bpy)
     planet, _ = obj.planet.to_settings()
@@ -77,9 +79,15 @@ def stamp_figures(bpy, ext, mode: str) -> dict:
     bpy.context.view_layer.objects.active = obj
     bpy.ops.planet.refresh()
     stream = stream_mod.existing_stream(obj.planet.uid)
-    before = dict(stream.chunks)
     ground = ground_below(bpy, obj, cam.location)
-    radius = STAMP_CHUNKS * 16 * planet.voxel_size
+    radius = radius_chunks * 16 * planet.voxel_size
+    # A small dig far away first: the density pass with edits compiles once per process (about 1.5 s on
+    # llvmpipe), which the first stamp of a session pays (first_stamp_ms) and no later one does.
+    t0 = time.perf_counter()
+    bpy.ops.planet.stamp(mode="SUBTRACT", source="POINT", location=(-ground[0], -ground[1], -ground[2]),
+                         radius=20.0, strength=1.0, blend=0.0)
+    first_ms = (time.perf_counter() - t0) * 1e3
+    before = dict(stream.chunks)
     t0 = time.perf_counter()
     result = bpy.ops.planet.stamp(mode=mode, source="POINT", location=ground, radius=radius, strength=1.0,
                                   blend=2 * planet.voxel_size)
@@ -88,8 +96,9 @@ def stamp_figures(bpy, ext, mode: str) -> dict:
     planet, _ = obj.planet.to_settings()
     lo, hi = planet.edits.bounds_for(planet.voxel_size)
     rebuilt = [k for k, m in stream.chunks.items() if before.get(k) is not m]
-    outside = [k for k in rebuilt if not chunk_box_meets(k, lo[0], hi[0], planet.voxel_size)]
-    return {"ms": seconds * 1e3, "rebuilt": len(rebuilt), "rebuilt_outside_bounds": len(outside),
+    outside = [k for k in rebuilt if not chunk_box_meets(k, lo[-1], hi[-1], planet.voxel_size)]
+    return {"ms": seconds * 1e3, "first_stamp_ms": first_ms, "rebuilt": len(rebuilt),
+            "rebuilt_outside_bounds": len(outside),
             "plan_chunks": len(stream.plan), "levels_rebuilt": sorted({k.level for k in rebuilt})}
 
 
@@ -175,6 +184,10 @@ def main() -> None:
         print(f"{mode.lower():8s} stamp: {row['ms']:.0f} ms, {row['rebuilt']} chunks rebuilt "
               f"(levels {row['levels_rebuilt']}), {row['rebuilt_outside_bounds']} outside its bounds", flush=True)
         out[f"stamp_{mode.lower()}"] = row
+    brush = stamp_figures(bpy, ext, "SUBTRACT", 40.0 / (16 * 8.0))
+    print(f"brush dig (radius 40): {brush['ms']:.0f} ms, {brush['rebuilt']} chunks rebuilt", flush=True)
+    out["stamp_brush"] = brush
+    out["stamp_brush_ms"] = brush["ms"]
     out["device"] = api.backend_status()
     out["stamp_to_shown_ms"] = out["stamp_subtract"]["ms"]
     out["rebuilt_outside_bounds"] = max(out[f"stamp_{m}"]["rebuilt_outside_bounds"] for m in ("subtract", "add"))

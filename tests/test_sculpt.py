@@ -259,3 +259,25 @@ def test_two_processes_make_the_same_bytes_for_the_same_edits():
     out = [subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True).stdout.split()[-1]
            for _ in range(2)]
     assert out[0] == out[1] and len(out[0]) == 64
+
+
+def test_the_sculpt_panel_shows_the_brush_the_count_and_the_last_strokes(scene, installed, bpy_session):
+    from helpers import Recorder
+
+    bpy = bpy_session
+    panels = ext(installed, "panels.planet_panel")
+    sculpt = ext(installed, "scene.sculpt")
+    obj = make_planet(bpy)
+    layout = Recorder(bpy)
+    panels.draw_edits(layout, obj)
+    assert ("label", "No edits yet") in layout.calls
+    assert {("operator", "planet.sculpt"), ("operator", "planet.stamp"), ("operator", "planet.clear_edits")} <= set(
+        layout.calls)
+    assert {("prop", name) for name in ("mode", "shape", "radius", "strength", "blend", "spacing")} <= set(layout.calls)
+    sculpt.stamp(obj, "ADD", SURFACE_TOP, 10.0, show=False)
+    sculpt.stamp(obj, "FLATTEN", SURFACE_TOP, 30.0, blend=5.0, show=False)
+    layout = Recorder(bpy)
+    panels.draw_edits(layout, obj)
+    labels = [text for kind, text in layout.calls if kind == "label"]
+    assert "2 edits" in labels
+    assert labels[-2:] == ["2. Flatten: 1 stamp, radius 30", "1. Raise: 1 stamp, radius 10"]
