@@ -368,8 +368,13 @@ def edit_records(edits: Edits, voxel_size: float) -> dict[str, np.ndarray]:
     end = rows[:, 5:8] - centre
     len2 = (end * end).sum(axis=1)
     start, stop = fades(rows, voxel_size)
+    lo, hi = edits.bounds_for(voxel_size)
     f32 = np.float32
     return {
+        # The edit's box relative to the centre: a sample outside it is skipped before its shape is
+        # computed (both backends test it alike, in float32).
+        "box_lo": (lo - centre).astype(f32),
+        "box_hi": (hi - centre).astype(f32),
         "op": rows[:, COLUMN["op"]].astype(np.int32),
         "shape": rows[:, COLUMN["shape"]].astype(np.int32),
         "anchor": anchor,

@@ -35,7 +35,15 @@ from .mesh import ChunkMesh
 from .noise_params import PARAMS_BLOCK, SHELL_SKIP_STEPS, NoiseParams, noise_params
 from .reference import check_transitions, without_covered
 from .reference_transvoxel import COARSE_SLOTS
-from .shader_constants import EDITS_STORAGE, EDITS_UNIFORM, GROUP_SIZE, STORAGE_BINDINGS, UNIFORM_BINDINGS
+from .shader_constants import (
+    EDITS_STORAGE,
+    EDITS_UNIFORM,
+    GROUP_SIZE,
+    MAX_EDIT_CHUNKS,
+    SPAN_BITS,
+    STORAGE_BINDINGS,
+    UNIFORM_BINDINGS,
+)
 from .shader_source import ShaderSource
 
 PASSES = ("density", "signs", "classify", "group_offsets", "transition_count", "offsets", "compact", "emit_vertices",
@@ -104,7 +112,7 @@ def _packed_base_params(base: PlanetSettings) -> bytes:
     return _pack_params(noise_params(base))
 
 
-EDIT_RECORD_INTS = 32  # one Edit of edits.glsl (std140 and std430 alike): two ivec4, six vec4
+EDIT_RECORD_INTS = 40  # one Edit of edits.glsl (std140 and std430 alike): two ivec4, eight vec4
 
 
 @lru_cache(maxsize=4)
@@ -127,6 +135,8 @@ def _pack_edit_records(edits: Edits, voxel_size: float) -> np.ndarray:
     floats[:, 28] = rec["fade_start"]
     floats[:, 29] = rec["fade_end"]
     floats[:, 30] = rec["inv_fade"]
+    floats[:, 32:35] = rec["box_lo"]
+    floats[:, 36:39] = rec["box_hi"]
     out.flags.writeable = False
     return out
 
@@ -395,19 +405,38 @@ class GlBackend:
         self._storage("transition_slots", n * COARSE_SLOTS * 4)
         self._storage("transition_vertex_slots", n * COARSE_SLOTS * 4)
         self._transition_tables.bind_to_storage_buffer(STORAGE_BINDINGS["transition_tables"])
-        self._upload_edits(planet, touched)
+        self._upload_edits(keys, planet, touched)
 
-    def _upload_edits(self, planet: PlanetSettings, touched: Sequence[np.ndarray]) -> None:
+    def _upload_edits(self, keys: Sequence[ChunkKey], planet: PlanetSettings, touched: Sequence[np.ndarray]) -> None:
         """The records of the edits the batch's chunks touch (only those, renumbered), the chunks' index
-        lists one after the other, and each chunk's (first, count) range of them."""
+        lists one after the other, and per chunk (a uniform block: llvmpipe loads those fast) its
+        (first, count) range of them, the span of samples (grid offsets) their boxes reach and that span
+        grown by the shell skip's margin: a sample outside a span skips the edit loop it bounds, which
+        would leave it as it is anyway."""
         counts = np.array([len(t) for t in touched], dtype=np.int64)
         if not counts.sum():
             self._batch_edits = 0
             return
         indices = np.concatenate(list(touched))
         packed = _pack_edit_records(planet.edits, planet.voxel_size)
-        ranges = np.stack([np.cumsum(counts) - counts, counts], axis=1).astype("<i4")
-        self._storage("edit_ranges", ranges.nbytes).write(ranges.tobytes())
+        if len(touched) > MAX_EDIT_CHUNKS:
+            raise ValueError(f"a batch of {len(touched)} chunks is more than the {MAX_EDIT_CHUNKS} edits allow")
+        ranges = np.zeros((MAX_EDIT_CHUNKS, 4), dtype="<i4")
+        ranges[:len(touched), 0], ranges[:len(touched), 1] = np.cumsum(counts) - counts, counts
+        lo, hi = planet.edits.bounds_for(planet.voxel_size)
+        shifts = np.arange(6) * SPAN_BITS
+        for c, (key, t) in enumerate(zip(keys, touched)):
+            if not len(t):
+                continue
+            origin, step = np.array(key.origin, dtype=np.float64), float(key.step)
+            for at, margin in ((2, 0.0), (3, max(self._shell_skip_steps, 0) * step)):  # the edits', the skip's
+                first = np.floor((lo[t].min(axis=0) / planet.voxel_size - margin - origin) / step) - 1
+                last = np.ceil((hi[t].max(axis=0) / planet.voxel_size + margin - origin) / step) + 1
+                span = np.clip(np.concatenate([first, last]), -1, GRID - 2).astype(np.int64) + 1
+                ranges[c, at] = int((span << shifts).sum())
+        block = self._buffer("edit_chunks", ranges.nbytes)
+        block.write(ranges.tobytes())
+        block.bind_to_uniform_block(UNIFORM_BINDINGS["edit_chunks"])
         if len(indices) <= self._max_uniform_edits:  # each chunk's records in order, repeated as needed
             self._batch_edits = EDITS_UNIFORM
             block = self._buffer("edit_block", self._max_uniform_edits * packed.shape[1] * 4)

@@ -13,7 +13,7 @@ from .layout import GRID
 from .mesh import ChunkMesh
 from .noise_params import SHELL_SKIP_STEPS, noise_params
 from .reference_density import density
-from .reference_edits import apply_edits
+from .reference_edits import apply_edits, near_edits
 from .reference_mc import chunk_mesh_arrays
 from .reference_transvoxel import sibling_faces
 
@@ -30,19 +30,25 @@ def density_grid(key: ChunkKey, planet: PlanetSettings, params=None,
     params = params or noise_params(planet)
     lattice = key.origin_array() + _OFFSETS * key.step
     edits = touching([key], planet.edits, planet.voxel_size)[0]
-    if len(edits):  # edits reach outside the band: a chunk they touch evaluates every sample
-        return apply_edits(lattice, density(lattice, params), planet.edits.records(planet.voxel_size),
-                           edits, planet.voxel_size)
+    records = planet.edits.records(planet.voxel_size) if len(edits) else None
+    near = None
     if skip_steps is None:
-        return density(lattice, params)
-    g = lattice.astype(np.float64) * params.voxel_size
-    r = np.sqrt(g[..., 0] * g[..., 0] + g[..., 1] * g[..., 1] + g[..., 2] * g[..., 2])
-    margin = float(skip_steps) * float(key.step) * params.voxel_size
-    above, below = r > params.outer_radius + margin, r < params.inner_radius - margin
-    grid = np.where(above, r - params.outer_radius, r - params.inner_radius).astype(np.float32)
-    near = ~(above | below)
-    if near.any():
-        grid[near] = density(lattice[near], params)
+        grid = density(lattice, params)
+    else:
+        g = lattice.astype(np.float64) * params.voxel_size
+        r = np.sqrt(g[..., 0] * g[..., 0] + g[..., 1] * g[..., 1] + g[..., 2] * g[..., 2])
+        margin = float(skip_steps) * float(key.step) * params.voxel_size
+        above, below = r > params.outer_radius + margin, r < params.inner_radius - margin
+        grid = np.where(above, r - params.outer_radius, r - params.inner_radius).astype(np.float32)
+        near = ~(above | below)
+        if len(edits):  # edits reach outside the band: so does the noise, near their boxes
+            near |= near_edits(lattice, records, edits, planet.voxel_size, skip_steps * key.step, above)
+        if near.any():
+            grid[near] = density(lattice[near], params)
+    if len(edits) and near is None:
+        grid = apply_edits(lattice, grid, records, edits, planet.voxel_size)
+    elif len(edits):  # a skipped sample keeps the band's distance, as density.comp returns it
+        grid[near] = apply_edits(lattice[near], grid[near], records, edits, planet.voxel_size)
     return grid
 
 

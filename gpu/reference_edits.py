@@ -47,6 +47,28 @@ def shape_distance(rec: dict, i: int, x: np.ndarray, y: np.ndarray, z: np.ndarra
     return _length(x, y, z) - radius
 
 
+def near_edits(lattice: np.ndarray, rec: dict, indices, voxel_size: float, steps: float,
+               above: np.ndarray) -> np.ndarray:
+    """Whether each lattice point lies within `steps` voxels of the box of one of the edits `indices`
+    that can make surface on its side of the band (float32, as edits.glsl): the shell skip must not
+    give such a sample the band's distance. A raise only adds solid, so it makes no surface below the
+    band; a dig only takes solid away, so none above it. above: per point, whether it is above the band
+    (the caller asks only about points beyond the band's margin)."""
+    vs = np.float32(voxel_size)
+    margin = np.float32(steps) * vs
+    near = np.zeros(lattice.shape[:-1], dtype=bool)
+    for i in indices:
+        rel = (lattice - rec["anchor"][i]).astype(np.float32) * vs
+        lo, hi = rec["box_lo"][i] - margin, rec["box_hi"][i] + margin
+        inside = np.ones(near.shape, dtype=bool)
+        for k in range(3):
+            x = rel[..., k] - rec["offset"][i][k]
+            inside &= (x >= lo[k]) & (x <= hi[k])
+        side = ~above if rec["op"][i] == SUBTRACT else above if rec["op"][i] == ADD else True
+        near |= inside & side
+    return near
+
+
 def apply_edits(lattice: np.ndarray, d: np.ndarray, rec: dict, indices, voxel_size: float) -> np.ndarray:
     """The density after the edits `indices` (in order) at integer lattice points (int64 [..., 3])."""
     vs = np.float32(voxel_size)
@@ -54,6 +76,10 @@ def apply_edits(lattice: np.ndarray, d: np.ndarray, rec: dict, indices, voxel_si
     for i in indices:
         rel = (lattice - rec["anchor"][i]).astype(np.float32) * vs
         x, y, z = (rel[..., k] - rec["offset"][i][k] for k in range(3))
+        lo, hi = rec["box_lo"][i], rec["box_hi"][i]
+        inside = (x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1]) & (z >= lo[2]) & (z <= hi[2])
+        if not inside.any():
+            continue
         shape = shape_distance(rec, i, x, y, z)
         op = rec["op"][i]
         if op == ADD:
@@ -65,5 +91,5 @@ def apply_edits(lattice: np.ndarray, d: np.ndarray, rec: dict, indices, voxel_si
             target = _dot(x, y, z, rec["frame"][i][2])  # height above the plane across the local up
         t = np.clip((shape - rec["fade_start"][i]) * rec["inv_fade"][i], F0, F1)
         w = rec["strength"][i] * (F1 - t * t * (THREE - TWO * t))
-        d = np.where(shape < rec["fade_end"][i], (F1 - w) * d + w * target, d)
+        d = np.where(inside & (shape < rec["fade_end"][i]), (F1 - w) * d + w * target, d)
     return d

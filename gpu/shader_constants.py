@@ -47,7 +47,12 @@ GROUP_SIZE = 64
 EDITS_UNIFORM, EDITS_STORAGE = 1, 2
 
 # Uniform-block and storage-buffer binding points, by the buffer's name in gl_backend.py.
-UNIFORM_BINDINGS = {"params": 0, "tables": 1, "edit_block": 2}
+UNIFORM_BINDINGS = {"params": 0, "tables": 1, "edit_block": 2, "edit_chunks": 3}
+# Chunks a batch may hold (GeneratorSettings.batch_chunks at most): each has one ivec4 in the EditChunks
+# uniform block, 16 KB, what every GL 4.3 driver allows. A span of grid offsets (-1..GRID-2) packs into
+# 30 bits, five per coordinate, lo xyz then hi xyz.
+MAX_EDIT_CHUNKS = 1024
+SPAN_BITS = 5
 STORAGE_BINDINGS = {
     "chunks": 1,
     "density": 2,
@@ -69,7 +74,7 @@ STORAGE_BINDINGS = {
     "transition_vertex_slots": 19,
     "edits": 20,
     "edit_indices": 21,
-    "edit_ranges": 22,
+
 }
 
 
@@ -101,6 +106,7 @@ def shader_constants() -> dict[str, str]:
         "TRANSITION_TABLE_INTS": tv.TRANSITION_TABLE.size, "TRANSITION_EDGES": len(tv.TEDGE_START),
         "EDIT_ADD": ADD, "EDIT_SUBTRACT": SUBTRACT, "EDIT_FLATTEN": FLATTEN,
         "EDITS_UNIFORM": EDITS_UNIFORM, "EDITS_STORAGE": EDITS_STORAGE,
+        "MAX_EDIT_CHUNKS": MAX_EDIT_CHUNKS, "SPAN_BITS": SPAN_BITS,
         "EDIT_SPHERE": SPHERE, "EDIT_BOX": BOX, "EDIT_CAPSULE": CAPSULE,
     }
     out = {name: f"{int(v)}u" for name, v in unsigned.items()}

@@ -13,6 +13,7 @@ from voxel_planets.core.edits import NO_EDITS, Edits, chunk_boxes, make_edit, st
 from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings
 from voxel_planets.gpu.gl_backend import GlBackend
 from voxel_planets.gpu.layout import GRID
+from voxel_planets.gpu.noise_params import SHELL_SKIP_STEPS
 from voxel_planets.gpu.reference import ReferenceBackend, density_grid
 from voxel_planets.lod import plan, transition_masks
 
@@ -131,17 +132,24 @@ def test_a_full_strength_sphere_fills_or_empties_its_inside_and_leaves_the_rest(
     planet = with_edits([make_edit(op, centre, radius)])
     keys = touched_keys(planet)
     lo, hi = planet.edits.bounds_for(planet.voxel_size)
-    inside_count = changed = 0
+    inside_count = changed = skipped = 0
     for key, grid in zip(keys, gl.density_grids(keys, planet)):
         p = sample_points(key, planet)
         inside = np.linalg.norm(p - centre, axis=-1) < radius - 1e-3
         assert ((grid[inside] < 0) if op == "ADD" else (grid[inside] > 0)).all()
         inside_count += int(inside.sum())
         beyond = ((p < lo[0]) | (p > hi[0])).any(axis=-1)
-        unedited = density_grid(key, PLANET, skip_steps=None)
-        np.testing.assert_array_equal(grid[beyond], unedited[beyond])
+        unedited = density_grid(key, PLANET, skip_steps=None)  # the field itself, noise everywhere
+        np.testing.assert_array_equal(density_grid(key, planet, skip_steps=None)[beyond], unedited[beyond])
+        # The shell skip gives a sample far from the band and from every edit the band's distance.
+        kept = density_grid(key, PLANET)
+        m = SHELL_SKIP_STEPS * key.step * planet.voxel_size
+        far = ((p < lo[0] - m) | (p > hi[0] + m)).any(axis=-1) & (kept != unedited)
+        np.testing.assert_array_equal(grid[far], kept[far])
+        skipped += int(far.sum())
         changed += int((grid != unedited).sum())
     assert changed > inside_count > 0.9 * 4 / 3 * np.pi * (radius / planet.voxel_size) ** 3 / 1.5
+    assert skipped > 0
     assert inside_count > 0.9 * 4 / 3 * np.pi * (radius / planet.voxel_size) ** 3 / 1.5
 
 
@@ -287,3 +295,39 @@ def test_chunks_a_full_strength_edit_wholly_holds_are_skipped_and_truly_empty(gl
     welded = weld_chunks(ours)
     topo = topology(welded.positions, welded.triangles)
     assert topo["boundary_edges"] == 0 and topo["nonmanifold_edges"] == 0
+
+
+def test_the_shell_skip_near_edits_changes_no_mesh(gl):
+    """Samples beyond the band and far from every edit that can make surface there keep the band's
+    distance (a raise makes none below the band, a dig none above it): the meshes are bit-identical
+    to evaluating the noise at every sample, and both backends agree."""
+    from voxel_planets.gpu.reference_mc import chunk_mesh_arrays
+    from voxel_planets.gpu.reference_transvoxel import sibling_faces
+
+    d = np.array([0.2, -0.5, 0.8])
+    side = np.cross(d, [1.0, 0, 0])
+    planet = with_edits([make_edit("ADD", on_surface(d, PLANET.outer_radius - PLANET.radius + 6.0), 14.0, 1.0, 3.0),
+                         make_edit("SUBTRACT", on_surface(d + 0.2 * side, -10.0), 16.0, 1.0, 2.0),
+                         make_edit("SUBTRACT", on_surface(d - 0.2 * side, 40.0), 12.0),  # in the air: nothing
+                         make_edit("FLATTEN", on_surface(d - 0.1 * side, 3.0), 12.0, 1.0, 2.0)])
+    keys = sorted(plan(on_surface(d, 30.0), planet, LodSettings(rings=2)))
+    keys = [k for k, t in zip(keys, touching(keys, planet.edits, planet.voxel_size)) if len(t)]
+    masks = [(i * 29) % 64 for i in range(len(keys))]
+    full = GlBackend(shell_skip_steps=None)
+    try:
+        exact = full.generate(keys, planet, transitions=masks)
+    finally:
+        full.close()
+    fast = gl.generate(keys, planet, transitions=masks)
+    skipped = 0
+    for key, mask, a, b in zip(keys, masks, fast, exact):
+        np.testing.assert_array_equal(a.positions, b.positions)
+        np.testing.assert_array_equal(a.normals, b.normals)
+        np.testing.assert_array_equal(a.triangles, b.triangles)
+        grid, slow = density_grid(key, planet), density_grid(key, planet, skip_steps=None)
+        np.testing.assert_array_equal(grid < 0, slow < 0)
+        skipped += int((grid != slow).sum())
+        pos, nrm, tri, *_ = chunk_mesh_arrays(slow, planet.voxel_size * key.step, mask, sibling_faces(key))
+        np.testing.assert_array_equal(a.positions, pos)
+        np.testing.assert_array_equal(a.triangles, tri)
+    assert skipped > 0 and sum(m.triangle_count for m in fast) > 500

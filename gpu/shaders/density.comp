@@ -11,24 +11,36 @@ layout(local_size_x = LOCAL_SIZE) in;
 // Farther than SHELL_SKIP_STEPS sample steps outside the shell that holds all surface, no vertex reads
 // a sample's value, only its sign: the distance to the shell has that sign and costs no noise
 // (gpu/noise_params.py explains the margin; gpu/reference.py does the same). Edits reach outside the
-// shell: a chunk they touch evaluates every sample, then applies its edits in order (density_grid too).
+// shell: a sample as near one of its chunk's edits' boxes gets the noise too (the same margin), and the
+// edits then apply in order; every sample the skip leaves alone is outside every box, so they leave it.
 // One call of planet_density for both: llvmpipe runs a branch for all lanes of a vector unless none
 // takes it, so a second call would cost a second noise evaluation.
-float chunk_density(uint chunk, ivec3 lattice, int step) {
+float chunk_density(uint chunk, ivec3 offset, ivec3 lattice, int step) {
 #if EDITS
-    ivec2 range = edit_ranges[chunk];
-    bool edited = range.y > 0;
+    ivec4 info = edit_chunks[chunk];
+    ivec2 range = info.xy;
+    // Outside the span its edits' boxes reach a sample is as if unedited (each loop would pass it by);
+    // the skip asks about the span grown by its margin.
+    bool edited = range.y > 0 && in_span(offset, info.z);
+    bool near_span = range.y > 0 && in_span(offset, info.w);
 #else
     const bool edited = false;
 #endif
 #if SHELL_SKIP_STEPS >= 0  // -1: noise everywhere (GlBackend(shell_skip_steps=None))
-    if (!edited) {
-        precise dvec3 p = dvec3(lattice) * voxel_size;
-        precise double r = sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
-        precise double margin = double(SHELL_SKIP_STEPS) * double(step) * voxel_size;
-        if (r > outer_radius + margin) return float(r - outer_radius);
-        if (r < inner_radius - margin) return float(r - inner_radius);
+    precise dvec3 p = dvec3(lattice) * voxel_size;
+    precise double r = sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
+    precise double margin = double(SHELL_SKIP_STEPS) * double(step) * voxel_size;
+    bool above = r > outer_radius + margin;
+    bool below = r < inner_radius - margin;
+#if EDITS
+    // Near an edit's box the edit may have put surface: the noise is needed there as in the band.
+    if (near_span && (above || below) && near_edits(lattice, range, float(SHELL_SKIP_STEPS * step), above)) {
+        above = false;
+        below = false;
     }
+#endif
+    if (above) return float(r - outer_radius);
+    if (below) return float(r - inner_radius);
 #endif
     float d = planet_density(lattice);
 #if EDITS
@@ -43,5 +55,5 @@ void main() {
     if (s >= GRID_POINTS) return;
     ivec4 info = chunks[chunk];
     ivec3 offset = ivec3(s % GRID, (s / GRID) % GRID, s / (GRID * GRID)) - 1;
-    density[chunk * GRID_POINTS + s] = chunk_density(chunk, info.xyz + offset * info.w, info.w);
+    density[chunk * GRID_POINTS + s] = chunk_density(chunk, offset, info.xyz + offset * info.w, info.w);
 }

@@ -15,6 +15,8 @@ struct Edit {
     vec4 frame_v;  // xyz: local frame row v; w: blend
     vec4 frame_up;  // xyz: local up (a flatten's plane normal); w: 1 / blend (0 for no blend)
     vec4 fade;  // x: fade_start, y: fade_end, z: 1 / (fade_end - fade_start)
+    vec4 box_lo;  // xyz: the edit's box, relative to the centre (outside it the density stays as it was)
+    vec4 box_hi;
 };
 
 #if EDITS == EDITS_UNIFORM  // the batch's records fit a uniform block: llvmpipe loads those fast
@@ -23,9 +25,18 @@ layout(std140, binding = BINDING_EDIT_BLOCK) uniform EditBlock { Edit edits[MAX_
 layout(std430, binding = BINDING_EDITS) readonly buffer EditRecords { Edit edits[]; };
 layout(std430, binding = BINDING_EDIT_INDICES) readonly buffer EditIndices { int edit_indices[]; };
 #endif
-// Per chunk of the batch: (first, count) into edits (EDITS_UNIFORM) or edit_indices; count 0: no edit
-// reaches the chunk.
-layout(std430, binding = BINDING_EDIT_RANGES) readonly buffer EditRanges { ivec2 edit_ranges[]; };
+// Per chunk of the batch: x, y: first and count into edits (EDITS_UNIFORM) or edit_indices (count 0:
+// no edit reaches the chunk); z: the span of grid offsets its edits' boxes reach; w: that span grown by
+// the shell skip's margin (spans packed SPAN_BITS a coordinate, lo xyz then hi xyz, each plus one).
+layout(std140, binding = BINDING_EDIT_CHUNKS) uniform EditChunks { ivec4 edit_chunks[MAX_EDIT_CHUNKS]; };
+
+bool in_span(ivec3 offset, int span) {
+    const int mask = (1 << SPAN_BITS) - 1;
+    ivec3 lo = ivec3(span, span >> SPAN_BITS, span >> (2 * SPAN_BITS)) & mask;
+    ivec3 hi = ivec3(span >> (3 * SPAN_BITS), span >> (4 * SPAN_BITS), span >> (5 * SPAN_BITS)) & mask;
+    ivec3 o = offset + 1;
+    return all(greaterThanEqual(o, lo)) && all(lessThanEqual(o, hi));
+}
 
 float edit_dot(vec3 p, vec3 v) {
     precise float s = p.x * v.x + p.y * v.y + p.z * v.z;
@@ -62,17 +73,42 @@ float edit_shape(Edit e, vec3 p) {
     return v;
 }
 
+int edit_slot(int n) {
+#if EDITS == EDITS_UNIFORM
+    return n;  // each chunk's records one after the other: no index to load lane by lane
+#else
+    return edit_indices[n];
+#endif
+}
+
+// Whether `lattice` lies within `steps` voxels of the box of one of the range's edits that can make
+// surface on its side of the band (a raise only above it, a dig only below): the shell skip must not
+// give it the band's distance then (gpu/reference_edits.py explains).
+bool near_edits(ivec3 lattice, ivec2 range, float steps, bool above) {
+    precise float vs = float(voxel_size);
+    precise float margin = steps * vs;
+    for (int n = range.x; n < range.x + range.y; ++n) {
+        int i = edit_slot(n);  // only the members read here are loaded, not the whole record
+        int op = edits[i].anchor.w;
+        if (op == (above ? EDIT_SUBTRACT : EDIT_ADD)) continue;
+        precise vec3 p = vec3(lattice - edits[i].anchor.xyz) * vs - edits[i].offset.xyz;
+        precise vec3 lo = edits[i].box_lo.xyz - margin;
+        precise vec3 hi = edits[i].box_hi.xyz + margin;
+        if (all(greaterThanEqual(p, lo)) && all(lessThanEqual(p, hi))) return true;
+    }
+    return false;
+}
+
 // The density d at `lattice` after the edits of one chunk's range, in order.
 float apply_edits(ivec3 lattice, float d, ivec2 range) {
     precise float vs = float(voxel_size);
     precise float dens = d;
     for (int n = range.x; n < range.x + range.y; ++n) {
-#if EDITS == EDITS_UNIFORM
-        Edit e = edits[n];  // each chunk's records one after the other: no index to load lane by lane
-#else
-        Edit e = edits[edit_indices[n]];
-#endif
-        precise vec3 p = vec3(lattice - e.anchor.xyz) * vs - e.offset.xyz;
+        int i = edit_slot(n);
+        precise vec3 p = vec3(lattice - edits[i].anchor.xyz) * vs - edits[i].offset.xyz;
+        // Outside the edit's box: skipped before the rest of its record is even loaded.
+        if (any(lessThan(p, edits[i].box_lo.xyz)) || any(greaterThan(p, edits[i].box_hi.xyz))) continue;
+        Edit e = edits[i];
         precise float shape = edit_shape(e, p);
         if (!(shape < e.fade.y)) continue;  // beyond the fade: the density as it was, bit for bit
         precise float target;
