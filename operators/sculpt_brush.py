@@ -16,14 +16,20 @@ from ..scene.sculpt import Stroke, planet_length, planet_point
 CIRCLE_SEGMENTS = 48
 
 
-def surface_hit(context, event, planet_obj):
+def view_region(area):
+    """The 3D view's main region and its view: the operator may run from the sidebar's button, whose
+    own region is the panel's."""
+    region = next((r for r in area.regions if r.type == "WINDOW"), None)
+    return region, area.spaces.active.region_3d
+
+
+def surface_hit(context, event, planet_obj, region, rv3d):
     """(world location, world normal) of the planet's surface under the mouse, or None."""
     from bpy_extras import view3d_utils
 
-    region, rv3d = context.region, context.region_data
-    if region is None or rv3d is None:
-        return None
-    mouse = (event.mouse_region_x, event.mouse_region_y)
+    mouse = (event.mouse_x - region.x, event.mouse_y - region.y)
+    if not (0 <= mouse[0] < region.width and 0 <= mouse[1] < region.height):
+        return None  # over the sidebar, the header or another area
     origin = view3d_utils.region_2d_to_origin_3d(region, rv3d, mouse)
     direction = view3d_utils.region_2d_to_vector_3d(region, rv3d, mouse)
     depsgraph = context.evaluated_depsgraph_get()
@@ -55,11 +61,15 @@ class PLANET_OT_sculpt(bpy.types.Operator):
         return True
 
     def invoke(self, context, event):
+        self.region, self.rv3d = view_region(context.area)
+        if self.region is None:
+            self.report({"ERROR"}, "The 3D viewport has no main region to sculpt in")
+            return {"CANCELLED"}
         self.planet_obj = active_planet(context)
         self.stroke = None
         self.adjust = None  # ("radius" | "strength", value before, mouse x at start)
         self.hit = None
-        self._handle = bpy.types.SpaceView3D.draw_handler_add(self._draw, (context,), "WINDOW", "POST_VIEW")
+        self._handle = bpy.types.SpaceView3D.draw_handler_add(self._draw, (), "WINDOW", "POST_VIEW")
         context.window_manager.modal_handler_add(self)
         context.workspace.status_text_set("Sculpt: drag to raise, Ctrl+drag to dig · F radius · "
                                           "Shift+F strength · Esc/right-click ends")
@@ -67,19 +77,20 @@ class PLANET_OT_sculpt(bpy.types.Operator):
 
     def modal(self, context, event):
         brush = context.scene.planet_brush
-        if context.area is not None:
-            context.area.tag_redraw()
+        self.region.tag_redraw()
         if self.adjust is not None:
             return self._adjusting(context, event, brush)
         if event.type == "MOUSEMOVE":
-            self.hit = surface_hit(context, event, self.planet_obj)
-            if self.stroke is not None and self.hit is not None:
+            self.hit = surface_hit(context, event, self.planet_obj, self.region, self.rv3d)
+            if self.stroke is None:
+                return {"PASS_THROUGH"}  # hovering: the interface under the mouse keeps working
+            if self.hit is not None:
                 self._extend(context)
             return {"RUNNING_MODAL"}
         if event.type == "LEFTMOUSE" and event.value == "PRESS":
-            self.hit = surface_hit(context, event, self.planet_obj)
+            self.hit = surface_hit(context, event, self.planet_obj, self.region, self.rv3d)
             if self.hit is None:
-                return {"RUNNING_MODAL"}
+                return {"PASS_THROUGH"}  # a click beside the planet, or in the sidebar's brush settings
             return self._begin_stroke(context, event, brush)
         if event.type == "LEFTMOUSE" and event.value == "RELEASE" and self.stroke is not None:
             if self.stroke.stamps:
@@ -140,16 +151,18 @@ class PLANET_OT_sculpt(bpy.types.Operator):
     def _finish(self, context):
         bpy.types.SpaceView3D.draw_handler_remove(self._handle, "WINDOW")
         context.workspace.status_text_set(None)
-        if context.area is not None:
-            context.area.tag_redraw()
+        self.region.tag_redraw()
         return {"FINISHED"}
 
     def cancel(self, context):
+        """Blender ends the operator (a file load, quitting): the stroke in progress is taken back."""
         if self.stroke is not None:
             self.stroke.cancel()
         bpy.types.SpaceView3D.draw_handler_remove(self._handle, "WINDOW")
+        if context.workspace is not None:
+            context.workspace.status_text_set(None)
 
-    def _draw(self, context):
+    def _draw(self):
         """The brush circle on the surface under the mouse, in the planet's tangent plane there."""
         if self.hit is None:
             return
@@ -159,7 +172,7 @@ class PLANET_OT_sculpt(bpy.types.Operator):
         import gpu
 
         location, normal = self.hit
-        brush = context.scene.planet_brush
+        brush = bpy.context.scene.planet_brush
         up = Vector(normal).normalized()
         side = up.orthogonal().normalized()
         other = up.cross(side)
