@@ -157,7 +157,10 @@ class PLANET_OT_sculpt(bpy.types.Operator):
     def cancel(self, context):
         """Blender ends the operator (a file load, quitting): the stroke in progress is taken back."""
         if self.stroke is not None:
-            self.stroke.cancel()
+            try:
+                self.stroke.cancel()
+            except ReferenceError:  # the planet went with the file: nothing left to take back
+                pass
         bpy.types.SpaceView3D.draw_handler_remove(self._handle, "WINDOW")
         if context.workspace is not None:
             context.workspace.status_text_set(None)
