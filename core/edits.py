@@ -12,7 +12,8 @@ What an edit does to the density d at a point (both backends follow this step fo
   target  = ADD: smooth_min(d, shape, blend); SUBTRACT: -smooth_min(-d, shape, blend);
             FLATTEN: the plane through the centre across the local up (the shape is a sphere then)
   w       = strength * (1 - smoothstep(fade_start, fade_end, shape))
-  d'      = (1 - w) * d + w * target              only where shape < fade_end; elsewhere d, bit for bit
+  d'      = (1 - w) * d + w * target              only inside the edit's box where shape < fade_end;
+                                                  elsewhere d, bit for bit
 
 The fade starts where the smooth minimum has become the plain minimum near the surface (1.25 blend),
 so it never moves a surface an ADD or SUBTRACT does not reach; FLATTEN fades from the sphere's edge.
@@ -176,9 +177,10 @@ def local_frames(centres: np.ndarray) -> np.ndarray:
 
 
 def fades(rows: np.ndarray, voxel_size: float) -> tuple[np.ndarray, np.ndarray]:
-    """(fade_start, fade_end) float64 [n]: the shape distances where an edit starts and stops fading."""
-    blend = rows[:, COLUMN["blend"]]
-    start = np.where(rows[:, COLUMN["op"]] == FLATTEN, 0.0, SMOOTH_REACH * blend)
+    """(fade_start, fade_end) float64 [...]: the shape distances where edits (rows [..., columns]) start
+    and stop fading."""
+    blend = rows[..., COLUMN["blend"]]
+    start = np.where(rows[..., COLUMN["op"]] == FLATTEN, 0.0, SMOOTH_REACH * blend)
     return start, start + np.maximum(blend, FADE_VOXELS * voxel_size)
 
 
@@ -214,10 +216,7 @@ def shape_reaches(rows: np.ndarray, voxel_size: float, klo: np.ndarray, khi: np.
     centre, end = rows[..., 2:5], rows[..., 5:8]
     gap = np.maximum(np.maximum(np.minimum(centre, end) - khi, klo - np.maximum(centre, end)), 0.0)
     radius = rows[..., COLUMN["radius"]]
-    blend = rows[..., COLUMN["blend"]]
-    fade_end = (np.where(rows[..., COLUMN["op"]] == FLATTEN, 0.0, SMOOTH_REACH * blend)
-                + np.maximum(blend, FADE_VOXELS * voxel_size))
-    reach = np.where(rows[..., COLUMN["shape"]] == BOX, radius * math.sqrt(3.0), radius) + fade_end
+    reach = np.where(rows[..., COLUMN["shape"]] == BOX, radius * math.sqrt(3.0), radius) + fades(rows, voxel_size)[1]
     margin = 1e-3 * voxel_size + 1e-6 * (1.0 + np.abs(centre).max(axis=-1))  # float32 rounding in the shaders
     return np.sqrt((gap * gap).sum(axis=-1)) < reach + margin
 
