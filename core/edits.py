@@ -25,7 +25,6 @@ from __future__ import annotations
 import hashlib
 import math
 from collections.abc import Iterable, Sequence
-from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -58,15 +57,6 @@ class Edits:
         self.array = rows
         self.digest = hashlib.blake2b(rows.tobytes(), digest_size=16).hexdigest()
 
-    @classmethod
-    def from_bytes(cls, data: bytes) -> Edits:
-        if len(data) % (8 * len(EDIT_COLUMNS)):
-            raise ValueError("stored edits are not a whole number of rows")
-        return cls(np.frombuffer(data, dtype="<f8"))
-
-    def to_bytes(self) -> bytes:
-        return self.array.astype("<f8").tobytes()
-
     def __len__(self) -> int:
         return len(self.array)
 
@@ -89,11 +79,6 @@ class Edits:
     def head(self, count: int) -> Edits:
         """The first `count` edits (undoing the rest)."""
         return Edits(self.array[:max(0, count)])
-
-    @cached_property
-    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """(lo, hi) float64 [n, 3]: each edit changes the density only inside its box (planet space)."""
-        return edit_bounds(self.array, 0.0)
 
     def bounds_for(self, voxel_size: float) -> tuple[np.ndarray, np.ndarray]:
         """The boxes at a voxel size (the fade's narrowest width is in voxels)."""

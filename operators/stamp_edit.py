@@ -1,5 +1,6 @@
 import bpy
 from bpy.props import EnumProperty, FloatProperty, FloatVectorProperty, StringProperty
+from mathutils import Vector
 
 from ..properties.edits import OP_ITEMS, SHAPE_ITEMS
 from ..scene.planets import active_planet, has_live_planet
@@ -44,8 +45,6 @@ class PLANET_OT_stamp(bpy.types.Operator):
         try:
             world = self._world_point(context)
             end = world if self.shape != "CAPSULE" else self.end
-            from mathutils import Vector
-
             count = stamp(obj, self.mode, planet_point(obj, world), planet_length(obj, self.radius), self.strength,
                           planet_length(obj, self.blend), self.shape, planet_point(obj, Vector(end)),
                           scene=context.scene if bpy.app.background or context.window is None else None)
@@ -56,8 +55,6 @@ class PLANET_OT_stamp(bpy.types.Operator):
         return {"FINISHED"}
 
     def _world_point(self, context):
-        from mathutils import Vector
-
         if self.source == "CURSOR":
             return context.scene.cursor.location.copy()
         if self.source == "OBJECT":

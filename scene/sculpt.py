@@ -14,7 +14,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..core.edits import COLUMN, Edits, make_edit, stroke_stamps
-from ..properties.edits import store_edits, stored_edits, stored_strokes
+from ..properties.edits import OP_ITEMS, store_edits, stored_edits, stored_strokes
 
 
 def planet_point(planet_obj, world_point) -> tuple[float, float, float]:
@@ -88,7 +88,7 @@ def stroke_summaries(planet_obj, last: int = 5) -> list[str]:
     """One line per stroke for the panel, the newest first: what it did and how many stamps."""
     props = planet_obj.planet
     edits, strokes = stored_edits(props), stored_strokes(props)
-    names = {0: "Raise", 1: "Dig", 2: "Flatten"}
+    names = {i: item[1] for i, item in enumerate(OP_ITEMS)}  # as the panel's Mode buttons say
     lines, start = [], 0
     bounds = []
     for end in strokes.tolist():
