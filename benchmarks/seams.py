@@ -24,7 +24,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 from tools import repo_package  # noqa: E402
 
 repo_package.load()
-from gpu_helpers import nonmanifold_vertices, topology  # noqa: E402
+from helpers import nonmanifold_vertices, topology  # noqa: E402
 from voxel_planets.bake import weld_chunks  # noqa: E402
 from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings, TerrainLayers  # noqa: E402
 from voxel_planets.gpu.gl_backend import GlBackend  # noqa: E402

@@ -57,3 +57,29 @@ FACES = tuple((axis, side) for axis in range(3) for side in (0, 1))
 def face_bit(axis: int, side: int) -> int:
     """The face's bit in a transition mask (lod.transition_masks; both backends read it)."""
     return 1 << (2 * axis + side)
+
+
+def face_axes(axis: int) -> tuple[int, int]:
+    """The two axes along a face whose normal is `axis` (and of an edge along it), in increasing order."""
+    u, v = (a for a in range(3) if a != axis)
+    return u, v
+
+
+# A transition mask (lod.transition_masks) carries more than the six transition faces: where a
+# neighbour of the same level will move the vertices it shares with the chunk exactly as the chunk
+# does (it has the same transition faces wherever a shared vertex could feel one), the chunk may move
+# them too. Bits 6..11: per face, the neighbour across it agrees; bits 12..23: per chunk edge, the
+# three chunks around it agree. Both backends read them (secondary positions, reference_transvoxel.py).
+TRANSITION_FACE_BITS = 0x3F
+AGREE_FACE_SHIFT, AGREE_EDGE_SHIFT = 6, 12
+MASK_BITS = 24
+
+
+def agree_face_bit(axis: int, side: int) -> int:
+    """The bit that says the same-level neighbour across face (axis, side) moves shared vertices alike."""
+    return 1 << (AGREE_FACE_SHIFT + 2 * axis + side)
+
+
+def agree_edge_bit(axis: int, side_u: int, side_v: int) -> int:
+    """The bit for the chunk edge along `axis` on the sides (side_u, side_v) of face_axes(axis)."""
+    return 1 << (AGREE_EDGE_SHIFT + 4 * axis + side_u + 2 * side_v)

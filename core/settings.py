@@ -188,6 +188,8 @@ class PlanetSettings:
     noise: NoiseSettings = field(default_factory=NoiseSettings)
     layers: TerrainLayers = field(default_factory=TerrainLayers)
     edits: Edits = NO_EDITS  # sculpted raises, digs and flattens, applied in order after the terrain
+    # Sliver-free meshing (gpu/reference_mc.py, lod/transitions.py); off: the plain mesher, for comparison.
+    well_shaped_triangles: bool = True
 
     def __post_init__(self) -> None:
         _check_finite("planet", "radius", self.radius)
@@ -202,6 +204,8 @@ class PlanetSettings:
             raise ValueError(f"planet.voxel_size must be > 0, got {self.voxel_size}")
         if not isinstance(self.edits, Edits):
             raise ValueError(f"planet.edits must be Edits, got {type(self.edits).__name__}")
+        if not isinstance(self.well_shaped_triangles, bool):
+            raise ValueError(f"planet.well_shaped_triangles must be True or False, got {self.well_shaped_triangles!r}")
         if self.edits.max_radius > self.radius:
             raise ValueError(f"Stamp radius {self.edits.max_radius:g} is beyond the planet: at most the "
                              f"planet's radius {self.radius:g}")

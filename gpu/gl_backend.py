@@ -208,6 +208,7 @@ class GlBackend:
         self._tables = self._params = self._transition_tables = None
         self._density_variants: dict[tuple[int, int], object] = {}
         self._layer_flags = 0
+        self._well_shaped = 1
         self._batch_edits = 0  # the EDITS variant the uploaded batch needs (0: no chunk has an edit)
         # (settings id, key, digest of the edits that touch it) -> slot, least recent first: planets with
         # other settings (several in one scene share this worker) keep their grids side by side, and an
@@ -384,6 +385,7 @@ class GlBackend:
         params = noise_params(planet.base)
         self._params.write(_packed_params(planet))
         self._layer_flags = params.flags
+        self._well_shaped = int(planet.well_shaped_triangles)
         info = np.array([(*k.origin, k.step) for k in keys], dtype=np.int64)
         if np.abs(info).max() >= 2**31:
             raise ValueError("chunk origin outside the int32 lattice the GPU addresses")
@@ -504,11 +506,11 @@ class GlBackend:
             self._set(p["compact"], **caps)
             self._run(p["compact"], row_groups, n, 1)
             self._barrier()
-            self._set(p["emit_vertices"], **caps)
+            self._set(p["emit_vertices"], well_shaped=self._well_shaped, **caps)
             self._run_indirect(p["emit_vertices"], meta, 16)
             self._set(p["emit_triangles"], **caps)
             self._run_indirect(p["emit_triangles"], meta, 32)
-            self._set(p["transition_emit"], chunk_count=n)
+            self._set(p["transition_emit"], chunk_count=n, well_shaped=self._well_shaped)
             self._run(p["transition_emit"], n, 1, 1)
             self._barrier()
             self._finish()  # wait here with the GIL released, so the reads below do not stall

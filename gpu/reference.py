@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..core.chunks import ChunkKey
+from ..core.chunks import MASK_BITS, TRANSITION_FACE_BITS, ChunkKey
 from ..core.edits import covered, touching
 from ..core.settings import PlanetSettings
 from .layout import GRID
@@ -67,8 +67,8 @@ def check_transitions(keys: Sequence[ChunkKey], transitions: Sequence[int] | Non
     masks = [int(m) for m in transitions]
     if len(masks) != len(keys):
         raise ValueError(f"{len(masks)} transition masks for {len(keys)} chunk keys")
-    if any(not 0 <= m < 64 for m in masks):
-        raise ValueError("transition masks are 6-bit face masks (0..63)")
+    if any(not 0 <= m < 1 << MASK_BITS or (m and not m & TRANSITION_FACE_BITS) for m in masks):
+        raise ValueError("transition masks are lod.transition_masks' (six face bits, then agreement bits)")
     return masks
 
 
@@ -84,7 +84,7 @@ class ReferenceBackend:
             key, mask = keys[i], masks[i]
             grid = density_grid(key, planet, params)
             pos, nrm, tri, coarse, edges = chunk_mesh_arrays(grid, planet.voxel_size * key.step, mask,
-                                                             sibling_faces(key))
+                                                             sibling_faces(key), planet.well_shaped_triangles)
             meshes[i] = ChunkMesh(key, planet.voxel_size, pos, nrm, tri, mask, coarse, edges if mask else None)
         return meshes
 

@@ -12,22 +12,37 @@ from . import mc_tables as mc
 from .layout import CELLS, GRID, SAMPLES
 from .reference_transvoxel import secondary_positions, transition_mesh
 
+# Where a crossing may lie along its edge, as a share of the edge: T_MIN keeps vertices off samples (a
+# density of exactly 0 would put several edge vertices on one point and leave zero-area, non-manifold
+# triangles behind). With well-shaped triangles (PlanetSettings.well_shaped_triangles) crossings keep
+# WELL_SHAPED_T_MIN from either end: three points strictly inside three edges of a cube are never
+# collinear, and the further inside, the wider a triangle's smallest angle (docs/architecture.md).
 T_MIN = np.float32(1.0 / 1024.0)
-T_MAX = np.float32(1023.0 / 1024.0)
+T_MAX = np.float32(1.0) - T_MIN
+WELL_SHAPED_T_MIN = np.float32(0.125)
+WELL_SHAPED_T_MAX = np.float32(1.0) - WELL_SHAPED_T_MIN
 
 
-def mesh_from_grid(grid: np.ndarray, step_world: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def edge_clamp(well_shaped: bool) -> tuple[np.float32, np.float32]:
+    """(lowest, highest) share of its edge at which a crossing may lie."""
+    return (WELL_SHAPED_T_MIN, WELL_SHAPED_T_MAX) if well_shaped else (T_MIN, T_MAX)
+
+
+def mesh_from_grid(grid: np.ndarray, step_world: float,
+                   well_shaped: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(positions, normals, triangles) for one chunk's density grid[z, y, x] of GRID**3 float32."""
-    return chunk_mesh_arrays(grid, step_world)[:3]
+    return chunk_mesh_arrays(grid, step_world, well_shaped=well_shaped)[:3]
 
 
-def chunk_mesh_arrays(grid: np.ndarray, step_world: float, transitions: int = 0, siblings: int = 0):
+def chunk_mesh_arrays(grid: np.ndarray, step_world: float, transitions: int = 0, siblings: int = 0,
+                      well_shaped: bool = True):
     """(positions, normals, triangles, coarse vertices, regular edges) for one chunk's grid[z, y, x].
 
-    transitions: the chunk's 6-bit mask of faces that meet a coarser chunk (lod/transitions.py); those
-    faces get Transvoxel transition cells, appended after the regular vertices and triangles, and the
-    last `coarse vertices` vertices are theirs. siblings: the faces towards chunks of the same parent
-    (reference_transvoxel.sibling_faces). regular edges: each regular vertex's lattice edge, sample << 2
+    transitions: the chunk's transition mask (lod/transitions.py): the faces that meet a coarser chunk
+    get Transvoxel transition cells, appended after the regular vertices and triangles, and the last
+    `coarse vertices` vertices are theirs. siblings: the faces towards chunks of the same parent
+    (reference_transvoxel.sibling_faces). well_shaped: the sliver-free mesher (edge_clamp, and the
+    plan's agreement bits for the secondary positions). regular edges: each regular vertex's lattice edge, sample << 2
     | axis, as the GPU's vertex_items hold them.
     """
     assert grid.shape == (GRID, GRID, GRID)
@@ -56,9 +71,8 @@ def chunk_mesh_arrays(grid: np.ndarray, step_world: float, transitions: int = 0,
     di, dj, dk = (axis == 0).astype(int), (axis == 1).astype(int), (axis == 2).astype(int)
     d0 = d[k, j, i]
     d1 = d[k + dk, j + dj, i + di]
-    # Keep vertices off the samples: a density of exactly 0 would put several edge vertices on one
-    # point and leave zero-area, non-manifold triangles behind.
-    t = np.clip(d0 / (d0 - d1), T_MIN, T_MAX)
+    t_min, t_max = edge_clamp(well_shaped)
+    t = np.clip(d0 / (d0 - d1), t_min, t_max)
     base = np.stack([i, j, k], axis=-1).astype(np.float32)
     along = base[np.arange(len(axis)), axis] + t
     base[np.arange(len(axis)), axis] = along
@@ -67,7 +81,7 @@ def chunk_mesh_arrays(grid: np.ndarray, step_world: float, transitions: int = 0,
     g = g0 + t[:, None] * (g1 - g0)
     normals = g / np.sqrt(np.sum(g * g, axis=-1, keepdims=True))
     if transitions:
-        base = secondary_positions(base, normals, transitions, siblings)
+        base = secondary_positions(base, normals, transitions, siblings, well_shaped)
     positions = base * step
 
     cube = np.zeros((CELLS, CELLS, CELLS), dtype=np.int32)
@@ -86,7 +100,8 @@ def chunk_mesh_arrays(grid: np.ndarray, step_world: float, transitions: int = 0,
     triangles = vertex_of_edge[edge_id[valid]].astype(np.uint32).reshape(-1, 3)
     coarse = 0
     if transitions:
-        extra_pos, extra_nrm, extra_tri = transition_mesh(d, grad, vertex_of_edge, len(positions), transitions)
+        extra_pos, extra_nrm, extra_tri = transition_mesh(d, grad, vertex_of_edge, len(positions), transitions,
+                                                           well_shaped)
         positions = np.concatenate([positions, extra_pos * step])
         normals = np.concatenate([normals, extra_nrm])
         triangles = np.concatenate([triangles, extra_tri])

@@ -20,19 +20,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.chunks import FACES, ChunkKey, face_bit
+from ..core.chunks import (
+    AGREE_EDGE_SHIFT,
+    AGREE_FACE_SHIFT,
+    FACES,
+    TRANSITION_FACE_BITS,
+    ChunkKey,
+    agree_edge_bit,
+    face_axes,
+    face_bit,
+)
 from . import transvoxel_tables as tv
 from .layout import CELLS, SAMPLES
 
 TRANSITION_WIDTH = np.float32(0.5)  # of a fine cell: the slab the transition cells get (a fraction, per Lengyel)
 COARSE = CELLS // 2 + 1  # 9 coarse samples per chunk edge
 COARSE_SLOTS = 3 * COARSE**3
-
-
-def face_axes(axis: int) -> tuple[int, int]:
-    """The face's (u, v) chunk axes, in increasing order."""
-    u, v = (a for a in range(3) if a != axis)
-    return u, v
 
 
 def flips_winding(axis: int, side: int) -> bool:
@@ -50,12 +53,34 @@ def sibling_faces(key: ChunkKey) -> int:
     return faces
 
 
-def secondary_positions(p: np.ndarray, normals: np.ndarray, transitions: int, siblings: int) -> np.ndarray:
-    """Regular vertex positions (cell units, float32) moved out of the transition cells' way."""
+def agreement(mask: int, siblings: int, well_shaped: bool) -> tuple[int, int]:
+    """(faces, edges) of the chunk across which shared vertices may move: the plan's agreement bits
+    (lod/transitions.py) for well-shaped triangles, else the sibling faces and the edges between two."""
+    if well_shaped:
+        return (mask >> AGREE_FACE_SHIFT) & TRANSITION_FACE_BITS, mask >> AGREE_EDGE_SHIFT
+    edges = 0
+    for e in range(3):
+        u, v = face_axes(e)
+        for su in (0, 1):
+            for sv in (0, 1):
+                if siblings & face_bit(u, su) and siblings & face_bit(v, sv):
+                    edges |= agree_edge_bit(e, su, sv)
+    return siblings, edges >> AGREE_EDGE_SHIFT
+
+
+def secondary_positions(p: np.ndarray, normals: np.ndarray, transitions: int, siblings: int,
+                        well_shaped: bool = True) -> np.ndarray:
+    """Regular vertex positions (cell units, float32) moved out of the transition cells' way.
+
+    A vertex on one or two faces that meet no coarser chunk is shared with the chunks beyond them and
+    moves only where the agreement bits allow; the fade towards a face it is not on (over the last cell)
+    keeps the move continuous."""
     p = p.astype(np.float32)
+    agree_faces, agree_edges = agreement(transitions, siblings, well_shaped)
     delta = np.zeros_like(p)
     free_axes = np.ones_like(p)
     fade = np.ones(len(p), dtype=np.float32)
+    on_faces = np.zeros(len(p), dtype=np.int64)  # the non-transition faces each vertex lies on
     for a, side in FACES:
         depth = p[:, a] if side == 0 else np.float32(CELLS) - p[:, a]  # cells from this face
         if transitions & face_bit(a, side):
@@ -63,9 +88,21 @@ def secondary_positions(p: np.ndarray, normals: np.ndarray, transitions: int, si
             sign = np.float32(1 if side == 0 else -1)
             delta[near, a] += sign * (np.float32(1) - depth[near]) * TRANSITION_WIDTH
             continue
-        free_axes[depth == 0, a] = 0  # on this face: stay on it
+        on = depth == 0
+        free_axes[on, a] = 0  # on this face: stay on it
+        on_faces |= on.astype(np.int64) << (2 * a + side)
         if not siblings & face_bit(a, side):
-            fade = np.minimum(fade, depth)
+            fade = np.where(on, fade, np.minimum(fade, depth))
+    agreed = np.ones(len(p), dtype=bool)
+    one = (on_faces != 0) & (on_faces & (on_faces - 1) == 0)
+    agreed[one] = (on_faces[one] & agree_faces) != 0
+    two = (on_faces != 0) & ~one
+    if two.any():
+        first = np.array([int(f & -f).bit_length() - 1 for f in on_faces[two]])
+        last = np.array([int(f).bit_length() - 1 for f in on_faces[two]])
+        edge = 4 * (3 - first // 2 - last // 2) + first % 2 + 2 * (last % 2)
+        agreed[two] = (agree_edges >> edge) & 1 != 0
+    fade = np.where(agreed, fade, np.float32(0))
     delta *= fade[:, None]
     along = np.sum(delta * normals, axis=-1, dtype=np.float32)
     moved = np.clip(p + (delta - normals * along[:, None]) * free_axes, np.float32(0), np.float32(CELLS))
@@ -111,19 +148,21 @@ def _coarse_edges(d: np.ndarray, transitions: int) -> tuple[np.ndarray, np.ndarr
 
 
 def transition_mesh(d: np.ndarray, grad: np.ndarray, vertex_of_edge: np.ndarray, regular_vertices: int,
-                    transitions: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                    transitions: int, well_shaped: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(coarse vertex positions in cell units, their normals, transition triangles) for one chunk.
 
     d: the chunk's 17**3 surface samples [z, y, x]; grad: their central-difference gradients;
     vertex_of_edge: regular vertex index per (sample, axis), as in reference_mc.py.
     """
-    from .reference_mc import T_MAX, T_MIN  # the same clamp as the regular vertices
+    from .reference_mc import edge_clamp  # the same clamp as the regular vertices
+
+    t_min, t_max = edge_clamp(well_shaped)
 
     slots, start, axis = _coarse_edges(d, transitions)
     end = start + 2 * np.eye(3, dtype=np.int64)[axis]
     d0 = d[start[:, 2], start[:, 1], start[:, 0]]
     d1 = d[end[:, 2], end[:, 1], end[:, 0]]
-    t = np.clip(d0 / (d0 - d1), T_MIN, T_MAX)
+    t = np.clip(d0 / (d0 - d1), t_min, t_max)
     pos = start.astype(np.float32)
     rows = np.arange(len(axis))
     pos[rows, axis] = pos[rows, axis] + np.float32(2) * t

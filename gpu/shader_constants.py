@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from functools import cache
 
+from ..core.chunks import AGREE_EDGE_SHIFT, AGREE_FACE_SHIFT, TRANSITION_FACE_BITS
 from ..core.edits import ADD, BOX, CAPSULE, FLATTEN, SPHERE, SUBTRACT
 from . import mc_tables as mc
 from . import transvoxel_tables as tv
@@ -33,7 +34,7 @@ from .noise_params import (
     SEEDS,
     WARP,
 )
-from .reference_mc import T_MAX, T_MIN
+from .reference_mc import T_MAX, T_MIN, WELL_SHAPED_T_MAX, WELL_SHAPED_T_MIN
 from .reference_transvoxel import COARSE, COARSE_SLOTS, TRANSITION_WIDTH
 
 # Work-group size of the passes whose size the shaders fix (prefix sums over a work group, indirect
@@ -91,7 +92,8 @@ def shader_constants() -> dict[str, str]:
     unsigned = {
         "CELLS": CELLS, "SAMPLES": SAMPLES, "GRID": GRID, "GRID_POINTS": GRID_POINTS, "GRID_ROWS": GRID_ROWS,
         "ROWS": ROWS, "SAMPLE_COUNT": SAMPLE_COUNT, "COARSE": COARSE, "COARSE_SLOTS": COARSE_SLOTS,
-        "GROUP_SIZE": GROUP_SIZE,
+        "GROUP_SIZE": GROUP_SIZE, "AGREE_FACE_SHIFT": AGREE_FACE_SHIFT, "AGREE_EDGE_SHIFT": AGREE_EDGE_SHIFT,
+        "TRANSITION_FACE_BITS": TRANSITION_FACE_BITS,
     }
     signed = {
         "MAX_OCTAVES": MAX_OCTAVES, "CHANNELS": CHANNELS, "SEEDS": SEEDS,
@@ -112,6 +114,8 @@ def shader_constants() -> dict[str, str]:
     out = {name: f"{int(v)}u" for name, v in unsigned.items()}
     out.update({name: str(int(v)) for name, v in signed.items()})
     out.update({"T_MIN": _glsl_float(T_MIN), "T_MAX": _glsl_float(T_MAX),
+                "WELL_SHAPED_T_MIN": _glsl_float(WELL_SHAPED_T_MIN),
+                "WELL_SHAPED_T_MAX": _glsl_float(WELL_SHAPED_T_MAX),
                 "TRANSITION_WIDTH": _glsl_float(TRANSITION_WIDTH)})
     out.update({f"BINDING_{name.upper()}": str(b) for name, b in UNIFORM_BINDINGS.items()})
     out.update({f"BINDING_{name.upper()}": str(b) for name, b in STORAGE_BINDINGS.items()})

@@ -169,6 +169,7 @@ def draw_lod(layout, obj) -> None:
 def draw_advanced(layout, obj) -> None:
     col = layout.column(align=True)
     col.prop(obj.planet, "transition_cells")
+    col.prop(obj.planet, "well_shaped_triangles")
     col.prop(obj.planet, "hysteresis")
 
 

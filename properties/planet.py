@@ -40,7 +40,7 @@ PRESET_PROPERTIES = (
     "ocean_emission", "atmosphere", "atmosphere_style", "atmosphere_thickness", "atmosphere_density",
     "atmosphere_falloff", "atmosphere_color", "clouds", "cloud_coverage", "cloud_height", "cloud_scale",
     "cloud_seed", "cloud_opacity", "rings", "render_rings", "max_levels", "hysteresis", "transition_cells",
-    "look",
+    "well_shaped_triangles", "look",
 )
 
 
@@ -414,6 +414,10 @@ class PlanetProperties(bpy.types.PropertyGroup):
         name="Seamless Levels", description="Join chunks of different sizes with Transvoxel transition "
         "cells, so no cracks open where levels meet (off: plain chunks, for comparison)",
         default=LOD.transition_cells, update=_settings_changed)
+    well_shaped_triangles: BoolProperty(
+        name="Well-Shaped Triangles", description="Keep surface crossings away from the voxel corners and "
+        "give transition cells room along chunk borders, so the mesh has no sliver triangles (off: the plain "
+        "mesher, for comparison)", default=PLANET.well_shaped_triangles, update=_settings_changed)
     viewer: EnumProperty(
         name="Viewer", description="Where LOD is centred",
         items=[("CAMERA", "Scene Camera", "Follow the scene camera (renders, animations)"),
@@ -439,7 +443,7 @@ class PlanetProperties(bpy.types.PropertyGroup):
         voxel = float(self.render_voxel_size) if render and self.render_voxel_size > 0 else float(self.voxel_size)
         rings = int(self.render_rings) if render and self.render_rings > 0 else int(self.rings)
         planet = PlanetSettings(radius=float(self.radius), voxel_size=voxel, noise=noise, layers=layers,
-                                edits=stored_edits(self))
+                                edits=stored_edits(self), well_shaped_triangles=bool(self.well_shaped_triangles))
         lod = LodSettings(rings=rings, max_levels=int(self.max_levels),
                           hysteresis=float(self.hysteresis), transition_cells=bool(self.transition_cells))
         return planet, lod

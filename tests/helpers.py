@@ -49,6 +49,19 @@ def topology(vertices, triangles):
     }
 
 
+def min_angles(vertices, triangles) -> np.ndarray:
+    """Each triangle's smallest interior angle, in degrees (0 for a degenerate one)."""
+    p = np.asarray(vertices, dtype=np.float64)
+    a, b, c = (p[triangles[:, i]] for i in range(3))
+
+    def angle(u, v):
+        lengths = np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1)
+        cos = np.einsum("ij,ij->i", u, v) / np.where(lengths > 0, lengths, 1.0)
+        return np.where(lengths > 0, np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))), 0.0)
+
+    return np.minimum(np.minimum(angle(b - a, c - a), angle(a - b, c - b)), angle(a - c, b - c))
+
+
 def area_volume(vertices, triangles):
     a, b, c = (vertices[triangles[:, i]] for i in range(3))
     area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1).sum()

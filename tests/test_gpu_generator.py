@@ -90,12 +90,15 @@ def test_marching_cubes_matches_scikit_image():
     # An off-centre ellipsoid: smooth, so no face is ambiguous and every correct MC agrees on topology.
     grid = (np.sqrt(((x - 8.3) / 7.1) ** 2 + ((y - 7.6) / 6.2) ** 2 + ((z - 8.9) / 5.4) ** 2) - 1.0) * 6
     grid = grid.astype(np.float32)
-    pos, _, tri = mesh_from_grid(grid, 1.0)
     verts, faces, _, _ = skimage.marching_cubes(grid[1:-1, 1:-1, 1:-1], level=0.0, method="lorensen")
-    assert len(tri) == len(faces)
-    ours, _ = area_volume(pos.astype(np.float64), tri.astype(np.int64))
     theirs = skimage.mesh_surface_area(verts, faces)
-    assert abs(ours / theirs - 1) < 1e-3
+    # The plain mesher interpolates as scikit-image does; well-shaped triangles keep crossings an eighth
+    # of an edge from its ends, for at most half a percent more area.
+    for well_shaped, tolerance in ((False, 1e-3), (True, 5e-3)):
+        pos, _, tri = mesh_from_grid(grid, 1.0, well_shaped)
+        assert len(tri) == len(faces)
+        ours, _ = area_volume(pos.astype(np.float64), tri.astype(np.int64))
+        assert abs(ours / theirs - 1) < tolerance
 
 
 def test_output_is_deterministic_in_and_across_processes(gl):

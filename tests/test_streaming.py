@@ -142,7 +142,9 @@ def test_changing_voxel_size_keeps_every_chunk_on_the_planet(scene, installed, b
         co = np.zeros(len(o.data.vertices) * 3, np.float32)
         o.data.vertices.foreach_get("co", co)
         r = np.linalg.norm(co.reshape(-1, 3) + np.array(o.location), axis=1)
-        assert r.min() >= 299 and r.max() <= 341, o.name
+        # The band's 300..340, plus what linear interpolation and the crossings' clamp (an eighth of a
+        # cell: 4 units at level 2) may put a vertex off it.
+        assert r.min() >= 295 and r.max() <= 345, o.name
 
 
 def test_deleting_the_planet_removes_its_chunks_and_leaves_no_orphans(scene, installed, bpy_session):

@@ -202,8 +202,9 @@ def test_gpu_matches_reference_with_transition_cells(gl):
 
 def test_bad_transition_masks_raise_value_error(gl):
     key = ChunkKey(0, 0, 0, 4)
-    with pytest.raises(ValueError, match="6-bit"):
-        gl.generate([key], NOISY, transitions=[64])
+    for bad in (64, 1 << 24, -1):  # agreement bits without a transition face; beyond the mask
+        with pytest.raises(ValueError, match="six face bits"):
+            gl.generate([key], NOISY, transitions=[bad])
     with pytest.raises(ValueError, match="masks for"):
         ReferenceBackend().generate([key], NOISY, transitions=[0, 0])
 

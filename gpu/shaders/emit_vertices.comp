@@ -26,7 +26,7 @@ void main() {
     vec3 p = edge_point(chunk, s0, axis, 1, t);
     vec3 n = edge_normal(chunk, s0, axis, 1, t);
     uint mask = transition_masks[chunk];
-    if (mask != 0u) p = secondary_position(p, n, mask, sibling_faces(chunk));
+    if (mask != 0u) p = secondary_position(p, n, mask, sibling_faces(chunk), well_shaped != 0u);
     p *= float(voxel_size * double(chunks[chunk].w));
     uint o = v * 6u;
     vertices[o] = p.x; vertices[o + 1u] = p.y; vertices[o + 2u] = p.z;

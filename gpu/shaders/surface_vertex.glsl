@@ -2,7 +2,10 @@
 // interpolation of the density along the edge and of the central-difference gradients at its ends.
 // Shared by emit_vertices.comp (length 1) and transition_emit.comp (coarse edges, length 2), so a coarse
 // vertex is computed exactly as the coarse neighbour computes its own. Needs chunk_grid.glsl.
-// T_MIN and T_MAX keep vertices off samples (gpu/reference_mc.py defines them).
+// T_MIN and T_MAX keep vertices off samples; with well-shaped triangles WELL_SHAPED_T_MIN and _MAX keep
+// them further inside their edges, so no sliver triangles (gpu/reference_mc.py defines them).
+
+uniform uint well_shaped;  // PlanetSettings.well_shaped_triangles
 
 vec3 gradient(uint chunk, ivec3 s) {
     return vec3(sample_at(chunk, s + ivec3(1, 0, 0)) - sample_at(chunk, s - ivec3(1, 0, 0)),
@@ -12,7 +15,8 @@ vec3 gradient(uint chunk, ivec3 s) {
 
 vec3 edge_point(uint chunk, ivec3 s0, uint axis, int length, out float t) {  // in cells of the chunk
     float d0 = sample_at(chunk, s0), d1 = sample_at(chunk, s0 + length * axis_unit(axis));
-    t = clamp(d0 / (d0 - d1), T_MIN, T_MAX);
+    bool shaped = well_shaped != 0u;
+    t = clamp(d0 / (d0 - d1), shaped ? WELL_SHAPED_T_MIN : T_MIN, shaped ? WELL_SHAPED_T_MAX : T_MAX);
     vec3 p = vec3(s0);
     p[axis] += float(length) * t;
     return p;

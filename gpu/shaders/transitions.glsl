@@ -126,23 +126,57 @@ uint exclusive_prefix(uint value) {
     return prefix_total;
 }
 
+// The faces (x) and chunk edges (y) across which the chunk may move the vertices it shares: the plan's
+// agreement bits (lod/transitions.py) for well-shaped triangles, else the sibling faces and the edges
+// between two of them.
+uvec2 agreement(uint mask, uint siblings, bool shaped) {
+    if (shaped) return uvec2((mask >> AGREE_FACE_SHIFT) & TRANSITION_FACE_BITS, mask >> AGREE_EDGE_SHIFT);
+    uint edges = 0u;
+    for (uint e = 0u; e < 3u; ++e) {
+        uvec2 uv = face_axes(e);
+        for (uint su = 0u; su < 2u; ++su) {
+            for (uint sv = 0u; sv < 2u; ++sv) {
+                bool both = (siblings & (1u << (2u * uv.x + su))) != 0u && (siblings & (1u << (2u * uv.y + sv))) != 0u;
+                if (both) edges |= 1u << (4u * e + su + 2u * sv);
+            }
+        }
+    }
+    return uvec2(siblings, edges);
+}
+
 // Lengyel's secondary position: regular vertices within a cell of a transition face move inward,
-// projected onto their tangent plane. A vertex on another face stays on it; where that face is shared
-// with a chunk of another parent (which may not move the vertex) the move fades out over the last cell.
-vec3 secondary_position(vec3 p, vec3 n, uint mask, uint siblings) {
+// projected onto their tangent plane. A vertex on another face stays on it, and moves only where the
+// chunks sharing it move it alike (agreement); towards a face shared with a chunk of another parent
+// the move fades out over the last cell.
+vec3 secondary_position(vec3 p, vec3 n, uint mask, uint siblings, bool shaped) {
+    uvec2 agree = agreement(mask, siblings, shaped);
     vec3 delta = vec3(0.0);
     vec3 free_axes = vec3(1.0);
     float fade = 1.0;
+    uint on_faces = 0u;  // the faces without transition cells that the vertex lies on
     for (uint a = 0u; a < 3u; ++a) {
         for (uint side = 0u; side < 2u; ++side) {
             float depth = side == 0u ? p[a] : float(CELLS) - p[a];  // cells from this face
             if (is_transition_face(mask, a, side)) {
                 if (depth < 1.0) delta[a] += (side == 0u ? 1.0 : -1.0) * (1.0 - depth) * TRANSITION_WIDTH;
-            } else {
-                if (depth == 0.0) free_axes[a] = 0.0;
-                if ((siblings & (1u << (2u * a + side))) == 0u) fade = min(fade, depth);
+            } else if (depth == 0.0) {
+                free_axes[a] = 0.0;
+                on_faces |= 1u << (2u * a + side);
+            } else if ((siblings & (1u << (2u * a + side))) == 0u) {
+                fade = min(fade, depth);
             }
         }
+    }
+    if (on_faces != 0u) {
+        bool agreed;
+        if (bitCount(on_faces) == 1) {
+            agreed = (on_faces & agree.x) != 0u;
+        } else {  // on a chunk edge: along the axis neither face is on
+            int f1 = findLSB(on_faces), f2 = findMSB(on_faces);
+            uint edge = 4u * uint(3 - f1 / 2 - f2 / 2) + uint(f1 % 2) + 2u * uint(f2 % 2);
+            agreed = ((agree.y >> edge) & 1u) != 0u;
+        }
+        if (!agreed) fade = 0.0;
     }
     if (fade <= 0.0) return p;
     delta *= fade;
