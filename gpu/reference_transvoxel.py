@@ -68,19 +68,24 @@ def agreement(mask: int, siblings: int, well_shaped: bool) -> tuple[int, int]:
     return siblings, edges >> AGREE_EDGE_SHIFT
 
 
+def _edge_index(first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    """The agreement-bit index (edge_bit order) of the chunk edge where faces `first` and `second`
+    (2 * axis + side, on different axes, first's axis the lower) meet."""
+    return 4 * (3 - first // 2 - second // 2) + first % 2 + 2 * (second % 2)
+
+
 def secondary_positions(p: np.ndarray, normals: np.ndarray, transitions: int, siblings: int,
                         well_shaped: bool = True) -> np.ndarray:
     """Regular vertex positions (cell units, float32) moved out of the transition cells' way.
 
-    A vertex on one or two faces that meet no coarser chunk is shared with the chunks beyond them and
-    moves only where the agreement bits allow; the fade towards a face it is not on (over the last cell)
-    keeps the move continuous."""
+    A vertex on one or two faces that meet no coarser chunk is shared with the chunks beyond them: it
+    moves only where their agreement bits allow, and the fade towards the other faces (over the last
+    cell) is decided from what those chunks know alike, so every copy moves the same way."""
     p = p.astype(np.float32)
     agree_faces, agree_edges = agreement(transitions, siblings, well_shaped)
     delta = np.zeros_like(p)
     free_axes = np.ones_like(p)
-    fade = np.ones(len(p), dtype=np.float32)
-    on_faces = np.zeros(len(p), dtype=np.int64)  # the non-transition faces each vertex lies on
+    depths, on_faces = {}, np.zeros(len(p), dtype=np.int64)  # the plain faces each vertex lies on
     for a, side in FACES:
         depth = p[:, a] if side == 0 else np.float32(CELLS) - p[:, a]  # cells from this face
         if transitions & face_bit(a, side):
@@ -91,18 +96,33 @@ def secondary_positions(p: np.ndarray, normals: np.ndarray, transitions: int, si
         on = depth == 0
         free_axes[on, a] = 0  # on this face: stay on it
         on_faces |= on.astype(np.int64) << (2 * a + side)
-        if not siblings & face_bit(a, side):
-            fade = np.where(on, fade, np.minimum(fade, depth))
-    agreed = np.ones(len(p), dtype=bool)
-    one = (on_faces != 0) & (on_faces & (on_faces - 1) == 0)
-    agreed[one] = (on_faces[one] & agree_faces) != 0
-    two = (on_faces != 0) & ~one
-    if two.any():
-        first = np.array([int(f & -f).bit_length() - 1 for f in on_faces[two]])
-        last = np.array([int(f).bit_length() - 1 for f in on_faces[two]])
-        edge = 4 * (3 - first // 2 - last // 2) + first % 2 + 2 * (last % 2)
-        agreed[two] = (agree_edges >> edge) & 1 != 0
-    fade = np.where(agreed, fade, np.float32(0))
+        depths[(a, side)] = depth
+    count = np.zeros(len(p), dtype=np.int64)
+    for f in range(6):
+        count += (on_faces >> f) & 1
+    lowest = np.zeros(len(p), dtype=np.int64)
+    for f in range(5, -1, -1):
+        lowest = np.where((on_faces >> f) & 1 != 0, f, lowest)
+    highest = np.zeros(len(p), dtype=np.int64)
+    for f in range(6):
+        highest = np.where((on_faces >> f) & 1 != 0, f, highest)
+    # On the faces themselves: the neighbour across (one face) or the chunks around the edge (two).
+    fade = np.ones(len(p), dtype=np.float32)
+    on_one = (agree_faces >> lowest) & 1 != 0
+    on_two = (agree_edges >> _edge_index(lowest, highest)) & 1 != 0
+    fade[((count == 1) & ~on_one) | ((count == 2) & ~on_two)] = 0
+    # Towards a face it is not on, a vertex fades out unless the chunk beyond moves it alike: a
+    # sibling; for a vertex of this chunk alone, an agreeing neighbour; for one on a face, the chunks
+    # around the edge between the two faces.
+    for (a, side), depth in depths.items():
+        f = 2 * a + side
+        free = np.full(len(p), bool(siblings & face_bit(a, side)))
+        free |= (count == 0) & bool(agree_faces & (1 << f))
+        if (count == 1).any():
+            other = lowest // 2 != a
+            edge = _edge_index(np.minimum(lowest, f), np.maximum(lowest, f))
+            free |= (count == 1) & other & ((agree_edges >> np.where(other, edge, 0)) & 1 != 0)
+        fade = np.where(free | (depth == 0), fade, np.minimum(fade, depth))
     delta *= fade[:, None]
     along = np.sum(delta * normals, axis=-1, dtype=np.float32)
     moved = np.clip(p + (delta - normals * along[:, None]) * free_axes, np.float32(0), np.float32(CELLS))

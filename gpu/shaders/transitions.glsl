@@ -144,15 +144,18 @@ uvec2 agreement(uint mask, uint siblings, bool shaped) {
     return uvec2(siblings, edges);
 }
 
+uint edge_index(int first, int second) {  // faces 2 * axis + side on different axes, first's the lower
+    return 4u * uint(3 - first / 2 - second / 2) + uint(first % 2) + 2u * uint(second % 2);
+}
+
 // Lengyel's secondary position: regular vertices within a cell of a transition face move inward,
-// projected onto their tangent plane. A vertex on another face stays on it, and moves only where the
-// chunks sharing it move it alike (agreement); towards a face shared with a chunk of another parent
-// the move fades out over the last cell.
+// projected onto their tangent plane. A vertex on another face stays on it and is shared with the
+// chunks beyond: it moves only where their agreement bits allow, and its fade towards the other faces
+// (over the last cell) is decided from what those chunks know alike (reference_transvoxel.py).
 vec3 secondary_position(vec3 p, vec3 n, uint mask, uint siblings, bool shaped) {
     uvec2 agree = agreement(mask, siblings, shaped);
     vec3 delta = vec3(0.0);
     vec3 free_axes = vec3(1.0);
-    float fade = 1.0;
     uint on_faces = 0u;  // the faces without transition cells that the vertex lies on
     for (uint a = 0u; a < 3u; ++a) {
         for (uint side = 0u; side < 2u; ++side) {
@@ -162,21 +165,24 @@ vec3 secondary_position(vec3 p, vec3 n, uint mask, uint siblings, bool shaped) {
             } else if (depth == 0.0) {
                 free_axes[a] = 0.0;
                 on_faces |= 1u << (2u * a + side);
-            } else if ((siblings & (1u << (2u * a + side))) == 0u) {
-                fade = min(fade, depth);
             }
         }
     }
-    if (on_faces != 0u) {
-        bool agreed;
-        if (bitCount(on_faces) == 1) {
-            agreed = (on_faces & agree.x) != 0u;
-        } else {  // on a chunk edge: along the axis neither face is on
-            int f1 = findLSB(on_faces), f2 = findMSB(on_faces);
-            uint edge = 4u * uint(3 - f1 / 2 - f2 / 2) + uint(f1 % 2) + 2u * uint(f2 % 2);
-            agreed = ((agree.y >> edge) & 1u) != 0u;
+    int count = bitCount(on_faces), lowest = findLSB(on_faces), highest = findMSB(on_faces);
+    float fade = 1.0;
+    if (count == 1 && ((agree.x >> uint(lowest)) & 1u) == 0u) fade = 0.0;
+    if (count == 2 && ((agree.y >> edge_index(lowest, highest)) & 1u) == 0u) fade = 0.0;
+    for (uint a = 0u; a < 3u; ++a) {
+        for (uint side = 0u; side < 2u; ++side) {
+            int f = int(2u * a + side);
+            float depth = side == 0u ? p[a] : float(CELLS) - p[a];
+            if (is_transition_face(mask, a, side) || depth == 0.0) continue;
+            bool free = (siblings & (1u << uint(f))) != 0u;
+            free = free || (count == 0 && ((agree.x >> uint(f)) & 1u) != 0u);
+            free = free || (count == 1 && uint(lowest / 2) != a
+                            && ((agree.y >> edge_index(min(lowest, f), max(lowest, f))) & 1u) != 0u);
+            if (!free) fade = min(fade, depth);
         }
-        if (!agreed) fade = 0.0;
     }
     if (fade <= 0.0) return p;
     delta *= fade;
