@@ -16,10 +16,12 @@ from .reference_transvoxel import secondary_positions, transition_mesh
 # density of exactly 0 would put several edge vertices on one point and leave zero-area, non-manifold
 # triangles behind). With well-shaped triangles (PlanetSettings.well_shaped_triangles) crossings keep
 # WELL_SHAPED_T_MIN from either end: three points strictly inside three edges of a cube are never
-# collinear, and the further inside, the wider a triangle's smallest angle (docs/architecture.md).
+# collinear, and the further inside, the wider a triangle's smallest angle. 7/64: much nearer the ends,
+# the shortest edges make angles under 5 degrees again; much further in, the surface gains area
+# (docs/performance.md, Triangles).
 T_MIN = np.float32(1.0 / 1024.0)
 T_MAX = np.float32(1.0) - T_MIN
-WELL_SHAPED_T_MIN = np.float32(0.125)
+WELL_SHAPED_T_MIN = np.float32(7.0 / 64.0)
 WELL_SHAPED_T_MAX = np.float32(1.0) - WELL_SHAPED_T_MIN
 
 

@@ -80,7 +80,13 @@ def secondary_positions(p: np.ndarray, normals: np.ndarray, transitions: int, si
 
     A vertex on one or two faces that meet no coarser chunk is shared with the chunks beyond them: it
     moves only where their agreement bits allow, and the fade towards the other faces (over the last
-    cell) is decided from what those chunks know alike, so every copy moves the same way."""
+    cell) is decided from what those chunks know alike, so every copy moves the same way.
+
+    Lengyel projects the move onto the vertex's tangent plane, which also slides the vertex sideways,
+    along the face; where neighbouring normals differ (caves), two vertices can slide together into a
+    sliver. For well-shaped triangles the vertex keeps only the projected move along the transition
+    faces' axes: as far in as Lengyel's, and off its tangent plane by at most 0.385 of the move (0.19
+    of a cell beside one face)."""
     p = p.astype(np.float32)
     agree_faces, agree_edges = agreement(transitions, siblings, well_shaped)
     delta = np.zeros_like(p)
@@ -125,7 +131,10 @@ def secondary_positions(p: np.ndarray, normals: np.ndarray, transitions: int, si
         fade = np.where(free | (depth == 0), fade, np.minimum(fade, depth))
     delta *= fade[:, None]
     along = np.sum(delta * normals, axis=-1, dtype=np.float32)
-    moved = np.clip(p + (delta - normals * along[:, None]) * free_axes, np.float32(0), np.float32(CELLS))
+    shift = delta - normals * along[:, None]  # Lengyel: onto the tangent plane, (I - n n^T) delta
+    if well_shaped:  # straight in from the faces: a sideways slide can bring two vertices together
+        shift = np.where(delta != 0, shift, np.float32(0))
+    moved = np.clip(p + shift * free_axes, np.float32(0), np.float32(CELLS))
     return np.where((fade > 0)[:, None], moved, p).astype(np.float32)
 
 

@@ -26,6 +26,31 @@ CAVES = PlanetSettings(radius=300.0, voxel_size=4.0,
                                             caves=True, cave_frequency=1 / 40, cave_depth_min=6.0))
 
 
+def viewer_at(direction, altitude, planet):
+    """A viewer `altitude` above the planet's radius, along `direction`."""
+    d = np.asarray(direction, dtype=float)
+    return tuple(d / np.linalg.norm(d) * (planet.radius + altitude))
+
+
+def generate(gl, keys, planet, transitions=True):
+    """A plan's meshes, in key order, with its transition masks (or none)."""
+    from voxel_planets.lod import transition_masks
+
+    keys = sorted(keys)
+    masks = transition_masks(keys)
+    return gl.generate(keys, planet, transitions=[masks[k] if transitions else 0 for k in keys])
+
+
+def shared_vertex_spread(meshes) -> float:
+    """Largest distance between copies of one vertex emitted by different chunks (planet units)."""
+    from voxel_planets.bake.weld import _edge_keys
+
+    keys = np.concatenate([_edge_keys(m) for m in meshes])
+    pos = np.concatenate([m.planet_positions() for m in meshes])
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    return float(np.abs(pos - pos[first][inverse.ravel()]).max())
+
+
 def join(meshes):
     """One mesh from many chunks, merging vertices whose planet-space positions are equal."""
     positions, normals, triangles, base = [], [], [], 0

@@ -92,7 +92,7 @@ def test_marching_cubes_matches_scikit_image():
     grid = grid.astype(np.float32)
     verts, faces, _, _ = skimage.marching_cubes(grid[1:-1, 1:-1, 1:-1], level=0.0, method="lorensen")
     theirs = skimage.mesh_surface_area(verts, faces)
-    # The plain mesher interpolates as scikit-image does; well-shaped triangles keep crossings an eighth
+    # The plain mesher interpolates as scikit-image does; well-shaped triangles keep crossings 7/64
     # of an edge from its ends, for at most half a percent more area.
     for well_shaped, tolerance in ((False, 1e-3), (True, 5e-3)):
         pos, _, tri = mesh_from_grid(grid, 1.0, well_shaped)

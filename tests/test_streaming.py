@@ -142,8 +142,8 @@ def test_changing_voxel_size_keeps_every_chunk_on_the_planet(scene, installed, b
         co = np.zeros(len(o.data.vertices) * 3, np.float32)
         o.data.vertices.foreach_get("co", co)
         r = np.linalg.norm(co.reshape(-1, 3) + np.array(o.location), axis=1)
-        # The band's 300..340, plus what linear interpolation and the crossings' clamp (an eighth of a
-        # cell: 4 units at level 2) may put a vertex off it.
+        # The band's 300..340, plus what linear interpolation and the crossings' clamp (7/64 of a
+        # cell: 3.5 units at level 2) may put a vertex off it.
         assert r.min() >= 295 and r.max() <= 345, o.name
 
 

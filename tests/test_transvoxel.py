@@ -11,11 +11,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import CAVES, NOISY, nonmanifold_vertices, topology
+from helpers import CAVES, NOISY, generate, nonmanifold_vertices, shared_vertex_spread, topology, viewer_at
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from voxel_planets.bake import weld_chunks
-from voxel_planets.bake.weld import _edge_keys
 from voxel_planets.core.chunks import ChunkKey
 from voxel_planets.core.settings import LodSettings
 from voxel_planets.gpu import transvoxel_tables as tv
@@ -25,25 +24,6 @@ from voxel_planets.lod import face_bit, plan, transition_masks
 from voxel_planets.schedule.stream import PlanetStream
 
 ROOT = Path(__file__).resolve().parent.parent
-
-
-def generate(gl, keys, planet, transitions=True):
-    keys = sorted(keys)
-    masks = transition_masks(keys)
-    return gl.generate(keys, planet, transitions=[masks[k] if transitions else 0 for k in keys])
-
-
-def shared_vertex_spread(meshes) -> float:
-    """Largest distance between copies of one vertex emitted by different chunks (planet units)."""
-    keys = np.concatenate([_edge_keys(m) for m in meshes])
-    pos = np.concatenate([m.planet_positions() for m in meshes])
-    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-    return float(np.abs(pos - pos[first][inverse.ravel()]).max())
-
-
-def viewer_at(direction, altitude, planet):
-    d = np.asarray(direction, dtype=float)
-    return tuple(d / np.linalg.norm(d) * (planet.radius + altitude))
 
 
 directions = st.tuples(*[st.floats(-1, 1) for _ in range(3)]).filter(lambda d: np.linalg.norm(d) > 0.2)

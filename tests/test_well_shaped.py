@@ -1,4 +1,4 @@
-"""Well-shaped triangles (PlanetSettings.well_shaped_triangles): crossings kept an eighth of an edge
+"""Well-shaped triangles (PlanetSettings.well_shaped_triangles): crossings kept 7/64 of an edge
 from its ends, and the plan's agreement bits letting vertices on chunk borders move out of the
 transition cells' way. Each test pins one property the clean-up keeps or gives, with it on; the plain
 mesher (off) is the comparison.
@@ -8,10 +8,18 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from helpers import CAVES, NOISY, min_angles, nonmanifold_vertices, topology
+from helpers import (
+    CAVES,
+    NOISY,
+    generate,
+    min_angles,
+    nonmanifold_vertices,
+    shared_vertex_spread,
+    topology,
+    viewer_at,
+)
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_transvoxel import directions, generate, shared_vertex_spread, viewer_at
 from voxel_planets.bake import weld_chunks
 from voxel_planets.core.chunks import FACES, ChunkKey, agree_edge_bit, agree_face_bit, face_axes, face_bit
 from voxel_planets.core.settings import LodSettings, PlanetSettings
@@ -20,6 +28,7 @@ from voxel_planets.gpu.reference import ReferenceBackend, density_grid
 from voxel_planets.gpu.reference_mc import WELL_SHAPED_T_MIN, chunk_mesh_arrays
 from voxel_planets.lod import plan, transition_masks
 
+directions = st.tuples(*[st.floats(-1, 1) for _ in range(3)]).filter(lambda d: np.linalg.norm(d) > 0.2)
 PLAIN = {planet: replace(planet, well_shaped_triangles=False) for planet in (NOISY, CAVES)}
 
 
@@ -56,7 +65,7 @@ def test_plans_have_no_slivers_and_stay_closed(gl, direction, altitude, rings, c
     assert len(np.unique(directed, axis=0)) == len(directed)
 
 
-def test_crossings_stay_on_their_edges_within_an_eighth_of_a_cell(gl):
+def test_crossings_stay_on_their_edges_and_move_along_them_only_a_little(gl):
     keys = chunks_without_transitions(NOISY)
     shaped = gl.generate(keys, NOISY)
     plain = gl.generate(keys, PLAIN[NOISY])
@@ -76,7 +85,7 @@ def test_crossings_stay_on_their_edges_within_an_eighth_of_a_cell(gl):
         shift = pa - pb
         shift[rows, along] = 0
         assert np.abs(shift).max() < 1e-4  # moved along its edge only...
-        assert np.abs(pa - pb).max() <= WELL_SHAPED_T_MIN + 1e-4  # ...by an eighth of a cell at most
+        assert np.abs(pa - pb).max() <= WELL_SHAPED_T_MIN + 1e-4  # ...by 7/64 of a cell at most
         moved += int((np.abs(pa - pb).max(axis=1) > 1e-4).sum())
     assert moved > 100
 

@@ -187,5 +187,7 @@ vec3 secondary_position(vec3 p, vec3 n, uint mask, uint siblings, bool shaped) {
     if (fade <= 0.0) return p;
     delta *= fade;
     float along = delta.x * n.x + delta.y * n.y + delta.z * n.z;
-    return clamp(p + (delta - n * along) * free_axes, vec3(0.0), vec3(float(CELLS)));
+    vec3 shift = delta - n * along;  // Lengyel: onto the tangent plane, (I - n n^T) delta
+    if (shaped) shift = mix(vec3(0.0), shift, notEqual(delta, vec3(0.0)));  // straight in, no sideways slide
+    return clamp(p + shift * free_axes, vec3(0.0), vec3(float(CELLS)));
 }
