@@ -50,7 +50,7 @@ class _Lookup:
     chunk's plus a stride; a plan's levels span a few dozen chunks each, so the codes index a dense
     table (sorted codes and a binary search where they would not)."""
 
-    DENSE_LIMIT = 1 << 23
+    DENSE_LIMIT = 1 << 22  # entries: 32 MB at most
 
     def __init__(self, keys: list) -> None:
         arr = key_array(keys)
