@@ -32,10 +32,9 @@ class WeldedMesh:
         return len(self.triangles)
 
 
-def _positional_keys(mesh: ChunkMesh, positions: np.ndarray, level: int, lattice: int) -> np.ndarray:
-    """(V, 5) keys of vertices known to lie on lattice edges of `level`, read off their positions."""
-    step_world = np.float32(mesh.voxel_size * mesh.key.step)
-    q = positions.astype(np.float64) / (float(step_world) * (1 << (level - mesh.key.level)))
+def _positional_keys(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(edge start cell, axis) of vertices known to lie on lattice edges, from their positions q in
+    that lattice's cells."""
     off = np.abs(q - np.round(q))
     axis = np.argmax(off, axis=1)  # the one coordinate strictly between samples (t >= 1/1024)
     rows = np.arange(len(q))
@@ -43,34 +42,66 @@ def _positional_keys(mesh: ChunkMesh, positions: np.ndarray, level: int, lattice
         raise ValueError("a vertex lies on no lattice edge: not a generator mesh")
     cell = np.round(q).astype(np.int64)
     cell[rows, axis] = np.floor(q[rows, axis]).astype(np.int64)
-    origin = np.array(mesh.key[1:], dtype=np.int64) * lattice
-    return np.column_stack([np.full(len(q), level), cell + origin, axis])
+    return cell, axis
 
 
-def _edge_keys(mesh: ChunkMesh) -> np.ndarray:
-    """(V, 5) int64: level, edge start on the level's global lattice (x, y, z), axis."""
-    if mesh.regular_edges is None:
-        return _positional_keys(mesh, mesh.positions, mesh.key.level, 16)
+def edge_keys(meshes: Sequence[ChunkMesh]) -> np.ndarray:
+    """(V, 5) int64 for the meshes' vertices in order: level, edge start on the level's global lattice
+    (x, y, z), axis. All chunks at once: a bake welds thousands."""
+    counts = np.array([m.vertex_count for m in meshes], dtype=np.int64)
+    n = int(counts.sum())
+    level = np.repeat(np.array([m.key.level for m in meshes], dtype=np.int64), counts)
+    step = np.repeat(np.array([float(np.float32(m.voxel_size * m.key.step)) for m in meshes]), counts)
+    chunk = np.repeat(np.array([m.key[1:] for m in meshes], dtype=np.int64).reshape(-1, 3), counts, axis=0)
     # Regular vertices may sit at secondary positions: their edges come from the generator. The
     # coarse ones lie on the coarser neighbour's edges, where it has the same vertices.
-    ids = mesh.regular_edges.astype(np.int64)
-    sample, axis = ids >> 2, ids & 3
-    local = np.column_stack([sample % SAMPLES, sample // SAMPLES % SAMPLES, sample // SAMPLES**2])
-    origin = np.array(mesh.key[1:], dtype=np.int64) * 16
-    regular = np.column_stack([np.full(len(ids), mesh.key.level), local + origin, axis])
-    coarse = _positional_keys(mesh, mesh.positions[len(ids):], mesh.key.level + 1, 8)
-    return np.concatenate([regular, coarse])
+    reported, coarse = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+    ids = np.zeros(n, dtype=np.int64)
+    start = 0
+    for m in meshes:
+        if m.regular_edges is not None:
+            regular = len(m.regular_edges)
+            reported[start : start + regular] = True
+            ids[start : start + regular] = m.regular_edges
+            coarse[start + regular : start + m.vertex_count] = True
+        start += m.vertex_count
+    keys = np.empty((n, 5), dtype=np.int64)
+    keys[:, 0] = level + coarse
+    sample = ids[reported] >> 2
+    keys[reported, 1:4] = np.column_stack([sample % SAMPLES, sample // SAMPLES % SAMPLES, sample // SAMPLES**2])
+    keys[reported, 4] = ids[reported] & 3
+    read = ~reported
+    positions = np.concatenate([m.positions for m in meshes]).astype(np.float64)
+    cell, axis = _positional_keys(positions[read] / (step[read] * np.where(coarse[read], 2.0, 1.0))[:, None])
+    keys[read, 1:4], keys[read, 4] = cell, axis
+    keys[:, 1:4] += chunk * np.where(coarse, 8, 16)[:, None]
+    return keys
+
+
+def unique_rows(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(index of each distinct row's first occurrence, in lexicographic row order; each row's distinct
+    row), as np.unique(keys, axis=0) gives them, through one int64 code per row where the columns'
+    ranges fit in one (about twelve times as fast)."""
+    lo, hi = keys.min(axis=0), keys.max(axis=0)
+    spans = [int(h) - int(lo_) + 1 for lo_, h in zip(lo, hi)]
+    if np.prod([float(s) for s in spans]) < 2.0**62:
+        code = np.zeros(len(keys), dtype=np.int64)
+        for column, span in enumerate(spans):
+            code = code * span + (keys[:, column] - lo[column])
+        _, first, inverse = np.unique(code, return_index=True, return_inverse=True)
+    else:
+        _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    return first, inverse.ravel()
 
 
 def weld_chunks(meshes: Sequence[ChunkMesh]) -> WeldedMesh:
     meshes = [m for m in meshes if m.triangle_count]
     if not meshes:
         return WeldedMesh(np.zeros((0, 3)), np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int64))
-    keys = np.concatenate([_edge_keys(m) for m in meshes])
+    keys = edge_keys(meshes)
     positions = np.concatenate([m.planet_positions() for m in meshes])
     normals = np.concatenate([m.normals for m in meshes])
     offsets = np.cumsum([0] + [m.vertex_count for m in meshes[:-1]])
     triangles = np.concatenate([m.triangles.astype(np.int64) + o for m, o in zip(meshes, offsets)])
-    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-    inverse = inverse.ravel()
+    first, inverse = unique_rows(keys)
     return WeldedMesh(positions[first], normals[first], inverse[triangles])

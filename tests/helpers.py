@@ -43,9 +43,9 @@ def generate(gl, keys, planet, transitions=True):
 
 def shared_vertex_spread(meshes) -> float:
     """Largest distance between copies of one vertex emitted by different chunks (planet units)."""
-    from voxel_planets.bake.weld import _edge_keys
+    from voxel_planets.bake.weld import edge_keys
 
-    keys = np.concatenate([_edge_keys(m) for m in meshes])
+    keys = edge_keys(meshes)
     pos = np.concatenate([m.planet_positions() for m in meshes])
     _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
     return float(np.abs(pos - pos[first][inverse.ravel()]).max())

@@ -201,3 +201,30 @@ def test_base_colour_bakes_into_an_image_through_the_uvs(scene, installed, bpy_s
     assert colour[0] > colour[2]  # desert tones: warm, from the gradient
     surface = bpy.data.materials[f"{obj.name} Surface"]  # the live planet's material is untouched
     assert baked.data.materials[0] != surface and not [n for n in surface.node_tree.nodes if n.type == "TEX_IMAGE"]
+
+
+def test_weld_keys_and_their_order_are_those_of_a_row_by_row_unique(gl):
+    """The weld finds distinct lattice edges through packed codes; np.unique over the rows is the
+    slow, obvious way, and must give the same mesh."""
+    from helpers import NOISY, generate, viewer_at
+    from voxel_planets.bake.weld import edge_keys, unique_rows, weld_chunks
+    from voxel_planets.core.settings import LodSettings
+    from voxel_planets.lod import plan
+
+    meshes = [m for m in generate(gl, plan(viewer_at((0.3, 0.2, 1.0), 30.0, NOISY), NOISY, LodSettings(rings=2)),
+                                  NOISY) if m.triangle_count]
+    assert any(m.coarse_vertices for m in meshes) and any(m.regular_edges is None for m in meshes)
+    keys = edge_keys(meshes)
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    packed_first, packed_inverse = unique_rows(keys)
+    np.testing.assert_array_equal(packed_first, first)
+    np.testing.assert_array_equal(packed_inverse, inverse.ravel())
+    # Columns too wide to pack in one int64 take the row-by-row path, with the same answer.
+    wide = keys.copy()
+    wide[:, 1:4] += np.array([1, -1, 1]) * (1 << 40) * (np.arange(len(keys)) % 2)[:, None]
+    _, first, inverse = np.unique(wide, axis=0, return_index=True, return_inverse=True)
+    packed_first, packed_inverse = unique_rows(wide)
+    np.testing.assert_array_equal(packed_first, first)
+    np.testing.assert_array_equal(packed_inverse, inverse.ravel())
+    welded = weld_chunks(meshes)
+    assert len(welded.positions) == len(np.unique(keys, axis=0)) < len(keys)
