@@ -1,6 +1,7 @@
-"""Chunk generation throughput: GPU batched vs one chunk per dispatch vs the numpy reference, the
-marching-cubes stage alone against scikit-image, and the density pass with and without skipping the noise
-far from the surface shell (on the orbit test's LOD plan), side by side in one run.
+"""Chunk generation throughput: GPU batched vs one chunk per dispatch vs the numpy reference (on one
+thread and on every core), the marching-cubes stage alone against scikit-image, and the density pass
+with and without skipping the noise far from the surface shell (on the orbit test's LOD plan), side by
+side in one run.
 
 Usage: .venv/bin/python benchmarks/chunks.py [--chunks 512]   (last line: JSON)
 """
@@ -83,7 +84,15 @@ def measure(gl: GlBackend, octaves: int, count: int, batch: int, sample: int) ->
     batch_s, meshes = timed(batched)
     readback_s = readback[0]
     single_s, _ = timed(lambda: [gl.generate_batch([k], planet) for k in keys[:sample]], repeat=1)
-    numpy_s, ref = timed(lambda: ReferenceBackend().generate(keys[:sample], planet), repeat=1)
+    # The CPU fallback on one thread and on every core, alternately (best of 3 each), byte for byte alike.
+    single_thread, every_core = ReferenceBackend(threads=1), ReferenceBackend()
+    numpy_s = threads_s = float("inf")
+    for _ in range(3):
+        seconds, ref = timed(lambda: single_thread.generate(keys[:sample], planet), repeat=1)
+        numpy_s = min(numpy_s, seconds)
+        seconds, threaded = timed(lambda: every_core.generate(keys[:sample], planet), repeat=1)
+        threads_s = min(threads_s, seconds)
+    assert digest(threaded) == digest(ref)
     assert [m.triangle_count for m in ref] == [m.triangle_count for m in meshes[:sample]]
 
     # The marching-cubes stage alone: GPU passes timed from finished densities (a sync after the
@@ -120,6 +129,9 @@ def measure(gl: GlBackend, octaves: int, count: int, batch: int, sample: int) ->
         "gpu_batch_chunks_per_s": len(keys) / batch_s,
         "gpu_single_chunks_per_s": sample / single_s,
         "numpy_chunks_per_s": sample / numpy_s,
+        "numpy_threads": every_core.threads,
+        "numpy_threads_chunks_per_s": sample / threads_s,
+        "numpy_threads_speedup": numpy_s / threads_s,
         "gpu_vs_numpy": (len(keys) / batch_s) / (sample / numpy_s),
         "mc_gpu_s": mc_gpu_s,
         "mc_skimage_s": mc_skimage_s,
@@ -182,7 +194,9 @@ def main() -> None:
     for name, row in (("4 octaves", four), ("8 octaves", eight)):
         print(f"{name}: {row['gpu_batch_chunks_per_s']:.0f} chunks/s batched, "
               f"{row['gpu_single_chunks_per_s']:.0f} single, {row['numpy_chunks_per_s']:.0f} numpy "
-              f"({row['gpu_vs_numpy']:.1f}x); MC stage {row['mc_gpu_s'] * 1e3:.0f} ms GPU vs "
+              f"({row['gpu_vs_numpy']:.1f}x), {row['numpy_threads_chunks_per_s']:.0f} numpy on "
+              f"{row['numpy_threads']} threads ({row['numpy_threads_speedup']:.2f}x); "
+              f"MC stage {row['mc_gpu_s'] * 1e3:.0f} ms GPU vs "
               f"{(row['mc_skimage_s'] or float('nan')) * 1e3:.0f} ms skimage; readback {row['readback_share']:.1%}")
     print(f"orbit plan, {skip['chunks']} chunks: density {skip['density_s_everywhere'] * 1e3:.0f} ms with the noise "
           f"everywhere, {skip['density_s_skipped'] * 1e3:.0f} ms skipped far from the shell; total "

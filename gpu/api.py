@@ -75,7 +75,9 @@ def backend_status() -> str:
     if not workers:
         return "Generator idle (starts on first refresh)"
     w = workers[0]
-    return f"CPU fallback: {w.fallback_reason}" if w.fallback_reason else f"GPU: {w.backend_name}"
+    if w.fallback_reason:
+        return f"CPU fallback: {w.fallback_reason}; {w.backend_name}"  # the backend names its threads
+    return f"GPU: {w.backend_name}"
 
 
 def cancel_all_jobs() -> None:

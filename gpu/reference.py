@@ -1,8 +1,17 @@
-"""The numpy backend: the test oracle and the fallback where GL 4.3 compute is missing."""
+"""The numpy backend: the test oracle and the fallback where GL 4.3 compute is missing.
+
+The fallback uses every core: chunks go to a thread pool in groups, and each group's density is one
+numpy evaluation over all its samples. numpy releases the GIL inside an operation, so threads run in
+parallel only where operations are long: over one chunk's 19**3 samples two threads are slower than
+one, over a group of GROUP_CHUNKS chunks they are nearly twice as fast (docs/performance.md, Chunks).
+Every sample is a pure function of its lattice point, so the grouping changes no bit of the output.
+"""
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -22,25 +31,57 @@ _OFFSETS = np.stack(
 ).astype(np.int64) - 1  # [z, y, x] -> (x, y, z) sample offsets, apron at -1 and 17
 
 
+GROUP_CHUNKS = 8  # chunks per density evaluation: long enough operations for threads to overlap
+
+
+def cpu_threads() -> int:
+    """The cores this process may use."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # macOS, Windows
+        return os.cpu_count() or 1
+
+
+def _shell(lattice: np.ndarray, steps, params, skip_steps: int):
+    """(grid with each sample's distance to the shell that holds all surface, the samples near it,
+    those above it) for lattice points [..., 3] of chunks with sample step `steps` (broadcast)."""
+    g = lattice.astype(np.float64) * params.voxel_size
+    r = np.sqrt(g[..., 0] * g[..., 0] + g[..., 1] * g[..., 1] + g[..., 2] * g[..., 2])
+    margin = float(skip_steps) * steps * params.voxel_size
+    above, below = r > params.outer_radius + margin, r < params.inner_radius - margin
+    grid = np.where(above, r - params.outer_radius, r - params.inner_radius).astype(np.float32)
+    return grid, ~(above | below), above
+
+
+def density_grids(keys: Sequence[ChunkKey], planet: PlanetSettings, params=None) -> np.ndarray:
+    """(len(keys), GRID, GRID, GRID) samples of chunks no edit touches, in one evaluation: the values
+    density_grid gives each."""
+    params = params or noise_params(planet)
+    origins = np.array([k.origin for k in keys], dtype=np.int64).reshape(-1, 1, 1, 1, 3)
+    steps = np.array([k.step for k in keys], dtype=np.int64).reshape(-1, 1, 1, 1, 1)
+    lattice = origins + _OFFSETS * steps
+    grid, near, _ = _shell(lattice, steps[..., 0].astype(np.float64), params, SHELL_SKIP_STEPS)
+    if near.any():
+        grid[near] = density(lattice[near], params)
+    return grid
+
+
 def density_grid(key: ChunkKey, planet: PlanetSettings, params=None,
                  skip_steps: int | None = SHELL_SKIP_STEPS) -> np.ndarray:
     """The chunk's GRID**3 samples [z, y, x] (float32), apron included. Samples more than skip_steps
     sample steps outside the shell that holds all surface get their distance to it instead of the noise,
     as density.comp does (see noise_params.SHELL_SKIP_STEPS); None evaluates every sample."""
     params = params or noise_params(planet)
-    lattice = key.origin_array() + _OFFSETS * key.step
     edits = touching([key], planet.edits, planet.voxel_size)[0]
+    if skip_steps == SHELL_SKIP_STEPS and not len(edits):
+        return density_grids([key], planet, params)[0]
+    lattice = key.origin_array() + _OFFSETS * key.step
     records = planet.edits.records(planet.voxel_size) if len(edits) else None
     near = None
     if skip_steps is None:
         grid = density(lattice, params)
     else:
-        g = lattice.astype(np.float64) * params.voxel_size
-        r = np.sqrt(g[..., 0] * g[..., 0] + g[..., 1] * g[..., 1] + g[..., 2] * g[..., 2])
-        margin = float(skip_steps) * float(key.step) * params.voxel_size
-        above, below = r > params.outer_radius + margin, r < params.inner_radius - margin
-        grid = np.where(above, r - params.outer_radius, r - params.inner_radius).astype(np.float32)
-        near = ~(above | below)
+        grid, near, above = _shell(lattice, float(key.step), params, skip_steps)
         if len(edits):  # edits reach outside the band: so does the noise, near their boxes
             near |= near_edits(lattice, records, edits, planet.voxel_size, skip_steps * key.step, above)
         if near.any():
@@ -73,20 +114,46 @@ def check_transitions(keys: Sequence[ChunkKey], transitions: Sequence[int] | Non
 
 
 class ReferenceBackend:
-    name = "CPU (numpy reference)"
+    def __init__(self, threads: int | None = None) -> None:
+        """threads: how many chunk groups run at once (None: every core)."""
+        self.threads = cpu_threads() if threads is None else threads
+        if self.threads < 1:
+            raise ValueError(f"threads must be at least 1, got {self.threads}")
+        self.name = f"CPU (numpy reference, {self.threads} thread{'s' if self.threads > 1 else ''})"
 
     def generate(self, keys: Sequence[ChunkKey], planet: PlanetSettings, batch_chunks: int = 64,
                  transitions: Sequence[int] | None = None):
         params = noise_params(planet)
         masks = check_transitions(keys, transitions)
         meshes, todo = without_covered(keys, planet, masks)
-        for i in todo:
-            key, mask = keys[i], masks[i]
-            grid = density_grid(key, planet, params)
-            pos, nrm, tri, coarse, edges = chunk_mesh_arrays(grid, planet.voxel_size * key.step, mask,
-                                                             sibling_faces(key), planet.well_shaped_triangles)
-            meshes[i] = ChunkMesh(key, planet.voxel_size, pos, nrm, tri, mask, coarse, edges if mask else None)
+        edited = touching([keys[i] for i in todo], planet.edits, planet.voxel_size)
+        plain = [i for i, e in zip(todo, edited) if not len(e)]
+        groups = [plain[g : g + GROUP_CHUNKS] for g in range(0, len(plain), GROUP_CHUNKS)]
+        groups += [[i] for i, e in zip(todo, edited) if len(e)]  # edits: each chunk with its own records
+
+        def run(group: list[int]) -> list[tuple[int, ChunkMesh]]:
+            group_keys = [keys[i] for i in group]
+            if len(group) == 1:
+                grids = [density_grid(group_keys[0], planet, params)]
+            else:
+                grids = density_grids(group_keys, planet, params)
+            return [(i, self._mesh(keys[i], masks[i], grid, planet)) for i, grid in zip(group, grids)]
+
+        if self.threads == 1 or len(groups) < 2:
+            done = [run(g) for g in groups]
+        else:
+            with ThreadPoolExecutor(min(self.threads, len(groups)), thread_name_prefix="voxel-planets-cpu") as pool:
+                done = list(pool.map(run, groups))
+        for part in done:
+            for i, mesh in part:
+                meshes[i] = mesh
         return meshes
+
+    @staticmethod
+    def _mesh(key: ChunkKey, mask: int, grid: np.ndarray, planet: PlanetSettings) -> ChunkMesh:
+        pos, nrm, tri, coarse, edges = chunk_mesh_arrays(grid, planet.voxel_size * key.step, mask,
+                                                         sibling_faces(key), planet.well_shaped_triangles)
+        return ChunkMesh(key, planet.voxel_size, pos, nrm, tri, mask, coarse, edges if mask else None)
 
     def close(self) -> None:
         pass

@@ -331,3 +331,12 @@ def test_the_shell_skip_near_edits_changes_no_mesh(gl):
         np.testing.assert_array_equal(a.positions, pos)
         np.testing.assert_array_equal(a.triangles, tri)
     assert skipped > 0 and sum(m.triangle_count for m in fast) > 500
+
+
+def test_cpu_fallback_on_every_core_makes_the_bytes_one_thread_makes_with_edits():
+    from helpers import digest
+
+    keys = touched_keys(EDITED)[::3]
+    plain = ReferenceBackend(threads=1).generate(keys, EDITED)
+    assert digest(ReferenceBackend(threads=3).generate(keys, EDITED)) == digest(plain)
+    assert sum(m.triangle_count for m in plain) > 0

@@ -15,7 +15,7 @@ from voxel_planets.core.settings import NoiseSettings, PlanetSettings
 from voxel_planets.gpu import ChunkWorker, GeneratorSettings, generate_chunks
 from voxel_planets.gpu.gl_backend import GlBackend
 from voxel_planets.gpu.layout import CELLS
-from voxel_planets.gpu.reference import ReferenceBackend, density_grid
+from voxel_planets.gpu.reference import ReferenceBackend, cpu_threads, density_grid
 from voxel_planets.gpu.reference_mc import mesh_from_grid
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -230,7 +230,8 @@ def test_cpu_fallback_reports_why_and_computes_the_same(monkeypatch):
     keys = surface_keys(NOISY, 2)
     with ChunkWorker("auto") as worker:
         assert worker.fallback_reason == "no OpenGL 4.3 compute through EGL (test)"
-        assert worker.backend_name == ReferenceBackend.name
+        assert worker.backend_name == ReferenceBackend().name  # with its thread count: every core
+        assert f"{cpu_threads()} thread" in worker.backend_name
         cpu = worker.generate(keys, NOISY)
     monkeypatch.undo()
     with ChunkWorker("gpu") as worker:
@@ -331,3 +332,22 @@ def test_a_job_prepares_its_meshes_on_the_generator_thread():
         with pytest.raises(RuntimeError, match="no pieces today"):
             worker.collect(worker.submit(keys[:3], NOISY, collect=True, prepare=broken))
         assert len(worker.generate(keys[:3], NOISY)) == 3
+
+
+def test_cpu_fallback_on_every_core_makes_the_bytes_one_thread_makes():
+    from helpers import CAVES, generate, viewer_at
+    from voxel_planets.core.settings import LodSettings
+    from voxel_planets.gpu.reference import GROUP_CHUNKS, density_grids
+    from voxel_planets.lod import plan
+
+    keys = sorted(plan(viewer_at((0.3, 0.2, 1.0), 30.0, CAVES), CAVES, LodSettings(rings=1)))[:5 * GROUP_CHUNKS + 3]
+    one, four = ReferenceBackend(threads=1), ReferenceBackend(threads=4)
+    plain, threaded = generate(one, keys, CAVES), generate(four, keys, CAVES)  # with transition cells
+    assert sum(m.coarse_vertices for m in plain) > 0 and sum(m.triangle_count for m in plain) > 1000
+    assert digest(threaded) == digest(plain)
+    # A group's samples in one evaluation are each chunk's own.
+    group = density_grids(keys[:GROUP_CHUNKS], CAVES)
+    for key, grid in zip(keys, group):
+        np.testing.assert_array_equal(grid, density_grids([key], CAVES)[0])
+    with pytest.raises(ValueError, match="threads"):
+        ReferenceBackend(threads=-1)
