@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -29,6 +28,7 @@ from tools import repo_package  # noqa: E402
 
 repo_package.load()
 from helpers import CAVES, NOISY, area_volume, min_angles, nonmanifold_vertices, topology  # noqa: E402
+from seams import best_of  # noqa: E402
 from skimage.measure import marching_cubes, mesh_surface_area  # noqa: E402
 from voxel_planets.bake import weld_chunks  # noqa: E402
 from voxel_planets.core.settings import LodSettings, PlanetSettings  # noqa: E402
@@ -38,15 +38,6 @@ from voxel_planets.gpu.reference_mc import chunk_mesh_arrays  # noqa: E402
 from voxel_planets.lod import plan, transition_masks  # noqa: E402
 
 DEFAULT_TERRAIN = PlanetSettings(radius=3000.0, voxel_size=4.0)
-
-
-def best_of(fn, repeat=3):
-    best, result = float("inf"), None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        result = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, result
 
 
 def plans(views: int):
@@ -80,8 +71,7 @@ def chunk_area(meshes, areas) -> float:
 
 
 def measure(gl, planet, keys, masks):
-    meshes = gl.generate(keys, planet, transitions=masks)
-    seconds, _ = best_of(lambda: gl.generate(keys, planet, transitions=masks))
+    seconds, meshes = best_of(lambda: gl.generate(keys, planet, transitions=masks))
     angles = np.concatenate([min_angles(m.positions / (planet.voxel_size * m.key.step), m.triangles)
                              for m in meshes if m.triangle_count])
     welded = weld_chunks(meshes)

@@ -7,6 +7,7 @@ level changes.
 """
 
 import re
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -164,18 +165,20 @@ def test_secondary_positions_give_the_transition_cells_their_own_room(gl):
     assert np.abs(shifted.positions[n_regular:, 0]).max() == 0
 
 
-def test_gpu_matches_reference_with_transition_cells(gl):
-    keys = sorted(plan(viewer_at((-0.5, 0.6, 0.4), 20.0, CAVES), CAVES, LodSettings(rings=1)))
+@pytest.mark.parametrize("planet", [CAVES, replace(CAVES, well_shaped_triangles=False)],
+                         ids=["well-shaped", "plain"])
+def test_gpu_matches_reference_with_transition_cells(gl, planet):
+    keys = sorted(plan(viewer_at((-0.5, 0.6, 0.4), 20.0, planet), planet, LodSettings(rings=1)))
     masks = transition_masks(keys)
     chosen = [k for k in keys if masks[k]][:24] + [k for k in keys if not masks[k]][:4]
     transitions = [masks[k] for k in chosen]
-    gpu = gl.generate(chosen, CAVES, transitions=transitions)
-    ref = ReferenceBackend().generate(chosen, CAVES, transitions=transitions)
+    gpu = gl.generate(chosen, planet, transitions=transitions)
+    ref = ReferenceBackend().generate(chosen, planet, transitions=transitions)
     assert sum(m.coarse_vertices for m in gpu) > 0
     for g, r in zip(gpu, ref):
         assert (g.transitions, g.coarse_vertices) == (r.transitions, r.coarse_vertices)
         np.testing.assert_array_equal(g.triangles, r.triangles)
-        step = CAVES.voxel_size * g.key.step
+        step = planet.voxel_size * g.key.step
         np.testing.assert_allclose(g.positions / step, r.positions / step, atol=1e-4)
         np.testing.assert_allclose(g.normals, r.normals, atol=1e-3)
 

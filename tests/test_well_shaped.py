@@ -140,22 +140,6 @@ def test_normals_come_from_the_density_gradient(gl, planet):
     assert shaped >= min(plain, 0.999) - 0.002
 
 
-@pytest.mark.parametrize("planet", [CAVES, PLAIN[CAVES]], ids=["well-shaped", "plain"])
-def test_gpu_matches_reference(gl, planet):
-    keys = sorted(plan(viewer_at((-0.5, 0.6, 0.4), 20.0, planet), planet, LodSettings(rings=1)))
-    masks = transition_masks(keys)
-    chosen = [k for k in keys if masks[k]][:20] + [k for k in keys if not masks[k]][:4]
-    transitions = [masks[k] for k in chosen]
-    gpu = gl.generate(chosen, planet, transitions=transitions)
-    ref = ReferenceBackend().generate(chosen, planet, transitions=transitions)
-    assert sum(m.coarse_vertices for m in gpu) > 0
-    for g, r in zip(gpu, ref):
-        assert (g.transitions, g.coarse_vertices) == (r.transitions, r.coarse_vertices)
-        np.testing.assert_array_equal(g.triangles, r.triangles)
-        step = planet.voxel_size * g.key.step
-        np.testing.assert_allclose(g.positions / step, r.positions / step, atol=1e-4)
-
-
 @settings(max_examples=15, deadline=None)
 @given(direction=directions, altitude=st.floats(-30, 600), rings=st.integers(1, 3))
 def test_agreement_bits_are_the_same_for_every_chunk_that_shares_a_vertex(direction, altitude, rings):
