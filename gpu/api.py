@@ -10,7 +10,7 @@ from ..core.chunks import ChunkKey
 from ..core.settings import PlanetSettings
 from .generator_settings import GeneratorSettings
 from .mesh import ChunkMesh
-from .worker import ChunkWorker
+from .worker import BACKENDS, ChunkWorker
 
 _shared: dict[tuple, ChunkWorker] = {}
 _shared_lock = threading.Lock()
@@ -20,11 +20,12 @@ _defaults: dict = {"backend": "auto", "generator": GeneratorSettings()}
 
 
 def configure(backend: str = "auto", generator: GeneratorSettings | None = None) -> None:
-    """Set the default backend ("auto", "gpu", "cpu") and generator settings. Workers started with
-    other defaults are stopped, so the next job starts one as configured."""
+    """Set the default backend (one of worker.BACKENDS: "auto", "gpu", "opengl", "wgpu", "cpu") and
+    generator settings. Workers started with other defaults are stopped, so the next job starts one as
+    configured."""
     generator = generator or GeneratorSettings()
-    if backend not in ("auto", "gpu", "cpu"):
-        raise ValueError(f"backend must be auto, gpu or cpu, got {backend!r}")
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
     if (backend, generator) != (_defaults["backend"], _defaults["generator"]):
         _defaults.update(backend=backend, generator=generator)
         stop_shared_workers()

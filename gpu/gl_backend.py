@@ -202,7 +202,7 @@ class GlBackend:
         self.ctx = ctx or create_context()
         block = int(self.ctx.info.get("GL_MAX_UNIFORM_BLOCK_SIZE") or 16384)
         self._max_uniform_edits = min(block, 65536) // (4 * EDIT_RECORD_INTS)
-        self.name = self.ctx.info.get("GL_RENDERER", "OpenGL")
+        self.name = f"OpenGL, {self.ctx.info.get('GL_RENDERER', 'unknown')}"  # the panel: "GPU: OpenGL, ..."
         self._programs = {}
         self._buffers: dict[str, object] = {}
         self._tables = self._params = self._transition_tables = None

@@ -1,8 +1,9 @@
-"""One thread owns the GL context; jobs go in and batches of chunk meshes come out through queues.
+"""One thread owns the GPU context; jobs go in and batches of chunk meshes come out through queues.
 
 Blender's main thread must never make a GL context current (after a render Blender's own EGL context
-stays current there), so every moderngl call happens on this worker. Where EGL or GL 4.3 compute is
-missing the worker runs the numpy reference instead and says why in `fallback_reason`.
+stays current there), so every moderngl (and wgpu) call happens on this worker. "auto" takes OpenGL 4.3
+compute where it exists, else WebGPU through wgpu (Metal on macOS, Vulkan or D3D12 elsewhere), else the
+numpy reference on every core, and says why in `fallback_reason`.
 """
 
 from __future__ import annotations
@@ -22,7 +23,9 @@ from .generator_settings import GeneratorSettings
 from .mesh import ChunkMesh
 from .reference import ReferenceBackend, check_transitions
 
-BACKENDS = ("auto", "gpu", "cpu")
+# auto: the first that starts of OpenGL, wgpu, CPU; gpu: of OpenGL and wgpu, else an error; opengl, wgpu,
+# cpu: that one only.
+BACKENDS = ("auto", "gpu", "opengl", "wgpu", "cpu")
 _STOP = object()
 
 
@@ -63,6 +66,8 @@ class ChunkWorker:
         if backend not in BACKENDS:
             raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
         self.requested = os.environ.get("VOXEL_PLANETS_BACKEND", backend)
+        if self.requested not in BACKENDS:
+            raise ValueError(f"VOXEL_PLANETS_BACKEND must be one of {BACKENDS}, got {self.requested!r}")
         self.generator = generator or GeneratorSettings()
         self._gl_options = gl_options or {}
         self._jobs: queue.Queue = queue.Queue()
@@ -262,14 +267,20 @@ class ChunkWorker:
             self.fallback_reason = "CPU backend requested"
             return ReferenceBackend()
         from .gl_backend import GlBackend, GlUnavailable
+        from .wgpu_backend import WgpuBackend
+        from .wgpu_context import WgpuUnavailable
 
-        try:
-            return GlBackend(**self._gl_options)
-        except GlUnavailable as exc:
-            if self.requested == "gpu":
-                raise
-            self.fallback_reason = str(exc)
-            return ReferenceBackend()
+        choices = {"opengl": [GlBackend], "wgpu": [WgpuBackend]}.get(self.requested, [GlBackend, WgpuBackend])
+        reasons = []
+        for make in choices:
+            try:
+                return make(**self._gl_options)
+            except (GlUnavailable, WgpuUnavailable) as exc:
+                reasons.append(str(exc))
+        if self.requested != "auto":
+            raise RuntimeError("; ".join(reasons))
+        self.fallback_reason = "; ".join(reasons)
+        return ReferenceBackend()
 
     def _run(self) -> None:
         try:

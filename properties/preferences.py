@@ -31,9 +31,12 @@ class VoxelPlanetsPreferences(bpy.types.AddonPreferences):
 
     backend: EnumProperty(
         name="Generator", description="Where chunks are generated",
-        items=[("AUTO", "Automatic", "The GPU through OpenGL 4.3 compute where it exists, else the CPU"),
-               ("GPU", "GPU", "The GPU only: report an error where OpenGL 4.3 compute is missing"),
-               ("CPU", "CPU", "The numpy backend on the CPU (slower; identical results)")],
+        items=[("AUTO", "Automatic", "The GPU through OpenGL 4.3 compute where it exists, else through WebGPU "
+                "(Metal on macOS, Vulkan or Direct3D 12 elsewhere), else the CPU"),
+               ("GPU", "GPU", "The GPU only, through OpenGL or WebGPU: report an error where neither works"),
+               ("OPENGL", "OpenGL", "OpenGL 4.3 compute only (Linux and Windows)"),
+               ("WGPU", "WebGPU", "WebGPU through wgpu only: Metal, Vulkan or Direct3D 12 (identical results)"),
+               ("CPU", "CPU", "The numpy backend on every CPU core (slower; identical results)")],
         default="AUTO", update=_changed)
     batch_chunks: IntProperty(
         name="Batch Size", description="Chunks generated per GPU dispatch: larger batches cost fewer "

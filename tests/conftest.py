@@ -108,6 +108,24 @@ def factory_scene(installed, bpy_session):
 
 
 @pytest.fixture(scope="module")
+def wgpu_backend():
+    """The wgpu backend (Vulkan on lavapipe here, which tools/setup.sh installs). Skipped where no
+    WebGPU adapter exists, unless VOXEL_PLANETS_REQUIRE_WGPU is set (tools/test.sh sets it): then its
+    absence fails the run."""
+    from voxel_planets.gpu.wgpu_backend import WgpuBackend
+    from voxel_planets.gpu.wgpu_context import WgpuUnavailable
+
+    try:
+        backend = WgpuBackend()
+    except WgpuUnavailable as exc:
+        if os.environ.get("VOXEL_PLANETS_REQUIRE_WGPU"):
+            raise
+        pytest.skip(f"no wgpu backend here: {exc}")
+    yield backend
+    backend.close()
+
+
+@pytest.fixture(scope="module")
 def gl():
     """A GPU backend on a standalone context of this thread's own (the generator tests share one per
     module: making a context costs more than most tests)."""

@@ -221,15 +221,19 @@ def test_worker_batches_arrive_separately_and_cancelled_jobs_are_dropped():
 
 
 def test_cpu_fallback_reports_why_and_computes_the_same(monkeypatch):
-    from voxel_planets.gpu import gl_backend
+    from voxel_planets.gpu import gl_backend, wgpu_context
 
     def no_gl():
         raise gl_backend.GlUnavailable("no OpenGL 4.3 compute through EGL (test)")
 
+    def no_wgpu(power_preference="high-performance"):
+        raise wgpu_context.WgpuUnavailable("no WebGPU adapter (test)")
+
     monkeypatch.setattr(gl_backend, "create_context", no_gl)
+    monkeypatch.setattr(wgpu_context, "request_device", no_wgpu)
     keys = surface_keys(NOISY, 2)
     with ChunkWorker("auto") as worker:
-        assert worker.fallback_reason == "no OpenGL 4.3 compute through EGL (test)"
+        assert worker.fallback_reason == "no OpenGL 4.3 compute through EGL (test); no WebGPU adapter (test)"
         assert worker.backend_name == ReferenceBackend().name  # with its thread count: every core
         assert f"{cpu_threads()} thread" in worker.backend_name
         cpu = worker.generate(keys, NOISY)

@@ -1,7 +1,8 @@
 """Build and validate one extension zip per platform with Blender's own extension tool.
 
-1. Download the bundled wheels (moderngl, glcontext, xatlas) from PyPI for every platform and for
-   cp311 (Blender 4.2-5.0) and cp313 (Blender 5.1+) into wheels/ (a cache; never committed).
+1. Download the bundled wheels (moderngl, glcontext, xatlas; wgpu with cffi and pycparser) from PyPI
+   for every platform and for cp311 (Blender 4.2-5.0) and cp313 (Blender 5.1+) into wheels/ (a cache;
+   never committed).
 2. Stage the extension into out/stage/voxel_planets with a manifest whose `wheels` and `platforms`
    list what was downloaded (the committed manifest stays as written).
 3. `blender --command extension build --split-platforms` where a blender binary exists, otherwise the
@@ -26,18 +27,21 @@ STAGE = ROOT / "out" / "stage" / "voxel_planets"
 DIST = ROOT / "dist"
 PYTHONS = ("311", "313")
 
+# wgpu (WebGPU through wgpu-native: Metal, Vulkan, D3D12) is one wheel per platform for every Python; it
+# loads its library through cffi, whose cdef parsing needs pycparser (pure Python).
+WGPU = ["wgpu==0.33.0", "cffi==2.1.1", "pycparser==3.12"]
 # Blender platform -> (pip platform tags, pinned packages). macOS x64 has older moderngl/glcontext wheels
-# only; it never gets GL 4.3 compute anyway (macOS caps at 4.1) and runs the CPU backend.
+# only; no Mac gets GL 4.3 compute anyway (macOS caps at 4.1): Macs generate on Metal through wgpu.
 PLATFORMS = {
     "linux-x64": (
         ["manylinux2014_x86_64", "manylinux_2_17_x86_64", "manylinux_2_28_x86_64", "manylinux_2_5_x86_64"],
-        ["moderngl==5.13.0", "glcontext==3.1.0", "xatlas==0.0.11"],
+        ["moderngl==5.13.0", "glcontext==3.1.0", "xatlas==0.0.11", *WGPU],
     ),
-    "windows-x64": (["win_amd64"], ["moderngl==5.13.0", "glcontext==3.1.0", "xatlas==0.0.11"]),
-    "macos-arm64": (["macosx_11_0_arm64"], ["moderngl==5.13.0", "glcontext==3.1.0", "xatlas==0.0.11"]),
+    "windows-x64": (["win_amd64"], ["moderngl==5.13.0", "glcontext==3.1.0", "xatlas==0.0.11", *WGPU]),
+    "macos-arm64": (["macosx_11_0_arm64"], ["moderngl==5.13.0", "glcontext==3.1.0", "xatlas==0.0.11", *WGPU]),
     "macos-x64": (
         ["macosx_10_9_x86_64", "macosx_10_13_x86_64", "macosx_10_14_x86_64", "macosx_10_15_x86_64"],
-        ["moderngl==5.12.0", "glcontext==3.0.0", "xatlas==0.0.11"],
+        ["moderngl==5.12.0", "glcontext==3.0.0", "xatlas==0.0.11", *WGPU],
     ),
 }
 STAGE_IGNORE = shutil.ignore_patterns(
@@ -52,8 +56,8 @@ def _wheel_matches(path: Path, requirement: str, python: str, tags: list[str]) -
     return (
         parts[0].lower() == name.lower()
         and parts[1] == version
-        and parts[2] == f"cp{python}"
-        and any(t in parts[-1].split(".") for t in tags)
+        and (parts[2] == f"cp{python}" or parts[3] == "none")  # or one wheel for every Python 3
+        and (parts[-1] == "any" or any(t in parts[-1].split(".") for t in tags))
     )
 
 

@@ -18,8 +18,9 @@ DEV_SITE = ROOT / "out" / f"dev-site-cp{sys.version_info.major}{sys.version_info
 
 
 def add_bundled_wheels(offline: bool = False) -> Path:
-    """Put this platform's bundled wheels (moderngl, glcontext, xatlas) on sys.path, unpacked from the
-    same wheel files the zip bundles, so the dev environment runs exactly what users get."""
+    """Put this platform's bundled wheels (moderngl, glcontext, xatlas, wgpu, cffi, pycparser) on
+    sys.path, unpacked from the same wheel files the zip bundles, so the dev environment runs exactly what
+    users get."""
     import sysconfig
     import zipfile
 
@@ -29,7 +30,8 @@ def add_bundled_wheels(offline: bool = False) -> Path:
     if platform is None:
         platform = "macos-arm64" if sysconfig.get_platform().endswith("arm64") else "macos-x64"
     python = f"cp{sys.version_info.major}{sys.version_info.minor}"
-    wheels = [w for w in download_wheels(offline=offline, only=platform)[platform] if f"-{python}-" in w.name]
+    wheels = [w for w in download_wheels(offline=offline, only=platform)[platform]
+              if f"-{python}-" in w.name or "-py3-none-" in w.name]  # or one wheel for every Python 3
     marker = DEV_SITE / ".installed"
     wanted = "\n".join(sorted(w.name for w in wheels))
     if not marker.exists() or marker.read_text() != wanted:

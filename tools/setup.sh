@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Set up a fresh clone: Debian's Mesa EGL libraries (when missing) and the two test environments:
+# Set up a fresh clone: Debian's Mesa EGL and Vulkan (lavapipe, for the wgpu backend) libraries (when
+# missing) and the two test environments:
 #   .venv      Python 3.11, bpy 4.2 (the oldest Blender the manifest claims) and the dev tools
 #   .venv-5.3  Python 3.13, bpy 5.3 (the newest Blender release)
 set -euo pipefail
@@ -15,7 +16,7 @@ apt_install() {
 
 if command -v dpkg >/dev/null 2>&1; then
   missing=()
-  for pkg in libegl1 libegl-mesa0 libgl1-mesa-dri; do
+  for pkg in libegl1 libegl-mesa0 libgl1-mesa-dri mesa-vulkan-drivers; do
     dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
   done
   [ ${#missing[@]} -gt 0 ] && apt_install "${missing[@]}"

@@ -7,6 +7,7 @@ cd "$(dirname "$0")/.."
 bash tools/setup.sh
 .venv/bin/ruff check .
 .venv/bin/python tools/build_extension.py >/dev/null  # fetches the bundled wheels; the tests stay offline
+export VOXEL_PLANETS_REQUIRE_WGPU=1  # setup installed lavapipe: the wgpu tests must run, not skip
 status=0
 for venv in .venv .venv-5.3; do
   echo "== the suite on $("$venv/bin/python" -c 'import bpy; print("Blender", bpy.app.version_string)')"

@@ -26,7 +26,7 @@ void main() {
         uint triangles = uint(tri_count_of(config));
         sample_info[base + i] = mask | (config << 3u);
         sample_first[base + i] = running.x;
-        running += uvec3(bitCount(mask), triangles, uint(triangles > 0u));
+        running += uvec3(uint(bitCount(mask)), triangles, uint(triangles > 0u));
     }
     row_sums[chunk * ROWS + row] = uvec4(running, 1u);  // w: the row has work (kept by group_offsets)
 }

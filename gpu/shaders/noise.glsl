@@ -4,6 +4,7 @@
 // Noise space is reached in fixed point (see gpu/noise_params.py): q = g * scale_fixed / 2^F is an
 // exact 64-bit product, split into an integer anchor and a float fraction, so precision does not
 // depend on the distance from the planet centre and no double arithmetic is needed.
+#include "wide_multiply.glsl"
 
 uint pcg_hash(uint v) {
     // PCG-RXS-M-XS (O'Neill 2014): a cheap, well-mixed 32-bit hash.
@@ -40,7 +41,7 @@ float simplex3(ivec3 anchor, vec3 f, uint seed) {
     int s = anchor.x + anchor.y + anchor.z;
     // floor(s / 3) without integer division: multiply-high by 2^32/3, then correct by one.
     int m, lo;
-    imulExtended(s, 0x55555556, m, lo);
+    mul_extended(s, 0x55555556, m, lo);
     int rest = s - 3 * m;
     m += (rest < 0 ? -1 : 0) + (rest >= 3 ? 1 : 0);
     float r = float(s - 3 * m);
@@ -89,7 +90,7 @@ float corner_grad(vec3 x, uvec3 cell, uint seed, inout vec3 grad) {
 float simplex3_grad(ivec3 anchor, vec3 f, uint seed, out vec3 grad) {
     int s = anchor.x + anchor.y + anchor.z;
     int m, lo;
-    imulExtended(s, 0x55555556, m, lo);
+    mul_extended(s, 0x55555556, m, lo);
     int rest = s - 3 * m;
     m += (rest < 0 ? -1 : 0) + (rest >= 3 ? 1 : 0);
     float r = float(s - 3 * m);
@@ -116,7 +117,7 @@ float simplex3_grad(ivec3 anchor, vec3 f, uint seed, out vec3 grad) {
 // Noise-space point of a lattice point for channel o, as integer anchor and fraction in [0, 1).
 void split_fixed(ivec3 lattice, int o, out ivec3 anchor, out vec3 frac) {
     ivec3 msb, lsb;
-    imulExtended(lattice, ivec3(scale_fixed[o]), msb, lsb);
+    mul_extended3(lattice, ivec3(scale_fixed[o]), msb, lsb);
     anchor = msb >> shift[o];
     uint mask = (1u << uint(shift[o])) - 1u;
     precise vec3 fr = vec3(uvec3(msb) & mask) * hi_scale[o] + vec3(uvec3(lsb)) * lo_scale[o];

@@ -168,7 +168,7 @@ vec3 secondary_position(vec3 p, vec3 n, uint mask, uint siblings, bool shaped) {
             }
         }
     }
-    int count = bitCount(on_faces), lowest = findLSB(on_faces), highest = findMSB(on_faces);
+    int count = int(bitCount(on_faces)), lowest = int(findLSB(on_faces)), highest = int(findMSB(on_faces));  // int() for naga: uint there
     float fade = 1.0;
     if (count == 1 && ((agree.x >> uint(lowest)) & 1u) == 0u) fade = 0.0;
     if (count == 2 && ((agree.y >> edge_index(lowest, highest)) & 1u) == 0u) fade = 0.0;

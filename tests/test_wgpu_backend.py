@@ -1,0 +1,249 @@
+"""The wgpu backend (WebGPU: Metal, Vulkan, D3D12; Vulkan on lavapipe here) against the GL backend and
+the numpy reference: every pass and terrain layer, transition cells, edits in both record layouts, a
+whole plan closed, the output buffers grown and the density cache; then how the worker picks a backend.
+
+WebGPU lets a shader compiler fuse a multiply and an add (WGSL and naga have no `precise`), so the two
+GPU backends agree within the tolerance the GL backend holds against the reference, not bit for bit;
+one backend's output is still bit-identical from run to run and across the chunks that share a face.
+"""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from helpers import (
+    CAVES,
+    NOISY,
+    generate,
+    nonmanifold_vertices,
+    shared_vertex_spread,
+    surface_keys,
+    topology,
+    viewer_at,
+)
+from voxel_planets.bake import weld_chunks
+from voxel_planets.core.edits import Edits, make_edit
+from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings, TerrainLayers
+from voxel_planets.gpu import ChunkWorker, api
+from voxel_planets.gpu.naga_source import naga_glsl
+from voxel_planets.gpu.reference import ReferenceBackend, density_grid
+from voxel_planets.gpu.shader_source import SHADER_DIR
+from voxel_planets.lod import plan, transition_masks
+
+# Every layer the density pass has code for, on: warp, ridges, erosion, continents, craters, terraces, caves.
+EVERY_LAYER = PlanetSettings(
+    radius=300.0, voxel_size=4.0,
+    noise=NoiseSettings(seed=5, frequency=1 / 80, amplitude=35.0, octaves=5, min_height=0.1),
+    layers=TerrainLayers(continent_frequency=1 / 400, warp=True, warp_frequency=1 / 150, warp_amplitude=15.0,
+                         terraces=True, terrace_step=6.0, caves=True, cave_frequency=1 / 40, cave_depth_min=6.0,
+                         craters=True, crater_frequency=1 / 120))
+PLANETS = {"plain": NOISY, "default-layers": replace(NOISY, layers=TerrainLayers()), "caves": CAVES,
+           "every-layer": EVERY_LAYER}
+
+
+def assert_same_meshes(a, b):
+    """One backend's output, bit for bit."""
+    assert len(a) == len(b)
+    for x, y in zip(a, b):
+        assert (x.key, x.transitions, x.coarse_vertices) == (y.key, y.transitions, y.coarse_vertices)
+        np.testing.assert_array_equal(x.positions, y.positions)
+        np.testing.assert_array_equal(x.normals, y.normals)
+        np.testing.assert_array_equal(x.triangles, y.triangles)
+
+
+def assert_meshes_agree(a, b, planet):
+    """Two backends' output: the same triangles, vertices within 1e-4 of a cell, normals within 1e-3
+    (what tests/test_gpu_generator.py holds the GL backend to against the reference)."""
+    assert len(a) == len(b)
+    for x, y in zip(a, b):
+        assert (x.key, x.transitions, x.coarse_vertices) == (y.key, y.transitions, y.coarse_vertices)
+        np.testing.assert_array_equal(x.triangles, y.triangles)
+        step = planet.voxel_size * x.key.step
+        if x.vertex_count:
+            assert np.abs(x.positions - y.positions).max() <= 1e-4 * step
+            assert np.abs(x.normals - y.normals).max() <= 1e-3
+
+
+def test_the_adapter_is_named_for_the_panel(wgpu_backend):
+    assert wgpu_backend.name.split(", ")[0] in ("Vulkan", "Metal", "D3D12")
+    assert len(wgpu_backend.name.split(", ", 1)[1]) > 0
+
+
+@pytest.mark.parametrize("name", PLANETS)
+def test_density_is_the_gl_density_to_float_rounding(wgpu_backend, gl, name):
+    planet = PLANETS[name]
+    keys = surface_keys(planet, 0, 24) + surface_keys(planet, 1, 8) + surface_keys(planet, 2, 4)
+    grids = wgpu_backend.density_grids(keys, planet)
+    theirs = gl.density_grids(keys, planet)
+    assert (grids < 0).any() and (grids > 0).any()
+    assert np.abs(grids - theirs).max() <= 1e-4 * planet.noise.amplitude
+    assert np.mean(grids != theirs) < 0.01  # a fused multiply-add here and there, not another formula
+    for key, grid in zip(keys[::5], grids[::5]):
+        assert np.abs(grid - density_grid(key, planet)).max() <= 1e-4 * planet.noise.amplitude
+
+
+@pytest.mark.parametrize("well_shaped", [True, False], ids=["well-shaped", "plain"])
+@pytest.mark.parametrize("name", ["plain", "every-layer"])
+def test_meshes_with_transition_cells_are_the_gl_meshes(wgpu_backend, gl, name, well_shaped):
+    planet = replace(PLANETS[name], well_shaped_triangles=well_shaped)
+    keys = sorted(plan(viewer_at((-0.5, 0.6, 0.4), 20.0, planet), planet, LodSettings(rings=1)))
+    masks = transition_masks(keys)
+    chosen = [k for k in keys if masks[k]][:24] + [k for k in keys if not masks[k]][:8]
+    transitions = [masks[k] for k in chosen]
+    ours = wgpu_backend.generate(chosen, planet, transitions=transitions)
+    assert sum(m.coarse_vertices for m in ours) > 0 and sum(m.triangle_count for m in ours) > 1000
+    assert_meshes_agree(ours, gl.generate(chosen, planet, transitions=transitions), planet)
+    assert_meshes_agree(ours, ReferenceBackend().generate(chosen, planet, transitions=transitions), planet)
+
+
+def test_edits_in_a_uniform_block_and_in_storage_match_gl_and_the_reference(wgpu_backend, gl):
+    up = np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8])
+    rows = [make_edit("ADD", up * 300.0, 14.0, 1.0, 4.0, "SPHERE", None),
+            make_edit("SUBTRACT", up * 304.0 + 6.0, 9.0, 0.8, 2.0, "BOX", None),
+            make_edit("FLATTEN", up * 298.0 - 4.0, 16.0, 0.6, 2.0, "SPHERE", None),
+            make_edit("SUBTRACT", up * 300.0, 5.0, 1.0, 0.0, "CAPSULE", up * 300.0 + np.cross(up, [0, 0, 1]) * 20)]
+    planet = replace(NOISY, edits=Edits(np.array(rows)))
+    keys = [k for k in surface_keys(planet, 0) if np.linalg.norm(np.add(k.origin, 8) * 4.0 - up * 300.0) < 70][:16]
+    assert len(keys) >= 4
+    masks = [(i * 37) % 64 for i in range(len(keys))]
+    ours = wgpu_backend.generate(keys, planet, transitions=masks)
+    assert_meshes_agree(ours, gl.generate(keys, planet, transitions=masks), planet)
+    assert_meshes_agree(ours, ReferenceBackend().generate(keys, planet, transitions=masks), planet)
+    unedited = wgpu_backend.density_grids(keys, NOISY)
+    grids = wgpu_backend.density_grids(keys, planet)
+    assert (np.signbit(grids) != np.signbit(unedited)).any()  # the edits are there
+    uniform_block = wgpu_backend._max_uniform_edits
+    wgpu_backend._max_uniform_edits = 2  # more records than that: the storage-buffer variant
+    try:
+        wgpu_backend._density_variants.clear()
+        np.testing.assert_array_equal(wgpu_backend.density_grids(keys, planet), grids)
+    finally:
+        wgpu_backend._max_uniform_edits = uniform_block
+        wgpu_backend._density_variants.clear()
+
+
+@pytest.mark.parametrize("planet", [NOISY, CAVES], ids=["rough", "caves"])
+def test_a_whole_plan_is_closed_and_two_manifold(wgpu_backend, planet):
+    keys = plan(viewer_at((0.2, -0.7, 0.5), 30.0, planet), planet, LodSettings(rings=2))
+    assert len({k.level for k in keys}) > 1
+    meshes = generate(wgpu_backend, keys, planet)
+    welded = weld_chunks(meshes)
+    topo = topology(welded.positions, welded.triangles)
+    assert topo["boundary_edges"] == 0 and topo["nonmanifold_edges"] == 0
+    assert nonmanifold_vertices(welded.triangles) == 0
+    assert shared_vertex_spread(meshes) < 1e-6 * planet.radius
+    t = welded.triangles
+    directed = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+    assert len(np.unique(directed, axis=0)) == len(directed)
+
+
+def test_overflowing_output_is_grown_and_rerun_and_the_cache_changes_nothing(gl):
+    from voxel_planets.gpu.wgpu_backend import WgpuBackend
+
+    keys = surface_keys(NOISY, 0, 32)
+    small = WgpuBackend(vertices_per_chunk=8, triangles_per_chunk=8)
+    try:
+        first = small.generate(keys, NOISY)
+        assert small.last.reruns >= 1 and small.last.cached == 0
+        again = small.generate(keys, NOISY)
+        assert small.last.cached == len(keys) and small.last.reruns == 0
+    finally:
+        small.close()
+    assert_same_meshes(first, again)
+    assert_meshes_agree(first, gl.generate(keys, NOISY), NOISY)
+
+
+def test_the_wide_multiply_gives_imul_extended_bits(wgpu_backend):
+    """naga lacks imulExtended; wide_multiply.glsl builds it from 16-bit parts."""
+    ctx = wgpu_backend.ctx
+    source = ("#version 430\nlayout(local_size_x = 64) in;\n" + (SHADER_DIR / "wide_multiply.glsl").read_text() +
+              "layout(std430, binding = 0) buffer Io { ivec4 io[]; };\n"
+              "void main() { uint i = gl_GlobalInvocationID.x; int hi, lo;\n"
+              "  mul_extended(io[i].x, io[i].y, hi, lo); io[i].zw = ivec2(hi, lo); }\n")
+    rng = np.random.default_rng(4)
+    edge = [0, 1, -1, 2**31 - 1, -(2**31), 0x55555556, -0x55555556, 65535, 65536, -65536]
+    a = np.concatenate([edge * len(edge), rng.integers(-(2**31), 2**31, 1024 - len(edge) ** 2)]).astype(np.int64)
+    b = np.concatenate([np.repeat(edge, len(edge)), rng.integers(-(2**31), 2**31, 1024 - len(edge) ** 2)])
+    data = np.zeros((1024, 4), dtype="<i4")
+    data[:, 0], data[:, 1] = a, b
+    buf = ctx.buffer(data.tobytes())
+    buf.bind_to_storage_buffer(0)
+    program = ctx.compute_shader(source)
+    program.run(1024 // 64)
+    out = np.frombuffer(buf.read(), dtype="<i4").reshape(-1, 4)
+    product = [int(x) * int(y) for x, y in zip(a, b)]
+    np.testing.assert_array_equal(out[:, 2], [p >> 32 for p in product])
+    np.testing.assert_array_equal(out[:, 3].view("<u4"), [p & 0xFFFFFFFF for p in product])
+    buf.release()
+    program.release()
+
+
+def test_naga_source_moves_loose_uniforms_into_a_block_and_groups_the_bindings():
+    text = ("#version 430\nlayout(std430, binding = BINDING_A) readonly buffer A { uint a[]; };\n"
+            "layout(std430, binding = 2) writeonly buffer B { uint b[]; };\n"
+            "layout(std140, binding = 2) uniform U { double d; };\n"
+            "uniform uint count;\nuniform uint count;\nvoid main() { double x = 1.5lf; }\n")
+    shader = naga_glsl(text, {"BINDING_A": "1"})
+    assert shader.uniforms == ("count",)
+    got = {(b.group, b.binding): (b.kind, b.block) for b in shader.bindings}
+    assert got == {(0, 1): ("read-only-storage", "A"), (0, 2): ("storage", "B"), (1, 2): ("uniform", "U"),
+                   (2, 0): ("uniform", "PassUniforms")}
+    assert "double(1.5)" in shader.text and "writeonly" not in shader.text and "uniform uint count" not in shader.text
+    with pytest.raises(ValueError, match="scale must be a uint"):
+        naga_glsl("#version 430\nuniform float scale;\n", {})
+
+
+# -- choosing a backend -------------------------------------------------------------------------
+
+def no_gl(monkeypatch):
+    from voxel_planets.gpu import gl_backend
+
+    def unavailable():
+        raise gl_backend.GlUnavailable("no OpenGL 4.3 compute (test)")
+
+    monkeypatch.setattr(gl_backend, "create_context", unavailable)
+
+
+def no_wgpu(monkeypatch):
+    from voxel_planets.gpu import wgpu_context
+
+    def unavailable(power_preference="high-performance"):
+        raise wgpu_context.WgpuUnavailable("no WebGPU adapter (test)")
+
+    monkeypatch.setattr(wgpu_context, "request_device", unavailable)
+
+
+def test_without_opengl_auto_generates_on_wgpu_as_a_mac_does(wgpu_backend, gl, monkeypatch):
+    no_gl(monkeypatch)
+    keys = surface_keys(NOISY, 2)
+    with ChunkWorker("auto") as worker:
+        assert worker.fallback_reason is None and worker.backend_name == wgpu_backend.name
+        meshes = worker.generate(keys, NOISY)
+        assert api.backend_status() in ("Generator idle (starts on first refresh)", f"GPU: {wgpu_backend.name}")
+    assert_meshes_agree(meshes, gl.generate(keys, NOISY), NOISY)
+    with pytest.raises(RuntimeError, match="no OpenGL 4.3 compute"):
+        ChunkWorker("opengl").start()
+
+
+def test_without_either_gpu_path_the_cpu_says_why(monkeypatch):
+    no_gl(monkeypatch)
+    no_wgpu(monkeypatch)
+    with ChunkWorker("auto") as worker:
+        assert worker.fallback_reason == "no OpenGL 4.3 compute (test); no WebGPU adapter (test)"
+        assert worker.backend_name == ReferenceBackend().name
+    for forced in ("gpu", "wgpu"):
+        with pytest.raises(RuntimeError, match="no WebGPU adapter"):
+            ChunkWorker(forced).start()
+
+
+def test_each_backend_can_be_forced_and_a_bad_choice_is_named(wgpu_backend, monkeypatch):
+    with ChunkWorker("wgpu") as worker:
+        assert worker.backend_name == wgpu_backend.name
+    with ChunkWorker("opengl") as worker:
+        assert worker.backend_name.startswith("OpenGL, ")
+    with pytest.raises(ValueError, match="backend must be one of"):
+        api.configure("metal")
+    monkeypatch.setenv("VOXEL_PLANETS_BACKEND", "vulkan")
+    with pytest.raises(ValueError, match="VOXEL_PLANETS_BACKEND"):
+        ChunkWorker("auto")
+
