@@ -20,10 +20,16 @@ def test_one_zip_per_platform_and_no_dev_files(zips):
     assert "blender_manifest.toml" in files and "__init__.py" in files
     assert "gpu/shaders/density.comp" in files
     assert not [f for f in files if f.startswith(("tests/", "benchmarks/", "tools/", ".venv/", "out/"))]
-    wheels = [f for f in files if f.startswith("wheels/")]
-    assert {w.split("-")[0].split("/")[1] for w in wheels} == {"moderngl", "glcontext", "xatlas"}
-    assert {w.split("-")[2] for w in wheels} == {"cp311", "cp313"}
-    assert not any("numpy" in w for w in wheels)
+    assert not any("numpy" in f for f in files if f.startswith("wheels/"))
+    for z in zips:  # every platform: both Pythons' compiled wheels, and wgpu with what it loads through
+        with zipfile.ZipFile(z) as zf:
+            wheels = [f.split("/")[1] for f in zf.namelist() if f.startswith("wheels/")]
+        names = {(w.split("-")[0], w.split("-")[2]) for w in wheels}
+        for package in ("moderngl", "glcontext", "xatlas", "cffi"):
+            assert {(package, "cp311"), (package, "cp313")} <= names, (z.name, package)
+        assert {("wgpu", "py3"), ("pycparser", "py3")} <= names, z.name
+        assert {n for n, _ in names} == {"moderngl", "glcontext", "xatlas", "cffi", "wgpu", "pycparser"}
+        assert z.stat().st_size < 8_000_000  # the README states the zips' size
 
 
 def test_installed_extension_registers_operators_and_panels(installed, bpy_session):
@@ -59,6 +65,38 @@ os._exit(0)  # bpy 4.2's module teardown can crash after a main-thread EGL conte
     extensions = Path(os.environ.get("BLENDER_USER_RESOURCES", "/nonexistent")) / "extensions"
     assert Path(path).resolve().is_relative_to(extensions.resolve()), path
     assert int(version_code) >= 430 and version == "5.13.0"
+
+
+@pytest.mark.skipif("bpy" in sys.modules and bool(getattr(sys.modules["bpy"].app, "binary_path", "")),
+                    reason="needs a plain Python with the bpy module to start a fresh process")
+def test_bundled_wgpu_finds_an_adapter_and_runs_a_compute_pass(installed):
+    """In a fresh process with bpy and the installed extension, wgpu (and cffi, pycparser) come from the
+    extension's bundled wheels, find a WebGPU adapter (lavapipe's Vulkan here) and run the backend."""
+    code = f"""
+import bpy, importlib, os, sys
+import addon_utils
+addon_utils.enable({installed.__name__!r}, default_set=True)
+import wgpu, cffi
+backend = importlib.import_module({installed.__name__!r} + ".gpu.wgpu_backend").WgpuBackend()
+keys = [importlib.import_module({installed.__name__!r} + ".core.chunks").ChunkKey(0, x, 0, 0) for x in range(-3, 3)]
+settings = importlib.import_module({installed.__name__!r} + ".core.settings").PlanetSettings(radius=40.0)
+meshes = backend.generate(keys, settings)
+cpu = importlib.import_module({installed.__name__!r} + ".gpu.reference").ReferenceBackend().generate(keys, settings)
+counts = [sum(m.triangle_count for m in ms) for ms in (meshes, cpu)]
+print(wgpu.__file__, cffi.__file__, *counts, "|", backend.name, flush=True)
+backend.close()
+os._exit(0)
+"""
+    env = dict(os.environ, PYTHONNOUSERSITE="1")
+    env.pop("PYTHONPATH", None)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=180, env=env)
+    assert out.returncode == 0, out.stderr[-2000:]
+    line = out.stdout.strip().splitlines()[-1]
+    paths, name = line.split(" | ")
+    wgpu_path, cffi_path, triangles, cpu_triangles = paths.split()
+    extensions = (Path(os.environ.get("BLENDER_USER_RESOURCES", "/nonexistent")) / "extensions").resolve()
+    assert Path(wgpu_path).resolve().is_relative_to(extensions) and Path(cffi_path).resolve().is_relative_to(extensions)
+    assert int(triangles) == int(cpu_triangles) > 50 and name.startswith("Vulkan, "), line
 
 
 def _our_handlers(bpy):

@@ -252,8 +252,34 @@ def test_the_preferences_choose_the_generator(factory_scene, installed, bpy_sess
         prefs.backend = "AUTO"
     bpy.ops.planet.clear()
     bpy.ops.planet.refresh()
-    assert api.backend_status().startswith("GPU")
+    assert api.backend_status().startswith("GPU: OpenGL, ")
     assert mesh_digest(chunk_objects(bpy, obj)) == cpu  # the same planet either way
+    gl = vertex_arrays(chunk_objects(bpy, obj))
+    try:
+        prefs.backend = "WGPU"  # WebGPU, as a Mac gets it (Vulkan here), from the zip's bundled wheels
+        bpy.ops.planet.clear()
+        bpy.ops.planet.refresh()
+        status = api.backend_status()
+        assert status.startswith("GPU: ") and "OpenGL" not in status, status
+        webgpu = vertex_arrays(chunk_objects(bpy, obj))
+    finally:
+        prefs.backend = "AUTO"
+    assert gl.keys() == webgpu.keys()
+    for name, (co, loops) in gl.items():  # the same mesh, to the float rounding WebGPU allows
+        np.testing.assert_array_equal(loops, webgpu[name][1])
+        np.testing.assert_allclose(co, webgpu[name][0], atol=1e-4 * obj.planet.voxel_size * 8)
+
+
+def vertex_arrays(objects) -> dict:
+    """Object name -> (vertex coordinates, loop vertex indices)."""
+    out = {}
+    for o in objects:
+        co = np.zeros(len(o.data.vertices) * 3, np.float32)
+        o.data.vertices.foreach_get("co", co)
+        loops = np.zeros(len(o.data.loops), np.int32)
+        o.data.loops.foreach_get("vertex_index", loops)
+        out[o.name] = (co, loops)
+    return out
 
 
 def test_an_edit_during_a_background_refresh_is_not_shown_stale(factory_scene, installed, bpy_session):
