@@ -1,7 +1,7 @@
-"""Chunk generation throughput: GPU batched vs one chunk per dispatch vs the numpy reference (on one
-thread and on every core), the marching-cubes stage alone against scikit-image, and the density pass
-with and without skipping the noise far from the surface shell (on the orbit test's LOD plan), side by
-side in one run.
+"""Chunk generation throughput: GPU batched (OpenGL, and WebGPU through wgpu) vs one chunk per dispatch
+vs the numpy reference (on one thread and on every core), the marching-cubes stage alone against
+scikit-image, and the density pass with and without skipping the noise far from the surface shell (on
+the orbit test's LOD plan), side by side in one run.
 
 Usage: .venv/bin/python benchmarks/chunks.py [--chunks 512]   (last line: JSON)
 """
@@ -28,6 +28,7 @@ from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettin
 from voxel_planets.gpu.gl_backend import GlBackend  # noqa: E402
 from voxel_planets.gpu.noise_params import SHELL_SKIP_STEPS  # noqa: E402
 from voxel_planets.gpu.reference import ReferenceBackend  # noqa: E402
+from voxel_planets.gpu.wgpu_backend import WgpuBackend  # noqa: E402
 from voxel_planets.lod import plan  # noqa: E402
 
 # Plain fBm, as the tables in docs/performance.md were measured (the default planet has more layers on).
@@ -66,23 +67,35 @@ def timed(fn, repeat=3):
     return best, result
 
 
-def measure(gl: GlBackend, octaves: int, count: int, batch: int, sample: int) -> dict:
+def measure(gl: GlBackend, webgpu: WgpuBackend, float_float: WgpuBackend, octaves: int, count: int, batch: int,
+            sample: int) -> dict:
     planet = report_planet(octaves)
     keys = surface_chunks(planet, count)
-    gl.generate(keys[:batch], planet, batch)  # warm up: first dispatch compiles and allocates
+    for backend in (gl, webgpu, float_float):
+        backend.generate(keys[:batch], planet, batch)  # warm up: first dispatch compiles and allocates
 
     readback = [0.0]
 
-    def batched():
+    def batched(backend):
         readback[0] = 0.0
         out = []
         for start in range(0, len(keys), batch):
-            out += gl.generate_batch(keys[start : start + batch], planet)
-            readback[0] += gl.last.readback_s
+            out += backend.generate_batch(keys[start : start + batch], planet)
+            readback[0] += backend.last.readback_s
         return out
 
-    batch_s, meshes = timed(batched)
-    readback_s = readback[0]
+    # OpenGL, wgpu and wgpu without doubles (as on Metal) in turn, best of 3 each, under the same load.
+    batch_s = wgpu_s = float_float_s = float("inf")
+    for _ in range(3):
+        seconds, meshes = timed(lambda: batched(gl), repeat=1)
+        if seconds < batch_s:
+            batch_s, readback_s = seconds, readback[0]
+        seconds, wgpu_meshes = timed(lambda: batched(webgpu), repeat=1)
+        wgpu_s = min(wgpu_s, seconds)
+        seconds, float_float_meshes = timed(lambda: batched(float_float), repeat=1)
+        float_float_s = min(float_float_s, seconds)
+    for other in (wgpu_meshes, float_float_meshes):
+        assert [m.triangle_count for m in other] == [m.triangle_count for m in meshes]
     single_s, _ = timed(lambda: [gl.generate_batch([k], planet) for k in keys[:sample]], repeat=1)
     # The CPU fallback on one thread and on every core, alternately (best of 3 each), byte for byte alike.
     single_thread, every_core = ReferenceBackend(threads=1), ReferenceBackend()
@@ -127,6 +140,9 @@ def measure(gl: GlBackend, octaves: int, count: int, batch: int, sample: int) ->
         "triangles": int(sum(m.triangle_count for m in meshes)),
         "gpu_batch_s": batch_s,
         "gpu_batch_chunks_per_s": len(keys) / batch_s,
+        "wgpu_batch_chunks_per_s": len(keys) / wgpu_s,
+        "wgpu_vs_gpu": batch_s / wgpu_s,  # the goal: at least 0.5 (within 2x)
+        "wgpu_float_float_chunks_per_s": len(keys) / float_float_s,  # no doubles: the Metal variant
         "gpu_single_chunks_per_s": sample / single_s,
         "numpy_chunks_per_s": sample / numpy_s,
         "numpy_threads": every_core.threads,
@@ -184,15 +200,20 @@ def main() -> None:
     parser.add_argument("--sample", type=int, default=128, help="chunks timed for the single/numpy paths")
     args = parser.parse_args()
     gl = GlBackend(density_cache_chunks=0)  # repeats must pay for density each time, as a new chunk does
+    webgpu = WgpuBackend(density_cache_chunks=0)
+    float_float = WgpuBackend(density_cache_chunks=0, f64=False)
     try:
-        four = measure(gl, 4, args.chunks, args.batch, args.sample)
-        eight = measure(gl, 8, args.chunks, args.batch, args.sample)
+        four = measure(gl, webgpu, float_float, 4, args.chunks, args.batch, args.sample)
+        eight = measure(gl, webgpu, float_float, 8, args.chunks, args.batch, args.sample)
     finally:
-        device = gl.name
-        gl.close()
+        device, wgpu_device = gl.name, webgpu.name
+        for backend in (gl, webgpu, float_float):
+            backend.close()
     skip = measure_shell_skip(args.chunks, 64)
     for name, row in (("4 octaves", four), ("8 octaves", eight)):
         print(f"{name}: {row['gpu_batch_chunks_per_s']:.0f} chunks/s batched, "
+              f"{row['wgpu_batch_chunks_per_s']:.0f} on wgpu ({row['wgpu_vs_gpu']:.2f}x; "
+              f"{row['wgpu_float_float_chunks_per_s']:.0f} without doubles), "
               f"{row['gpu_single_chunks_per_s']:.0f} single, {row['numpy_chunks_per_s']:.0f} numpy "
               f"({row['gpu_vs_numpy']:.1f}x), {row['numpy_threads_chunks_per_s']:.0f} numpy on "
               f"{row['numpy_threads']} threads ({row['numpy_threads_speedup']:.2f}x); "
@@ -201,7 +222,7 @@ def main() -> None:
     print(f"orbit plan, {skip['chunks']} chunks: density {skip['density_s_everywhere'] * 1e3:.0f} ms with the noise "
           f"everywhere, {skip['density_s_skipped'] * 1e3:.0f} ms skipped far from the shell; total "
           f"{skip['speedup']:.2f}x faster, identical meshes")
-    print(json.dumps({"device": device, **four, "octaves_8": eight, "shell_skip": skip}))
+    print(json.dumps({"device": device, "wgpu_device": wgpu_device, **four, "octaves_8": eight, "shell_skip": skip}))
 
 
 if __name__ == "__main__":

@@ -9,7 +9,8 @@ which this bridges without a second copy of any pass:
 - no write-only storage buffers (they become read-write);
 - one binding namespace per group: storage buffers stay in group 0 at their GL binding, uniform blocks
   move to group 1 and the pass uniforms to group 2;
-- no imulExtended: noise.glsl multiplies in 16-bit parts where WGPU is defined (wide_multiply.glsl).
+- no imulExtended: noise.glsl multiplies in 16-bit parts where WGPU is defined (wide_multiply.glsl);
+- no doubles on some GPUs (Metal): NO_F64 makes the shaders use float-float (float_float.glsl).
 """
 
 from __future__ import annotations
@@ -39,13 +40,14 @@ class NagaShader:
     uniforms: tuple[str, ...]  # the PassUniforms members, in order: one 4-byte slot each
 
 
-def naga_glsl(text: str, defines: dict[str, str]) -> NagaShader:
-    """The expanded source of a ShaderSource (with its #defines, `defines`) rewritten for naga."""
+def naga_glsl(text: str, defines: dict[str, str], f64: bool = True) -> NagaShader:
+    """The expanded source of a ShaderSource (with its #defines, `defines`) rewritten for naga; without
+    f64 (the device has no doubles) NO_F64 is defined, and the shaders compute in float-float instead."""
     lines = text.splitlines()
     if not lines or not lines[0].startswith("#version"):
         raise ValueError("a compute shader starts with #version")
     uniforms: list[str] = []
-    out = ["#version 450", "#define WGPU 1", "#define precise"]
+    out = ["#version 450", "#define WGPU 1", "#define precise", *([] if f64 else ["#define NO_F64 1"])]
     for line in lines[1:]:
         loose = _LOOSE_UNIFORM.match(line)
         if loose:

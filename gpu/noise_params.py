@@ -101,6 +101,15 @@ CRATER_FIELD_CONSTANTS = {
     "crater_band": lambda planet, k: planet.layers.crater_depth * CRATER_RADIUS / _crater_cells(planet, k),
     "crater_band_scale": lambda planet, k: _crater_cells(planet, k) / CRATER_MARGIN,  # 1 / the fade's width
 }
+DOUBLE_FIELDS = ("voxel_size", "radius", "inner_radius", "outer_radius")
+
+
+def split_double(value: float) -> np.ndarray:
+    """float32 [hi, lo] with hi + lo = value to about 48 bits (float-float.glsl's representation)."""
+    hi = np.float32(value)
+    return np.array([hi, np.float32(value - float(hi))], dtype=np.float32)
+
+
 # The Params uniform block, field by field: (GLSL type, name, array length or None). Both the std140
 # packer (gl_backend.pack_params) and the block params.glsl declares (params_block_glsl) come from this
 # table, so a field added here reaches both in step. Names are NoiseParams attributes or layer keys.
@@ -109,6 +118,9 @@ PARAMS_BLOCK = (
     ("double", "radius", None),
     ("double", "inner_radius", None),  # the shell that holds all surface (SHELL_SKIP_STEPS)
     ("double", "outer_radius", None),
+    # The same four as float-float pairs (hi, lo: about 48 bits), for GPUs without doubles (NO_F64).
+    *(("float", f"{name}_split", 2) for name in DOUBLE_FIELDS),
+    ("uint", "zero", None),
     ("int", "scale_fixed", CHANNELS),
     ("int", "shift", CHANNELS),
     ("float", "hi_scale", CHANNELS),
@@ -130,9 +142,14 @@ PARAMS_BLOCK = (
 
 
 def params_block_glsl() -> str:
-    """The members of params.glsl's Params block, one per line, from PARAMS_BLOCK."""
-    return "\n".join(f"    {kind} {name}[{length}];" if length else f"    {kind} {name};"
-                     for kind, name, length in PARAMS_BLOCK)
+    """The members of params.glsl's Params block, one per line, from PARAMS_BLOCK. Where the GPU has no
+    doubles (NO_F64) a double's 8 bytes are a uvec2 no code reads, so the std140 layout stays the same."""
+    def member(kind: str, name: str, length: int | None) -> str:
+        if kind == "double":
+            return f"#ifdef NO_F64\n    uvec2 {name}_bits;\n#else\n    double {name};\n#endif"
+        return f"    {kind} {name}[{length}];" if length else f"    {kind} {name};"
+
+    return "\n".join(member(*field) for field in PARAMS_BLOCK)
 
 
 def pcg_hash(v: np.ndarray) -> np.ndarray:
@@ -168,6 +185,12 @@ class NoiseParams:
     min_height: np.float32
     flags: int
     layer: dict  # float32 layer constants by name (see params.glsl); the crater fields' are arrays
+    zero: int = 0  # read by float_float.glsl at run time, so the compiler cannot fold what it hides
+
+    def __getattr__(self, name: str):  # voxel_size_split etc.: the Params block's float-float copies
+        if name.endswith("_split") and name[: -len("_split")] in DOUBLE_FIELDS:
+            return split_double(getattr(self, name[: -len("_split")]))
+        raise AttributeError(name)
 
 
 def _fixed(cycles: float) -> tuple[int, int]:

@@ -1,6 +1,8 @@
 """The wgpu backend: GlBackend's passes and shaders on WebGPU (Metal on macOS, Vulkan or D3D12
 elsewhere), through the moderngl-shaped context of gpu/wgpu_context.py. Where GL 4.3 compute is
-missing (every Mac) this keeps generation on the GPU; its output is the GL backend's, bit for bit."""
+missing (every Mac) this keeps generation on the GPU. Its output agrees with the GL backend's to float
+rounding: WebGPU compilers may fuse a multiply and an add, and without doubles (Metal) the planet-scale
+distances are float-float (float_float.glsl)."""
 
 from __future__ import annotations
 
@@ -9,8 +11,8 @@ from .wgpu_context import WgpuContext
 
 
 class WgpuBackend(GlBackend):
-    def __init__(self, power_preference: str = "high-performance", **options):
-        ctx = WgpuContext(power_preference)
+    def __init__(self, power_preference: str = "high-performance", f64: bool = True, **options):
+        ctx = WgpuContext(power_preference, f64)
         try:
             super().__init__(ctx=ctx, **options)
         except Exception:

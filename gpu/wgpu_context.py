@@ -26,9 +26,11 @@ from .shader_constants import shader_constants
 UNIFORM_SLOT = 256  # bytes per dispatch's PassUniforms: WebGPU's largest dynamic-offset alignment
 RING_SLOTS = 256  # dispatches between two submits at most (a batch records about twenty)
 INDIRECT_SLOT = 16
-REQUIRED_FEATURES = ("shader-f64",)  # the shell's distance is computed in double, as in the GL shaders
-# naga turns GLSL's barrier() into a work-group barrier that also asks for these
-BARRIER_FEATURES = ("subgroup", "subgroup-barrier")
+# naga turns GLSL's barrier() (the transition passes' prefix sums) into a barrier that asks for these.
+REQUIRED_FEATURES = ("subgroup", "subgroup-barrier")
+# Doubles, where the GPU has them (not Metal): the planet-scale distances in double as on GL; without,
+# the shaders compute them in float-float (NO_F64, float_float.glsl).
+F64_FEATURE = "shader-f64"
 BIND_GROUP_CACHE = 512
 
 
@@ -36,8 +38,9 @@ class WgpuUnavailable(RuntimeError):
     """No wgpu adapter with what the passes need; the message is the one-line reason for the panel."""
 
 
-def request_device(power_preference: str = "high-performance"):
-    """(adapter, device) for compute with doubles, or WgpuUnavailable saying why not."""
+def request_device(power_preference: str = "high-performance", f64: bool = True):
+    """(adapter, device, whether it has doubles) for the passes, or WgpuUnavailable saying why not.
+    f64=False leaves doubles off where the adapter has them (tests run the Metal variant that way)."""
     os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")  # Mesa's Vulkan loader warns without one (headless)
     try:
         import wgpu
@@ -50,11 +53,12 @@ def request_device(power_preference: str = "high-performance"):
         raise WgpuUnavailable(f"no WebGPU adapter ({text.splitlines()[0] if text else type(exc).__name__})") from exc
     if adapter is None:
         raise WgpuUnavailable("no WebGPU adapter")
-    features = [*REQUIRED_FEATURES, *BARRIER_FEATURES]
-    missing = [f for f in features if f not in adapter.features]
+    missing = [f for f in REQUIRED_FEATURES if f not in adapter.features]
     if missing:
         raise WgpuUnavailable(f"{adapter_name(adapter)} lacks {', '.join(missing)}")
     limits = adapter.limits
+    with_f64 = f64 and F64_FEATURE in adapter.features
+    features = [*REQUIRED_FEATURES, *([F64_FEATURE] if with_f64 else [])]
     wanted = {name: limits[name] for name in (
         "max-storage-buffers-per-shader-stage", "max-storage-buffer-binding-size", "max-buffer-size",
         "max-uniform-buffer-binding-size", "max-compute-workgroups-per-dimension",
@@ -63,7 +67,7 @@ def request_device(power_preference: str = "high-performance"):
         device = adapter.request_device_sync(required_features=features, required_limits=wanted)
     except Exception as exc:  # noqa: BLE001 - a driver refusing the device: the CPU fallback says so
         raise WgpuUnavailable(f"{adapter_name(adapter)}: {str(exc).strip().splitlines()[0]}") from exc
-    return adapter, device
+    return adapter, device, with_f64
 
 
 def adapter_name(adapter) -> str:
@@ -73,8 +77,9 @@ def adapter_name(adapter) -> str:
 
 
 class WgpuContext:
-    def __init__(self, power_preference: str = "high-performance"):
-        self.adapter, self.device = request_device(power_preference)  # WgpuUnavailable without wgpu
+    def __init__(self, power_preference: str = "high-performance", f64: bool = True):
+        # WgpuUnavailable without wgpu or a fit adapter
+        self.adapter, self.device, self.f64 = request_device(power_preference, f64)
         import wgpu
 
         self._wgpu = wgpu
@@ -110,7 +115,7 @@ class WgpuContext:
         return buf
 
     def compute_shader(self, source: str) -> WgpuProgram:
-        return WgpuProgram(self, naga_glsl(source, shader_constants()))
+        return WgpuProgram(self, naga_glsl(source, shader_constants(), f64=self.f64))
 
     def copy_buffer(self, dst: WgpuBuffer, src: WgpuBuffer, size: int = -1, read_offset: int = 0,
                     write_offset: int = 0) -> None:

@@ -226,7 +226,7 @@ def test_cpu_fallback_reports_why_and_computes_the_same(monkeypatch):
     def no_gl():
         raise gl_backend.GlUnavailable("no OpenGL 4.3 compute through EGL (test)")
 
-    def no_wgpu(power_preference="high-performance"):
+    def no_wgpu(power_preference="high-performance", f64=True):
         raise wgpu_context.WgpuUnavailable("no WebGPU adapter (test)")
 
     monkeypatch.setattr(gl_backend, "create_context", no_gl)

@@ -74,10 +74,15 @@ def test_every_binding_is_used_once_and_declared_by_name():
 def test_the_params_block_and_its_packing_come_from_one_table():
     source = ShaderSource("density.comp").text
     block = source[source.index("uniform Params {"):source.index("};", source.index("uniform Params {"))]
-    members = re.findall(r"^\s+(\w+) (\w+)(?:\[(\w+)\])?;", block, re.M)
     constants = shader_constants()
     table = [(kind, name, None if length is None else int(length)) for kind, name, length in np_params.PARAMS_BLOCK]
-    assert [(k, n, None if not ln else int(str(constants.get(ln, ln)).rstrip("u"))) for k, n, ln in members] == table
+    # With doubles (GL, most wgpu devices) and without (NO_F64: a uvec2 of the same std140 size each).
+    for keep, expected in ((2, table), (1, [("uvec2", f"{n}_bits", None) if k == "double" else (k, n, ln)
+                                            for k, n, ln in table])):
+        variant = re.sub(r"#ifdef NO_F64\n(.*?)#else\n(.*?)#endif\n", rf"\{keep}", block, flags=re.S)
+        members = re.findall(r"^\s+(\w+) (\w+)(?:\[(\w+)\])?;", variant, re.M)
+        assert [(k, n, None if not ln else int(str(constants.get(ln, ln)).rstrip("u")))
+                for k, n, ln in members] == expected
     # Every field is packed where std140 puts it: the block's size is what the table's layout adds up to.
     packed = _pack_params(np_params.noise_params(NOISY))
     size = 0

@@ -5,6 +5,8 @@ whole plan closed, the output buffers grown and the density cache; then how the 
 WebGPU lets a shader compiler fuse a multiply and an add (WGSL and naga have no `precise`), so the two
 GPU backends agree within the tolerance the GL backend holds against the reference, not bit for bit;
 one backend's output is still bit-identical from run to run and across the chunks that share a face.
+Each of these runs twice: with doubles, and with the float-float distances of GPUs that have none
+(Metal), which lavapipe runs when asked to leave its doubles off.
 """
 
 from dataclasses import replace
@@ -22,12 +24,15 @@ from helpers import (
     viewer_at,
 )
 from voxel_planets.bake import weld_chunks
+from voxel_planets.core.chunks import ChunkKey
 from voxel_planets.core.edits import Edits, make_edit
 from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings, TerrainLayers
 from voxel_planets.gpu import ChunkWorker, api
+from voxel_planets.gpu.layout import CELLS
 from voxel_planets.gpu.naga_source import naga_glsl
 from voxel_planets.gpu.reference import ReferenceBackend, density_grid
 from voxel_planets.gpu.shader_source import SHADER_DIR
+from voxel_planets.gpu.wgpu_backend import WgpuBackend
 from voxel_planets.lod import plan, transition_masks
 
 # Every layer the density pass has code for, on: warp, ridges, erosion, continents, craters, terraces, caves.
@@ -39,6 +44,18 @@ EVERY_LAYER = PlanetSettings(
                          craters=True, crater_frequency=1 / 120))
 PLANETS = {"plain": NOISY, "default-layers": replace(NOISY, layers=TerrainLayers()), "caves": CAVES,
            "every-layer": EVERY_LAYER}
+
+
+@pytest.fixture(scope="module", params=["f64", "float-float"])
+def webgpu(request, wgpu_backend):
+    """The wgpu backend with doubles and, as on Metal, without."""
+    if request.param == "f64":
+        yield wgpu_backend
+        return
+    backend = WgpuBackend(f64=False)
+    assert not backend.ctx.f64
+    yield backend
+    backend.close()
 
 
 def assert_same_meshes(a, b):
@@ -70,10 +87,10 @@ def test_the_adapter_is_named_for_the_panel(wgpu_backend):
 
 
 @pytest.mark.parametrize("name", PLANETS)
-def test_density_is_the_gl_density_to_float_rounding(wgpu_backend, gl, name):
+def test_density_is_the_gl_density_to_float_rounding(webgpu, gl, name):
     planet = PLANETS[name]
     keys = surface_keys(planet, 0, 24) + surface_keys(planet, 1, 8) + surface_keys(planet, 2, 4)
-    grids = wgpu_backend.density_grids(keys, planet)
+    grids = webgpu.density_grids(keys, planet)
     theirs = gl.density_grids(keys, planet)
     assert (grids < 0).any() and (grids > 0).any()
     assert np.abs(grids - theirs).max() <= 1e-4 * planet.noise.amplitude
@@ -84,19 +101,19 @@ def test_density_is_the_gl_density_to_float_rounding(wgpu_backend, gl, name):
 
 @pytest.mark.parametrize("well_shaped", [True, False], ids=["well-shaped", "plain"])
 @pytest.mark.parametrize("name", ["plain", "every-layer"])
-def test_meshes_with_transition_cells_are_the_gl_meshes(wgpu_backend, gl, name, well_shaped):
+def test_meshes_with_transition_cells_are_the_gl_meshes(webgpu, gl, name, well_shaped):
     planet = replace(PLANETS[name], well_shaped_triangles=well_shaped)
     keys = sorted(plan(viewer_at((-0.5, 0.6, 0.4), 20.0, planet), planet, LodSettings(rings=1)))
     masks = transition_masks(keys)
     chosen = [k for k in keys if masks[k]][:24] + [k for k in keys if not masks[k]][:8]
     transitions = [masks[k] for k in chosen]
-    ours = wgpu_backend.generate(chosen, planet, transitions=transitions)
+    ours = webgpu.generate(chosen, planet, transitions=transitions)
     assert sum(m.coarse_vertices for m in ours) > 0 and sum(m.triangle_count for m in ours) > 1000
     assert_meshes_agree(ours, gl.generate(chosen, planet, transitions=transitions), planet)
     assert_meshes_agree(ours, ReferenceBackend().generate(chosen, planet, transitions=transitions), planet)
 
 
-def test_edits_in_a_uniform_block_and_in_storage_match_gl_and_the_reference(wgpu_backend, gl):
+def test_edits_in_a_uniform_block_and_in_storage_match_gl_and_the_reference(webgpu, gl):
     up = np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8])
     rows = [make_edit("ADD", up * 300.0, 14.0, 1.0, 4.0, "SPHERE", None),
             make_edit("SUBTRACT", up * 304.0 + 6.0, 9.0, 0.8, 2.0, "BOX", None),
@@ -106,27 +123,27 @@ def test_edits_in_a_uniform_block_and_in_storage_match_gl_and_the_reference(wgpu
     keys = [k for k in surface_keys(planet, 0) if np.linalg.norm(np.add(k.origin, 8) * 4.0 - up * 300.0) < 70][:16]
     assert len(keys) >= 4
     masks = [(i * 37) % 64 for i in range(len(keys))]
-    ours = wgpu_backend.generate(keys, planet, transitions=masks)
+    ours = webgpu.generate(keys, planet, transitions=masks)
     assert_meshes_agree(ours, gl.generate(keys, planet, transitions=masks), planet)
     assert_meshes_agree(ours, ReferenceBackend().generate(keys, planet, transitions=masks), planet)
-    unedited = wgpu_backend.density_grids(keys, NOISY)
-    grids = wgpu_backend.density_grids(keys, planet)
+    unedited = webgpu.density_grids(keys, NOISY)
+    grids = webgpu.density_grids(keys, planet)
     assert (np.signbit(grids) != np.signbit(unedited)).any()  # the edits are there
-    uniform_block = wgpu_backend._max_uniform_edits
-    wgpu_backend._max_uniform_edits = 2  # more records than that: the storage-buffer variant
+    uniform_block = webgpu._max_uniform_edits
+    webgpu._max_uniform_edits = 2  # more records than that: the storage-buffer variant
     try:
-        wgpu_backend._density_variants.clear()
-        np.testing.assert_array_equal(wgpu_backend.density_grids(keys, planet), grids)
+        webgpu._density_variants.clear()
+        np.testing.assert_array_equal(webgpu.density_grids(keys, planet), grids)
     finally:
-        wgpu_backend._max_uniform_edits = uniform_block
-        wgpu_backend._density_variants.clear()
+        webgpu._max_uniform_edits = uniform_block
+        webgpu._density_variants.clear()
 
 
 @pytest.mark.parametrize("planet", [NOISY, CAVES], ids=["rough", "caves"])
-def test_a_whole_plan_is_closed_and_two_manifold(wgpu_backend, planet):
+def test_a_whole_plan_is_closed_and_two_manifold(webgpu, planet):
     keys = plan(viewer_at((0.2, -0.7, 0.5), 30.0, planet), planet, LodSettings(rings=2))
     assert len({k.level for k in keys}) > 1
-    meshes = generate(wgpu_backend, keys, planet)
+    meshes = generate(webgpu, keys, planet)
     welded = weld_chunks(meshes)
     topo = topology(welded.positions, welded.triangles)
     assert topo["boundary_edges"] == 0 and topo["nonmanifold_edges"] == 0
@@ -137,9 +154,22 @@ def test_a_whole_plan_is_closed_and_two_manifold(wgpu_backend, planet):
     assert len(np.unique(directed, axis=0)) == len(directed)
 
 
-def test_overflowing_output_is_grown_and_rerun_and_the_cache_changes_nothing(gl):
-    from voxel_planets.gpu.wgpu_backend import WgpuBackend
+def test_earth_radius_at_one_metre_voxels_has_no_float32_jitter(webgpu):
+    """A bare sphere (no relief): float32 planet-space arithmetic would put vertices ~0.5 m off."""
+    earth = PlanetSettings(layers=TerrainLayers(continents=False, ridges=False, erosion=False),
+                           radius=6_371_000.0, voxel_size=1.0,
+                           noise=NoiseSettings(frequency=1 / 2000, amplitude=0.0, min_height=0.0))
+    s = 6_371_000.0 / np.sqrt(2) / CELLS
+    keys = [ChunkKey(0, int(s), 0, int(s)), ChunkKey(0, int(s), 0, int(s) - 1), ChunkKey(0, int(s) - 1, 0, int(s))]
+    meshes = webgpu.generate(keys, earth)
+    p = np.concatenate([m.planet_positions() for m in meshes])
+    assert len(p) > 100
+    assert np.abs(np.linalg.norm(p, axis=1) - earth.radius).max() < 1e-3  # metres
+    ref = ReferenceBackend().generate(keys[:1], earth)[0]
+    assert np.abs(ref.positions - meshes[0].positions).max() <= 1e-4
 
+
+def test_overflowing_output_is_grown_and_rerun_and_the_cache_changes_nothing(gl):
     keys = surface_keys(NOISY, 0, 32)
     small = WgpuBackend(vertices_per_chunk=8, triangles_per_chunk=8)
     try:
@@ -207,7 +237,7 @@ def no_gl(monkeypatch):
 def no_wgpu(monkeypatch):
     from voxel_planets.gpu import wgpu_context
 
-    def unavailable(power_preference="high-performance"):
+    def unavailable(power_preference="high-performance", f64=True):
         raise wgpu_context.WgpuUnavailable("no WebGPU adapter (test)")
 
     monkeypatch.setattr(wgpu_context, "request_device", unavailable)

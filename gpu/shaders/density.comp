@@ -27,11 +27,22 @@ float chunk_density(uint chunk, ivec3 offset, ivec3 lattice, int step) {
     const bool edited = false;
 #endif
 #if SHELL_SKIP_STEPS >= 0  // -1: noise everywhere (GlBackend(shell_skip_steps=None))
+#ifdef NO_F64  // float-float distances (float_float.glsl): the same signs, the values to float rounding
+    vec2 r = ff_lattice_distance(lattice);
+    float margin = float(SHELL_SKIP_STEPS) * float(step) * voxel_size_split[0];
+    float to_outer = ff_minus(r, outer_radius_split[0], outer_radius_split[1]);
+    float to_inner = ff_minus(r, inner_radius_split[0], inner_radius_split[1]);
+    bool above = to_outer > margin;
+    bool below = to_inner < -margin;
+#else
     precise dvec3 p = dvec3(lattice) * voxel_size;
     precise double r = sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
     precise double margin = double(SHELL_SKIP_STEPS) * double(step) * voxel_size;
     bool above = r > outer_radius + margin;
     bool below = r < inner_radius - margin;
+    float to_outer = float(r - outer_radius);
+    float to_inner = float(r - inner_radius);
+#endif
 #if EDITS
     // Near an edit's box the edit may have put surface: the noise is needed there as in the band.
     if (near_span && (above || below) && near_edits(lattice, range, float(SHELL_SKIP_STEPS * step), above)) {
@@ -39,8 +50,8 @@ float chunk_density(uint chunk, ivec3 offset, ivec3 lattice, int step) {
         below = false;
     }
 #endif
-    if (above) return float(r - outer_radius);
-    if (below) return float(r - inner_radius);
+    if (above) return to_outer;
+    if (below) return to_inner;
 #endif
     float d = planet_density(lattice);
 #if EDITS

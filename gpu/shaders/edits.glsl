@@ -85,7 +85,7 @@ int edit_slot(int n) {
 // surface on its side of the band (a raise only above it, a dig only below): the shell skip must not
 // give it the band's distance then (gpu/reference_edits.py explains).
 bool near_edits(ivec3 lattice, ivec2 range, float steps, bool above) {
-    precise float vs = float(voxel_size);
+    precise float vs = voxel_size_float();
     precise float margin = steps * vs;
     for (int n = range.x; n < range.x + range.y; ++n) {
         int i = edit_slot(n);  // only the members read here are loaded, not the whole record
@@ -101,7 +101,7 @@ bool near_edits(ivec3 lattice, ivec2 range, float steps, bool above) {
 
 // The density d at `lattice` after the edits of one chunk's range, in order.
 float apply_edits(ivec3 lattice, float d, ivec2 range) {
-    precise float vs = float(voxel_size);
+    precise float vs = voxel_size_float();
     precise float dens = d;
     for (int n = range.x; n < range.x + range.y; ++n) {
         int i = edit_slot(n);

@@ -27,7 +27,11 @@ void main() {
     vec3 n = edge_normal(chunk, s0, axis, 1, t);
     uint mask = transition_masks[chunk];
     if (mask != 0u) p = secondary_position(p, n, mask, sibling_faces(chunk), well_shaped != 0u);
+#ifdef NO_F64  // the step is a power of two: the same product in float
+    p *= voxel_size_split[0] * float(chunks[chunk].w);
+#else
     p *= float(voxel_size * double(chunks[chunk].w));
+#endif
     uint o = v * 6u;
     vertices[o] = p.x; vertices[o + 1u] = p.y; vertices[o + 2u] = p.z;
     vertices[o + 3u] = n.x; vertices[o + 4u] = n.y; vertices[o + 5u] = n.z;

@@ -5,6 +5,9 @@
 // exact 64-bit product, split into an integer anchor and a float fraction, so precision does not
 // depend on the distance from the planet centre and no double arithmetic is needed.
 #include "wide_multiply.glsl"
+#ifdef NO_F64
+#include "float_float.glsl"
+#endif
 
 uint pcg_hash(uint v) {
     // PCG-RXS-M-XS (O'Neill 2014): a cheap, well-mixed 32-bit hash.
@@ -210,8 +213,13 @@ float crater_field(ivec3 lattice, vec3 up, float above, int k) {
 // gpu/reference_density.py density() line for line. LAYER_FLAGS (a #define, one compiled variant per
 // combination of layers) leaves the code of disabled layers out: a plain planet runs the plain loop.
 float planet_density(ivec3 lattice) {
+#ifdef NO_F64
+    vec2 distance = ff_lattice_distance(lattice);
+    float sphere = ff_minus(distance, radius_split[0], radius_split[1]);
+#else
     precise dvec3 p = dvec3(lattice) * voxel_size;
     float sphere = float(sqrt(p.x * p.x + p.y * p.y + p.z * p.z) - radius);
+#endif
 #if (LAYER_FLAGS & FLAG_WARP)
     vec3 warp;
     for (int i = 0; i < 3; ++i) warp[i] = noise_at(lattice, WARP, seeds[SEED_WARP + i], vec3(0.0));
@@ -222,8 +230,12 @@ float planet_density(ivec3 lattice) {
     precise float ridge = 0.0;
 #endif
 #if (LAYER_FLAGS & (FLAG_EROSION | FLAG_CRATERS))
+#ifdef NO_F64
+    vec3 up = vec3(lattice) * (voxel_size_split[0] / max(distance.x, 1e-30));
+#else
     precise double pr = max(sqrt(p.x * p.x + p.y * p.y + p.z * p.z), 1e-30lf);  // the centre: any up
     vec3 up = vec3(p / pr);
+#endif
 #endif
 #if (LAYER_FLAGS & FLAG_EROSION)
     // Derivative-damped fBm (Quilez): each octave's deviation shrinks where the terrain so far is steep

@@ -8,3 +8,21 @@
 layout(std140, binding = BINDING_PARAMS) uniform Params {
 #include "params_block.glsl"
 };
+
+// An identity the compiler cannot see through (an XOR with the block's zero). WebGPU has no `precise`,
+// and its compilers may rewrite float arithmetic as if it were exact (Mesa folds s - a with s = a + b
+// into b): a rounded value an algorithm relies on is held. GL has `precise`, and needs none.
+#ifdef WGPU
+float hold(float x) { return uintBitsToFloat(floatBitsToUint(x) ^ zero); }
+vec3 hold3(vec3 x) { return uintBitsToFloat(floatBitsToUint(x) ^ uvec3(zero)); }
+#else
+float hold(float x) { return x; }
+vec3 hold3(vec3 x) { return x; }
+#endif
+
+// The voxel size rounded to float: the same value with doubles or without (NO_F64, its split's hi part).
+#ifdef NO_F64
+float voxel_size_float() { return voxel_size_split[0]; }
+#else
+float voxel_size_float() { return float(voxel_size); }
+#endif

@@ -34,7 +34,11 @@ void main() {
     uint mask = chunk < chunk_count && !overflowed ? transition_masks[chunk] : 0u;
     if (mask == 0u) return;  // the same for the whole group
     uvec4 first = transition_meta[2u * chunk + 1u];
+#ifdef NO_F64  // the step is a power of two: the same product in float
+    float step_world = voxel_size_split[0] * float(chunks[chunk].w);
+#else
     float step_world = float(voxel_size * double(chunks[chunk].w));
+#endif
     uint coarse_vertices = transition_meta[2u * chunk].x;
     for (uint v = gl_LocalInvocationID.x; v < coarse_vertices; v += GROUP_SIZE) {
         uint slot = transition_vertex_slots[chunk * COARSE_SLOTS + v];
