@@ -1,10 +1,11 @@
 """The numpy backend: the test oracle and the fallback where GL 4.3 compute is missing.
 
 The fallback uses every core: chunks go to a thread pool in groups, and each group's density is one
-numpy evaluation over all its samples. numpy releases the GIL inside an operation, so threads run in
-parallel only where operations are long: over one chunk's 19**3 samples two threads are slower than
-one, over a group of GROUP_CHUNKS chunks they are nearly twice as fast (docs/performance.md, Chunks).
-Every sample is a pure function of its lattice point, so the grouping changes no bit of the output.
+numpy evaluation over all its samples, as is the marching cubes of its chunks without transition
+cells. numpy releases the GIL inside an operation, so threads run in parallel only where operations
+are long: over one chunk's 19**3 samples two threads are slower than one, over a group of
+GROUP_CHUNKS chunks they are nearly twice as fast (docs/performance.md, Chunks). Every sample is a
+pure function of its lattice point and every cell of its corners, so the grouping changes no bit.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from .mesh import ChunkMesh
 from .noise_params import SHELL_SKIP_STEPS, noise_params
 from .reference_density import density
 from .reference_edits import apply_edits, near_edits
-from .reference_mc import chunk_mesh_arrays
+from .reference_mc import chunk_mesh_arrays, group_mesh_arrays
 from .reference_transvoxel import sibling_faces
 
 _OFFSETS = np.stack(
@@ -137,7 +138,14 @@ class ReferenceBackend:
                 grids = [density_grid(group_keys[0], planet, params)]
             else:
                 grids = density_grids(group_keys, planet, params)
-            return [(i, self._mesh(keys[i], masks[i], grid, planet)) for i, grid in zip(group, grids)]
+            plain = [n for n, i in enumerate(group) if not masks[i]]  # no transition cells: meshed at once
+            out = [(i, self._mesh(keys[i], masks[i], grids[n], planet)) for n, i in enumerate(group) if masks[i]]
+            if plain:
+                arrays = group_mesh_arrays(np.asarray(grids)[plain], [planet.voxel_size * keys[group[n]].step
+                                                                       for n in plain], planet.well_shaped_triangles)
+                out += [(group[n], ChunkMesh(keys[group[n]], planet.voxel_size, pos, nrm, tri, 0, 0, None))
+                        for n, (pos, nrm, tri) in zip(plain, arrays)]
+            return out
 
         if self.threads == 1 or len(groups) < 2:
             done = [run(g) for g in groups]

@@ -110,3 +110,64 @@ def chunk_mesh_arrays(grid: np.ndarray, step_world: float, transitions: int = 0,
         coarse = len(extra_pos)
     regular_edges = ((((k * SAMPLES + j) * SAMPLES + i) << 2) | axis).astype(np.uint32)
     return positions.astype(np.float32), normals.astype(np.float32), triangles, coarse, regular_edges
+
+
+def group_mesh_arrays(grids: np.ndarray, step_worlds, well_shaped: bool = True) -> list:
+    """chunk_mesh_arrays(grid, step)[:3] for chunks without transition cells, all at once: the same
+    operations with a leading chunk axis, so each numpy call is long enough for threads to overlap.
+    Byte for byte what chunk_mesh_arrays gives each chunk."""
+    n = len(grids)
+    assert grids.shape == (n, GRID, GRID, GRID)
+    d = grids[:, 1:-1, 1:-1, 1:-1]
+    inside = d < 0
+    grad = np.stack(
+        [
+            grids[:, 1:-1, 1:-1, 2:] - grids[:, 1:-1, 1:-1, :-2],
+            grids[:, 1:-1, 2:, 1:-1] - grids[:, 1:-1, :-2, 1:-1],
+            grids[:, 2:, 1:-1, 1:-1] - grids[:, :-2, 1:-1, 1:-1],
+        ],
+        axis=-1,
+    )
+    crossed = np.zeros((n, SAMPLES, SAMPLES, SAMPLES, 3), dtype=bool)
+    crossed[:, :, :, :-1, 0] = inside[:, :, :, :-1] != inside[:, :, :, 1:]
+    crossed[:, :, :-1, :, 1] = inside[:, :, :-1, :] != inside[:, :, 1:, :]
+    crossed[:, :-1, :, :, 2] = inside[:, :-1, :, :] != inside[:, 1:, :, :]
+    vertex_of_edge = np.cumsum(crossed.reshape(n, -1), axis=1, dtype=np.int64) - 1
+
+    c, k, j, i, axis = np.nonzero(crossed)
+    di, dj, dk = (axis == 0).astype(int), (axis == 1).astype(int), (axis == 2).astype(int)
+    d0 = d[c, k, j, i]
+    d1 = d[c, k + dk, j + dj, i + di]
+    t_min, t_max = edge_clamp(well_shaped)
+    t = np.clip(d0 / (d0 - d1), t_min, t_max)
+    base = np.stack([i, j, k], axis=-1).astype(np.float32)
+    along = base[np.arange(len(axis)), axis] + t
+    base[np.arange(len(axis)), axis] = along
+    g0 = grad[c, k, j, i]
+    g1 = grad[c, k + dk, j + dj, i + di]
+    g = g0 + t[:, None] * (g1 - g0)
+    normals = g / np.sqrt(np.sum(g * g, axis=-1, keepdims=True))
+    steps = np.asarray(step_worlds, dtype=np.float32)
+    positions = base * steps[c][:, None]
+
+    cube = np.zeros((n, CELLS, CELLS, CELLS), dtype=np.int32)
+    for corner, (cx, cy, cz) in enumerate(mc.CORNERS):
+        cube |= inside[:, cz : cz + CELLS, cy : cy + CELLS, cx : cx + CELLS].astype(np.int32) << corner
+    flat = cube.reshape(n, -1)
+    cc, cells = np.nonzero(mc.TRI_COUNT[flat])
+    configs = flat[cc, cells]
+    edges = mc.TRI_TABLE[configs]
+    valid = edges >= 0
+    ck, cj, ci = np.unravel_index(cells, (CELLS, CELLS, CELLS))
+    e = np.where(valid, edges, 0)
+    sx = ci[:, None] + mc.EDGE_START[e, 0]
+    sy = cj[:, None] + mc.EDGE_START[e, 1]
+    sz = ck[:, None] + mc.EDGE_START[e, 2]
+    edge_id = ((sz * SAMPLES + sy) * SAMPLES + sx) * 3 + mc.EDGE_AXIS[e]
+    owner = np.broadcast_to(cc[:, None], edge_id.shape)
+    triangles = vertex_of_edge[owner[valid], edge_id[valid]].astype(np.uint32).reshape(-1, 3)
+    vertex_split = np.cumsum(np.bincount(c, minlength=n))[:-1]
+    triangle_split = np.cumsum(np.bincount(cc, weights=mc.TRI_COUNT[configs], minlength=n).astype(np.int64))[:-1]
+    positions, normals = positions.astype(np.float32), normals.astype(np.float32)
+    return list(zip(np.split(positions, vertex_split), np.split(normals, vertex_split),
+                    np.split(triangles, triangle_split)))

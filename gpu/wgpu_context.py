@@ -16,8 +16,6 @@ Every method must run on one thread, the generator's (gpu/worker.py), as with th
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
 from .naga_source import PASS_GROUP, STORAGE_GROUP, UNIFORM_GROUP, NagaShader, naga_glsl
@@ -32,6 +30,9 @@ REQUIRED_FEATURES = ("subgroup", "subgroup-barrier")
 # the shaders compute them in float-float (NO_F64, float_float.glsl).
 F64_FEATURE = "shader-f64"
 BIND_GROUP_CACHE = 512
+# Which adapter to take when several have what the passes need: a discrete GPU before an integrated
+# one, a CPU rasteriser (lavapipe) last.
+ADAPTER_ORDER = {"DiscreteGPU": 0, "IntegratedGPU": 1, "VirtualGPU": 2, "Unknown": 3, "CPU": 4}
 
 
 class WgpuUnavailable(RuntimeError):
@@ -41,21 +42,19 @@ class WgpuUnavailable(RuntimeError):
 def request_device(power_preference: str = "high-performance", f64: bool = True):
     """(adapter, device, whether it has doubles) for the passes, or WgpuUnavailable saying why not.
     f64=False leaves doubles off where the adapter has them (tests run the Metal variant that way)."""
-    os.environ.setdefault("XDG_RUNTIME_DIR", "/tmp")  # Mesa's Vulkan loader warns without one (headless)
     try:
         import wgpu
-    except ImportError as exc:  # the wheel for this platform is missing
+    except Exception as exc:  # noqa: BLE001 - no wheel for this platform, or its library fails to load
         raise WgpuUnavailable(f"wgpu not available ({exc})") from exc
-    try:
-        adapter = wgpu.gpu.request_adapter_sync(power_preference=power_preference)
-    except Exception as exc:  # noqa: BLE001 - no adapter at all: the CPU fallback says so
-        text = str(exc).strip()
-        raise WgpuUnavailable(f"no WebGPU adapter ({text.splitlines()[0] if text else type(exc).__name__})") from exc
-    if adapter is None:
+    adapters = _adapters(wgpu, power_preference)
+    if not adapters:
         raise WgpuUnavailable("no WebGPU adapter")
-    missing = [f for f in REQUIRED_FEATURES if f not in adapter.features]
-    if missing:
-        raise WgpuUnavailable(f"{adapter_name(adapter)} lacks {', '.join(missing)}")
+    fit = [a for a in adapters if all(f in a.features for f in REQUIRED_FEATURES)]
+    if not fit:
+        best = adapters[0]
+        missing = [f for f in REQUIRED_FEATURES if f not in best.features]
+        raise WgpuUnavailable(f"{adapter_name(best)} lacks {', '.join(missing)}")
+    adapter = fit[0]
     limits = adapter.limits
     with_f64 = f64 and F64_FEATURE in adapter.features
     features = [*REQUIRED_FEATURES, *([F64_FEATURE] if with_f64 else [])]
@@ -70,8 +69,25 @@ def request_device(power_preference: str = "high-performance", f64: bool = True)
     return adapter, device, with_f64
 
 
+def _adapters(wgpu, power_preference: str) -> list:
+    """Every adapter wgpu finds, best first (ADAPTER_ORDER); or the one it recommends."""
+    try:
+        adapters = list(wgpu.gpu.enumerate_adapters_sync())
+    except Exception:  # noqa: BLE001 - enumeration is wgpu-py's own: fall back to the standard request
+        adapters = []
+    if not adapters:
+        try:
+            adapter = wgpu.gpu.request_adapter_sync(power_preference=power_preference)
+        except Exception as exc:  # noqa: BLE001 - no adapter at all: the CPU fallback says so
+            text = str(exc).strip()
+            reason = text.splitlines()[0] if text else type(exc).__name__
+            raise WgpuUnavailable(f"no WebGPU adapter ({reason})") from exc
+        adapters = [adapter] if adapter is not None else []
+    return sorted(adapters, key=lambda a: ADAPTER_ORDER.get(a.info.get("adapter_type"), 3))
+
+
 def adapter_name(adapter) -> str:
-    """"Metal, Apple M2" / "Vulkan, NVIDIA H100" / "Vulkan, llvmpipe (LLVM 15.0.6, 256 bits)"."""
+    """The backend and the device, e.g. "Metal, Apple M2" or "Vulkan, llvmpipe (LLVM 15.0.6, 256 bits)"."""
     info = adapter.info
     return f"{info.get('backend_type', 'WebGPU')}, {info.get('device') or info.get('description') or 'unknown'}"
 

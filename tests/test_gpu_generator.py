@@ -342,6 +342,7 @@ def test_cpu_fallback_on_every_core_makes_the_bytes_one_thread_makes():
     from helpers import CAVES, generate, viewer_at
     from voxel_planets.core.settings import LodSettings
     from voxel_planets.gpu.reference import GROUP_CHUNKS, density_grids
+    from voxel_planets.gpu.reference_mc import chunk_mesh_arrays, group_mesh_arrays
     from voxel_planets.lod import plan
 
     keys = sorted(plan(viewer_at((0.3, 0.2, 1.0), 30.0, CAVES), CAVES, LodSettings(rings=1)))[:5 * GROUP_CHUNKS + 3]
@@ -349,9 +350,17 @@ def test_cpu_fallback_on_every_core_makes_the_bytes_one_thread_makes():
     plain, threaded = generate(one, keys, CAVES), generate(four, keys, CAVES)  # with transition cells
     assert sum(m.coarse_vertices for m in plain) > 0 and sum(m.triangle_count for m in plain) > 1000
     assert digest(threaded) == digest(plain)
-    # A group's samples in one evaluation are each chunk's own.
+    # A group's samples in one evaluation are each chunk's own, and so are its meshes, made at once.
     group = density_grids(keys[:GROUP_CHUNKS], CAVES)
     for key, grid in zip(keys, group):
         np.testing.assert_array_equal(grid, density_grids([key], CAVES)[0])
+    for well_shaped in (True, False):
+        steps = [CAVES.voxel_size * k.step for k in keys[:GROUP_CHUNKS]]
+        together = group_mesh_arrays(group, steps, well_shaped)
+        assert sum(len(t) for _, _, t in together) > 100
+        for grid, step, arrays in zip(group, steps, together):
+            alone = chunk_mesh_arrays(grid, step, well_shaped=well_shaped)[:3]
+            for a, b in zip(arrays, alone):
+                assert a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
     with pytest.raises(ValueError, match="threads"):
         ReferenceBackend(threads=-1)

@@ -246,10 +246,14 @@ def no_wgpu(monkeypatch):
 def test_without_opengl_auto_generates_on_wgpu_as_a_mac_does(wgpu_backend, gl, monkeypatch):
     no_gl(monkeypatch)
     keys = surface_keys(NOISY, 2)
-    with ChunkWorker("auto") as worker:
+    api.stop_shared_workers()  # the panel's line names the shared worker: start one without OpenGL
+    try:
+        worker = api.shared_worker("auto")
         assert worker.fallback_reason is None and worker.backend_name == wgpu_backend.name
         meshes = worker.generate(keys, NOISY)
-        assert api.backend_status() in ("Generator idle (starts on first refresh)", f"GPU: {wgpu_backend.name}")
+        assert api.backend_status() == f"GPU: {wgpu_backend.name}"  # "GPU: Metal, Apple M2" on a Mac
+    finally:
+        api.stop_shared_workers()
     assert_meshes_agree(meshes, gl.generate(keys, NOISY), NOISY)
     with pytest.raises(RuntimeError, match="no OpenGL 4.3 compute"):
         ChunkWorker("opengl").start()
