@@ -19,6 +19,7 @@ import numpy as np
 from ..core.chunks import MASK_BITS, TRANSITION_FACE_BITS, ChunkKey
 from ..core.edits import covered, touching
 from ..core.settings import PlanetSettings
+from .allocator import keep_freed_memory
 from .layout import GRID
 from .mesh import ChunkMesh
 from .noise_params import SHELL_SKIP_STEPS, noise_params
@@ -121,6 +122,7 @@ class ReferenceBackend:
         if self.threads < 1:
             raise ValueError(f"threads must be at least 1, got {self.threads}")
         self.name = f"CPU (numpy reference, {self.threads} thread{'s' if self.threads > 1 else ''})"
+        keep_freed_memory()  # twice as fast on glibc (gpu/allocator.py)
 
     def generate(self, keys: Sequence[ChunkKey], planet: PlanetSettings, batch_chunks: int = 64,
                  transitions: Sequence[int] | None = None):
