@@ -71,7 +71,8 @@ os._exit(0)  # bpy 4.2's module teardown can crash after a main-thread EGL conte
                     reason="needs a plain Python with the bpy module to start a fresh process")
 def test_bundled_wgpu_finds_an_adapter_and_runs_a_compute_pass(installed):
     """In a fresh process with bpy and the installed extension, wgpu (and cffi, pycparser) come from the
-    extension's bundled wheels, find a WebGPU adapter (lavapipe's Vulkan here) and run the backend."""
+    extension's bundled wheels, find a WebGPU adapter (lavapipe's Vulkan here) and run the backend: the
+    triangles the CPU makes."""
     code = f"""
 import bpy, importlib, os, sys
 import addon_utils
@@ -96,7 +97,7 @@ os._exit(0)
     wgpu_path, cffi_path, triangles, cpu_triangles = paths.split()
     extensions = (Path(os.environ.get("BLENDER_USER_RESOURCES", "/nonexistent")) / "extensions").resolve()
     assert Path(wgpu_path).resolve().is_relative_to(extensions) and Path(cffi_path).resolve().is_relative_to(extensions)
-    assert int(triangles) == int(cpu_triangles) > 50 and name.startswith("Vulkan, "), line
+    assert int(triangles) == int(cpu_triangles) > 50 and name.split(", ")[0] in ("Vulkan", "Metal", "D3D12"), line
 
 
 def _our_handlers(bpy):
