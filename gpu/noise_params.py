@@ -105,7 +105,7 @@ DOUBLE_FIELDS = ("voxel_size", "radius", "inner_radius", "outer_radius")
 
 
 def split_double(value: float) -> np.ndarray:
-    """float32 [hi, lo] with hi + lo = value to about 48 bits (float-float.glsl's representation)."""
+    """float32 [hi, lo] with hi + lo = value to about 48 bits (float_float.glsl's representation)."""
     hi = np.float32(value)
     return np.array([hi, np.float32(value - float(hi))], dtype=np.float32)
 
@@ -185,7 +185,7 @@ class NoiseParams:
     min_height: np.float32
     flags: int
     layer: dict  # float32 layer constants by name (see params.glsl); the crater fields' are arrays
-    zero: int = 0  # read by float_float.glsl at run time, so the compiler cannot fold what it hides
+    zero: int = 0  # read at run time by hold() (params.glsl), so a compiler cannot fold what it hides
 
     def __getattr__(self, name: str):  # voxel_size_split etc.: the Params block's float-float copies
         if name.endswith("_split") and name[: -len("_split")] in DOUBLE_FIELDS:
