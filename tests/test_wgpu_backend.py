@@ -2,9 +2,10 @@
 the numpy reference: every pass and terrain layer, transition cells, edits in both record layouts, a
 whole plan closed, the output buffers grown and the density cache; then how the worker picks a backend.
 
-WebGPU lets a shader compiler fuse a multiply and an add (WGSL and naga have no `precise`), so the two
-GPU backends agree within the tolerance the GL backend holds against the reference, not bit for bit;
-one backend's output is still bit-identical from run to run and across the chunks that share a face.
+WebGPU lets a shader compiler fuse a multiply and an add (WGSL and naga have no `precise`), so on any
+driver the two GPU backends agree within the tolerance the GL backend holds against the reference; on
+lavapipe (the adapter here and in CI) the shaders' hold()s make them agree bit for bit, which these
+tests then require. One backend's output is bit-identical from run to run and across shared faces.
 Each of these runs twice: with doubles, and with the float-float distances of GPUs that have none
 (Metal), which lavapipe runs when asked to leave its doubles off.
 """
@@ -58,6 +59,12 @@ def webgpu(request, wgpu_backend):
     backend.close()
 
 
+def bit_exact_here(backend) -> bool:
+    """Whether this adapter is lavapipe, where the wgpu shaders give OpenGL's bits (other drivers may
+    fuse where no hold() stops them)."""
+    return "llvmpipe" in backend.name
+
+
 def assert_same_meshes(a, b):
     """One backend's output, bit for bit."""
     assert len(a) == len(b)
@@ -95,6 +102,8 @@ def test_density_is_the_gl_density_to_float_rounding(webgpu, gl, name):
     assert (grids < 0).any() and (grids > 0).any()
     assert np.abs(grids - theirs).max() <= 1e-4 * planet.noise.amplitude
     assert np.mean(grids != theirs) < 0.01  # a fused multiply-add here and there, not another formula
+    if bit_exact_here(webgpu):
+        np.testing.assert_array_equal(grids, theirs)
     for key, grid in zip(keys[::5], grids[::5]):
         assert np.abs(grid - density_grid(key, planet)).max() <= 1e-4 * planet.noise.amplitude
 
@@ -109,7 +118,10 @@ def test_meshes_with_transition_cells_are_the_gl_meshes(webgpu, gl, name, well_s
     transitions = [masks[k] for k in chosen]
     ours = webgpu.generate(chosen, planet, transitions=transitions)
     assert sum(m.coarse_vertices for m in ours) > 0 and sum(m.triangle_count for m in ours) > 1000
-    assert_meshes_agree(ours, gl.generate(chosen, planet, transitions=transitions), planet)
+    theirs = gl.generate(chosen, planet, transitions=transitions)
+    assert_meshes_agree(ours, theirs, planet)
+    if bit_exact_here(webgpu):
+        assert_same_meshes(ours, theirs)
     assert_meshes_agree(ours, ReferenceBackend().generate(chosen, planet, transitions=transitions), planet)
 
 
@@ -124,7 +136,10 @@ def test_edits_in_a_uniform_block_and_in_storage_match_gl_and_the_reference(webg
     assert len(keys) >= 4
     masks = [(i * 37) % 64 for i in range(len(keys))]
     ours = webgpu.generate(keys, planet, transitions=masks)
-    assert_meshes_agree(ours, gl.generate(keys, planet, transitions=masks), planet)
+    theirs = gl.generate(keys, planet, transitions=masks)
+    assert_meshes_agree(ours, theirs, planet)
+    if bit_exact_here(webgpu):
+        assert_same_meshes(ours, theirs)
     assert_meshes_agree(ours, ReferenceBackend().generate(keys, planet, transitions=masks), planet)
     unedited = webgpu.density_grids(keys, NOISY)
     grids = webgpu.density_grids(keys, planet)

@@ -52,14 +52,34 @@ vec2 ff_from_int(int i) {  // exact: each part has at most 24 significant bits
     return ff_two_sum(float(i & ~255), float(i & 255));
 }
 
-// |lattice * voxel_size| (planet units) from the Params block's split voxel size.
+// One coordinate of lattice * voxel_size (planet units), from the Params block's split voxel size.
+vec2 ff_planet_coordinate(int lattice) {
+    return ff_mul(ff_from_int(lattice), vec2(voxel_size_split[0], voxel_size_split[1]));
+}
+
+// |lattice * voxel_size|.
 vec2 ff_lattice_distance(ivec3 lattice) {
-    vec2 voxel = vec2(voxel_size_split[0], voxel_size_split[1]);
-    vec2 x = ff_mul(ff_from_int(lattice.x), voxel);
-    vec2 y = ff_mul(ff_from_int(lattice.y), voxel);
-    vec2 z = ff_mul(ff_from_int(lattice.z), voxel);
+    vec2 x = ff_planet_coordinate(lattice.x);
+    vec2 y = ff_planet_coordinate(lattice.y);
+    vec2 z = ff_planet_coordinate(lattice.z);
     vec2 sum = ff_add(ff_add(ff_mul(x, x), ff_mul(y, y)), ff_mul(z, z));
     return sum.x > 0.0 ? ff_sqrt(sum) : vec2(0.0);
+}
+
+// float(a / b), b > 0: the float quotient, corrected by the exact remainder.
+float ff_quotient(vec2 a, vec2 b) {
+    float q = hold(a.x / b.x);
+    vec2 r = ff_add(a, -ff_mul(vec2(q, 0.0), b));
+    return q + r.x / b.x;
+}
+
+// The local up, (lattice * voxel_size) / |lattice * voxel_size| rounded to float as the reference's
+// double quotient is (distance: ff_lattice_distance; 0 at the centre, where any up does).
+vec3 ff_up(ivec3 lattice, vec2 distance) {
+    if (distance.x <= 0.0) return vec3(0.0);
+    return vec3(ff_quotient(ff_planet_coordinate(lattice.x), distance),
+                ff_quotient(ff_planet_coordinate(lattice.y), distance),
+                ff_quotient(ff_planet_coordinate(lattice.z), distance));
 }
 
 // float(distance - radius), the radius one of the block's split pairs.

@@ -84,7 +84,9 @@ float corner_grad(vec3 x, uvec3 cell, uint seed, inout vec3 grad) {
     uint h = corner_hash(cell, seed);
     float gx = gradient_dot(h, x);
     precise float v = t2 * t2 * gx;
-    precise vec3 dv = (t2 * t2) * gradient_vector(h) - ((8.0 * t2 * t) * gx) * x;
+    // hold() (params.glsl; the identity outside WebGPU): a Vulkan compiler would otherwise reorder
+    // 8 * t2 * t and fuse the subtraction, an ulp off the reference.
+    precise vec3 dv = (t2 * t2) * gradient_vector(h) - hold3(((hold(8.0 * t2) * t) * gx) * x);
     grad += dv;
     return v;
 }
@@ -231,7 +233,7 @@ float planet_density(ivec3 lattice) {
 #endif
 #if (LAYER_FLAGS & (FLAG_EROSION | FLAG_CRATERS))
 #ifdef NO_F64
-    vec3 up = vec3(lattice) * (voxel_size_split[0] / max(distance.x, 1e-30));
+    vec3 up = ff_up(lattice, distance);
 #else
     precise double pr = max(sqrt(p.x * p.x + p.y * p.y + p.z * p.z), 1e-30lf);  // the centre: any up
     vec3 up = vec3(p / pr);
