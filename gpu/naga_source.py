@@ -2,8 +2,8 @@
 
 The shaders are written once, for GL 4.3 (gpu/shaders/); naga reads GLSL 450 with a few differences,
 which this bridges without a second copy of any pass:
-- no `precise` qualifier (the WGPU define makes it empty: SPIR-V, Metal and HLSL compilers do not fuse a
-  multiply and an add unless told they may, which is what `precise` asks of a GL driver);
+- no `precise` qualifier (defined empty): a WebGPU compiler may fuse or reorder float arithmetic, so
+  where that was seen to change a result the shaders hold() the values instead (params.glsl);
 - no `lf` double literals (written as double(...));
 - no loose uniforms: each pass's `uniform uint name;` become members of one PassUniforms block;
 - no write-only storage buffers (they become read-write);

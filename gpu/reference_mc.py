@@ -30,6 +30,28 @@ def edge_clamp(well_shaped: bool) -> tuple[np.float32, np.float32]:
     return (WELL_SHAPED_T_MIN, WELL_SHAPED_T_MAX) if well_shaped else (T_MIN, T_MAX)
 
 
+def cube_configs(inside: np.ndarray) -> np.ndarray:
+    """The marching-cubes configuration of every cell from inside[..., k, j, i] over SAMPLES**3 samples
+    (any leading axes: one chunk or a group), int32 [..., CELLS, CELLS, CELLS]."""
+    cube = np.zeros(inside.shape[:-3] + (CELLS, CELLS, CELLS), dtype=np.int32)
+    for c, (cx, cy, cz) in enumerate(mc.CORNERS):
+        cube |= inside[..., cz : cz + CELLS, cy : cy + CELLS, cx : cx + CELLS].astype(np.int32) << c
+    return cube
+
+
+def cell_edge_ids(cells: np.ndarray, configs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(edge ids (sample * 3 + axis) of each cell's triangle corners, -1 padding marked False in the
+    second array) for flat cell indices and their configurations: (M, 16) each."""
+    edges = mc.TRI_TABLE[configs]  # (M, 16) cell edges, -1 padded
+    valid = edges >= 0
+    ck, cj, ci = np.unravel_index(cells, (CELLS, CELLS, CELLS))
+    e = np.where(valid, edges, 0)
+    sx = ci[:, None] + mc.EDGE_START[e, 0]
+    sy = cj[:, None] + mc.EDGE_START[e, 1]
+    sz = ck[:, None] + mc.EDGE_START[e, 2]
+    return ((sz * SAMPLES + sy) * SAMPLES + sx) * 3 + mc.EDGE_AXIS[e], valid
+
+
 def mesh_from_grid(grid: np.ndarray, step_world: float,
                    well_shaped: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(positions, normals, triangles) for one chunk's density grid[z, y, x] of GRID**3 float32."""
@@ -86,19 +108,9 @@ def chunk_mesh_arrays(grid: np.ndarray, step_world: float, transitions: int = 0,
         base = secondary_positions(base, normals, transitions, siblings, well_shaped)
     positions = base * step
 
-    cube = np.zeros((CELLS, CELLS, CELLS), dtype=np.int32)
-    for c, (cx, cy, cz) in enumerate(mc.CORNERS):
-        cube |= inside[cz : cz + CELLS, cy : cy + CELLS, cx : cx + CELLS].astype(np.int32) << c
-    cells = np.nonzero(mc.TRI_COUNT[cube.ravel()])[0]
-    configs = cube.ravel()[cells]
-    edges = mc.TRI_TABLE[configs]  # (M, 16) cell edges, -1 padded
-    valid = edges >= 0
-    ck, cj, ci = np.unravel_index(cells, (CELLS, CELLS, CELLS))
-    e = np.where(valid, edges, 0)
-    sx = ci[:, None] + mc.EDGE_START[e, 0]
-    sy = cj[:, None] + mc.EDGE_START[e, 1]
-    sz = ck[:, None] + mc.EDGE_START[e, 2]
-    edge_id = ((sz * SAMPLES + sy) * SAMPLES + sx) * 3 + mc.EDGE_AXIS[e]
+    flat = cube_configs(inside).ravel()
+    cells = np.nonzero(mc.TRI_COUNT[flat])[0]
+    edge_id, valid = cell_edge_ids(cells, flat[cells])
     triangles = vertex_of_edge[edge_id[valid]].astype(np.uint32).reshape(-1, 3)
     coarse = 0
     if transitions:
@@ -150,20 +162,10 @@ def group_mesh_arrays(grids: np.ndarray, step_worlds, well_shaped: bool = True) 
     steps = np.asarray(step_worlds, dtype=np.float32)
     positions = base * steps[c][:, None]
 
-    cube = np.zeros((n, CELLS, CELLS, CELLS), dtype=np.int32)
-    for corner, (cx, cy, cz) in enumerate(mc.CORNERS):
-        cube |= inside[:, cz : cz + CELLS, cy : cy + CELLS, cx : cx + CELLS].astype(np.int32) << corner
-    flat = cube.reshape(n, -1)
+    flat = cube_configs(inside).reshape(n, -1)
     cc, cells = np.nonzero(mc.TRI_COUNT[flat])
     configs = flat[cc, cells]
-    edges = mc.TRI_TABLE[configs]
-    valid = edges >= 0
-    ck, cj, ci = np.unravel_index(cells, (CELLS, CELLS, CELLS))
-    e = np.where(valid, edges, 0)
-    sx = ci[:, None] + mc.EDGE_START[e, 0]
-    sy = cj[:, None] + mc.EDGE_START[e, 1]
-    sz = ck[:, None] + mc.EDGE_START[e, 2]
-    edge_id = ((sz * SAMPLES + sy) * SAMPLES + sx) * 3 + mc.EDGE_AXIS[e]
+    edge_id, valid = cell_edge_ids(cells, configs)
     owner = np.broadcast_to(cc[:, None], edge_id.shape)
     triangles = vertex_of_edge[owner[valid], edge_id[valid]].astype(np.uint32).reshape(-1, 3)
     vertex_split = np.cumsum(np.bincount(c, minlength=n))[:-1]

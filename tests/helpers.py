@@ -141,6 +141,23 @@ def nonmanifold_vertices(triangles) -> int:
     return bad
 
 
+def assert_closed_plan(meshes, planet) -> None:
+    """A plan's chunk meshes weld into one closed, consistently wound 2-manifold, every copy of a
+    shared vertex where the others are."""
+    from voxel_planets.bake import weld_chunks
+
+    welded = weld_chunks(meshes)
+    topo = topology(welded.positions, welded.triangles)
+    assert topo["boundary_edges"] == 0 and topo["nonmanifold_edges"] == 0
+    assert nonmanifold_vertices(welded.triangles) == 0
+    # Chunks meet on shared positions: every copy of a vertex lies where the others do.
+    assert shared_vertex_spread(meshes) < 1e-6 * planet.radius
+    # Consistently wound: each directed edge once, its reverse once.
+    t = welded.triangles
+    directed = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+    assert len(np.unique(directed, axis=0)) == len(directed)
+
+
 def surface_keys(planet, level=0, limit=None):
     """Chunks of one level whose box meets the surface band (cheap stand-in for a LOD plan)."""
     keys = [ChunkKey(level, x, y, z) for x, y, z, near, far in chunk_boxes(planet, level)

@@ -12,7 +12,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import CAVES, NOISY, generate, nonmanifold_vertices, shared_vertex_spread, topology, viewer_at
+from helpers import (
+    CAVES,
+    NOISY,
+    assert_closed_plan,
+    generate,
+    topology,
+    viewer_at,
+)
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from voxel_planets.bake import weld_chunks
@@ -81,16 +88,7 @@ def test_whole_plan_is_closed_and_two_manifold(gl, direction, altitude, rings, c
     keys = plan(viewer_at(direction, altitude, planet), planet, LodSettings(rings=rings))
     meshes = generate(gl, keys, planet)
     assert len({k.level for k in keys}) > 1
-    welded = weld_chunks(meshes)
-    topo = topology(welded.positions, welded.triangles)
-    assert topo["boundary_edges"] == 0 and topo["nonmanifold_edges"] == 0
-    assert nonmanifold_vertices(welded.triangles) == 0
-    # Chunks meet on shared positions: every copy of a vertex lies where the others do.
-    assert shared_vertex_spread(meshes) < 1e-6 * planet.radius
-    # Consistently wound: each directed edge once, its reverse once.
-    t = welded.triangles
-    directed = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-    assert len(np.unique(directed, axis=0)) == len(directed)
+    assert_closed_plan(meshes, planet)
 
 
 def test_without_transition_cells_the_same_plan_has_cracks(gl):

@@ -11,10 +11,9 @@ import pytest
 from helpers import (
     CAVES,
     NOISY,
+    assert_closed_plan,
     generate,
     min_angles,
-    nonmanifold_vertices,
-    shared_vertex_spread,
     topology,
     viewer_at,
 )
@@ -55,14 +54,7 @@ def test_plans_have_no_slivers_and_stay_closed(gl, direction, altitude, rings, c
     assert len(shaped) == len(plain)  # the same triangles: only positions change
     assert (shaped < 5).mean() <= 0.005 and (plain < 5).mean() > 0.03
     assert (shaped < 1).mean() <= 1e-3 and (plain < 1).mean() > 0.005
-    welded = weld_chunks(meshes)
-    topo = topology(welded.positions, welded.triangles)
-    assert topo["boundary_edges"] == 0 and topo["nonmanifold_edges"] == 0
-    assert nonmanifold_vertices(welded.triangles) == 0
-    assert shared_vertex_spread(meshes) < 1e-6 * planet.radius
-    t = welded.triangles
-    directed = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-    assert len(np.unique(directed, axis=0)) == len(directed)
+    assert_closed_plan(meshes, planet)
 
 
 def test_crossings_stay_on_their_edges_and_move_along_them_only_a_little(gl):

@@ -17,14 +17,11 @@ import pytest
 from helpers import (
     CAVES,
     NOISY,
+    assert_closed_plan,
     generate,
-    nonmanifold_vertices,
-    shared_vertex_spread,
     surface_keys,
-    topology,
     viewer_at,
 )
-from voxel_planets.bake import weld_chunks
 from voxel_planets.core.chunks import ChunkKey
 from voxel_planets.core.edits import Edits, make_edit
 from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings, TerrainLayers
@@ -159,14 +156,7 @@ def test_a_whole_plan_is_closed_and_two_manifold(webgpu, planet):
     keys = plan(viewer_at((0.2, -0.7, 0.5), 30.0, planet), planet, LodSettings(rings=2))
     assert len({k.level for k in keys}) > 1
     meshes = generate(webgpu, keys, planet)
-    welded = weld_chunks(meshes)
-    topo = topology(welded.positions, welded.triangles)
-    assert topo["boundary_edges"] == 0 and topo["nonmanifold_edges"] == 0
-    assert nonmanifold_vertices(welded.triangles) == 0
-    assert shared_vertex_spread(meshes) < 1e-6 * planet.radius
-    t = welded.triangles
-    directed = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-    assert len(np.unique(directed, axis=0)) == len(directed)
+    assert_closed_plan(meshes, planet)
 
 
 def test_earth_radius_at_one_metre_voxels_has_no_float32_jitter(webgpu):
