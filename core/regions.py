@@ -97,6 +97,12 @@ def region_pieces(meshes, planet: PlanetSettings) -> list[RegionPiece]:
             for m, a, b in zip(meshes, starts, ends)]
 
 
+def pieces_with_triangles(meshes, planet: PlanetSettings) -> list[RegionPiece]:
+    """The region pieces of the meshes with triangles: a job's `prepare` function, so the generator
+    thread makes them while Blender's main thread works (the stream takes them as the meshes arrive)."""
+    return region_pieces([m for m in meshes if m.triangle_count], planet)
+
+
 def _as_int32(triangles: np.ndarray) -> np.ndarray:
     """Triangle indices as int32 without a copy where they are uint32 already (indices < 2**31)."""
     t = np.ascontiguousarray(triangles)

@@ -15,6 +15,7 @@ import traceback
 
 import bpy
 
+from ..core.regions import pieces_with_triangles
 from ..gpu.api import shared_worker
 from ..schedule.stream import existing_stream, stream_for
 from .planets import is_planet
@@ -108,7 +109,7 @@ def step(scene, window_manager, budget_s: float = TICK_BUDGET_S) -> bool:
         if result.error:
             stream.error = result.error.strip().splitlines()[-1]
         else:
-            stream.touched |= stream.arrive(result.meshes)
+            stream.touched |= stream.arrive(result.meshes, result.prepared)
         if result.done:
             stream.job_id = None
     for obj in planets:
@@ -148,7 +149,8 @@ def _plan(obj, scene, window_manager, worker, follow_viewport: bool = True) -> N
         worker.cancel(stream.job_id)
     todo = stream.begin(plan, planet, viewer, lod.transition_cells)
     if todo:
-        stream.job_id = worker.submit(todo, planet, tag=stream.tag, transitions=stream.transitions_for(todo))
+        stream.job_id = worker.submit(todo, planet, tag=stream.tag, transitions=stream.transitions_for(todo),
+                                      prepare=pieces_with_triangles)  # off the main thread
     else:
         stream.job_id = None
 

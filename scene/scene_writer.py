@@ -50,9 +50,10 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
     replaced = []
     material = _surface_material(planet_obj)  # one lookup for all the regions
     for region in order:
-        if deadline is not None and written and time.perf_counter() > deadline and region not in staged:
-            left.add(region)  # at least one region per call, so a slow tick still makes progress
-            continue
+        if deadline is not None and written and region not in staged and (
+                time.perf_counter() + write_cost.estimate(_region_triangles(stream, wanted[region])) > deadline):
+            left.add(region)  # would overrun the tick; at least one region per call, so a slow tick still
+            continue  # makes progress
         written += 1
         obj = region_object(planet_obj, collection, region, existing, staged.get(region))
         if region in staged:  # filled ahead by stage_regions: a pointer swap (a new object takes it as is)
@@ -63,13 +64,40 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
             del obj.data[STAGED_PROP]
             stream.swapped += 1
         else:
+            t0 = time.perf_counter()
             pos, nrm, tri, floats = merge_pieces(stream.pieces_of(sorted(wanted[region])))
             fill_mesh(obj.data, pos, nrm, tri, floats)
+            write_cost.observe(len(tri), time.perf_counter() - t0)
         _assign_material(obj, material)
     if replaced:
         bpy.data.batch_remove([m for m in replaced if m.users == 0])
     stream.objects = len(existing)
     return left
+
+
+class WriteCost:
+    """Main-thread seconds a region write takes, from its triangles: a running fit of the writes so
+    far, so a tick starts a write only when it should end before the tick's deadline."""
+
+    def __init__(self, seconds_per_triangle: float = 4e-7, fixed_s: float = 3e-4) -> None:
+        self.per_triangle, self.fixed_s = seconds_per_triangle, fixed_s  # a slow machine's, until measured
+
+    def estimate(self, triangles: int) -> float:
+        return self.fixed_s + self.per_triangle * triangles
+
+    def observe(self, triangles: int, seconds: float) -> None:
+        if triangles >= 1000:  # small writes are all fixed cost, noise for the rate
+            rate = max(0.0, seconds - self.fixed_s) / triangles
+            # Quick to learn a slower rate (an overrun costs a frame), slow to trust a faster one.
+            self.per_triangle += (0.5 if rate > self.per_triangle else 0.1) * (rate - self.per_triangle)
+
+
+write_cost = WriteCost()
+
+
+def _region_triangles(stream, keys) -> int:
+    chunks = stream.chunks
+    return sum(chunks[k].triangle_count for k in keys)
 
 
 def _take_staged(stream, region):

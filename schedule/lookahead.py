@@ -28,7 +28,7 @@ from operator import is_
 
 from ..core.chunks import ChunkKey
 from ..core.edits import stale_keys
-from ..core.regions import RegionKey, group_by_region, region_of, region_pieces
+from ..core.regions import RegionKey, group_by_region, pieces_with_triangles, region_of
 from ..core.settings import LodSettings, PlanetSettings
 from ..gpu.mesh import ChunkMesh
 from ..lod import chunk_edge, nearest_first, replan_margin, snap_centre, transition_masks
@@ -603,7 +603,7 @@ class Lookahead:
         self._quota -= len(batch)
         if batch:
             job = worker.submit([k for k, _ in batch], planet, transitions=[m for _, m in batch], collect=True,
-                                prepare=_pieces_with_triangles)
+                                prepare=pieces_with_triangles)
             self._jobs.append(_Job(worker, job, planet, frozenset(batch)))
             self._note_flying()
 
@@ -647,9 +647,3 @@ class Lookahead:
         """_flying and _flying_next, from the jobs in flight."""
         self._flying = frozenset().union(*(job.items for job in self._jobs))
         self._flying_next = bool(self._orders) and not self._flying.isdisjoint(self._orders[0])
-
-
-def _pieces_with_triangles(meshes, planet: PlanetSettings) -> list:
-    """The region pieces of the meshes with triangles, made on the generator thread while the main
-    thread works (scene_writer takes them from Lookahead.pieces, the stream from there)."""
-    return region_pieces([m for m in meshes if m.triangle_count], planet)

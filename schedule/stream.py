@@ -6,6 +6,7 @@ The synchronous refresh and the live timer both drive this; only scene_writer.py
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from ..core.chunks import ChunkKey
@@ -13,7 +14,8 @@ from ..core.edits import stale_keys
 from ..core.regions import RegionPiece, region_of, region_pieces
 from ..core.settings import PlanetSettings
 from ..gpu.mesh import ChunkMesh
-from ..lod import Planner, diff, droppable
+from ..lod import Planner, diff
+from .drops import DropIndex
 from .lookahead import Lookahead
 
 
@@ -43,6 +45,7 @@ class PlanetStream:
     changes: int = 0  # counts changes of `chunks`: what was derived from them stands while it stands
     staged_for: tuple = ()  # (forecast plan, shown plan, changes) the staged meshes were checked against
     edited: int = 0  # shown chunks made stale by edits (a new stamp, an undo), for tests and benchmarks
+    drops: DropIndex = field(default_factory=DropIndex)  # which leftover chunks may go, as chunks arrive
 
     def begin(self, plan: frozenset[ChunkKey], planet: PlanetSettings, viewer,
               transition_cells: bool = True) -> list[ChunkKey]:
@@ -74,6 +77,7 @@ class PlanetStream:
         self.plan = plan
         step = diff(frozenset(self.valid), plan, viewer, planet)
         self.pending = set(step.to_build)
+        self.drops.invalidate()  # other leftovers, other pending chunks
         self.tag = self.tag_for(planet, plan, transition_cells)
         return list(step.to_build)
 
@@ -97,13 +101,15 @@ class PlanetStream:
         """The transition masks to generate `keys` with, for the current plan."""
         return [self.transitions[k] for k in keys]
 
-    def arrive(self, meshes: list[ChunkMesh]) -> set:
-        """Record generated chunks of the current job; returns the regions to rewrite."""
+    def arrive(self, meshes: list[ChunkMesh], pieces: Iterable[RegionPiece] = ()) -> set:
+        """Record generated chunks of the current job; returns the regions to rewrite. pieces: region
+        pieces made of some of the meshes already (on the generator thread: pieces_with_triangles)."""
         touched = set()
         for mesh in meshes:
             if mesh.key not in self.pending:
                 continue  # from an older job with the same tag: already counted
             self.pending.discard(mesh.key)
+            self.drops.arrived(mesh.key)
             shown_before = self._remove(mesh.key)
             self.chunks[mesh.key] = mesh
             self.changes += 1
@@ -113,6 +119,9 @@ class PlanetStream:
             self.valid.add(mesh.key)
             if mesh.triangle_count or shown_before:  # an empty chunk changes nothing in the scene
                 touched.add(region_of(mesh.key))
+        for piece in pieces:
+            if self.chunks.get(piece.source.key) is piece.source:
+                self.pieces[piece.source.key] = piece
         return touched
 
     def pieces_of(self, keys) -> list[RegionPiece]:
@@ -150,13 +159,14 @@ class PlanetStream:
         """Remove leftover chunks whose replacements are all in; returns the regions to rewrite."""
         if len(self.chunks) == len(self.valid):  # valid is a subset of chunks: nothing left over
             return set()
-        leftovers = set(self.chunks) - self.valid
-        gone = droppable(leftovers, self.plan - self.pending, self.plan)
+        if not self.drops.built:  # lod.droppable's rule, kept up to date by arrive()
+            self.drops.build(set(self.chunks) - self.valid, self.pending)
+        gone = [k for k in self.drops.take_free() if k in self.chunks and k not in self.valid]
         return {region_of(k) for k in gone if self._remove(k)}
 
     @property
     def complete(self) -> bool:
-        return not self.pending and not (set(self.chunks) - self.valid)
+        return not self.pending and len(self.chunks) == len(self.valid)  # valid is a subset of chunks
 
 
 _streams: dict[str, PlanetStream] = {}

@@ -31,6 +31,7 @@ from voxel_planets.lod import (
     snap_centre,
     snap_step,
 )
+from voxel_planets.schedule.drops import DropIndex
 
 
 def _noise(amplitude: float) -> NoiseSettings:
@@ -661,6 +662,34 @@ def test_streaming_with_droppable_never_opens_a_hole(pair, rnd):
         displayed -= gone
         assert (covering_counts(displayed, points, top)[was_covered] > 0).all()
     assert not remaining and displayed == nxt
+
+
+@SETTINGS
+@given(plan_pairs(), st.randoms(use_true_random=False))
+def test_drop_index_answers_as_droppable_while_chunks_arrive(pair, rnd):
+    """The stream's incremental DropIndex frees exactly the leftovers droppable() frees, arrival by
+    arrival, with some kept chunks rebuilt (leftovers that are pending themselves, as after a transition
+    change)."""
+    planet, prev, nxt, viewer = pair
+    to_build, to_drop = diff(prev, nxt, viewer, planet)
+    kept = sorted(prev & nxt)
+    rebuilt = set(rnd.sample(kept, len(kept) // 3))
+    pending = set(to_build) | rebuilt
+    leftovers = set(to_drop) | rebuilt
+    index = DropIndex()
+    index.build(leftovers, pending)
+    order = sorted(pending)
+    rnd.shuffle(order)
+    shown = set(leftovers)
+    for key in [None, *order]:
+        if key is not None:
+            pending.discard(key)
+            shown.discard(key)  # arrived: valid now, no longer a leftover
+            index.arrived(key)
+        freed = index.take_free()
+        assert freed == droppable(shown, nxt - pending, nxt)
+        shown -= freed
+    assert not shown
 
 
 def test_droppable_waits_for_all_finer_replacements():
