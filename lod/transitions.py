@@ -30,20 +30,6 @@ _ACROSS = {a: sum(face_bit(b, s) for b in range(3) if b != a for s in (0, 1)) fo
 _ALONG = {a: face_bit(a, 0) | face_bit(a, 1) for a in range(3)}
 
 
-def _faces(plan: frozenset, key: ChunkKey) -> int:
-    up, x, y, z = key.level + 1, key.x, key.y, key.z
-    px, py, pz = x >> 1, y >> 1, z >> 1
-    # A face meets a coarser chunk only where it is on the parent's boundary (ChunkKey == tuple).
-    return (
-        ((not x & 1) and (up, (x - 1) >> 1, py, pz) in plan)
-        | ((x & 1) and (up, (x + 1) >> 1, py, pz) in plan) << 1
-        | ((not y & 1) and (up, px, (y - 1) >> 1, pz) in plan) << 2
-        | ((y & 1) and (up, px, (y + 1) >> 1, pz) in plan) << 3
-        | ((not z & 1) and (up, px, py, (z - 1) >> 1) in plan) << 4
-        | ((z & 1) and (up, px, py, (z + 1) >> 1) in plan) << 5
-    )
-
-
 class _Lookup:
     """The plan's chunks by code, so a whole array of neighbours is found at once. Coordinates are
     taken from each level's lowest, with a chunk of margin each side, so a neighbour's code is the
@@ -53,13 +39,13 @@ class _Lookup:
     DENSE_LIMIT = 1 << 22  # entries: 32 MB at most
 
     def __init__(self, keys: list) -> None:
-        arr = key_array(keys)
+        self.keys = arr = key_array(keys)
         levels, xyz = arr[:, 0], arr[:, 1:]
-        lowest = np.zeros((int(levels.max()) + 1, 3), dtype=np.int64)
+        self.lowest = lowest = np.zeros((int(levels.max()) + 1, 3), dtype=np.int64)
         for level in np.unique(levels):
             lowest[level] = xyz[levels == level].min(axis=0) - 1
         rel = xyz - lowest[levels]
-        size = int(rel.max()) + 2
+        self.size = size = int(rel.max()) + 2
         if (int(levels.max()) + 1) * size**3 >= 2**62:
             raise ValueError("plan too wide to look up")
         self.strides = np.array([size * size, size, 1], dtype=np.int64)
@@ -73,6 +59,16 @@ class _Lookup:
             self.order = np.argsort(self.codes)
             self.sorted = self.codes[self.order]
 
+    def find_at(self, levels: np.ndarray, xyz: np.ndarray) -> np.ndarray:
+        """Index of the chunk at each (level, xyz) in the plan, or -1: any chunk coordinates, in the
+        table's range or not."""
+        top = len(self.lowest) - 1
+        level = np.minimum(levels, top)
+        rel = xyz - self.lowest[level]
+        inside = (levels <= top) & ((rel >= 0) & (rel < self.size)).all(axis=1)
+        codes = ((level * self.size + rel[:, 0]) * self.size + rel[:, 1]) * self.size + rel[:, 2]
+        return np.where(inside, self.find(np.where(inside, codes, 0)), -1)
+
     def find(self, codes: np.ndarray) -> np.ndarray:
         """Index of each code's chunk in the plan, or -1 (codes of the plan's chunks' neighbours)."""
         if self.table is not None:
@@ -81,15 +77,32 @@ class _Lookup:
         return np.where(self.sorted[at] == codes, self.order[at], -1)
 
 
+def _coarser_faces(lookup: _Lookup) -> np.ndarray:
+    """Per chunk of the plan, the bits of its faces that touch a chunk one level coarser."""
+    levels, xyz = lookup.keys[:, 0], lookup.keys[:, 1:]
+    parent = xyz >> 1
+    faces = np.zeros(len(xyz), dtype=np.int64)
+    for axis, side in FACES:
+        # A face meets a coarser chunk only where it is on the parent's boundary: the low face of an
+        # even chunk, the high face of an odd one.
+        outer = (xyz[:, axis] & 1) == side
+        beyond = parent.copy()
+        beyond[:, axis] = (xyz[:, axis] + (2 * side - 1)) >> 1
+        hit = outer & (lookup.find_at(levels + 1, beyond) >= 0)
+        faces |= hit.astype(np.int64) * face_bit(axis, side)
+    return faces
+
+
 def transition_masks(plan: Iterable[ChunkKey]) -> dict[ChunkKey, int]:
     """{key: transition mask} for every key of the plan (0 where no face meets a coarser chunk)."""
-    plan = plan if isinstance(plan, (set, frozenset)) else frozenset(plan)
-    keys = list(plan)
-    faces = np.array([_faces(plan, key) for key in keys], dtype=np.int64)
+    keys = list(plan if isinstance(plan, (set, frozenset)) else frozenset(plan))
+    if not keys:
+        return {}
+    lookup = _Lookup(keys)
+    faces = _coarser_faces(lookup)
     masks = faces.copy()
     chunks = np.nonzero(faces)[0]
     if len(chunks):
-        lookup = _Lookup(keys)
         own = faces[chunks]
         # Every neighbour the agreement bits ask about: the six across the faces, then per chunk edge
         # the three around it; one search for them all.

@@ -114,7 +114,7 @@ def step(scene, window_manager, budget_s: float = TICK_BUDGET_S) -> bool:
             stream.job_id = None
     for obj in planets:
         stream = stream_for(obj.planet.uid)
-        stream.touched |= stream.drop_ready()
+        stream.touched |= stream.drop_ready(deadline)
         if stream.touched or stream.rewrite_all:
             stream.touched = write_regions(obj, stream, stream.touched, deadline)
     _finish_auto(auto)

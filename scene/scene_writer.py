@@ -21,8 +21,8 @@ from .region_objects import (
 
 
 def write_regions(planet_obj, stream, touched: set, deadline: float | None = None) -> set:
-    """Rewrite the touched regions (all of them after a reset); returns the ones left for later when
-    the deadline (a perf_counter time) passed."""
+    """Rewrite the touched regions (all of them after a reset); returns the ones left for later: those
+    a write would have ended after the deadline (a perf_counter time)."""
     if not touched and not stream.rewrite_all:
         return set()
     from ..material import shells
@@ -50,10 +50,10 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
     replaced = []
     material = _surface_material(planet_obj)  # one lookup for all the regions
     for region in order:
-        if deadline is not None and written and region not in staged and (
+        if deadline is not None and (written or not stream.writes_waited) and region not in staged and (
                 time.perf_counter() + write_cost.estimate(_region_triangles(stream, wanted[region])) > deadline):
-            left.add(region)  # would overrun the tick; at least one region per call, so a slow tick still
-            continue  # makes progress
+            left.add(region)  # would overrun the tick (a tick after one that wrote nothing writes one
+            continue  # region whatever it costs, so a busy timer still makes progress)
         written += 1
         obj = region_object(planet_obj, collection, region, existing, staged.get(region))
         if region in staged:  # filled ahead by stage_regions: a pointer swap (a new object takes it as is)
@@ -72,6 +72,7 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
     if replaced:
         bpy.data.batch_remove([m for m in replaced if m.users == 0])
     stream.objects = len(existing)
+    stream.writes_waited = not written and bool(left)  # then the next call writes one region
     return left
 
 

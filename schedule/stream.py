@@ -6,6 +6,7 @@ The synchronous refresh and the live timer both drive this; only scene_writer.py
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
@@ -46,6 +47,7 @@ class PlanetStream:
     staged_for: tuple = ()  # (forecast plan, shown plan, changes) the staged meshes were checked against
     edited: int = 0  # shown chunks made stale by edits (a new stamp, an undo), for tests and benchmarks
     drops: DropIndex = field(default_factory=DropIndex)  # which leftover chunks may go, as chunks arrive
+    writes_waited: bool = False  # the last timed region write call wrote none: the next one must
 
     def begin(self, plan: frozenset[ChunkKey], planet: PlanetSettings, viewer,
               transition_cells: bool = True) -> list[ChunkKey]:
@@ -155,9 +157,13 @@ class PlanetStream:
                 del self.by_region[region]
         return old.triangle_count > 0
 
-    def drop_ready(self) -> set:
-        """Remove leftover chunks whose replacements are all in; returns the regions to rewrite."""
+    def drop_ready(self, deadline: float | None = None) -> set:
+        """Remove leftover chunks whose replacements are all in; returns the regions to rewrite.
+        deadline: a perf_counter time after which the drop index (built once per plan) waits for the
+        next call (the leftovers stay shown a tick longer, which opens no hole)."""
         if len(self.chunks) == len(self.valid):  # valid is a subset of chunks: nothing left over
+            return set()
+        if not self.drops.built and deadline is not None and time.perf_counter() > deadline:
             return set()
         if not self.drops.built:  # lod.droppable's rule, kept up to date by arrive()
             self.drops.build(set(self.chunks) - self.valid, self.pending)
