@@ -18,7 +18,7 @@ import hashlib
 import os
 import time
 from collections import OrderedDict
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -193,6 +193,10 @@ class BatchStats:
     cached: int = 0  # chunks whose density came from the cache
 
 
+def _no_wait() -> None:
+    pass
+
+
 class GlBackend:
     def __init__(self, ctx=None, vertices_per_chunk=INITIAL_VERTICES_PER_CHUNK,
                  triangles_per_chunk=INITIAL_TRIANGLES_PER_CHUNK, density_cache_chunks=DENSITY_CACHE_CHUNKS,
@@ -232,6 +236,9 @@ class GlBackend:
         self.native = native_gl.load() if self.ctx.info.get("GL_VENDOR") else None
         self.last = BatchStats()
         self.profile = False  # sync after the density pass to time the stages apart (benchmarks)
+        # Called before a batch's Python steps (its set-up, splitting the readback into meshes): the
+        # worker waits there while Blender's main thread works a timed tick (ChunkWorker.main_thread_busy).
+        self.take_turn: Callable[[], None] = _no_wait
 
     def _compile(self, name: str, **defines):
         source = ShaderSource(f"{name}.comp", {"LOCAL_SIZE": LOCAL_SIZE, "SHELL_SKIP_STEPS": self._shell_skip_steps,
@@ -307,6 +314,7 @@ class GlBackend:
         if not keys:
             return []
         masks = check_transitions(keys, transitions)
+        self.take_turn()
         t0 = time.perf_counter()
         with self.ctx:  # current for this call only: several backends may share a thread in tests
             settings = self._settings_ids.setdefault(_packed_params(planet), len(self._settings_ids))
@@ -460,6 +468,7 @@ class GlBackend:
         t1 = time.perf_counter()
         output = self._read_output(totals, any(masks))
         t2 = time.perf_counter()
+        self.take_turn()
         meshes = _split_meshes(keys, masks, planet, output, header, transition_header)
         stats.gpu_s, stats.readback_s, stats.total_s = t1 - t0, t2 - t1, time.perf_counter() - t0
         stats.vertices, stats.triangles = totals[0], totals[1]

@@ -11,10 +11,12 @@ from __future__ import annotations
 import itertools
 import os
 import queue
+import sys
 import threading
 import time
 import traceback
 from collections.abc import Callable, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 from ..core.chunks import ChunkKey
@@ -61,6 +63,27 @@ def _validate_keys(keys: Sequence[ChunkKey]) -> list[ChunkKey]:
     return out
 
 
+# The generator thread's nice value on Linux: a background build's, so the scheduler gives Blender's
+# main thread (the interface, region writes) a core before it and before the threads it starts (Mesa's
+# llvmpipe runs twice as many threads as cores), and a live tick is not preempted mid-write.
+GENERATOR_NICE = 10
+# The longest the generator thread waits for a main-thread tick to end (main_thread_busy): a tick held
+# up (in a debugger, say) slows generation but never stops it.
+MAX_TURN_WAIT_S = 0.05
+
+
+def _lower_priority() -> None:
+    """Lower the calling thread's priority to GENERATOR_NICE. Linux only: there nice is per thread
+    (setpriority on a thread id), elsewhere it would lower the whole of Blender."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        tid = threading.get_native_id()
+        os.setpriority(os.PRIO_PROCESS, tid, max(os.getpriority(os.PRIO_PROCESS, tid), GENERATOR_NICE))
+    except OSError:  # a sandbox that forbids it: the thread runs as it is
+        pass
+
+
 class ChunkWorker:
     def __init__(self, backend: str = "auto", generator: GeneratorSettings | None = None, gl_options=None):
         if backend not in BACKENDS:
@@ -78,6 +101,8 @@ class ChunkWorker:
         self._lock = threading.Lock()
         self._ids = itertools.count(1)
         self._ready = threading.Event()
+        self._main_idle = threading.Event()  # cleared while the main thread works a timed tick
+        self._main_idle.set()
         self._thread: threading.Thread | None = None
         self.backend_name = "not started"
         self.fallback_reason: str | None = None
@@ -120,6 +145,20 @@ class ChunkWorker:
 
     def __exit__(self, *exc) -> None:
         self.stop()
+
+    @contextmanager
+    def main_thread_busy(self):
+        """Around a timed main-thread step (a live tick): meanwhile the generator thread keeps the GPU
+        running but waits before its own Python steps (at most MAX_TURN_WAIT_S), so the two threads do
+        not trade the GIL, which costs the main thread up to a switch interval (5 ms) per numpy call."""
+        self._main_idle.clear()
+        try:
+            yield
+        finally:
+            self._main_idle.set()
+
+    def _take_turn(self) -> None:
+        self._main_idle.wait(MAX_TURN_WAIT_S)
 
     # -- jobs ------------------------------------------------------------------------------------
     def submit(self, keys: Sequence[ChunkKey], planet: PlanetSettings, tag=None,
@@ -283,6 +322,7 @@ class ChunkWorker:
         return ReferenceBackend()
 
     def _run(self) -> None:
+        _lower_priority()  # before the backend: llvmpipe's and the CPU pool's threads inherit it
         try:
             backend = self._make_backend()
         except Exception as exc:  # noqa: BLE001 - reported to start()
@@ -290,6 +330,8 @@ class ChunkWorker:
             self._ready.set()
             return
         self.backend_name = backend.name
+        if hasattr(backend, "take_turn"):
+            backend.take_turn = self._take_turn
         self._ready.set()
         try:
             while True:
@@ -313,6 +355,8 @@ class ChunkWorker:
                 masks = job.transitions[start : start + step] if job.transitions else None
                 meshes = backend.generate(job.keys[start : start + step], job.planet, batch_chunks=step,
                                           transitions=masks)
+                if job.prepare is not None:
+                    self._take_turn()
                 prepared = job.prepare(meshes, job.planet) if job.prepare is not None else []
             except Exception:  # noqa: BLE001 - the worker survives a failed job
                 self._results.put(BatchResult(job.job_id, job.tag, done=True, error=traceback.format_exc()))

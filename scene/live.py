@@ -99,6 +99,11 @@ def step(scene, window_manager, budget_s: float = TICK_BUDGET_S) -> bool:
     if not planets:
         return bool(_edited) and any(is_planet(o) and o.planet.uid in _edited for o in scene.objects)
     worker = shared_worker()
+    with worker.main_thread_busy():  # the generator's Python steps wait for the tick's end
+        return _step(scene, window_manager, worker, planets, auto, deadline)
+
+
+def _step(scene, window_manager, worker, planets, auto, deadline: float) -> bool:
     shown_before = _shown_state(planets)
     for obj in planets:
         _plan(obj, scene, window_manager, worker, follow_viewport=obj.planet.live)
