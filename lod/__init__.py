@@ -4,7 +4,16 @@ Pure python + numpy; never imports bpy, bmesh or mathutils.
 """
 
 from .cubes import LevelCube, centre_position, chunk_edge, level_cubes, snap_centre, snap_step
-from .diff import Diff, diff, droppable, nearest_first, overlapping, replacements
+from .diff import (
+    Diff,
+    diff,
+    droppable,
+    nearest_first,
+    overlap_index_pairs,
+    overlap_pairs,
+    overlapping,
+    replacements,
+)
 from .hysteresis import Planner, replan_margin
 from .planner import plan, plan_at
 from .transitions import face_bit, transition_masks
@@ -20,6 +29,8 @@ __all__ = [
     "droppable",
     "level_cubes",
     "nearest_first",
+    "overlap_index_pairs",
+    "overlap_pairs",
     "overlapping",
     "plan",
     "plan_at",

@@ -7,7 +7,7 @@ search.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Collection, Iterable, Iterator, Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -58,33 +58,78 @@ def _levels(keys: Iterable[tuple]) -> list[int]:
     return sorted({k[0] for k in keys})
 
 
+def overlap_pairs(old: Collection[tuple], new: Collection[tuple]) -> Iterator[tuple[tuple, ChunkKey]]:
+    """Every (old chunk, new chunk) pair that overlaps, each once; old and new are sets (or dicts) of
+    keys. The old key comes as a plain tuple where it was found by lookup (equal to, and hashed as,
+    the ChunkKey in `old`)."""
+    old_levels = _levels(old)
+    new_levels = _levels(new)
+    for n in new:  # old chunks that contain n (or equal it)
+        level, x, y, z = n
+        for lv in old_levels:
+            if lv >= level:
+                d = lv - level
+                a = (lv, x >> d, y >> d, z >> d)
+                if a in old:
+                    yield a, n
+    for o in old:  # new chunks that strictly contain o
+        level, x, y, z = o
+        for lv in new_levels:
+            if lv > level:
+                d = lv - level
+                a = (lv, x >> d, y >> d, z >> d)
+                if a in new:
+                    yield o, ChunkKey(*a)
+
+
+_PACK_BITS = 21  # per coordinate in overlap_index_pairs' codes: |x| < 2**20 chunks (Earth at 1 m: 400,000)
+
+
+def _pack(xyz: np.ndarray) -> np.ndarray:
+    bias, size = 1 << (_PACK_BITS - 1), 1 << _PACK_BITS
+    return ((xyz[:, 0] + bias) * size + (xyz[:, 1] + bias)) * size + (xyz[:, 2] + bias)
+
+
+def overlap_index_pairs(old: np.ndarray, new: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """overlap_pairs for key arrays (core.chunks.key_array), vectorised: (indices into old, indices into
+    new) of every overlapping pair, each once; None where coordinates are too large to pack."""
+    empty = np.zeros(0, dtype=np.int64)
+    if not len(old) or not len(new):
+        return empty, empty
+    if max(np.abs(old[:, 1:]).max(), np.abs(new[:, 1:]).max()) >= 1 << (_PACK_BITS - 1):
+        return None
+    rows_old = {lv: np.nonzero(old[:, 0] == lv)[0] for lv in np.unique(old[:, 0]).tolist()}
+    rows_new = {lv: np.nonzero(new[:, 0] == lv)[0] for lv in np.unique(new[:, 0]).tolist()}
+    found_old, found_new = [empty], [empty]
+    for lo, io in rows_old.items():
+        for ln, jn in rows_new.items():
+            # The finer side's ancestors at the coarser side's level, looked up among the coarser's keys
+            # (equal levels on the first branch: an old chunk equal to a new one pairs once).
+            fine, coarse, d = (new[jn, 1:], old[io, 1:], lo - ln) if lo >= ln else (old[io, 1:], new[jn, 1:], ln - lo)
+            codes = _pack(coarse)
+            order = np.argsort(codes)
+            wanted = _pack(fine >> d)
+            at = np.minimum(np.searchsorted(codes[order], wanted), len(codes) - 1)
+            hit = np.nonzero(codes[order][at] == wanted)[0]
+            match = order[at[hit]]
+            if lo >= ln:
+                found_old.append(io[match])
+                found_new.append(jn[hit])
+            else:
+                found_old.append(io[hit])
+                found_new.append(jn[match])
+    return np.concatenate(found_old), np.concatenate(found_new)
+
+
 def overlapping(old: Iterable[ChunkKey], new: Iterable[ChunkKey]) -> dict[ChunkKey, frozenset[ChunkKey]]:
     """Map each old chunk to the chunks of `new` whose region overlaps it (its replacements).
 
     Passing the diff's to_build as `new` is enough when every other chunk of the next plan is already
     built; passing the whole next plan is also exact, just slower.
     """
-    old_set = frozenset(old)
-    new_set = frozenset(new)
-    found: dict[tuple, set] = {k: set() for k in old_set}
-    old_levels = _levels(old_set)
-    new_levels = _levels(new_set)
-    for n in new_set:  # old chunks that contain n (or equal it)
-        level, x, y, z = n
-        for lv in old_levels:
-            if lv >= level:
-                d = lv - level
-                a = (lv, x >> d, y >> d, z >> d)
-                if a in found:
-                    found[a].add(n)
-    for o in old_set:  # new chunks that strictly contain o
-        level, x, y, z = o
-        for lv in new_levels:
-            if lv > level:
-                d = lv - level
-                a = (lv, x >> d, y >> d, z >> d)
-                if a in new_set:
-                    found[o].add(ChunkKey(*a))
+    found: dict[tuple, set] = {k: set() for k in frozenset(old)}
+    for o, n in overlap_pairs(found, frozenset(new)):
+        found[o].add(n)
     return {ChunkKey(*k): frozenset(v) for k, v in found.items()}
 
 

@@ -1,59 +1,79 @@
 """Which leftover chunks may go now, kept up to date as chunks arrive: lod.droppable's answer by the same
 rule (an old chunk goes once no chunk still pending overlaps it), without asking it of the whole plan on
 every tick. Asking costs a pass over every pending and leftover chunk (14 ms a tick at voxel 64 in live
-mode on the benchmark machine); an arrival here costs a few set operations.
+mode on the benchmark machine); an arrival here costs a few array and dict operations.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
 
-from ..core.chunks import ChunkKey
-from ..lod import overlapping
+import numpy as np
+
+from ..core.chunks import ChunkKey, key_array
+from ..lod import overlap_index_pairs, overlap_pairs
 
 
 class DropIndex:
-    """Leftover -> pending chunks overlapping it, and back, for one (leftovers, pending) state.
+    """Per leftover, how many pending chunks overlap it, and per pending chunk the leftovers it holds
+    back, for one (leftovers, pending) state.
 
     Built from the state once (lazily: a refresh that generates everything at once never needs it), then
     told of each arrival; any other change of the stream's plan or chunks must call invalidate().
     """
 
     def __init__(self) -> None:
-        self.built = False
-        self._blockers: dict[ChunkKey, set[ChunkKey]] = {}  # leftover -> pending chunks overlapping it
-        self._blocks: dict[ChunkKey, set[ChunkKey]] = {}  # pending chunk -> leftovers it holds back
-        self._free: set[ChunkKey] = set()  # leftovers nothing pending overlaps: may go now
+        self.invalidate()
 
     def invalidate(self) -> None:
         self.built = False
-        self._blockers, self._blocks, self._free = {}, {}, set()
+        self.waited = False  # whether a timed caller has put the build off once (PlanetStream.drop_ready)
+        self._old: list[ChunkKey] = []  # the leftovers
+        self._old_index: dict[ChunkKey, int] = {}
+        self._waiting = np.zeros(0, dtype=np.int64)  # per leftover: pending chunks overlapping it
+        self._gone = np.zeros(0, dtype=bool)  # per leftover: freed, or arrived itself (a rebuilt chunk)
+        self._new_index: dict[ChunkKey, int] = {}  # pending chunk -> its row of the two arrays below
+        self._starts = np.zeros(1, dtype=np.int64)  # pending row j holds back _held[_starts[j]:_starts[j + 1]]
+        self._held = np.zeros(0, dtype=np.int64)
+        self._free: set[ChunkKey] = set()  # leftovers nothing pending overlaps: may go now
 
     def build(self, leftovers: Iterable[ChunkKey], pending: Iterable[ChunkKey]) -> None:
         self.invalidate()
-        for old, replacements in overlapping(leftovers, pending).items():
-            if not replacements:
-                self._free.add(old)
-                continue
-            self._blockers[old] = set(replacements)
-            for new in replacements:
-                self._blocks.setdefault(new, set()).add(old)
+        old, new = list(leftovers), list(pending)
+        pairs = overlap_index_pairs(key_array(old), key_array(new))
+        if pairs is None:  # coordinates beyond the packed range: the same pairs, one at a time
+            old_at, new_at = {k: i for i, k in enumerate(old)}, {k: j for j, k in enumerate(new)}
+            found = [(old_at[o], new_at[n]) for o, n in overlap_pairs(old_at, new_at)]
+            pairs = tuple(np.array([p[c] for p in found], dtype=np.int64) for c in (0, 1))
+        i, j = pairs
+        order = np.argsort(j, kind="stable")
+        self._held = i[order]
+        self._starts = np.searchsorted(j[order], np.arange(len(new) + 1))
+        self._waiting = np.bincount(i, minlength=len(old))
+        self._gone = self._waiting == 0
+        self._old, self._old_index = old, {k: n for n, k in enumerate(old)}
+        self._new_index = {k: n for n, k in enumerate(new)}
+        self._free = {old[n] for n in np.nonzero(self._gone)[0].tolist()}
         self.built = True
 
     def arrived(self, key: ChunkKey) -> None:
         """`key` is no longer pending (it is in, and shown or empty)."""
         if not self.built:
             return
-        self._blockers.pop(key, None)  # a rebuilt chunk was its own leftover: now it is valid
-        self._free.discard(key)
-        for old in self._blocks.pop(key, ()):
-            rest = self._blockers.get(old)
-            if rest is None:
-                continue
-            rest.discard(key)
-            if not rest:
-                del self._blockers[old]
-                self._free.add(old)
+        own = self._old_index.get(key)
+        if own is not None:  # a rebuilt chunk was its own leftover: now it is valid
+            self._gone[own] = True
+            self._free.discard(key)
+        row = self._new_index.pop(key, None)
+        if row is None:
+            return
+        held = self._held[self._starts[row] : self._starts[row + 1]]
+        if not len(held):
+            return
+        self._waiting[held] -= 1
+        freed = held[(self._waiting[held] == 0) & ~self._gone[held]]
+        self._gone[freed] = True
+        self._free.update(self._old[n] for n in freed.tolist())
 
     def take_free(self) -> set[ChunkKey]:
         """The leftovers that may go now (each returned once)."""

@@ -338,6 +338,46 @@ def test_a_job_prepares_its_meshes_on_the_generator_thread():
         assert len(worker.generate(keys[:3], NOISY)) == 3
 
 
+def test_the_generator_waits_for_a_busy_main_thread_then_makes_the_same_meshes(monkeypatch):
+    """While the main thread works a live tick (main_thread_busy) the generator stops before its Python
+    steps, so no batch comes back; after the tick the job goes on and makes what it makes anyway."""
+    from voxel_planets.gpu import worker as worker_module
+
+    monkeypatch.setattr(worker_module, "MAX_TURN_WAIT_S", 30.0)  # no timeout within the test
+    keys = surface_keys(NOISY, 0, 12)
+    with ChunkWorker("gpu", GeneratorSettings(batch_chunks=4)) as worker:
+        expected = worker.generate(keys, NOISY)
+        with worker.main_thread_busy():
+            job = worker.submit(keys, NOISY, tag="live", prepare=lambda meshes, planet: [len(meshes)])
+            threading.Event().wait(0.5)
+            assert worker.poll() == []  # waiting at its first Python step
+        results = []
+        while not any(r.done for r in results):
+            results.extend(worker.poll())
+            threading.Event().wait(0.01)
+        assert {r.job_id for r in results} == {job}
+        assert digest([m for r in results for m in r.meshes]) == digest(expected)
+        assert [n for r in results for n in r.prepared] == [4, 4, 4]
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="per-thread nice values are Linux's")
+def test_the_generator_thread_and_its_threads_run_at_a_lower_priority():
+    from voxel_planets.gpu.worker import GENERATOR_NICE
+
+    def nice(tid: int) -> int:
+        stat = Path(f"/proc/self/task/{tid}/stat").read_text()
+        return int(stat[stat.rindex(")") + 2 :].split()[16])
+
+    main_before = nice(threading.get_native_id())
+    with ChunkWorker("gpu") as worker:
+        worker.generate(surface_keys(NOISY, 0, 2), NOISY)
+        assert nice(worker._thread.native_id) >= GENERATOR_NICE
+        mesa = [int(t.name) for t in Path("/proc/self/task").iterdir()
+                if "llvmpipe" in (t / "comm").read_text()]
+        assert all(nice(tid) >= GENERATOR_NICE for tid in mesa)  # started by it: they inherit
+    assert nice(threading.get_native_id()) == main_before  # Blender's main thread keeps its own
+
+
 def test_cpu_fallback_on_every_core_makes_the_bytes_one_thread_makes():
     from helpers import CAVES, generate, viewer_at
     from voxel_planets.core.settings import LodSettings

@@ -24,6 +24,8 @@ from voxel_planets.lod import (
     droppable,
     level_cubes,
     nearest_first,
+    overlap_index_pairs,
+    overlap_pairs,
     overlapping,
     plan,
     plan_at,
@@ -690,6 +692,33 @@ def test_drop_index_answers_as_droppable_while_chunks_arrive(pair, rnd):
         assert freed == droppable(shown, nxt - pending, nxt)
         shown -= freed
     assert not shown
+
+
+@SETTINGS
+@given(plan_pairs())
+def test_vectorised_overlap_pairs_are_the_pairs_found_one_at_a_time(pair):
+    _, prev, nxt, _ = pair
+    old, new = sorted(prev), sorted(nxt)
+    i, j = overlap_index_pairs(key_array(old), key_array(new))
+    assert len(i) == len(set(zip(i.tolist(), j.tolist())))  # each pair once
+    assert sorted((old[a], new[b]) for a, b in zip(i.tolist(), j.tolist())) == sorted(
+        (ChunkKey(*o), ChunkKey(*n)) for o, n in overlap_pairs(set(old), set(new)))
+
+
+def test_drop_index_beyond_the_packed_range_frees_as_droppable():
+    """Chunk coordinates too large for the vectorised codes take the one-at-a-time path."""
+    far = 1 << 21
+    coarse = ChunkKey(1, far, 0, 0)
+    fine = [ChunkKey(0, 2 * far + x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]
+    assert overlap_index_pairs(key_array([coarse]), key_array(fine)) is None
+    index = DropIndex()
+    index.build({coarse, fine[0]}, fine)  # fine[0] is rebuilt: its own leftover
+    assert index.take_free() == set()
+    for key in fine[:-1]:
+        index.arrived(key)
+        assert index.take_free() == set()
+    index.arrived(fine[-1])
+    assert index.take_free() == {coarse}
 
 
 def test_droppable_waits_for_all_finer_replacements():
