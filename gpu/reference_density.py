@@ -36,50 +36,6 @@ G3 = np.float32(1.0 / 6.0)
 KERNEL_R2 = np.float32(0.5)
 NOISE_SCALE = np.float32(76.0)
 LATTICE_MASK = np.uint32(0xFFFFFF)  # noise lattice period 2**24 cells
-_AXES = np.eye(3, dtype=np.float32)
-
-
-def corner_hash(cell: np.ndarray, seed: np.uint32) -> np.ndarray:
-    c = cell & LATTICE_MASK
-    with np.errstate(over="ignore"):
-        mixed = ((c[..., 0] * np.uint32(0x8DA6B343)) ^ (c[..., 1] * np.uint32(0xD8163841))
-                 ^ (c[..., 2] * np.uint32(0xCB1AB31F)) ^ seed)
-    return pcg_hash(mixed)
-
-
-def gradient_dot(h: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Dot with one of Perlin's 12 cube-edge gradients, picked by the top 4 hash bits."""
-    b = h >> np.uint32(28)
-    u = np.where(b < 8, x[..., 0], x[..., 1])
-    v = np.where(b < 4, x[..., 1], np.where((b == 12) | (b == 14), x[..., 0], x[..., 2]))
-    return np.where(b & 1 == 0, u, -u) + np.where(b & 2 == 0, v, -v)
-
-
-def _corner(x: np.ndarray, cell: np.ndarray, seed: np.uint32) -> np.ndarray:
-    """One simplex corner's contribution; x float32 [..., 3], cell uint32 [..., 3]."""
-    t = np.maximum(KERNEL_R2 - (x[..., 0] * x[..., 0] + x[..., 1] * x[..., 1] + x[..., 2] * x[..., 2]),
-                   np.float32(0))
-    t2 = t * t
-    return t2 * t2 * gradient_dot(corner_hash(cell, seed), x)
-
-
-def gradient_vector(h: np.ndarray) -> np.ndarray:
-    """The gradient vector gradient_dot() dots with (float32 [..., 3])."""
-    b = h >> np.uint32(28)
-    u = np.where((b < 8)[..., None], _AXES[0], _AXES[1])
-    v = np.where((b < 4)[..., None], _AXES[1], np.where(((b == 12) | (b == 14))[..., None], _AXES[0], _AXES[2]))
-    return np.where((b & 1 == 0)[..., None], u, -u) + np.where((b & 2 == 0)[..., None], v, -v)
-
-
-def _corner_grad(x: np.ndarray, cell: np.ndarray, seed: np.uint32, grad: np.ndarray) -> np.ndarray:
-    """_corner() and its noise-space gradient, added to grad: dv/dx = t^4 g - 8 t^3 (g.x) x."""
-    t = np.maximum(KERNEL_R2 - (x[..., 0] * x[..., 0] + x[..., 1] * x[..., 1] + x[..., 2] * x[..., 2]),
-                   np.float32(0))
-    t2 = t * t
-    h = corner_hash(cell, seed)
-    gx = gradient_dot(h, x)
-    grad += (t2 * t2)[..., None] * gradient_vector(h) - ((np.float32(8) * t2 * t) * gx)[..., None] * x
-    return t2 * t2 * gx
 
 
 def split_fixed(lattice: np.ndarray, p: NoiseParams, o: int) -> tuple[np.ndarray, np.ndarray]:
@@ -93,52 +49,104 @@ def split_fixed(lattice: np.ndarray, p: NoiseParams, o: int) -> tuple[np.ndarray
     return anchor, frac
 
 
-def simplex3(anchor: np.ndarray, f: np.ndarray, seed: np.uint32) -> np.ndarray:
-    """3D simplex noise in [-1, 1] at noise-space points anchor + f (anchor int64, f float32 in [0, 1))."""
-    s = anchor[..., 0] + anchor[..., 1] + anchor[..., 2]
+def _cell_hash(cx: np.ndarray, cy: np.ndarray, cz: np.ndarray, seed: np.uint32) -> np.ndarray:
+    with np.errstate(over="ignore"):
+        mixed = (((cx & LATTICE_MASK) * np.uint32(0x8DA6B343)) ^ ((cy & LATTICE_MASK) * np.uint32(0xD8163841))
+                 ^ ((cz & LATTICE_MASK) * np.uint32(0xCB1AB31F)) ^ seed)
+    return pcg_hash(mixed)
+
+
+def corner_hash(cell: np.ndarray, seed: np.uint32) -> np.ndarray:
+    """The hash of lattice cells (uint32 [..., 3])."""
+    return _cell_hash(cell[..., 0], cell[..., 1], cell[..., 2], seed)
+
+
+# The noise below works on one array per coordinate: numpy reads a strided component of an (..., 3)
+# array a cache line at a time, so every operation on one moved three times the memory (and the CPU
+# fallback's threads share the memory bus).
+
+def _gradient_dot(h: np.ndarray, x, y, z) -> np.ndarray:
+    """Dot with one of Perlin's 12 cube-edge gradients, picked by the top 4 hash bits."""
+    b = h >> np.uint32(28)
+    u = np.where(b < 8, x, y)
+    v = np.where(b < 4, y, np.where((b == 12) | (b == 14), x, z))
+    return np.where(b & 1 == 0, u, -u) + np.where(b & 2 == 0, v, -v)
+
+
+def _gradient_vector(h: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The components of the gradient _gradient_dot() dots with (float32, each 0 or +-1 or +-2)."""
+    b = h >> np.uint32(28)
+    su = np.where(b & 1 == 0, np.float32(1), np.float32(-1))
+    sv = np.where(b & 2 == 0, np.float32(1), np.float32(-1))
+    zero = np.float32(0)
+    u_x, v_x = b < 8, (b >= 4) & ((b == 12) | (b == 14))
+    v_y, v_z = b < 4, (b >= 4) & (b != 12) & (b != 14)
+    return (np.where(u_x, su, zero) + np.where(v_x, sv, zero), np.where(u_x, zero, su) + np.where(v_y, sv, zero),
+            np.where(v_z, sv, zero))
+
+
+def _simplex_corners(anchor: np.ndarray, f: np.ndarray):
+    """The four simplex corners of noise-space points anchor + f: per corner (x, y, z offsets from it,
+    float32; its lattice cell, uint32 per axis)."""
+    a0, a1, a2 = (np.ascontiguousarray(anchor[..., i]) for i in range(3))
+    f0, f1, f2 = (np.ascontiguousarray(f[..., i]) for i in range(3))
+    s = a0 + a1 + a2
     m = np.floor_divide(s, 3)
     r = (s - 3 * m).astype(np.float32)
     # Skew relative to the anchor: the skewed cell is anchor + m + floor(u), exactly.
-    u = f + ((r + (f[..., 0] + f[..., 1] + f[..., 2])) * F3)[..., None]
-    fl = np.floor(u)
-    x0 = f - fl + ((r + (fl[..., 0] + fl[..., 1] + fl[..., 2])) * G3)[..., None]
-    cell = (anchor + m[..., None] + fl.astype(np.int64)).astype(np.uint32)
-
+    k = (r + (f0 + f1 + f2)) * F3
+    fl = [np.floor(f0 + k), np.floor(f1 + k), np.floor(f2 + k)]
+    k = (r + (fl[0] + fl[1] + fl[2])) * G3
+    x0 = [f0 - fl[0] + k, f1 - fl[1] + k, f2 - fl[2] + k]
+    cell = [(a + m + c.astype(np.int64)).astype(np.uint32) for a, c in zip((a0, a1, a2), fl)]
     # Simplex corner order in Ashima's branch-free form, g = (x>=y, y>=z, z>x), l = not g. The one strict
     # comparison breaks ties: with x>=y, y>=z, z>=x a point with x = y = z (every lattice point, here)
     # gets a degenerate simplex and the noise jumps there.
-    gx, gy, gz = x0[..., 0] >= x0[..., 1], x0[..., 1] >= x0[..., 2], x0[..., 2] > x0[..., 0]
+    gx, gy, gz = x0[0] >= x0[1], x0[1] >= x0[2], x0[2] > x0[0]
     lx, ly, lz = ~gx, ~gy, ~gz
-    i1 = np.stack([gx & lz, gy & lx, gz & ly], axis=-1)
-    i2 = np.stack([gx | lz, gy | lx, gz | ly], axis=-1)
+    i1 = (gx & lz, gy & lx, gz & ly)
+    i2 = (gx | lz, gy | lx, gz | ly)
+    last = np.float32(1.0) - np.float32(3.0) * G3
+    return [
+        (x0, cell),
+        ([x - i.astype(np.float32) + G3 for x, i in zip(x0, i1)], [c + i.astype(np.uint32) for c, i in zip(cell, i1)]),
+        ([x - i.astype(np.float32) + np.float32(2.0) * G3 for x, i in zip(x0, i2)],
+         [c + i.astype(np.uint32) for c, i in zip(cell, i2)]),
+        ([x - last for x in x0], [c + np.uint32(1) for c in cell]),
+    ]
 
-    n = _corner(x0, cell, seed)
-    n += _corner(x0 - i1.astype(np.float32) + G3, cell + i1.astype(np.uint32), seed)
-    n += _corner(x0 - i2.astype(np.float32) + np.float32(2.0) * G3, cell + i2.astype(np.uint32), seed)
-    n += _corner(x0 - (np.float32(1.0) - np.float32(3.0) * G3), cell + np.uint32(1), seed)
+
+def _falloff(x, y, z) -> np.ndarray:
+    return np.maximum(KERNEL_R2 - (x * x + y * y + z * z), np.float32(0))
+
+
+def simplex3(anchor: np.ndarray, f: np.ndarray, seed: np.uint32) -> np.ndarray:
+    """3D simplex noise in [-1, 1] at noise-space points anchor + f (anchor int64, f float32 in [0, 1))."""
+    n = None
+    for (x, y, z), cell in _simplex_corners(anchor, f):
+        t = _falloff(x, y, z)
+        t2 = t * t
+        term = t2 * t2 * _gradient_dot(_cell_hash(*cell, seed), x, y, z)
+        n = term if n is None else n + term
     return np.clip(NOISE_SCALE * n, np.float32(-1), np.float32(1))
 
 
 def simplex3_grad(anchor: np.ndarray, f: np.ndarray, seed: np.uint32) -> tuple[np.ndarray, np.ndarray]:
-    """simplex3() (the same values, bit for bit) and its analytic noise-space gradient (unclamped)."""
-    s = anchor[..., 0] + anchor[..., 1] + anchor[..., 2]
-    m = np.floor_divide(s, 3)
-    r = (s - 3 * m).astype(np.float32)
-    u = f + ((r + (f[..., 0] + f[..., 1] + f[..., 2])) * F3)[..., None]
-    fl = np.floor(u)
-    x0 = f - fl + ((r + (fl[..., 0] + fl[..., 1] + fl[..., 2])) * G3)[..., None]
-    cell = (anchor + m[..., None] + fl.astype(np.int64)).astype(np.uint32)
-    gx, gy, gz = x0[..., 0] >= x0[..., 1], x0[..., 1] >= x0[..., 2], x0[..., 2] > x0[..., 0]
-    lx, ly, lz = ~gx, ~gy, ~gz
-    i1 = np.stack([gx & lz, gy & lx, gz & ly], axis=-1)
-    i2 = np.stack([gx | lz, gy | lx, gz | ly], axis=-1)
-
-    d = np.zeros(f.shape, dtype=np.float32)
-    n = _corner_grad(x0, cell, seed, d)
-    n += _corner_grad(x0 - i1.astype(np.float32) + G3, cell + i1.astype(np.uint32), seed, d)
-    n += _corner_grad(x0 - i2.astype(np.float32) + np.float32(2.0) * G3, cell + i2.astype(np.uint32), seed, d)
-    n += _corner_grad(x0 - (np.float32(1.0) - np.float32(3.0) * G3), cell + np.uint32(1), seed, d)
-    return np.clip(NOISE_SCALE * n, np.float32(-1), np.float32(1)), NOISE_SCALE * d
+    """simplex3() (the same values, bit for bit) and its analytic noise-space gradient (unclamped):
+    per corner dv/dx = t^4 g - 8 t^3 (g.x) x."""
+    n = None
+    d = [np.zeros(f.shape[:-1], dtype=np.float32) for _ in range(3)]
+    for xs, cell in _simplex_corners(anchor, f):
+        t = _falloff(*xs)
+        t2 = t * t
+        h = _cell_hash(*cell, seed)
+        gx = _gradient_dot(h, *xs)
+        t4, slope = t2 * t2, (np.float32(8) * t2 * t) * gx
+        for axis, g in enumerate(_gradient_vector(h)):
+            d[axis] += t4 * g - slope * xs[axis]
+        term = t4 * gx
+        n = term if n is None else n + term
+    return np.clip(NOISE_SCALE * n, np.float32(-1), np.float32(1)), NOISE_SCALE * np.stack(d, axis=-1)
 
 
 def smoothstep(e0, e1, x):

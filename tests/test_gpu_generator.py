@@ -1,5 +1,6 @@
 """The chunk generator: GPU against the numpy reference, seams, closed surfaces, determinism, limits."""
 
+import os
 import subprocess
 import sys
 import threading
@@ -360,22 +361,43 @@ def test_the_generator_waits_for_a_busy_main_thread_then_makes_the_same_meshes(m
         assert [n for r in results for n in r.prepared] == [4, 4, 4]
 
 
+_NICE_OF_THREADS = """
+import sys, threading
+from pathlib import Path
+sys.path[:0] = [sys.argv[1], sys.argv[1] + "/tests"]
+from tools import repo_package
+repo_package.load()
+from helpers import NOISY, surface_keys
+from voxel_planets.gpu import ChunkWorker
+
+def nice(tid):
+    stat = Path(f"/proc/self/task/{tid}/stat").read_text()
+    return int(stat[stat.rindex(")") + 2 :].split()[16])
+
+with ChunkWorker("gpu") as worker:
+    worker.generate(surface_keys(NOISY, 0, 2), NOISY)
+    for task in Path("/proc/self/task").iterdir():
+        name = (task / "comm").read_text().strip()
+        role = ("main" if int(task.name) == threading.get_native_id() else
+                "generator" if int(task.name) == worker._thread.native_id else
+                "llvmpipe" if name.startswith("llvmpipe") else "other")
+        print(role, nice(int(task.name)))
+"""
+
+
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="per-thread nice values are Linux's")
 def test_the_generator_thread_and_its_threads_run_at_a_lower_priority():
+    """In a fresh process, as in Blender, where the generator makes the only GL context: its thread and
+    the driver's threads it starts run at GENERATOR_NICE, the main thread as it was."""
     from voxel_planets.gpu.worker import GENERATOR_NICE
 
-    def nice(tid: int) -> int:
-        stat = Path(f"/proc/self/task/{tid}/stat").read_text()
-        return int(stat[stat.rindex(")") + 2 :].split()[16])
-
-    main_before = nice(threading.get_native_id())
-    with ChunkWorker("gpu") as worker:
-        worker.generate(surface_keys(NOISY, 0, 2), NOISY)
-        assert nice(worker._thread.native_id) >= GENERATOR_NICE
-        mesa = [int(t.name) for t in Path("/proc/self/task").iterdir()
-                if "llvmpipe" in (t / "comm").read_text()]
-        assert all(nice(tid) >= GENERATOR_NICE for tid in mesa)  # started by it: they inherit
-    assert nice(threading.get_native_id()) == main_before  # Blender's main thread keeps its own
+    out = subprocess.run([sys.executable, "-c", _NICE_OF_THREADS, str(ROOT)], capture_output=True, text=True,
+                         timeout=300, check=True).stdout.split("\n")
+    nice = [line.split() for line in out if line.strip()]
+    by_role = {role: [int(n) for r, n in nice if r == role] for role in ("main", "generator", "llvmpipe")}
+    ours = os.nice(0)  # the child starts at this process's nice value
+    assert by_role["main"] == [ours] and by_role["generator"] == [max(ours, GENERATOR_NICE)]
+    assert all(n >= GENERATOR_NICE for n in by_role["llvmpipe"])
 
 
 def test_cpu_fallback_on_every_core_makes_the_bytes_one_thread_makes():
