@@ -50,10 +50,10 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
     replaced = []
     material = _surface_material(planet_obj)  # one lookup for all the regions
     for region in order:
-        if deadline is not None and (written or not stream.writes_waited) and region not in staged and (
-                time.perf_counter() + write_cost.estimate(_region_triangles(stream, wanted[region])) > deadline):
-            left.add(region)  # would overrun the tick (a tick after one that wrote nothing writes one
-            continue  # region whatever it costs, so a busy timer still makes progress)
+        if deadline is not None and region not in staged and _wait_for_next_call(stream, wanted[region], written,
+                                                                           deadline):
+            left.add(region)
+            continue
         written += 1
         obj = region_object(planet_obj, collection, region, existing, staged.get(region))
         if region in staged:  # filled ahead by stage_regions: a pointer swap (a new object takes it as is)
@@ -96,9 +96,14 @@ class WriteCost:
 write_cost = WriteCost()
 
 
-def _region_triangles(stream, keys) -> int:
-    chunks = stream.chunks
-    return sum(chunks[k].triangle_count for k in keys)
+def _wait_for_next_call(stream, keys, written: int, deadline: float) -> bool:
+    """Whether a region write waits for a later call: the first of a call goes unless the deadline has
+    passed already (then the next call's first goes whatever the time), a further one only where its
+    estimated cost ends it before the deadline."""
+    now = time.perf_counter()
+    if not written:
+        return now > deadline and not stream.writes_waited
+    return now + write_cost.estimate(sum(stream.chunks[k].triangle_count for k in keys)) > deadline
 
 
 def _take_staged(stream, region):

@@ -4,7 +4,9 @@ the safety cases (undo, reload, deletion, scene switches, disabling mid-generati
 import subprocess
 import sys
 import threading
+import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -201,6 +203,29 @@ def covers(shown, plan):
                                             k.z >> (key.level - k.level)) == key[1:] for k in shown):
             return False
     return True
+
+
+def test_timed_region_writes_start_only_where_they_fit(installed, bpy_session, monkeypatch):
+    """A live tick's first region write goes unless the tick is past its deadline already (then the
+    next tick's goes whatever the time); a further one only where its learned cost fits."""
+    writer = ext(installed, "scene.scene_writer")
+    cost = writer.WriteCost(seconds_per_triangle=1e-6, fixed_s=0.0)
+    cost.observe(10_000, 0.02)  # slower than thought: learned quickly
+    assert cost.per_triangle == pytest.approx(1.5e-6)
+    cost.observe(10_000, 0.0)  # faster: trusted slowly
+    assert cost.per_triangle == pytest.approx(1.35e-6)
+    cost.observe(10, 1.0)  # a small write is all fixed cost: no rate from it
+    assert cost.per_triangle == pytest.approx(1.35e-6)
+
+    monkeypatch.setattr(writer, "write_cost", writer.WriteCost(seconds_per_triangle=1e-6, fixed_s=0.0))
+    stream = SimpleNamespace(chunks={"a": SimpleNamespace(triangle_count=5_000)}, writes_waited=False)
+    wait, now = writer._wait_for_next_call, time.perf_counter()
+    assert not wait(stream, ["a"], 0, now + 1.0)  # the first, in time
+    assert wait(stream, ["a"], 0, now - 1.0)  # the first, past the deadline: next tick
+    stream.writes_waited = True
+    assert not wait(stream, ["a"], 0, now - 1.0)  # ...where it goes whatever the time
+    assert wait(stream, ["a"], 1, time.perf_counter() + 0.002)  # 5 ms estimated, 2 ms left
+    assert not wait(stream, ["a"], 1, time.perf_counter() + 0.5)
 
 
 def test_live_streaming_follows_the_camera_without_holes(scene, installed, bpy_session):
