@@ -6,6 +6,8 @@ so the two backends' arrays can be compared element by element.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from . import mc_tables as mc
@@ -52,6 +54,52 @@ def cell_edge_ids(cells: np.ndarray, configs: np.ndarray) -> tuple[np.ndarray, n
     return ((sz * SAMPLES + sy) * SAMPLES + sx) * 3 + mc.EDGE_AXIS[e], valid
 
 
+class _SurfaceVertices(NamedTuple):
+    d: np.ndarray  # (n, SAMPLES, SAMPLES, SAMPLES): the samples that carry the surface
+    inside: np.ndarray  # d < 0
+    grad: np.ndarray  # (n, SAMPLES, SAMPLES, SAMPLES, 3) central differences through the apron
+    vertex_of_edge: np.ndarray  # (n, SAMPLES**3 * 3): each lattice edge's vertex index in its chunk
+    where: tuple  # (chunk, k, j, i, axis) of each vertex, in order
+    base: np.ndarray  # (V, 3) float32 positions in cells
+    normals: np.ndarray  # (V, 3)
+
+
+def _surface_vertices(grids: np.ndarray, well_shaped: bool) -> _SurfaceVertices:
+    """One vertex per crossed lattice edge of each grid (n, GRID, GRID, GRID), numbered per chunk by
+    sample (k, j, i), then by the axis of the sample's forward edge; normals from the gradient."""
+    n = len(grids)
+    d = grids[:, 1:-1, 1:-1, 1:-1]
+    inside = d < 0
+    grad = np.stack(
+        [
+            grids[:, 1:-1, 1:-1, 2:] - grids[:, 1:-1, 1:-1, :-2],
+            grids[:, 1:-1, 2:, 1:-1] - grids[:, 1:-1, :-2, 1:-1],
+            grids[:, 2:, 1:-1, 1:-1] - grids[:, :-2, 1:-1, 1:-1],
+        ],
+        axis=-1,
+    )
+    crossed = np.zeros((n, SAMPLES, SAMPLES, SAMPLES, 3), dtype=bool)  # [chunk, k, j, i, axis]
+    crossed[:, :, :, :-1, 0] = inside[:, :, :, :-1] != inside[:, :, :, 1:]
+    crossed[:, :, :-1, :, 1] = inside[:, :, :-1, :] != inside[:, :, 1:, :]
+    crossed[:, :-1, :, :, 2] = inside[:, :-1, :, :] != inside[:, 1:, :, :]
+    vertex_of_edge = np.cumsum(crossed.reshape(n, -1), axis=1, dtype=np.int64) - 1
+
+    c, k, j, i, axis = np.nonzero(crossed)
+    di, dj, dk = (axis == 0).astype(int), (axis == 1).astype(int), (axis == 2).astype(int)
+    d0 = d[c, k, j, i]
+    d1 = d[c, k + dk, j + dj, i + di]
+    t_min, t_max = edge_clamp(well_shaped)
+    t = np.clip(d0 / (d0 - d1), t_min, t_max)
+    base = np.stack([i, j, k], axis=-1).astype(np.float32)
+    along = base[np.arange(len(axis)), axis] + t
+    base[np.arange(len(axis)), axis] = along
+    g0 = grad[c, k, j, i]
+    g1 = grad[c, k + dk, j + dj, i + di]
+    g = g0 + t[:, None] * (g1 - g0)
+    normals = g / np.sqrt(np.sum(g * g, axis=-1, keepdims=True))
+    return _SurfaceVertices(d, inside, grad, vertex_of_edge, (c, k, j, i, axis), base, normals)
+
+
 def mesh_from_grid(grid: np.ndarray, step_world: float,
                    well_shaped: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(positions, normals, triangles) for one chunk's density grid[z, y, x] of GRID**3 float32."""
@@ -70,40 +118,11 @@ def chunk_mesh_arrays(grid: np.ndarray, step_world: float, transitions: int = 0,
     | axis, as the GPU's vertex_items hold them.
     """
     assert grid.shape == (GRID, GRID, GRID)
-    d = grid[1:-1, 1:-1, 1:-1]  # the 17**3 samples that carry the surface
-    inside = d < 0
+    surface = _surface_vertices(grid[None], well_shaped)
+    d, inside, grad, vertex_of_edge = surface.d[0], surface.inside[0], surface.grad[0], surface.vertex_of_edge[0]
+    _, k, j, i, axis = surface.where
+    base, normals = surface.base, surface.normals
     step = np.float32(step_world)
-
-    # Central-difference gradient at each surface sample, through the apron.
-    grad = np.stack(
-        [
-            grid[1:-1, 1:-1, 2:] - grid[1:-1, 1:-1, :-2],
-            grid[1:-1, 2:, 1:-1] - grid[1:-1, :-2, 1:-1],
-            grid[2:, 1:-1, 1:-1] - grid[:-2, 1:-1, 1:-1],
-        ],
-        axis=-1,
-    )
-
-    # Vertex numbering: by sample (k, j, i), then by the axis of the sample's forward edge.
-    crossed = np.zeros((SAMPLES, SAMPLES, SAMPLES, 3), dtype=bool)  # [k, j, i, axis]
-    crossed[:, :, :-1, 0] = inside[:, :, :-1] != inside[:, :, 1:]
-    crossed[:, :-1, :, 1] = inside[:, :-1, :] != inside[:, 1:, :]
-    crossed[:-1, :, :, 2] = inside[:-1, :, :] != inside[1:, :, :]
-    vertex_of_edge = np.cumsum(crossed.ravel(), dtype=np.int64) - 1
-
-    k, j, i, axis = np.nonzero(crossed)
-    di, dj, dk = (axis == 0).astype(int), (axis == 1).astype(int), (axis == 2).astype(int)
-    d0 = d[k, j, i]
-    d1 = d[k + dk, j + dj, i + di]
-    t_min, t_max = edge_clamp(well_shaped)
-    t = np.clip(d0 / (d0 - d1), t_min, t_max)
-    base = np.stack([i, j, k], axis=-1).astype(np.float32)
-    along = base[np.arange(len(axis)), axis] + t
-    base[np.arange(len(axis)), axis] = along
-    g0 = grad[k, j, i]
-    g1 = grad[k + dk, j + dj, i + di]
-    g = g0 + t[:, None] * (g1 - g0)
-    normals = g / np.sqrt(np.sum(g * g, axis=-1, keepdims=True))
     if transitions:
         base = secondary_positions(base, normals, transitions, siblings, well_shaped)
     positions = base * step
@@ -130,37 +149,11 @@ def group_mesh_arrays(grids: np.ndarray, step_worlds, well_shaped: bool = True) 
     Byte for byte what chunk_mesh_arrays gives each chunk."""
     n = len(grids)
     assert grids.shape == (n, GRID, GRID, GRID)
-    d = grids[:, 1:-1, 1:-1, 1:-1]
-    inside = d < 0
-    grad = np.stack(
-        [
-            grids[:, 1:-1, 1:-1, 2:] - grids[:, 1:-1, 1:-1, :-2],
-            grids[:, 1:-1, 2:, 1:-1] - grids[:, 1:-1, :-2, 1:-1],
-            grids[:, 2:, 1:-1, 1:-1] - grids[:, :-2, 1:-1, 1:-1],
-        ],
-        axis=-1,
-    )
-    crossed = np.zeros((n, SAMPLES, SAMPLES, SAMPLES, 3), dtype=bool)
-    crossed[:, :, :, :-1, 0] = inside[:, :, :, :-1] != inside[:, :, :, 1:]
-    crossed[:, :, :-1, :, 1] = inside[:, :, :-1, :] != inside[:, :, 1:, :]
-    crossed[:, :-1, :, :, 2] = inside[:, :-1, :, :] != inside[:, 1:, :, :]
-    vertex_of_edge = np.cumsum(crossed.reshape(n, -1), axis=1, dtype=np.int64) - 1
-
-    c, k, j, i, axis = np.nonzero(crossed)
-    di, dj, dk = (axis == 0).astype(int), (axis == 1).astype(int), (axis == 2).astype(int)
-    d0 = d[c, k, j, i]
-    d1 = d[c, k + dk, j + dj, i + di]
-    t_min, t_max = edge_clamp(well_shaped)
-    t = np.clip(d0 / (d0 - d1), t_min, t_max)
-    base = np.stack([i, j, k], axis=-1).astype(np.float32)
-    along = base[np.arange(len(axis)), axis] + t
-    base[np.arange(len(axis)), axis] = along
-    g0 = grad[c, k, j, i]
-    g1 = grad[c, k + dk, j + dj, i + di]
-    g = g0 + t[:, None] * (g1 - g0)
-    normals = g / np.sqrt(np.sum(g * g, axis=-1, keepdims=True))
+    surface = _surface_vertices(grids, well_shaped)
+    inside, vertex_of_edge, normals = surface.inside, surface.vertex_of_edge, surface.normals
+    c = surface.where[0]
     steps = np.asarray(step_worlds, dtype=np.float32)
-    positions = base * steps[c][:, None]
+    positions = surface.base * steps[c][:, None]
 
     flat = cube_configs(inside).reshape(n, -1)
     cc, cells = np.nonzero(mc.TRI_COUNT[flat])
