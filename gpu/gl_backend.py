@@ -46,8 +46,8 @@ from .shader_constants import (
 )
 from .shader_source import ShaderSource
 
-PASSES = ("density", "signs", "classify", "group_offsets", "transition_count", "offsets", "compact", "emit_vertices",
-          "emit_triangles", "transition_emit")
+PASSES = ("density", "apron", "signs", "classify", "group_offsets", "transition_count", "offsets", "compact",
+          "emit_vertices", "emit_triangles", "transition_emit")
 # Work-group size of the per-sample passes. Large groups matter on llvmpipe, which pays a fixed cost per
 # work group; on GPUs 256 is a good size too.
 LOCAL_SIZE = 64
@@ -249,13 +249,14 @@ class GlBackend:
         except Exception as exc:
             raise GlUnavailable(f"{name}.comp failed to compile: {source.describe_error(str(exc))}") from exc
 
-    def _density_program(self, flags: int, edits: int = 0):
-        """The density pass compiled for this combination of terrain layers, with the edit code or
-        without (compiled on first use)."""
+    def _density_programs(self, flags: int, edits: int = 0):
+        """The density and apron passes compiled for this combination of terrain layers, with the edit
+        code or without (compiled on first use)."""
         if flags == 0 and not edits:
-            return self._programs["density"]
+            return self._programs["density"], self._programs["apron"]
         if (flags, edits) not in self._density_variants:
-            self._density_variants[flags, edits] = self._compile("density", LAYER_FLAGS=flags, EDITS=edits)
+            self._density_variants[flags, edits] = tuple(self._compile(name, LAYER_FLAGS=flags, EDITS=edits)
+                                                         for name in ("density", "apron"))
         return self._density_variants[flags, edits]
 
     # -- buffers ---------------------------------------------------------------------------------
@@ -291,7 +292,7 @@ class GlBackend:
             if getattr(self, attr, None) is not None:
                 getattr(self, attr).release()
                 setattr(self, attr, None)
-        for prog in [*self._programs.values(), *self._density_variants.values()]:
+        for prog in [*self._programs.values(), *(p for pair in self._density_variants.values() for p in pair)]:
             prog.release()
         self._programs.clear()
         self._density_variants.clear()
@@ -332,7 +333,7 @@ class GlBackend:
             if self.profile:
                 self._finish()
                 density_s = time.perf_counter() - t0
-            meshes_in = self._mesh(keys_in, planet, masks_in, t0)
+            meshes_in = self._mesh(keys_in, planet, masks_in, t0, signed=missing)
             self.last.density_s = density_s
             self.last.mesh_s = self.last.total_s - density_s if self.profile else 0.0
             self.last.cached = len(keys) - missing
@@ -382,8 +383,23 @@ class GlBackend:
         return np.frombuffer(raw, dtype="<f4").reshape(len(keys), GRID, GRID, GRID).copy()
 
     def _run_density(self, n: int) -> None:
-        self._run(self._density_program(self._layer_flags, self._batch_edits), -(-GRID_POINTS // LOCAL_SIZE), n, 1)
+        """The surface samples of the batch's first n chunks, then the apron samples normals read."""
+        density, apron = self._density_programs(self._layer_flags, self._batch_edits)
+        if self._shell_skip_steps >= 0:  # the apron samples no normal reads stay 0 (apron.comp)
+            self._buffers["density"].clear(size=n * GRID_POINTS * 4)
+        self._run(density, -(-SAMPLE_COUNT // LOCAL_SIZE), n, 1)
         self._barrier()
+        self._run_signs(0, n)  # the apron pass finds the samples that end crossed edges from them
+        self._run(apron, n, 1, 1)
+        self._barrier()
+
+    def _run_signs(self, first: int, end: int) -> None:
+        """Pack the inside bits of chunks first..end-1: apron samples are 0 then, or already set; the
+        meshing passes mask the apron's bits, so either is right."""
+        if end > first:
+            self._set(self._programs["signs"], first_chunk=first)
+            self._run(self._programs["signs"], -(-GRID_ROWS // LOCAL_SIZE), end - first, 1)
+            self._barrier()
 
     def _upload(self, keys: Sequence[ChunkKey], planet: PlanetSettings, masks: Sequence[int] | None = None,
                 touched: Sequence[np.ndarray] = ()) -> None:
@@ -459,10 +475,11 @@ class GlBackend:
             self._storage("edit_indices", len(indices) * 4).write(local.astype("<i4").tobytes())
 
     def _mesh(self, keys: Sequence[ChunkKey], planet: PlanetSettings, masks: Sequence[int],
-              t0: float) -> list[ChunkMesh]:
-        """Marching cubes and transition cells over the batch's finished densities, then one readback."""
+              t0: float, signed: int = 0) -> list[ChunkMesh]:
+        """Marching cubes and transition cells over the batch's finished densities, then one readback.
+        signed: the first chunks, whose inside bits the density pass has packed already."""
         n = len(keys)
-        self._count(n)
+        self._count(n, signed)
         stats = BatchStats(chunks=n)
         totals, header, transition_header = self._emit_until_it_fits(n, stats)
         t1 = time.perf_counter()
@@ -475,11 +492,11 @@ class GlBackend:
         self.last = stats
         return meshes
 
-    def _count(self, n: int) -> None:
-        """Signs, per-row classification and per-chunk totals (regular and transition cells)."""
+    def _count(self, n: int, signed: int = 0) -> None:
+        """Signs (of the chunks from `signed` on), per-row classification and per-chunk totals (regular
+        and transition cells)."""
         p = self._programs
-        self._run(p["signs"], -(-GRID_ROWS // LOCAL_SIZE), n, 1)
-        self._barrier()
+        self._run_signs(signed, n)
         self._run(p["classify"], -(-ROWS // LOCAL_SIZE), n, 1)
         self._barrier()
         self._set(p["group_offsets"], chunk_count=n)

@@ -31,6 +31,7 @@ from .reference_transvoxel import sibling_faces
 _OFFSETS = np.stack(
     np.meshgrid(np.arange(GRID), np.arange(GRID), np.arange(GRID), indexing="ij")[::-1], axis=-1
 ).astype(np.int64) - 1  # [z, y, x] -> (x, y, z) sample offsets, apron at -1 and 17
+_SURFACE = (slice(1, -1),) * 3  # the surface samples 0..16 of a grid, the apron around them
 
 
 GROUP_CHUNKS = 8  # chunks per density evaluation: long enough operations for threads to overlap
@@ -55,6 +56,52 @@ def _shell(lattice: np.ndarray, steps, params, skip_steps: int):
     return grid, ~(above | below), above
 
 
+def apron_read(inside: np.ndarray) -> np.ndarray:
+    """Which apron samples of (..., GRID, GRID, GRID) grids a normal may read, from the inside bits of
+    their surface samples (..., SAMPLES, SAMPLES, SAMPLES) [z, y, x]. A normal is the central-difference
+    gradient at both ends of a crossed edge, one step long for the regular cells and two along a
+    transition face for the coarse ones; so the apron sample beyond a face sample is read only where a
+    sample one or two steps from the face sample, along any axis, has the other sign. apron.comp
+    computes these alone (about a tenth of the apron's faces) and leaves every other apron sample 0,
+    which no vertex reads; _with_apron does the same."""
+    ends = np.zeros_like(inside)  # surface samples that end an edge a vertex may lie on
+    for axis in (-1, -2, -3):
+        for steps in (1, 2):
+            low, high = [slice(None)] * inside.ndim, [slice(None)] * inside.ndim
+            low[axis], high[axis] = slice(0, -steps), slice(steps, None)
+            differ = inside[tuple(low)] != inside[tuple(high)]
+            ends[tuple(low)] |= differ
+            ends[tuple(high)] |= differ
+    read = np.zeros(inside.shape[:-3] + (GRID, GRID, GRID), dtype=bool)
+    inner = slice(1, -1)
+    for side, face in ((0, 0), (-1, -1)):  # the near and the far face of each axis
+        read[..., side, inner, inner] = ends[..., face, :, :]
+        read[..., inner, side, inner] = ends[..., :, face, :]
+        read[..., inner, inner, side] = ends[..., :, :, face]
+    return read
+
+
+def _with_apron(surface: np.ndarray, lattice: np.ndarray, values) -> np.ndarray:
+    """Grids (..., GRID, GRID, GRID) from their surface samples: values(mask) gives the samples of
+    `lattice` (the grids' lattice points [..., 3]) where mask is set, for the apron samples normals read
+    (apron_read); every other apron sample is 0."""
+    pad = [(0, 0)] * (surface.ndim - 3) + [(1, 1)] * 3
+    grid = np.pad(surface, pad)
+    read = apron_read(surface < 0)
+    if read.any():
+        grid[read] = values(read)
+    return grid
+
+
+def _noise_where_near(lattice: np.ndarray, steps, params) -> np.ndarray:
+    """Samples at lattice points [..., 3] of unedited chunks with sample step `steps` (broadcast): the
+    noise within the shell's margin, the distance to the shell beyond it."""
+    grid, near, _ = _shell(lattice, steps, params, SHELL_SKIP_STEPS)
+    if near.any():
+        grid[near] = density(lattice[near], params)
+    return grid
+
+
 def density_grids(keys: Sequence[ChunkKey], planet: PlanetSettings, params=None) -> np.ndarray:
     """(len(keys), GRID, GRID, GRID) samples of chunks no edit touches, in one evaluation: the values
     density_grid gives each."""
@@ -62,37 +109,44 @@ def density_grids(keys: Sequence[ChunkKey], planet: PlanetSettings, params=None)
     origins = np.array([k.origin for k in keys], dtype=np.int64).reshape(-1, 1, 1, 1, 3)
     steps = np.array([k.step for k in keys], dtype=np.int64).reshape(-1, 1, 1, 1, 1)
     lattice = origins + _OFFSETS * steps
-    grid, near, _ = _shell(lattice, steps[..., 0].astype(np.float64), params, SHELL_SKIP_STEPS)
-    if near.any():
-        grid[near] = density(lattice[near], params)
-    return grid
+    step_of = steps[..., 0].astype(np.float64)
+    surface = _noise_where_near(lattice[(slice(None), *_SURFACE)], step_of, params)
+    every_step = np.broadcast_to(step_of, lattice.shape[:-1])
+    return _with_apron(surface, lattice, lambda read: _noise_where_near(lattice[read], every_step[read], params))
 
 
 def density_grid(key: ChunkKey, planet: PlanetSettings, params=None,
                  skip_steps: int | None = SHELL_SKIP_STEPS) -> np.ndarray:
     """The chunk's GRID**3 samples [z, y, x] (float32), apron included. Samples more than skip_steps
     sample steps outside the shell that holds all surface get their distance to it instead of the noise,
-    as density.comp does (see noise_params.SHELL_SKIP_STEPS); None evaluates every sample."""
+    as density.comp does (see noise_params.SHELL_SKIP_STEPS), and only the apron samples normals read
+    are computed (apron_read); None evaluates every sample: the field itself."""
     params = params or noise_params(planet)
     edits = touching([key], planet.edits, planet.voxel_size)[0]
     if skip_steps == SHELL_SKIP_STEPS and not len(edits):
         return density_grids([key], planet, params)[0]
     lattice = key.origin_array() + _OFFSETS * key.step
     records = planet.edits.records(planet.voxel_size) if len(edits) else None
-    near = None
+
+    def values(points: np.ndarray) -> np.ndarray:
+        near = None
+        if skip_steps is None:
+            grid = density(points, params)
+        else:
+            grid, near, above = _shell(points, float(key.step), params, skip_steps)
+            if len(edits):  # edits reach outside the band: so does the noise, near their boxes
+                near |= near_edits(points, records, edits, planet.voxel_size, skip_steps * key.step, above)
+            if near.any():
+                grid[near] = density(points[near], params)
+        if len(edits) and near is None:
+            grid = apply_edits(points, grid, records, edits, planet.voxel_size)
+        elif len(edits):  # a skipped sample keeps the band's distance, as density.comp returns it
+            grid[near] = apply_edits(points[near], grid[near], records, edits, planet.voxel_size)
+        return grid
+
     if skip_steps is None:
-        grid = density(lattice, params)
-    else:
-        grid, near, above = _shell(lattice, float(key.step), params, skip_steps)
-        if len(edits):  # edits reach outside the band: so does the noise, near their boxes
-            near |= near_edits(lattice, records, edits, planet.voxel_size, skip_steps * key.step, above)
-        if near.any():
-            grid[near] = density(lattice[near], params)
-    if len(edits) and near is None:
-        grid = apply_edits(lattice, grid, records, edits, planet.voxel_size)
-    elif len(edits):  # a skipped sample keeps the band's distance, as density.comp returns it
-        grid[near] = apply_edits(lattice[near], grid[near], records, edits, planet.voxel_size)
-    return grid
+        return values(lattice)
+    return _with_apron(values(lattice[_SURFACE]), lattice, lambda read: values(lattice[read]))
 
 
 def without_covered(keys: Sequence[ChunkKey], planet: PlanetSettings, masks: list[int]) -> tuple[list, list[int]]:

@@ -12,7 +12,7 @@ from ..core.chunks import AGREE_EDGE_SHIFT, AGREE_FACE_SHIFT, TRANSITION_FACE_BI
 from ..core.edits import ADD, BOX, CAPSULE, FLATTEN, SPHERE, SUBTRACT
 from . import mc_tables as mc
 from . import transvoxel_tables as tv
-from .layout import CELLS, GRID, GRID_POINTS, GRID_ROWS, ROWS, SAMPLE_COUNT, SAMPLES
+from .layout import APRON_POINTS, CELLS, GRID, GRID_POINTS, GRID_ROWS, ROWS, SAMPLE_COUNT, SAMPLES
 from .noise_params import (
     CAVE,
     CHANNELS,
@@ -91,7 +91,8 @@ def shader_constants() -> dict[str, str]:
     """NAME -> GLSL literal, for every constant a shader may name."""
     unsigned = {
         "CELLS": CELLS, "SAMPLES": SAMPLES, "GRID": GRID, "GRID_POINTS": GRID_POINTS, "GRID_ROWS": GRID_ROWS,
-        "ROWS": ROWS, "SAMPLE_COUNT": SAMPLE_COUNT, "COARSE": COARSE, "COARSE_SLOTS": COARSE_SLOTS,
+        "ROWS": ROWS, "SAMPLE_COUNT": SAMPLE_COUNT, "APRON_POINTS": APRON_POINTS, "COARSE": COARSE,
+        "COARSE_SLOTS": COARSE_SLOTS,
         "GROUP_SIZE": GROUP_SIZE, "AGREE_FACE_SHIFT": AGREE_FACE_SHIFT, "AGREE_EDGE_SHIFT": AGREE_EDGE_SHIFT,
         "TRANSITION_FACE_BITS": TRANSITION_FACE_BITS,
     }

@@ -231,6 +231,11 @@ class WgpuBuffer:
         self.ctx.flush()  # recorded commands read what the buffer holds now
         self.ctx.device.queue.write_buffer(self.raw, offset, data)
 
+    def clear(self, size: int = -1, offset: int = 0) -> None:
+        """Zeros over `size` bytes from `offset` (multiples of 4), after what is recorded (moderngl's clear)."""
+        size = self.size - offset if size < 0 else size
+        self.ctx._recording().clear_buffer(self.raw, offset, size)
+
     def read(self, size: int = -1, offset: int = 0) -> bytes:
         size = self.size - offset if size < 0 else size
         padded = -(-size // 4) * 4

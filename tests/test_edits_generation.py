@@ -133,16 +133,17 @@ def test_a_full_strength_sphere_fills_or_empties_its_inside_and_leaves_the_rest(
     keys = touched_keys(planet)
     lo, hi = planet.edits.bounds_for(planet.voxel_size)
     inside_count = changed = skipped = 0
-    for key, grid in zip(keys, gl.density_grids(keys, planet)):
-        p = sample_points(key, planet)
+    surface = (slice(1, -1),) * 3  # the field's samples (the apron holds it only where normals read it)
+    for key, whole in zip(keys, gl.density_grids(keys, planet)):
+        p, grid = sample_points(key, planet)[surface], whole[surface]
         inside = np.linalg.norm(p - centre, axis=-1) < radius - 1e-3
         assert ((grid[inside] < 0) if op == "ADD" else (grid[inside] > 0)).all()
         inside_count += int(inside.sum())
         beyond = ((p < lo[0]) | (p > hi[0])).any(axis=-1)
-        unedited = density_grid(key, PLANET, skip_steps=None)  # the field itself, noise everywhere
-        np.testing.assert_array_equal(density_grid(key, planet, skip_steps=None)[beyond], unedited[beyond])
+        unedited = density_grid(key, PLANET, skip_steps=None)[surface]  # the field itself, noise everywhere
+        np.testing.assert_array_equal(density_grid(key, planet, skip_steps=None)[surface][beyond], unedited[beyond])
         # The shell skip gives a sample far from the band and from every edit the band's distance.
-        kept = density_grid(key, PLANET)
+        kept = density_grid(key, PLANET)[surface]
         m = SHELL_SKIP_STEPS * key.step * planet.voxel_size
         far = ((p < lo[0] - m) | (p > hi[0] + m)).any(axis=-1) & (kept != unedited)
         np.testing.assert_array_equal(grid[far], kept[far])
@@ -163,13 +164,14 @@ def test_a_dug_tunnel_goes_through_the_crust(gl):
     planet = with_edits([make_edit("SUBTRACT", a, radius, shape="CAPSULE", end=b)])
     keys = touched_keys(planet, levels=(0,))
     solid_before = near_axis = 0
-    for key, grid in zip(keys, gl.density_grids(keys, planet)):
-        p = sample_points(key, planet)
+    surface = (slice(1, -1),) * 3  # the field's samples (the apron holds it only where normals read it)
+    for key, whole in zip(keys, gl.density_grids(keys, planet)):
+        p, grid = sample_points(key, planet)[surface], whole[surface]
         t = np.clip(((p - a) @ (b - a)) / np.dot(b - a, b - a), 0.0, 1.0)
         on_axis = np.linalg.norm(p - (a + t[..., None] * (b - a)), axis=-1) < 0.75 * radius
         assert (grid[on_axis] > 0).all(), key
         near_axis += int(on_axis.sum())
-        solid_before += int((density_grid(key, PLANET, skip_steps=None)[on_axis] < 0).sum())
+        solid_before += int((density_grid(key, PLANET, skip_steps=None)[surface][on_axis] < 0).sum())
     depth = PLANET.radius - np.linalg.norm((a + b) / 2)
     assert depth > 0 and near_axis > 250 and solid_before > 0.3 * near_axis
 
@@ -283,7 +285,7 @@ def test_chunks_a_full_strength_edit_wholly_holds_are_skipped_and_truly_empty(gl
     full = covered(keys, big.edits, big.voxel_size)
     assert sum(full) >= 3
     for key, skip in zip(keys, full):
-        grid = density_grid(key, big)
+        grid = density_grid(key, big, skip_steps=None)  # the field at every sample, the apron's too
         if skip:
             assert (grid > 0).all() or (grid < 0).all()  # a skipped chunk has one sign at every sample
     masks = transition_masks(keys)
@@ -325,8 +327,9 @@ def test_the_shell_skip_near_edits_changes_no_mesh(gl):
         np.testing.assert_array_equal(a.normals, b.normals)
         np.testing.assert_array_equal(a.triangles, b.triangles)
         grid, slow = density_grid(key, planet), density_grid(key, planet, skip_steps=None)
-        np.testing.assert_array_equal(grid < 0, slow < 0)
-        skipped += int((grid != slow).sum())
+        surface = (slice(1, -1),) * 3  # the apron takes its nearest surface sample's value where unread
+        np.testing.assert_array_equal(grid[surface] < 0, slow[surface] < 0)
+        skipped += int((grid[surface] != slow[surface]).sum())
         pos, nrm, tri, *_ = chunk_mesh_arrays(slow, planet.voxel_size * key.step, mask, sibling_faces(key))
         np.testing.assert_array_equal(a.positions, pos)
         np.testing.assert_array_equal(a.triangles, tri)

@@ -10,7 +10,7 @@ from voxel_planets.core.chunks import ChunkKey
 from voxel_planets.core.settings import CRATER_RADIUS, CRATER_REACH, NoiseSettings, PlanetSettings, TerrainLayers
 from voxel_planets.gpu.gl_backend import GlBackend
 from voxel_planets.gpu.noise_params import noise_params
-from voxel_planets.gpu.reference import ReferenceBackend, density_grid
+from voxel_planets.gpu.reference import ReferenceBackend, apron_read, density_grid
 from voxel_planets.gpu.reference_density import density
 from voxel_planets.gpu.reference_mc import chunk_mesh_arrays
 from voxel_planets.gpu.reference_transvoxel import sibling_faces
@@ -49,10 +49,11 @@ def test_gpu_and_reference_agree_for_every_layer(gl, layer):
 
 
 @pytest.mark.parametrize("layer", ["plain", "all"])
-def test_skipping_the_noise_far_from_the_shell_changes_no_mesh(gl, layer):
+def test_skipping_the_noise_where_no_vertex_reads_it_changes_no_mesh(gl, layer):
     """Samples far outside the shell that holds all surface get their distance to it instead of the
-    noise (noise_params.SHELL_SKIP_STEPS): their sign is the true one and no vertex or normal reads their
-    value, so every mesh is bit-identical to evaluating the noise everywhere, transition cells included."""
+    noise (noise_params.SHELL_SKIP_STEPS), and apron samples no normal reads (reference.apron_read) their
+    nearest surface sample's value: no vertex or normal reads either, so every mesh is bit-identical to
+    evaluating the noise everywhere, transition cells included."""
     planet = with_layers(**(ALL if layer == "all" else {}))
     keys = surface_keys(planet, 0, 48) + surface_keys(planet, 1, 16) + surface_keys(planet, 2)
     masks = [(i * 37) % 64 for i in range(len(keys))]  # every face pattern, with and without transitions
@@ -64,17 +65,22 @@ def test_skipping_the_noise_far_from_the_shell_changes_no_mesh(gl, layer):
     assert sum(m.triangle_count for m in exact) > 500
     assert digest(gl.generate(keys, planet, transitions=masks)) == digest(exact)
 
-    skipped = total = 0
+    skipped = total = apron = apron_total = 0
     reference = ReferenceBackend().generate(keys, planet, transitions=masks)
     for key, mask, mesh in zip(keys, masks, reference):
         fast, slow = density_grid(key, planet), density_grid(key, planet, skip_steps=None)
-        np.testing.assert_array_equal(fast < 0, slow < 0)
-        skipped, total = skipped + int((fast != slow).sum()), total + fast.size
+        surface = (slice(1, -1),) * 3
+        np.testing.assert_array_equal(fast[surface] < 0, slow[surface] < 0)
+        read = apron_read(fast[surface] < 0)
+        np.testing.assert_array_equal(fast[read] < 0, slow[read] < 0)
+        skipped, total = skipped + int((fast[surface] != slow[surface]).sum()), total + fast[surface].size
+        apron, apron_total = apron + int(read.sum()), apron_total + fast.size - fast[surface].size
         pos, nrm, tri, *_ = chunk_mesh_arrays(slow, planet.voxel_size * key.step, mask, sibling_faces(key))
         np.testing.assert_array_equal(mesh.positions, pos)
         np.testing.assert_array_equal(mesh.normals, nrm)
         np.testing.assert_array_equal(mesh.triangles, tri)
     assert skipped > 0.2 * total  # the saving is real: these chunks all meet the surface band
+    assert 0 < apron < 0.25 * apron_total  # most of the apron is never read, and some of it is
 
 
 def crossings_along_rays(planet, rays=600, step=0.25):

@@ -14,9 +14,14 @@ uint sign_row(uint chunk, int j, int k) {  // surface-sample row (j, k), -1..17 
     return signs[chunk * GRID_ROWS + uint((k + 1) * int(GRID) + j + 1)];
 }
 
+// Where the density of sample (i, j, k) lies: 0..16 surface samples, -1 and 17 the apron.
+uint grid_index(uint chunk, ivec3 s) {
+    return chunk * GRID_POINTS + uint(((s.z + 1) * int(GRID) + s.y + 1) * int(GRID) + s.x + 1);
+}
+
 // Density at surface sample (i, j, k) in 0..16; -1 and 17 reach into the apron.
 float sample_at(uint chunk, ivec3 s) {
-    return density[chunk * GRID_POINTS + uint(((s.z + 1) * int(GRID) + s.y + 1) * int(GRID) + s.x + 1)];
+    return density[grid_index(chunk, s)];
 }
 
 ivec3 sample_coords(uint s) {

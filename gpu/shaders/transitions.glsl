@@ -1,6 +1,7 @@
 // Transvoxel transition cells on the faces where a chunk meets a coarser one: the tables come from
 // gpu/transvoxel_tables.py (derived there, Lengyel 2010, ch. 4) and every step mirrors
 // gpu/reference_transvoxel.py. Needs chunk_grid.glsl.
+#include "work_group_prefix.glsl"
 layout(std430, binding = BINDING_TRANSITION_MASKS) readonly buffer TransitionMasks { uint transition_masks[]; };  // per chunk
 layout(std430, binding = BINDING_TRANSITION_META) buffer TransitionMeta {
     uvec4 transition_totals;  // coarse vertices, transition triangles, 0, 0
@@ -105,25 +106,6 @@ int cell_case(uint chunk, uint mask, uint q) {
     uint face = q / CELLS_PER_FACE, r = q % CELLS_PER_FACE;
     if ((mask & (1u << face)) == 0u) return -1;
     return int(transition_case(chunk, face / 2u, face % 2u, int(r % (CELLS / 2u)), int(r / (CELLS / 2u))));
-}
-
-shared uint prefix_total;
-// Exclusive prefix of one value per invocation, in place; returns the total. Call from the whole work group.
-shared uint prefix_values[GROUP_SIZE];
-uint exclusive_prefix(uint value) {
-    prefix_values[gl_LocalInvocationID.x] = value;
-    barrier();
-    if (gl_LocalInvocationID.x == 0u) {
-        uint running = 0u;
-        for (uint i = 0u; i < GROUP_SIZE; ++i) {
-            uint v = prefix_values[i];
-            prefix_values[i] = running;
-            running += v;
-        }
-        prefix_total = running;
-    }
-    barrier();
-    return prefix_total;
 }
 
 // The faces (x) and chunk edges (y) across which the chunk may move the vertices it shares: the plan's
