@@ -1,12 +1,12 @@
 """The numpy backend: the test oracle and the fallback where GL 4.3 compute is missing.
 
-The fallback uses every core: chunks go to a thread pool in groups, and each group's density is one
-numpy evaluation over all its samples, as is the marching cubes of its chunks without transition
-cells. numpy releases the GIL inside an operation, so threads run in parallel only where operations
-are long: over one chunk's 19**3 samples two threads are slower than one, over a group of
-GROUP_CHUNKS chunks they are nearly twice as fast (docs/performance.md, Chunks). Every sample is a
-pure function of its lattice point and every cell of its corners, so the grouping changes no bit.
-"""
+The fallback uses every core: chunks go to a thread pool in groups, and each group's density is two
+numpy evaluations over all its samples (the surface samples, then the apron samples normals read), as
+is the marching cubes of its chunks without transition cells. numpy releases the GIL inside an
+operation, so threads run in parallel only where operations are long: over one chunk's samples two
+threads are slower than one, over a group of GROUP_CHUNKS chunks they gain 1.2-1.7x on two cores
+(docs/performance.md, Chunks). Every sample is a pure function of its lattice point and every cell of
+its corners, so the grouping changes no bit."""
 
 from __future__ import annotations
 
@@ -34,7 +34,7 @@ _OFFSETS = np.stack(
 _SURFACE = (slice(1, -1),) * 3  # the surface samples 0..16 of a grid, the apron around them
 
 
-GROUP_CHUNKS = 8  # chunks per density evaluation: long enough operations for threads to overlap
+GROUP_CHUNKS = 16  # chunks per density evaluation: long enough operations for threads to overlap
 
 
 def cpu_threads() -> int:
