@@ -94,16 +94,19 @@ class WriteCost:
 
 
 write_cost = WriteCost()
+# A call's first write may end this long after the deadline: a tick of 16 ms spent mostly on a new
+# plan still shows a region (and ends within 20 ms), while one that would end later waits a tick.
+FIRST_WRITE_GRACE_S = 0.004
 
 
 def _wait_for_next_call(stream, keys, written: int, deadline: float) -> bool:
-    """Whether a region write waits for a later call: the first of a call goes unless the deadline has
-    passed already (then the next call's first goes whatever the time), a further one only where its
-    estimated cost ends it before the deadline."""
-    now = time.perf_counter()
-    if not written:
-        return now > deadline and not stream.writes_waited
-    return now + write_cost.estimate(sum(stream.chunks[k].triangle_count for k in keys)) > deadline
+    """Whether a region write waits for a later call: the first of a call goes where its estimated cost
+    ends it within FIRST_WRITE_GRACE_S of the deadline (else the next call's first goes whatever the
+    time, so no region waits longer), a further one only where it ends before the deadline."""
+    if not written and stream.writes_waited:
+        return False
+    end = time.perf_counter() + write_cost.estimate(sum(stream.chunks[k].triangle_count for k in keys))
+    return end > deadline + (0.0 if written else FIRST_WRITE_GRACE_S)
 
 
 def _take_staged(stream, region):

@@ -206,8 +206,8 @@ def covers(shown, plan):
 
 
 def test_timed_region_writes_start_only_where_they_fit(installed, bpy_session, monkeypatch):
-    """A live tick's first region write goes unless the tick is past its deadline already (then the
-    next tick's goes whatever the time); a further one only where its learned cost fits."""
+    """A live tick's first region write goes where its learned cost ends it within a grace of the
+    deadline (else the next tick's goes whatever the time); a further one only where it fits."""
     writer = ext(installed, "scene.scene_writer")
     cost = writer.WriteCost(seconds_per_triangle=1e-6, fixed_s=0.0)
     cost.observe(10_000, 0.02)  # slower than thought: learned quickly
@@ -222,6 +222,9 @@ def test_timed_region_writes_start_only_where_they_fit(installed, bpy_session, m
     wait, now = writer._wait_for_next_call, time.perf_counter()
     assert not wait(stream, ["a"], 0, now + 1.0)  # the first, in time
     assert wait(stream, ["a"], 0, now - 1.0)  # the first, past the deadline: next tick
+    grace = writer.FIRST_WRITE_GRACE_S  # 5 ms estimated, ending within the grace or after it
+    assert not wait(stream, ["a"], 0, time.perf_counter() + 0.006 - grace)
+    assert wait(stream, ["a"], 0, time.perf_counter() + 0.004 - grace)
     stream.writes_waited = True
     assert not wait(stream, ["a"], 0, now - 1.0)  # ...where it goes whatever the time
     assert wait(stream, ["a"], 1, time.perf_counter() + 0.002)  # 5 ms estimated, 2 ms left
