@@ -375,7 +375,7 @@ class GlBackend:
             self.ctx.copy_buffer(cache, density, size, read_offset=i * size, write_offset=offset)
 
     def density_grids(self, keys: Sequence[ChunkKey], planet: PlanetSettings) -> np.ndarray:
-        """The density pass alone, read back as float32 [chunk, z, y, x] grids (tests, benchmarks)."""
+        """The density and apron passes alone, read back as float32 [chunk, z, y, x] grids (tests, benchmarks)."""
         with self.ctx:
             self._upload(keys, planet, touched=touching(keys, planet.edits, planet.voxel_size))
             self._run_density(len(keys))
