@@ -105,8 +105,23 @@ def step(scene, window_manager, budget_s: float = TICK_BUDGET_S) -> bool:
 
 def _step(scene, window_manager, worker, planets, auto, deadline: float) -> bool:
     shown_before = _shown_state(planets)
+    _route_results(worker)  # first: what came in for the current plan is not generated again
     for obj in planets:
         _plan(obj, scene, window_manager, worker, follow_viewport=obj.planet.live)
+    for obj in planets:
+        stream = stream_for(obj.planet.uid)
+        stream.touched |= stream.drop_ready(deadline)
+        if stream.touched or stream.rewrite_all:
+            stream.touched = write_regions(obj, stream, stream.touched, deadline)
+    _finish_auto(auto)
+    if _shown_state(planets) != shown_before:  # only then do the panels' status lines change
+        _redraw_panels(window_manager)
+    return True
+
+
+def _route_results(worker) -> None:
+    """Hand finished batches to their planets' streams. Before re-planning: a new plan cancels the
+    running job, and the worker drops the finished batches of a cancelled job that nobody took yet."""
     for result in worker.poll():
         stream = existing_stream(result.tag[0]) if isinstance(result.tag, tuple) else None
         if stream is None or result.tag != stream.tag:
@@ -117,15 +132,6 @@ def _step(scene, window_manager, worker, planets, auto, deadline: float) -> bool
             stream.touched |= stream.arrive(result.meshes, result.prepared)
         if result.done:
             stream.job_id = None
-    for obj in planets:
-        stream = stream_for(obj.planet.uid)
-        stream.touched |= stream.drop_ready(deadline)
-        if stream.touched or stream.rewrite_all:
-            stream.touched = write_regions(obj, stream, stream.touched, deadline)
-    _finish_auto(auto)
-    if _shown_state(planets) != shown_before:  # only then do the panels' status lines change
-        _redraw_panels(window_manager)
-    return True
 
 
 def _shown_state(planets) -> tuple:
