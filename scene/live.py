@@ -1,6 +1,6 @@
 """Live mode: a timer keeps every live planet's chunks following its viewer while the GPU worker
 generates in the background. Each tick spends at most about TICK_BUDGET_S of main-thread time: it
-re-plans (cheap; hysteresis keeps it still), routes finished batches to their planets, drops old
+routes finished batches to their planets, re-plans (cheap; hysteresis keeps it still), drops old
 chunks whose replacements are in, and rewrites region meshes until the budget is spent.
 
 The same timer brings a planet that is not live up to date after a settings edit (like a modifier
