@@ -30,7 +30,7 @@ from ..core.settings import PlanetSettings
 from . import mc_tables as mc
 from . import native_gl
 from . import transvoxel_tables as tv
-from .layout import FLOATS_PER_VERTEX, GRID, GRID_POINTS, GRID_ROWS, ROWS, SAMPLE_COUNT
+from .layout import FLOATS_PER_VERTEX, GRID, GRID_POINTS, GRID_ROWS, ROWS, SAMPLE_COUNT, SAMPLES
 from .mesh import ChunkMesh
 from .noise_params import PARAMS_BLOCK, SHELL_SKIP_STEPS, NoiseParams, noise_params
 from .reference import check_transitions, without_covered
@@ -51,6 +51,12 @@ PASSES = ("density", "apron", "signs", "classify", "group_offsets", "transition_
 # Work-group size of the per-sample passes. Large groups matter on llvmpipe, which pays a fixed cost per
 # work group; on GPUs 256 is a good size too.
 LOCAL_SIZE = 64
+# Sample rows per work group of the density pass (density.comp lists the samples that need the noise
+# per work group). On a CPU driver a barrier costs much and lanes are few: half a chunk a group (its list
+# fits WebGPU's 16 KB of work-group memory). A GPU needs many groups in flight: one z layer a group.
+CPU_SLICE_ROWS = 9 * SAMPLES
+GPU_SLICE_ROWS = SAMPLES
+CPU_DEVICE_NAMES = ("llvmpipe", "softpipe", "lavapipe", "swiftshader", "microsoft basic render")
 META_HEADER = 48  # totals, vertex_dispatch, cell_dispatch (meta.glsl)
 INITIAL_VERTICES_PER_CHUNK = 1024
 INITIAL_TRIANGLES_PER_CHUNK = 2048
@@ -99,6 +105,11 @@ def llvmpipe_threads() -> None:
     threads share the cores with Blender's main thread, which fills meshes meanwhile: with one thread a
     core they lose that race, and a dispatch waits for its slowest thread (docs/performance.md)."""
     os.environ.setdefault("LP_NUM_THREADS", str(min(32, 2 * (os.cpu_count() or 1))))
+
+
+def runs_on_cpu(info: dict) -> bool:
+    """Whether a context's device is a CPU driver (Mesa's llvmpipe and the like), from its info."""
+    return bool(info.get("CPU_DEVICE")) or any(n in str(info.get("GL_RENDERER", "")).lower() for n in CPU_DEVICE_NAMES)
 
 
 def _packed_params(planet: PlanetSettings) -> bytes:
@@ -200,10 +211,14 @@ def _no_wait() -> None:
 class GlBackend:
     def __init__(self, ctx=None, vertices_per_chunk=INITIAL_VERTICES_PER_CHUNK,
                  triangles_per_chunk=INITIAL_TRIANGLES_PER_CHUNK, density_cache_chunks=DENSITY_CACHE_CHUNKS,
-                 shell_skip_steps: int | None = SHELL_SKIP_STEPS):
+                 shell_skip_steps: int | None = SHELL_SKIP_STEPS, slice_rows: int | None = None):
         # None evaluates the noise at every sample (tests and benchmarks compare against it).
         self._shell_skip_steps = -1 if shell_skip_steps is None else int(shell_skip_steps)
         self.ctx = ctx or create_context()
+        # slice_rows: sample rows per work group of the density pass (None: what suits the device).
+        self._slice_rows = int(slice_rows or (CPU_SLICE_ROWS if runs_on_cpu(self.ctx.info) else GPU_SLICE_ROWS))
+        if not 0 < self._slice_rows <= ROWS:
+            raise ValueError(f"slice_rows must be in 1..{ROWS}, got {self._slice_rows}")
         block = int(self.ctx.info.get("GL_MAX_UNIFORM_BLOCK_SIZE") or 16384)
         self._max_uniform_edits = min(block, 65536) // (4 * EDIT_RECORD_INTS)
         self.name = f"OpenGL, {self.ctx.info.get('GL_RENDERER', 'unknown')}"  # the panel: "GPU: OpenGL, ..."
@@ -242,6 +257,7 @@ class GlBackend:
 
     def _compile(self, name: str, **defines):
         source = ShaderSource(f"{name}.comp", {"LOCAL_SIZE": LOCAL_SIZE, "SHELL_SKIP_STEPS": self._shell_skip_steps,
+                                               "SLICE_ROWS": self._slice_rows,
                                                "EDITS": 0, "MAX_UNIFORM_EDITS": self._max_uniform_edits,
                                                **defines})
         try:
@@ -387,7 +403,7 @@ class GlBackend:
         density, apron = self._density_programs(self._layer_flags, self._batch_edits)
         if self._shell_skip_steps >= 0:  # the apron samples no normal reads stay 0 (apron.comp)
             self._buffers["density"].clear(size=n * GRID_POINTS * 4)
-        self._run(density, -(-SAMPLE_COUNT // LOCAL_SIZE), n, 1)
+        self._run(density, -(-ROWS // self._slice_rows), n, 1)
         self._barrier()
         self._run_signs(0, n)  # the apron pass finds the samples that end crossed edges from them
         self._run(apron, n, 1, 1)

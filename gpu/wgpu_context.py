@@ -100,7 +100,7 @@ class WgpuContext:
 
         self._wgpu = wgpu
         self.name = adapter_name(self.adapter)
-        self.info = {"GL_RENDERER": self.name,
+        self.info = {"GL_RENDERER": self.name, "CPU_DEVICE": self.adapter.info.get("adapter_type") == "CPU",
                      "GL_MAX_UNIFORM_BLOCK_SIZE": self.device.limits["max-uniform-buffer-binding-size"]}
         self.storage_slots: dict[int, WgpuBuffer] = {}
         self.uniform_slots: dict[int, WgpuBuffer] = {}

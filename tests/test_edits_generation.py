@@ -6,13 +6,13 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from helpers import PLAIN_LAYERS, topology
+from helpers import PLAIN_LAYERS, digest, surface_keys, topology
 from voxel_planets.bake import weld_chunks
 from voxel_planets.core.chunks import ChunkKey
 from voxel_planets.core.edits import NO_EDITS, Edits, chunk_boxes, make_edit, stale_keys, touching
 from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings
-from voxel_planets.gpu.gl_backend import GlBackend
-from voxel_planets.gpu.layout import GRID
+from voxel_planets.gpu.gl_backend import GPU_SLICE_ROWS, GlBackend
+from voxel_planets.gpu.layout import GRID, ROWS
 from voxel_planets.gpu.noise_params import SHELL_SKIP_STEPS
 from voxel_planets.gpu.reference import ReferenceBackend, density_grid
 from voxel_planets.lod import plan, transition_masks
@@ -337,9 +337,27 @@ def test_the_shell_skip_near_edits_changes_no_mesh(gl):
 
 
 def test_cpu_fallback_on_every_core_makes_the_bytes_one_thread_makes_with_edits():
-    from helpers import digest
-
     keys = touched_keys(EDITED)[::3]
     plain = ReferenceBackend(threads=1).generate(keys, EDITED)
     assert digest(ReferenceBackend(threads=3).generate(keys, EDITED)) == digest(plain)
     assert sum(m.triangle_count for m in plain) > 0
+
+
+@pytest.mark.parametrize("slice_rows", [GPU_SLICE_ROWS, 100, ROWS])
+def test_every_slicing_of_the_density_pass_gives_the_same_bits(gl, slice_rows):
+    """density.comp lists the samples that need the noise per work group of `slice_rows` sample rows
+    (a GPU gets many small groups, a CPU driver a few large ones; 100 leaves a part slice at the end):
+    each sample's value is the same whichever group computes it, in every layer and near edits."""
+    from test_terrain import ALL, with_layers
+
+    terrain = with_layers(**ALL)
+    sliced = GlBackend(slice_rows=slice_rows)
+    try:
+        for planet, keys in ((EDITED, touched_keys(EDITED)[::3]), (terrain, surface_keys(terrain, 0, 24))):
+            np.testing.assert_array_equal(sliced.density_grids(keys, planet), gl.density_grids(keys, planet))
+            assert digest(sliced.generate(keys, planet)) == digest(gl.generate(keys, planet))
+        edited = touched_keys(EDITED)[::3]
+        for key, grid in zip(edited, sliced.density_grids(edited, EDITED)):
+            np.testing.assert_array_equal(grid, density_grid(key, EDITED), err_msg=str(key))
+    finally:
+        sliced.close()

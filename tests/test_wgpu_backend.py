@@ -26,6 +26,7 @@ from voxel_planets.core.chunks import ChunkKey
 from voxel_planets.core.edits import Edits, make_edit
 from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings, TerrainLayers
 from voxel_planets.gpu import ChunkWorker, api
+from voxel_planets.gpu.gl_backend import GPU_SLICE_ROWS, runs_on_cpu
 from voxel_planets.gpu.layout import CELLS
 from voxel_planets.gpu.naga_source import naga_glsl
 from voxel_planets.gpu.reference import ReferenceBackend, density_grid
@@ -186,6 +187,19 @@ def test_overflowing_output_is_grown_and_rerun_and_the_cache_changes_nothing(gl)
         small.close()
     assert_same_meshes(first, again)
     assert_meshes_agree(first, gl.generate(keys, NOISY), NOISY)
+
+
+def test_a_gpu_s_slicing_of_the_density_pass_gives_the_cpu_driver_s_bits(wgpu_backend):
+    """lavapipe is a CPU driver, so the density pass lists its samples in large work groups; a GPU's
+    small ones (GPU_SLICE_ROWS) give every sample the same value."""
+    assert runs_on_cpu(wgpu_backend.ctx.info)
+    keys = surface_keys(EVERY_LAYER, 0, 16) + surface_keys(EVERY_LAYER, 1, 4)
+    sliced = WgpuBackend(slice_rows=GPU_SLICE_ROWS)
+    try:
+        np.testing.assert_array_equal(sliced.density_grids(keys, EVERY_LAYER),
+                                      wgpu_backend.density_grids(keys, EVERY_LAYER))
+    finally:
+        sliced.close()
 
 
 def test_the_wide_multiply_gives_imul_extended_bits(wgpu_backend):

@@ -11,19 +11,10 @@
 // (gpu/noise_params.py explains the margin; gpu/reference.py does the same). Edits reach outside the
 // shell: a sample as near one of its chunk's edits' boxes gets the noise too (the same margin), and the
 // edits then apply in order; every sample the skip leaves alone is outside every box, so they leave it.
-// One call of planet_density for both: llvmpipe runs a branch for all lanes of a vector unless none
-// takes it, so a second call would cost a second noise evaluation.
-float chunk_density(uint chunk, ivec3 offset, ivec3 lattice, int step) {
-#if EDITS
-    ivec4 info = edit_chunks[chunk];
-    ivec2 range = info.xy;
-    // Outside the span its edits' boxes reach a sample is as if unedited (each loop would pass it by);
-    // the skip asks about the span grown by its margin.
-    bool edited = range.y > 0 && in_span(offset, info.z);
-    bool near_span = range.y > 0 && in_span(offset, info.w);
-#else
-    const bool edited = false;
-#endif
+// shell_value says whether a sample skips the noise, and gives it its distance to the shell then;
+// noise_density is the density where it does not; chunk_density is the two together.
+bool shell_value(uint chunk, ivec3 offset, ivec3 lattice, int step, out float value) {
+    value = 0.0;
 #if SHELL_SKIP_STEPS >= 0  // -1: noise everywhere (GlBackend(shell_skip_steps=None))
 #ifdef NO_F64  // float-float distances (float_float.glsl): the same signs, the values to float rounding
     vec2 r = ff_lattice_distance(lattice);
@@ -43,17 +34,32 @@ float chunk_density(uint chunk, ivec3 offset, ivec3 lattice, int step) {
 #endif
 #if EDITS
     // Near an edit's box the edit may have put surface: the noise is needed there as in the band.
-    if (near_span && (above || below) && near_edits(lattice, range, float(SHELL_SKIP_STEPS * step), above)) {
+    ivec4 info = edit_chunks[chunk];
+    bool near_span = info.y > 0 && in_span(offset, info.w);
+    if (near_span && (above || below) && near_edits(lattice, info.xy, float(SHELL_SKIP_STEPS * step), above)) {
         above = false;
         below = false;
     }
 #endif
-    if (above) return to_outer;
-    if (below) return to_inner;
+    value = above ? to_outer : to_inner;
+    return above || below;
+#else
+    return false;
 #endif
+}
+
+// The density with the noise: the terrain, then the edits of the chunk that reach the sample.
+float noise_density(uint chunk, ivec3 offset, ivec3 lattice) {
     float d = planet_density(lattice);
 #if EDITS
-    if (edited) d = apply_edits(lattice, d, range);
+    // Outside the span its edits' boxes reach a sample is as if unedited (each loop would pass it by).
+    ivec4 info = edit_chunks[chunk];
+    if (info.y > 0 && in_span(offset, info.z)) d = apply_edits(lattice, d, info.xy);
 #endif
     return d;
+}
+
+float chunk_density(uint chunk, ivec3 offset, ivec3 lattice, int step) {
+    float value;
+    return shell_value(chunk, offset, lattice, step, value) ? value : noise_density(chunk, offset, lattice);
 }
