@@ -83,6 +83,18 @@ class PlanetStream:
         self.tag = self.tag_for(planet, plan, transition_cells)
         return list(step.to_build)
 
+    def finishing(self, plan: frozenset[ChunkKey], planet: PlanetSettings, transition_cells: bool) -> bool:
+        """Whether the switch under way should complete before `plan` replaces it. A camera that keeps
+        moving while the generator is behind changes the plan before each switch completes, and a
+        planet that always began again would keep showing its first plan. So the switch finishes
+        first while only the viewer moved (same settings) and the new plan still holds at least half
+        of the chunks still to come; a camera that jumped far abandons it."""
+        if self.job_id is None or not self.pending or self.error or planet != self.settings:
+            return False
+        if self.transitions_of[1:] != (transition_cells,):
+            return False
+        return 2 * len(self.pending & plan) >= len(self.pending)
+
     def reusable(self, planet: PlanetSettings) -> dict[ChunkKey, ChunkMesh]:
         """The shown chunks that stand for `planet`: all of them for the same settings, those no changed
         edit reaches when only the edits differ, none otherwise."""

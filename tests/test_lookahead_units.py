@@ -6,11 +6,13 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 from helpers import PLAIN_LAYERS
 from voxel_planets.core.chunks import ChunkKey
 from voxel_planets.core.regions import group_by_region, region_of
 from voxel_planets.core.settings import CHUNK_CELLS, LodSettings, NoiseSettings, PlanetSettings
+from voxel_planets.gpu.mesh import ChunkMesh
 from voxel_planets.lod import nearest_first, plan, snap_step, transition_masks
 from voxel_planets.schedule.lookahead import (
     GRACE_CHUNKS,
@@ -257,3 +259,35 @@ def test_the_plan_cache_makes_each_value_once_per_plan_object(plans):
     assert cache.get("a", (plans[1], shown), make("a1 remade")) == "a1 remade"
     cache.entries[("d", id(plans[3]))] = ((plans[2],), "stale")  # as if the id had been reused
     assert cache.get("d", (plans[3],), make("d")) == "d"
+
+
+# -- PlanetStream.finishing ------------------------------------------------------------------------
+
+def test_a_switch_under_way_finishes_first_unless_the_camera_jumped_or_the_settings_changed():
+    """Live mode lets the switch under way complete before a new plan replaces it, so a camera that
+    keeps moving while the generator is behind still sees its planet's level of detail change."""
+    none = np.zeros((0, 3), np.float32)
+
+    def arrive_all(stream, keys):
+        stream.arrive([ChunkMesh(k, PLANET.voxel_size, none, none, none.astype(np.uint32)) for k in keys])
+
+    stream = PlanetStream("units")
+    here, near, nearer, far = ((x, 0.0, 330.0) for x in (0.0, 2 * EDGE, 2.5 * EDGE, -330.0))
+    arrive_all(stream, stream.begin(plan(here, PLANET, LOD), PLANET, here))
+    todo = stream.begin(plan(near, PLANET, LOD), PLANET, near)
+    assert not stream.finishing(plan(nearer, PLANET, LOD), PLANET, True)  # no job running: begin at once
+    stream.job_id = 7
+    assert todo and stream.pending == set(todo)
+    moved = plan(nearer, PLANET, LOD)
+    assert 2 * len(stream.pending & moved) >= len(stream.pending) and stream.finishing(moved, PLANET, True)
+    jumped = plan(far, PLANET, LOD)
+    assert 2 * len(stream.pending & jumped) < len(stream.pending) and not stream.finishing(jumped, PLANET, True)
+    other = PlanetSettings(layers=PLAIN_LAYERS, radius=300.0, voxel_size=8.0,
+                           noise=NoiseSettings(seed=3, frequency=1 / 2000, amplitude=600.0, min_height=0.0))
+    assert not stream.finishing(plan(nearer, other, LOD), other, True)  # new settings show at once
+    assert not stream.finishing(moved, PLANET, False)  # so does switching transition cells
+    stream.error = "the generator failed"
+    assert not stream.finishing(moved, PLANET, True)  # a failed job is not waited for
+    stream.error = None
+    arrive_all(stream, todo)
+    assert not stream.pending and not stream.finishing(moved, PLANET, True)  # all in: the next plan begins
