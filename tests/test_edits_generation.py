@@ -10,7 +10,7 @@ from helpers import PLAIN_LAYERS, digest, surface_keys, topology
 from voxel_planets.bake import weld_chunks
 from voxel_planets.core.chunks import ChunkKey
 from voxel_planets.core.edits import NO_EDITS, Edits, chunk_boxes, make_edit, stale_keys, touching
-from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings
+from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings, TerrainLayers
 from voxel_planets.gpu.gl_backend import GPU_SLICE_ROWS, GlBackend
 from voxel_planets.gpu.layout import GRID, ROWS
 from voxel_planets.gpu.noise_params import SHELL_SKIP_STEPS
@@ -348,9 +348,7 @@ def test_every_slicing_of_the_density_pass_gives_the_same_bits(gl, slice_rows):
     """density.comp lists the samples that need the noise per work group of `slice_rows` sample rows
     (a GPU gets many small groups, a CPU driver a few large ones; 100 leaves a part slice at the end):
     each sample's value is the same whichever group computes it, in every layer and near edits."""
-    from test_terrain import ALL, with_layers
-
-    terrain = with_layers(**ALL)
+    terrain = replace(PLANET, layers=TerrainLayers(warp=True, terraces=True, caves=True, craters=True))
     sliced = GlBackend(slice_rows=slice_rows)
     try:
         for planet, keys in ((EDITED, touched_keys(EDITED)[::3]), (terrain, surface_keys(terrain, 0, 24))):
