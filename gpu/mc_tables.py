@@ -100,8 +100,9 @@ def _triangulate(config: int) -> list[tuple[int, int, int]]:
     return [tri for loop in closed_loops(segments) for tri in _triangulate_loop(loop)]
 
 
-@cache
-def _build() -> tuple[np.ndarray, np.ndarray]:
+def derive() -> tuple[np.ndarray, np.ndarray]:
+    """The (table, counts) pair from first principles: about half a second, so the extension ships its
+    result (gpu/derived_tables.py, written by tools/derive_tables.py) and a test re-derives it."""
     table = np.full((256, 16), -1, dtype=np.int32)
     counts = np.zeros(256, dtype=np.int32)
     for config in range(256):
@@ -113,9 +114,16 @@ def _build() -> tuple[np.ndarray, np.ndarray]:
     return table, counts
 
 
+@cache
+def _build() -> tuple[np.ndarray, np.ndarray]:
+    from .derived_tables import MC_COUNTS, MC_TABLE, decode
+
+    return decode(MC_TABLE, (256, 16)), decode(MC_COUNTS, (256,))
+
+
 def __getattr__(name: str):
-    """TRI_TABLE and TRI_COUNT, derived on first use: registering the add-on imports this module, and
-    Blender's start-up should not pay for the derivation."""
+    """TRI_TABLE and TRI_COUNT, decoded on first use: registering the add-on imports this module, and
+    Blender's start-up should not pay for it."""
     if name in ("TRI_TABLE", "TRI_COUNT"):
         return _build()[name == "TRI_COUNT"]
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -41,7 +41,7 @@ TEDGE_START = np.array([(i, j) for i, j, _, _ in _edges], dtype=np.int32)
 TEDGE_AXIS = np.array([a for _, _, a, _ in _edges], dtype=np.int32)
 TEDGE_LENGTH = np.array([n for _, _, _, n in _edges], dtype=np.int32)
 COARSE_EDGES = tuple(range(12, 16))
-MAX_TRIANGLES = 12  # Lengyel's bound for the transition cell; asserted by _build
+MAX_TRIANGLES = 12  # Lengyel's bound for the transition cell; asserted by derive
 
 
 def _edge_id(p: tuple[int, int], q: tuple[int, int], length: int) -> int:
@@ -136,8 +136,9 @@ def _triangulate(case: int) -> list[tuple[int, int, int]]:
     return [tri for loop in closed_loops(segments) for tri in _triangulate_loop(loop)]
 
 
-@cache
-def _build() -> tuple[np.ndarray, np.ndarray]:
+def derive() -> tuple[np.ndarray, np.ndarray]:
+    """The (table, counts) pair from first principles: about half a second, so the extension ships its
+    result (gpu/derived_tables.py, written by tools/derive_tables.py) and a test re-derives it."""
     table = np.full((512, 3 * MAX_TRIANGLES), -1, dtype=np.int32)
     counts = np.zeros(512, dtype=np.int32)
     for case in range(512):
@@ -153,8 +154,15 @@ FACES = _faces()
 EDGE_FACES = [_faces_of(e) for e in range(len(_edges))]
 
 
+@cache
+def _build() -> tuple[np.ndarray, np.ndarray]:
+    from .derived_tables import TRANSITION_COUNTS, TRANSITION_TABLE, decode
+
+    return decode(TRANSITION_TABLE, (512, 3 * MAX_TRIANGLES)), decode(TRANSITION_COUNTS, (512,))
+
+
 def __getattr__(name: str):
-    """TRANSITION_TABLE and TRANSITION_COUNT, derived on first use (as in mc_tables.py)."""
+    """TRANSITION_TABLE and TRANSITION_COUNT, decoded on first use (as in mc_tables.py)."""
     if name in ("TRANSITION_TABLE", "TRANSITION_COUNT"):
         return _build()[name == "TRANSITION_COUNT"]
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

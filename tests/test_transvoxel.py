@@ -57,6 +57,21 @@ def test_transition_tables_close_every_case_and_match_the_shader():
     assert glsl == python
 
 
+def test_the_shipped_triangle_tables_are_what_the_derivations_make():
+    """The extension ships both triangle tables (gpu/derived_tables.py) so no session pays half a
+    second deriving them; they must be exactly what tools/derive_tables.py writes from the code now."""
+    from voxel_planets.gpu import mc_tables as mc
+
+    from tools import derive_tables
+
+    for (table, counts), derived in (((mc.TRI_TABLE, mc.TRI_COUNT), mc.derive()),
+                                     ((tv.TRANSITION_TABLE, tv.TRANSITION_COUNT), tv.derive())):
+        np.testing.assert_array_equal(table, derived[0])
+        np.testing.assert_array_equal(counts, derived[1])
+        assert table.dtype == derived[0].dtype and not table.flags.writeable
+    assert derive_tables.OUT.read_text() == derive_tables.source()
+
+
 # -- masks --------------------------------------------------------------------------------------
 
 @settings(max_examples=25, deadline=None)
