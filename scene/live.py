@@ -156,7 +156,7 @@ def _plan(obj, scene, window_manager, worker, follow_viewport: bool = True) -> N
     plan = stream.planner.update(viewer, planet, lod)
     if stream.tag == stream.tag_for(planet, plan, lod.transition_cells):
         return
-    if stream.finishing(plan, planet, lod.transition_cells):
+    if stream.finishing(planet, lod.transition_cells):
         return  # the switch under way completes first; a later tick begins this plan's
     if stream.job_id is not None:
         worker.cancel(stream.job_id)

@@ -19,6 +19,10 @@ from ..lod import Planner, diff
 from .drops import DropIndex
 from .lookahead import Lookahead
 
+# A live switch is shown complete before the next plan begins (PlanetStream.finishing), unless it takes
+# longer than this: several times the slowest switch of the orbit at voxel 64 on a 2-core CPU.
+FINISH_LIMIT_S = 4.0
+
 
 @dataclass
 class PlanetStream:
@@ -47,6 +51,7 @@ class PlanetStream:
     staged_for: tuple = ()  # (forecast plan, shown plan, changes) the staged meshes were checked against
     edited: int = 0  # shown chunks made stale by edits (a new stamp, an undo), for tests and benchmarks
     drops: DropIndex = field(default_factory=DropIndex)  # which leftover chunks may go, as chunks arrive
+    began_at: float = 0.0  # perf_counter() when the current plan began (finishing)
     writes_waited: bool = False  # the last timed region write call wrote none: the next one must
 
     def begin(self, plan: frozenset[ChunkKey], planet: PlanetSettings, viewer,
@@ -81,19 +86,23 @@ class PlanetStream:
         self.pending = set(step.to_build)
         self.drops.invalidate()  # other leftovers, other pending chunks
         self.tag = self.tag_for(planet, plan, transition_cells)
+        self.began_at = time.perf_counter()
         return list(step.to_build)
 
-    def finishing(self, plan: frozenset[ChunkKey], planet: PlanetSettings, transition_cells: bool) -> bool:
-        """Whether the switch under way should complete before `plan` replaces it. A camera that keeps
-        moving while the generator is behind changes the plan before each switch completes, and a
-        planet that always began again would keep showing its first plan. So the switch finishes
-        first while only the viewer moved (same settings) and the new plan still holds at least half
-        of the chunks still to come; a camera that jumped far abandons it."""
-        if self.job_id is None or not self.pending or self.error or planet != self.settings:
+    def finishing(self, planet: PlanetSettings, transition_cells: bool, now: float | None = None) -> bool:
+        """Whether the switch under way should be shown complete before a new plan replaces it. A camera
+        that keeps moving while the planet is behind (generating, or writing regions) changes the plan
+        before each switch shows, and a planet that always began again would show a mix of old and new
+        chunks, never a whole plan, for as long as the camera moved. So while only the viewer moved
+        (the same settings) the switch finishes first, and the next begins from wherever the viewer
+        is then. New settings or a sculpt stroke begin at once, and so does a failed job; a switch
+        not shown within FINISH_LIMIT_S gives way (something is stuck: the planet must follow)."""
+        if self.error or planet != self.settings or self.transitions_of[1:] != (transition_cells,):
             return False
-        if self.transitions_of[1:] != (transition_cells,):
+        if self.complete and not self.touched:
             return False
-        return 2 * len(self.pending & plan) >= len(self.pending)
+        now = time.perf_counter() if now is None else now
+        return now - self.began_at < FINISH_LIMIT_S
 
     def reusable(self, planet: PlanetSettings) -> dict[ChunkKey, ChunkMesh]:
         """The shown chunks that stand for `planet`: all of them for the same settings, those no changed

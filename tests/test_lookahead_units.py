@@ -34,7 +34,7 @@ from voxel_planets.schedule.lookahead import (
     region_by_region,
     work_lists,
 )
-from voxel_planets.schedule.stream import PlanetStream
+from voxel_planets.schedule.stream import FINISH_LIMIT_S, PlanetStream
 
 PLANET = PlanetSettings(layers=PLAIN_LAYERS, radius=300.0, voxel_size=8.0,
                         noise=NoiseSettings(frequency=1 / 2000, amplitude=600.0, min_height=0.0))
@@ -263,31 +263,33 @@ def test_the_plan_cache_makes_each_value_once_per_plan_object(plans):
 
 # -- PlanetStream.finishing ------------------------------------------------------------------------
 
-def test_a_switch_under_way_finishes_first_unless_the_camera_jumped_or_the_settings_changed():
-    """Live mode lets the switch under way complete before a new plan replaces it, so a camera that
-    keeps moving while the generator is behind still sees its planet's level of detail change."""
+def test_a_switch_under_way_is_shown_before_the_next_begins_unless_the_settings_changed():
+    """Live mode lets the switch under way show complete (generated and written) before a new plan
+    replaces it, so a camera that keeps moving while the planet is behind still sees whole plans."""
     none = np.zeros((0, 3), np.float32)
 
     def arrive_all(stream, keys):
-        stream.arrive([ChunkMesh(k, PLANET.voxel_size, none, none, none.astype(np.uint32)) for k in keys])
+        return stream.arrive([ChunkMesh(k, PLANET.voxel_size, none, none, none.astype(np.uint32)) for k in keys])
 
     stream = PlanetStream("units")
-    here, near, nearer, far = ((x, 0.0, 330.0) for x in (0.0, 2 * EDGE, 2.5 * EDGE, -330.0))
+    here, near = (0.0, 0.0, 330.0), (2 * EDGE, 0.0, 330.0)
     arrive_all(stream, stream.begin(plan(here, PLANET, LOD), PLANET, here))
+    assert stream.complete and not stream.finishing(PLANET, True)  # nothing under way
     todo = stream.begin(plan(near, PLANET, LOD), PLANET, near)
-    assert not stream.finishing(plan(nearer, PLANET, LOD), PLANET, True)  # no job running: begin at once
-    stream.job_id = 7
     assert todo and stream.pending == set(todo)
-    moved = plan(nearer, PLANET, LOD)
-    assert 2 * len(stream.pending & moved) >= len(stream.pending) and stream.finishing(moved, PLANET, True)
-    jumped = plan(far, PLANET, LOD)
-    assert 2 * len(stream.pending & jumped) < len(stream.pending) and not stream.finishing(jumped, PLANET, True)
+    assert stream.finishing(PLANET, True)  # only the viewer moved: this switch shows first
     other = PlanetSettings(layers=PLAIN_LAYERS, radius=300.0, voxel_size=8.0,
                            noise=NoiseSettings(seed=3, frequency=1 / 2000, amplitude=600.0, min_height=0.0))
-    assert not stream.finishing(plan(nearer, other, LOD), other, True)  # new settings show at once
-    assert not stream.finishing(moved, PLANET, False)  # so does switching transition cells
+    assert not stream.finishing(other, True)  # new settings show at once
+    assert not stream.finishing(PLANET, False)  # so does switching transition cells
     stream.error = "the generator failed"
-    assert not stream.finishing(moved, PLANET, True)  # a failed job is not waited for
+    assert not stream.finishing(PLANET, True)  # a failed job is not waited for
     stream.error = None
+    assert not stream.finishing(PLANET, True, now=stream.began_at + FINISH_LIMIT_S)  # stuck: give way
     arrive_all(stream, todo)
-    assert not stream.pending and not stream.finishing(moved, PLANET, True)  # all in: the next plan begins
+    stream.touched = {"a region still to write"}
+    assert not stream.pending and stream.finishing(PLANET, True)  # generated, not yet written
+    stream.touched = set()  # written
+    assert not stream.complete and stream.finishing(PLANET, True)  # the old plan's leftovers still show
+    stream.drop_ready()  # they go (empty: no region to rewrite)
+    assert stream.complete and not stream.finishing(PLANET, True)  # shown: the next plan begins
