@@ -157,7 +157,7 @@ def _plan(obj, scene, window_manager, worker, follow_viewport: bool = True) -> N
     if stream.tag == stream.tag_for(planet, plan, lod.transition_cells):
         return
     if stream.finishing(planet, lod.transition_cells):
-        return  # the switch under way completes first; a later tick begins this plan's
+        return  # the switch under way shows first (PlanetStream.finishing); a later tick begins the new plan
     if stream.job_id is not None:
         worker.cancel(stream.job_id)
     todo = stream.begin(plan, planet, viewer, lod.transition_cells)

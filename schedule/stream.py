@@ -20,7 +20,7 @@ from .drops import DropIndex
 from .lookahead import Lookahead
 
 # A live switch is shown complete before the next plan begins (PlanetStream.finishing), unless it takes
-# longer than this: several times the slowest switch of the orbit at voxel 64 on a 2-core CPU.
+# longer than this: over twice the slowest switch of the orbit at voxel 64 on a 2-core CPU (1.5 s).
 FINISH_LIMIT_S = 4.0
 
 
