@@ -1,21 +1,6 @@
 """The triangle tables gpu/mc_tables.py and gpu/transvoxel_tables.py derive, as tools/derive_tables.py
-wrote them: edge indices and triangle counts, one signed byte each, zlib-compressed, in base64. Do not
-edit; re-run the tool after changing a derivation (a test fails until then)."""
-
-from __future__ import annotations
-
-import base64
-import zlib
-
-import numpy as np
-
-
-def decode(text: str, shape: tuple[int, ...]) -> np.ndarray:
-    """An int32 array of `shape` from its encoded bytes (read-only, as the derived tables are)."""
-    raw = zlib.decompress(base64.b64decode(text))
-    out = np.frombuffer(raw, dtype=np.int8).astype(np.int32).reshape(shape)
-    out.flags.writeable = False
-    return out
+wrote them, packed as gpu/packed_tables.py says. Do not edit; re-run the tool after changing a
+derivation (a test fails until then)."""
 
 MC_TABLE = (
     "eNp9V1m2JCkIVXFA3f96qy+BImTV6ffzkllm4s+f+Fc5BXi2X7jyrA9uO//KB9TOae7k6XPuXOdlWTXKL055pWA/sPBs3PLii9qr"

@@ -116,7 +116,8 @@ def derive() -> tuple[np.ndarray, np.ndarray]:
 
 @cache
 def _build() -> tuple[np.ndarray, np.ndarray]:
-    from .derived_tables import MC_COUNTS, MC_TABLE, decode
+    from .derived_tables import MC_COUNTS, MC_TABLE
+    from .packed_tables import decode
 
     return decode(MC_TABLE, (256, 16)), decode(MC_COUNTS, (256,))
 

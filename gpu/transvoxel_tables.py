@@ -156,7 +156,8 @@ EDGE_FACES = [_faces_of(e) for e in range(len(_edges))]
 
 @cache
 def _build() -> tuple[np.ndarray, np.ndarray]:
-    from .derived_tables import TRANSITION_COUNTS, TRANSITION_TABLE, decode
+    from .derived_tables import TRANSITION_COUNTS, TRANSITION_TABLE
+    from .packed_tables import decode
 
     return decode(TRANSITION_TABLE, (512, 3 * MAX_TRIANGLES)), decode(TRANSITION_COUNTS, (512,))
 

@@ -8,10 +8,8 @@ Usage: .venv/bin/python tools/derive_tables.py   (after changing either derivati
 
 from __future__ import annotations
 
-import base64
 import sys
 import textwrap
-import zlib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -20,33 +18,16 @@ from tools import repo_package  # noqa: E402
 
 OUT = ROOT / "gpu" / "derived_tables.py"
 HEADER = '''"""The triangle tables gpu/mc_tables.py and gpu/transvoxel_tables.py derive, as tools/derive_tables.py
-wrote them: edge indices and triangle counts, one signed byte each, zlib-compressed, in base64. Do not
-edit; re-run the tool after changing a derivation (a test fails until then)."""
-
-from __future__ import annotations
-
-import base64
-import zlib
-
-import numpy as np
-
-
-def decode(text: str, shape: tuple[int, ...]) -> np.ndarray:
-    """An int32 array of `shape` from its encoded bytes (read-only, as the derived tables are)."""
-    raw = zlib.decompress(base64.b64decode(text))
-    out = np.frombuffer(raw, dtype=np.int8).astype(np.int32).reshape(shape)
-    out.flags.writeable = False
-    return out
+wrote them, packed as gpu/packed_tables.py says. Do not edit; re-run the tool after changing a
+derivation (a test fails until then)."""
 '''
 
 
 def encoded(array) -> str:
-    """The array as signed bytes, compressed, in base64, split into lines that fit the project's width."""
-    import numpy as np
+    """The packed array, split into lines that fit the project's width."""
+    from voxel_planets.gpu.packed_tables import encode
 
-    assert array.min() >= -128 and array.max() <= 127
-    text = base64.b64encode(zlib.compress(np.asarray(array, dtype=np.int8).tobytes(), 9)).decode("ascii")
-    lines = textwrap.wrap(text, 100)
+    lines = textwrap.wrap(encode(array), 100)
     return "(\n" + "".join(f'    "{line}"\n' for line in lines) + ")"
 
 
