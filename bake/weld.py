@@ -94,14 +94,60 @@ def unique_rows(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return first, inverse.ravel()
 
 
+class ChunkWelder:
+    """weld_chunks over meshes that arrive a batch at a time: each batch's edge keys and arrays are
+    made as it comes, while the generator makes the next, and the shared vertices are found once at
+    the end. The result is the same as weld_chunks of all the meshes in the order they came."""
+
+    def __init__(self) -> None:
+        self._keys: list[np.ndarray] = []
+        self._positions: list[np.ndarray] = []
+        self._normals: list[np.ndarray] = []
+        self._triangles: list[np.ndarray] = []
+        self._vertices = 0
+
+    def add(self, meshes: Sequence[ChunkMesh]) -> None:
+        meshes = [m for m in meshes if m.triangle_count]
+        if not meshes:
+            return
+        self._keys.append(edge_keys(meshes))
+        self._positions.append(np.concatenate([m.planet_positions() for m in meshes]))
+        self._normals.append(np.concatenate([m.normals for m in meshes]))
+        offsets = self._vertices + np.cumsum([0] + [m.vertex_count for m in meshes[:-1]])
+        self._triangles.append(np.concatenate([m.triangles.astype(np.int64) + o for m, o in zip(meshes, offsets)]))
+        self._vertices += sum(m.vertex_count for m in meshes)
+
+    def finish(self) -> WeldedMesh:
+        if not self._keys:
+            return WeldedMesh(np.zeros((0, 3)), np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int64))
+        first, inverse = unique_rows(np.concatenate(self._keys))
+        positions, normals = np.concatenate(self._positions), np.concatenate(self._normals)
+        triangles = np.concatenate(self._triangles)
+        return WeldedMesh(positions[first], normals[first], inverse[triangles])
+
+
+class LevelWelders:
+    """A bake's welders: one for the whole bake, or one per LOD level (split_levels)."""
+
+    def __init__(self, split_levels: bool) -> None:
+        self._split = split_levels
+        self._welders: dict[int | None, ChunkWelder] = {}
+        self.chunks = 0
+
+    def add(self, meshes: Sequence[ChunkMesh]) -> None:
+        groups: dict[int | None, list[ChunkMesh]] = {}
+        for mesh in meshes:
+            groups.setdefault(mesh.key.level if self._split else None, []).append(mesh)
+        for level, group in groups.items():
+            self._welders.setdefault(level, ChunkWelder()).add(group)
+        self.chunks += len(meshes)
+
+    def finish(self) -> list[tuple[int | None, WeldedMesh]]:
+        """(level, or None for the whole bake; its welded mesh), finest level first."""
+        return [(level, self._welders[level].finish()) for level in sorted(self._welders, key=lambda lv: lv or 0)]
+
+
 def weld_chunks(meshes: Sequence[ChunkMesh]) -> WeldedMesh:
-    meshes = [m for m in meshes if m.triangle_count]
-    if not meshes:
-        return WeldedMesh(np.zeros((0, 3)), np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int64))
-    keys = edge_keys(meshes)
-    positions = np.concatenate([m.planet_positions() for m in meshes])
-    normals = np.concatenate([m.normals for m in meshes])
-    offsets = np.cumsum([0] + [m.vertex_count for m in meshes[:-1]])
-    triangles = np.concatenate([m.triangles.astype(np.int64) + o for m, o in zip(meshes, offsets)])
-    first, inverse = unique_rows(keys)
-    return WeldedMesh(positions[first], normals[first], inverse[triangles])
+    welder = ChunkWelder()
+    welder.add(meshes)
+    return welder.finish()

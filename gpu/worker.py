@@ -15,7 +15,7 @@ import sys
 import threading
 import time
 import traceback
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 
@@ -263,6 +263,48 @@ class ChunkWorker:
             except queue.Empty:
                 return self.finished(job_id)
         return True
+
+    def take(self, job_id: int, timeout: float = 0.0) -> tuple[list[ChunkMesh], bool]:
+        """For a job submitted with collect=True: the meshes made since the last take(), waiting up to
+        timeout seconds for a batch when none is ready, and whether the job is done (it is then
+        forgotten, as after collect()). The caller works on each batch while the generator makes the
+        next. Raises RuntimeError when the job failed."""
+        parts = self._owned[job_id]
+        until = time.perf_counter() + timeout
+        self.finished(job_id)  # takes in the batches that are ready
+        while not parts:
+            remaining = until - time.perf_counter()
+            if remaining <= 0:
+                return [], False
+            try:
+                self._set_aside(self._results.get(timeout=remaining))
+            except queue.Empty:
+                return [], False
+        ready = list(parts)
+        parts.clear()
+        done = ready[-1].done  # a failed batch is its job's last
+        if done:
+            self._owned.pop(job_id, None)
+            with self._lock:
+                self._cancelled.discard(job_id)
+            if ready[-1].error:
+                raise RuntimeError(ready[-1].error)
+        return [mesh for result in ready for mesh in result.meshes], done
+
+    def batches(self, job_id: int, timeout: float = 600.0) -> Iterator[list[ChunkMesh]]:
+        """The meshes of a job submitted with collect=True, a batch at a time as they are made (see
+        take); raises TimeoutError when no batch comes for timeout seconds."""
+        try:
+            while True:
+                meshes, done = self.take(job_id, timeout)
+                if not meshes and not done:
+                    raise TimeoutError("chunk generation timed out")
+                yield meshes
+                if done:
+                    return
+        finally:
+            if job_id in self._owned:  # left early: nobody takes the rest
+                self.discard(job_id)
 
     def _set_aside(self, result: BatchResult) -> None:
         """Keep a result read while looking for another job's: for its collect(), or for poll()."""

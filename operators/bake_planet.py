@@ -3,7 +3,7 @@ import time
 import bpy
 from bpy.props import BoolProperty, EnumProperty, IntProperty
 
-from ..bake import available_memory_bytes, estimate_uniform_bake, refine_union, uniform_chunks, weld_chunks
+from ..bake import LevelWelders, available_memory_bytes, estimate_uniform_bake, refine_union, uniform_chunks
 from ..gpu.api import shared_worker
 from ..lod import plan as pure_plan
 from ..lod import transition_masks
@@ -104,10 +104,16 @@ class PLANET_OT_bake(bpy.types.Operator):
             keys = refine_union(plans, planet)
         else:
             keys = self._fixed_keys(obj, planet)
-        keys = sorted(keys)
-        masks = transition_masks(keys)  # mixed levels join through transition cells, without cracks
-        meshes = shared_worker().generate(keys, planet, transitions=[masks[k] for k in keys])
-        return self._write(context, keys, meshes)
+        self._submit(keys)
+        try:
+            for meshes in self._worker.batches(self._job):  # each batch welds while the next generates
+                self._welders.add(meshes)
+        except RuntimeError as exc:
+            self.report({"ERROR"}, f"Conversion failed, nothing was made: {exc}")
+            return {"CANCELLED"}
+        finally:
+            self._job = None
+        return self._write(context, self._keys, self._welders)
 
     def _refusal(self, context, obj, planet) -> str | None:
         """Why this conversion cannot start, or None."""
@@ -159,7 +165,8 @@ class PLANET_OT_bake(bpy.types.Operator):
 
     def _submit(self, keys) -> None:
         self._keys = sorted(keys)
-        masks = transition_masks(self._keys)
+        masks = transition_masks(self._keys)  # mixed levels join through transition cells, without cracks
+        self._welders = LevelWelders(self.split_levels)
         self._worker = shared_worker()
         self._job = self._worker.submit(self._keys, self._planet, transitions=[masks[k] for k in self._keys],
                                         collect=True)
@@ -181,15 +188,22 @@ class PLANET_OT_bake(bpy.types.Operator):
                 self._restore_frame(context)
                 self._submit(refine_union(self._plans, self._planet))
             return {"PASS_THROUGH"}
-        self._progress(context, 0.2 + 0.75 * self._worker.chunks_done(self._job) / max(1, len(self._keys)))
-        if not self._worker.finished(self._job):
+        try:
+            meshes, done = self._worker.take(self._job)
+        except RuntimeError as exc:
+            self._job = None
+            self._stop(context)
+            self.report({"ERROR"}, f"Conversion failed, nothing was made: {exc}")
+            return {"CANCELLED"}
+        self._welders.add(meshes)  # a batch or two a tick, welded while the generator makes the next
+        self._progress(context, 0.2 + 0.75 * self._welders.chunks / max(1, len(self._keys)))
+        if not done:
             return {"PASS_THROUGH"}
-        meshes = self._worker.collect(self._job)
         self._job = None
         self._stop(context)
         if self._obj.name not in bpy.data.objects or self._obj.planet.uid != self._uid:
             return {"CANCELLED"}  # the planet went meanwhile
-        return self._write(context, self._keys, meshes)
+        return self._write(context, self._keys, self._welders)
 
     def cancel(self, context):
         self._stop(context)
@@ -208,16 +222,13 @@ class PLANET_OT_bake(bpy.types.Operator):
         modal_work.end(self, context)
 
     # -- the result -----------------------------------------------------------------------------
-    def _write(self, context, keys, meshes):
+    def _write(self, context, keys, welders: LevelWelders):
         obj, planet = self._obj, self._planet
-        groups = {}
-        for mesh in meshes:
-            groups.setdefault(mesh.key.level if self.split_levels else None, []).append(mesh)
+        groups = welders.finish()
         collection = baked_collection(obj)
         material = baked_material(obj)
         triangles = 0
-        for level, group in sorted(groups.items(), key=lambda kv: -1 if kv[0] is None else kv[0]):
-            welded = weld_chunks(group)
+        for level, welded in groups:
             name = f"{obj.name} Mesh" if level is None else f"{obj.name} Mesh L{level}"
             baked = write_baked(obj, collection, name, welded, planet, self.uvs, material)
             if self.uvs and self.bake_image:

@@ -228,3 +228,32 @@ def test_weld_keys_and_their_order_are_those_of_a_row_by_row_unique(gl):
     np.testing.assert_array_equal(packed_inverse, inverse.ravel())
     welded = weld_chunks(meshes)
     assert len(welded.positions) == len(np.unique(keys, axis=0)) < len(keys)
+
+
+def test_welding_batch_by_batch_makes_the_mesh_welding_all_at_once_makes(gl):
+    """A bake welds each batch as it arrives (ChunkWelder), while the generator makes the next: the
+    result must be the one-shot weld's, array for array, however the meshes are cut into batches."""
+    from helpers import NOISY, generate, viewer_at
+    from voxel_planets.bake.weld import ChunkWelder, LevelWelders, weld_chunks
+    from voxel_planets.core.settings import LodSettings
+    from voxel_planets.lod import plan
+
+    meshes = generate(gl, plan(viewer_at((0.3, 0.2, 1.0), 30.0, NOISY), NOISY, LodSettings(rings=2)), NOISY)
+    assert any(not m.triangle_count for m in meshes) and len({m.key.level for m in meshes}) > 1
+    whole = weld_chunks(meshes)
+    welder = ChunkWelder()
+    cuts = [0, 1, 1, 7, 30, len(meshes) // 2, len(meshes)]  # an empty batch and a one-chunk batch too
+    for a, b in zip(cuts, cuts[1:]):
+        welder.add(meshes[a:b])
+    parts = welder.finish()
+    for name in ("positions", "normals", "triangles"):
+        np.testing.assert_array_equal(getattr(parts, name), getattr(whole, name))
+    levels = LevelWelders(split_levels=True)
+    for a, b in zip(cuts, cuts[1:]):
+        levels.add(meshes[a:b])
+    by_level = levels.finish()
+    assert [level for level, _ in by_level] == sorted({m.key.level for m in meshes}) and levels.chunks == len(meshes)
+    for level, welded in by_level:
+        expected = weld_chunks([m for m in meshes if m.key.level == level])
+        np.testing.assert_array_equal(welded.triangles, expected.triangles)
+        np.testing.assert_array_equal(welded.positions, expected.positions)

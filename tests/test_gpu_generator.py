@@ -294,6 +294,28 @@ def test_finished_says_when_a_collected_job_is_done():
         assert len(worker.collect(job)) == len(keys)
 
 
+def test_a_collected_job_can_be_taken_batch_by_batch():
+    """take() hands over each batch as it is made (a bake welds one while the next generates): every
+    chunk once, in order; leaving batches() early drops the rest; a failed job raises there."""
+    keys = surface_keys(NOISY, 0, 40)
+    with ChunkWorker("gpu", GeneratorSettings(batch_chunks=8)) as worker:
+        job = worker.submit(keys, NOISY, collect=True)
+        ready, done = worker.take(job)  # no wait: what is ready now, perhaps nothing
+        rest = [] if done else [m for batch in worker.batches(job) for m in batch]
+        taken = [m.key for m in ready + rest]
+        assert taken == keys and job not in worker._owned
+        job = worker.submit(keys, NOISY, collect=True)
+        first = next(iter(worker.batches(job)))  # the generator closes: the job is dropped
+        assert 0 < len(first) < len(keys) and job not in worker._owned
+        assert [m.key for m in worker.generate(keys[:3], NOISY)] == keys[:3]  # it reads past the rest
+        worker.poll()
+        assert not worker._held and job not in worker._cancelled
+        failing = worker.submit([ChunkKey(0, 2**28, 0, 0)], NOISY, collect=True)  # past the int32 lattice
+        with pytest.raises(RuntimeError, match="int32 lattice"):
+            list(worker.batches(failing))
+        assert failing not in worker._owned and worker.generate(keys[:2], NOISY)
+
+
 def test_wait_gives_up_at_its_deadline_and_keeps_the_job():
     """A frame with no time left waits no longer than its deadline, and the job runs on: a later wait
     (or collect) gets every mesh, a live job's results meanwhile still reach poll()."""
