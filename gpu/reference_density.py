@@ -234,25 +234,19 @@ def crater_field(lattice, up, above, p: NoiseParams, k: int) -> np.ndarray:
     return out
 
 
-def density(lattice: np.ndarray, p: NoiseParams) -> np.ndarray:
-    """Signed density at integer lattice points (int64 [..., 3]); negative inside the planet."""
-    g = lattice.astype(np.float64) * p.voxel_size
-    sphere = (np.sqrt(g[..., 0] * g[..., 0] + g[..., 1] * g[..., 1] + g[..., 2] * g[..., 2])
-              - p.radius).astype(np.float32)
+def terrain_elevation(lattice: np.ndarray, up: np.ndarray | None, p: NoiseParams) -> np.ndarray:
+    """The terrain's elevation before the continents: the warp, the octaves, erosion's peaks, the ridges."""
     layer = p.layer
     warp = None
     if p.flags & FLAG_WARP:
         warp = np.stack([noise_at(lattice, p, WARP, p.seeds[SEED_WARP + i]) for i in range(3)], axis=-1)
         warp = warp * layer["warp_voxels"]
-    fbm = np.full(sphere.shape, p.fbm_base, dtype=np.float32)
-    ridge = np.zeros(sphere.shape, dtype=np.float32)
-    if p.flags & (FLAG_EROSION | FLAG_CRATERS):
-        r64 = np.maximum(np.sqrt(g[..., 0] * g[..., 0] + g[..., 1] * g[..., 1] + g[..., 2] * g[..., 2]), 1e-30)
-        up = (g / r64[..., None]).astype(np.float32)
+    fbm = np.full(lattice.shape[:-1], p.fbm_base, dtype=np.float32)
+    ridge = np.zeros(lattice.shape[:-1], dtype=np.float32)
     if p.flags & FLAG_EROSION:
         # Derivative-damped fBm (Quilez): each octave's deviation shrinks where the terrain so far is steep
         # (its slope, the undamped gradient of the elevation across the ground) and where it is low.
-        slope = np.zeros(g.shape, dtype=np.float32)
+        slope = np.zeros(lattice.shape, dtype=np.float32)
         strength, valleys = layer["erosion_strength"], layer["erosion_valleys"]
     for o in range(p.octaves):
         if p.flags & FLAG_EROSION:
@@ -279,11 +273,31 @@ def density(lattice: np.ndarray, p: NoiseParams) -> np.ndarray:
         elevation = elevation + layer["erosion_peaks"] * (elevation * x - elevation)
     if p.flags & FLAG_RIDGES:
         elevation = elevation + layer["ridge_height"] * ridge
+    return elevation
+
+
+def density(lattice: np.ndarray, p: NoiseParams) -> np.ndarray:
+    """Signed density at integer lattice points (int64 [..., 3]); negative inside the planet."""
+    g = lattice.astype(np.float64) * p.voxel_size
+    sphere = (np.sqrt(g[..., 0] * g[..., 0] + g[..., 1] * g[..., 1] + g[..., 2] * g[..., 2])
+              - p.radius).astype(np.float32)
+    layer = p.layer
+    up = None
+    if p.flags & (FLAG_EROSION | FLAG_CRATERS):
+        r64 = np.maximum(np.sqrt(g[..., 0] * g[..., 0] + g[..., 1] * g[..., 1] + g[..., 2] * g[..., 2]), 1e-30)
+        up = (g / r64[..., None]).astype(np.float32)
     if p.flags & FLAG_CONTINENTS:
         c = noise_at(lattice, p, CONTINENT, p.seeds[SEED_CONTINENT])
         th = layer["continent_threshold"]
         land = smoothstep(th - np.float32(0.15), th + np.float32(0.15), c)
+        # Where the sea floor is whole (land 0) the terrain is multiplied away: only land samples get it,
+        # as in noise.glsl, with the same result to the bit (0 times any finite elevation).
+        elevation = np.zeros(sphere.shape, dtype=np.float32)
+        on = land > 0
+        elevation[on] = terrain_elevation(lattice[on], None if up is None else up[on], p)
         elevation = land * elevation - (np.float32(1) - land) * layer["ocean_depth"]
+    else:
+        elevation = terrain_elevation(lattice, up, p)
     if p.flags & FLAG_EROSION:
         # Sediment: land below the plains' height flattens toward the shore, by a cubic that meets the
         # terrain above it in height and slope and never raises it (so the band bounds still hold).

@@ -83,6 +83,38 @@ def test_skipping_the_noise_where_no_vertex_reads_it_changes_no_mesh(gl, layer):
     assert 0 < apron < 0.25 * apron_total  # most of the apron is never read, and some of it is
 
 
+@pytest.mark.parametrize("layer", ["continents", "all"])
+def test_the_open_sea_leaves_the_terrain_out_and_keeps_every_bit(gl, layer):
+    """Where the continents' mask is 0 the terrain is multiplied away, so noise.glsl and the reference
+    evaluate its octaves (and warp) only where there is land: a sea-floor sample is the sphere plus the
+    ocean depth to the bit, on the GPU as in the reference."""
+    from voxel_planets.gpu.noise_params import CONTINENT, SEED_CONTINENT
+    from voxel_planets.gpu.reference import _OFFSETS
+    from voxel_planets.gpu.reference_density import noise_at, smoothstep
+
+    on = ALL if layer == "all" else dict(continents=True, ridges=True, erosion=True, warp=True)
+    planet = with_layers(**on)
+    params = noise_params(planet)
+    keys = surface_keys(planet, 0, 48) + surface_keys(planet, 1, 16)
+    sea = floors = 0
+    surface = (slice(1, -1),) * 3  # the apron's samples no normal reads are left unset
+    for key, grid in zip(keys, gl.density_grids(keys, planet)):
+        grid, lattice = grid[surface], (key.origin_array() + _OFFSETS * key.step)[surface]
+        th = params.layer["continent_threshold"]
+        land = smoothstep(th - np.float32(0.15), th + np.float32(0.15),
+                          noise_at(lattice, params, CONTINENT, params.seeds[SEED_CONTINENT]))
+        g = lattice.astype(np.float64) * planet.voxel_size
+        sphere = (np.sqrt((g * g).sum(axis=-1)) - planet.radius).astype(np.float32)
+        open_sea = land == 0
+        np.testing.assert_array_equal(grid[open_sea], density_grid(key, planet)[surface][open_sea])
+        if layer == "continents":  # no layer after the continents: the sea floor is flat
+            floor = open_sea & (np.abs(sphere + params.layer["ocean_depth"]) < planet.voxel_size * key.step)
+            np.testing.assert_array_equal(grid[floor], sphere[floor] + params.layer["ocean_depth"])
+            floors += int(floor.sum())
+        sea += int(open_sea.sum())
+    assert sea > 10000 and floors > (100 if layer == "continents" else -1)  # these chunks reach the open sea
+
+
 def crossings_along_rays(planet, rays=600, step=0.25):
     """Sign changes of the density along rays from the centre through the whole surface band."""
     rng = np.random.default_rng(1)

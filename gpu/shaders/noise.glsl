@@ -222,9 +222,21 @@ float planet_density(ivec3 lattice) {
     precise dvec3 p = dvec3(lattice) * voxel_size;
     float sphere = float(sqrt(p.x * p.x + p.y * p.y + p.z * p.z) - radius);
 #endif
+#if (LAYER_FLAGS & FLAG_CONTINENTS)
+    // The continents first: where the sea floor is whole (land 0) the terrain is multiplied away below,
+    // so its octaves (and warp) are left out, with the same result to the bit (0 times any finite
+    // elevation). A loop bound, not a branch: llvmpipe runs a branch's code even when no lane takes it.
+    float c = noise_at(lattice, CONTINENT, seeds[SEED_CONTINENT], vec3(0.0));
+    float land = smooth_step(continent_threshold - 0.15, continent_threshold + 0.15, c);
+    int terrain_octaves = land > 0.0 ? octaves : 0;
+#else
+    int terrain_octaves = octaves;
+#endif
 #if (LAYER_FLAGS & FLAG_WARP)
-    vec3 warp;
-    for (int i = 0; i < 3; ++i) warp[i] = noise_at(lattice, WARP, seeds[SEED_WARP + i], vec3(0.0));
+    vec3 warp = vec3(0.0);
+    for (int i = 0; i < (terrain_octaves > 0 ? 3 : 0); ++i) {
+        warp[i] = noise_at(lattice, WARP, seeds[SEED_WARP + i], vec3(0.0));
+    }
     warp *= warp_voxels;
 #endif
     precise float fbm = fbm_base;
@@ -244,7 +256,7 @@ float planet_density(ivec3 lattice) {
     // (its slope, the undamped gradient of the elevation across the ground) and where it is low.
     precise vec3 slope = vec3(0.0);
 #endif
-    for (int o = 0; o < octaves; ++o) {
+    for (int o = 0; o < terrain_octaves; ++o) {
 #if (LAYER_FLAGS & FLAG_EROSION)
         vec3 dn;
   #if (LAYER_FLAGS & FLAG_WARP)
@@ -290,8 +302,6 @@ float planet_density(ivec3 lattice) {
     elevation = elevation + ridge_height * ridge;
 #endif
 #if (LAYER_FLAGS & FLAG_CONTINENTS)
-    float c = noise_at(lattice, CONTINENT, seeds[SEED_CONTINENT], vec3(0.0));
-    float land = smooth_step(continent_threshold - 0.15, continent_threshold + 0.15, c);
     elevation = land * elevation - (1.0 - land) * ocean_depth;
 #endif
 #if (LAYER_FLAGS & FLAG_EROSION)
