@@ -1,10 +1,12 @@
 """The GPU backend: eight compute passes per batch on a moderngl context, one sync and readback.
 
-Passes (shaders in gpu/shaders/): density -> signs (packed inside bits per row) -> classify (per row
-of samples) -> group_offsets (per chunk) -> offsets (per batch) -> compact (work lists) ->
-emit_vertices and emit_triangles (indirect dispatch, one invocation per output item). Chunks with faces
-that meet a coarser chunk also get Transvoxel transition cells: transition_count (before offsets) and
-transition_emit (after the emit passes), one work group per chunk, into output buffers of their own.
+Passes (shaders in gpu/shaders/): density (the surface samples, and their inside bits packed per row)
+-> apron (the apron samples normals read) -> classify (per row of samples; signs packs the inside bits
+of chunks whose density came from the cache instead) -> group_offsets (per chunk) -> offsets (per
+batch) -> compact (work lists) -> emit_vertices and emit_triangles (indirect dispatch, one invocation
+per output item). Chunks with faces that meet a coarser chunk also get Transvoxel transition cells:
+transition_count (before offsets) and transition_emit (after the emit passes), one work group per
+chunk, into output buffers of their own; a batch without them leaves those passes out.
 Density grids stay cached on the GPU for the most recent chunks (DENSITY_CACHE_CHUNKS), so a chunk
 rebuilt because a neighbour changed level, or coming back into view, skips the density pass, which is
 most of the cost. The prefix sums
@@ -403,9 +405,8 @@ class GlBackend:
         density, apron = self._density_programs(self._layer_flags, self._batch_edits)
         if self._shell_skip_steps >= 0:  # the apron samples no normal reads stay 0 (apron.comp)
             self._buffers["density"].clear(size=n * GRID_POINTS * 4)
-        self._run(density, -(-ROWS // self._slice_rows), n, 1)
+        self._run(density, -(-ROWS // self._slice_rows), n, 1)  # packs the surface rows' inside bits too
         self._barrier()
-        self._run_signs(0, n)  # the apron pass finds the samples that end crossed edges from them
         self._run(apron, n, 1, 1)
         self._barrier()
 
@@ -495,9 +496,10 @@ class GlBackend:
         """Marching cubes and transition cells over the batch's finished densities, then one readback.
         signed: the first chunks, whose inside bits the density pass has packed already."""
         n = len(keys)
-        self._count(n, signed)
+        transitions = any(masks)  # else the transition passes are left out (their code costs on llvmpipe)
+        self._count(n, signed, transitions)
         stats = BatchStats(chunks=n)
-        totals, header, transition_header = self._emit_until_it_fits(n, stats)
+        totals, header, transition_header = self._emit_until_it_fits(n, stats, transitions)
         t1 = time.perf_counter()
         output = self._read_output(totals, any(masks))
         t2 = time.perf_counter()
@@ -508,20 +510,23 @@ class GlBackend:
         self.last = stats
         return meshes
 
-    def _count(self, n: int, signed: int = 0) -> None:
+    def _count(self, n: int, signed: int = 0, transitions: bool = True) -> None:
         """Signs (of the chunks from `signed` on), per-row classification and per-chunk totals (regular
-        and transition cells)."""
+        and transition cells: none without transitions)."""
         p = self._programs
         self._run_signs(signed, n)
         self._run(p["classify"], -(-ROWS // LOCAL_SIZE), n, 1)
         self._barrier()
         self._set(p["group_offsets"], chunk_count=n)
         self._run(p["group_offsets"], -(-n // GROUP_SIZE), 1, 1)
-        self._set(p["transition_count"], chunk_count=n)
-        self._run(p["transition_count"], n, 1, 1)  # one work group per chunk
+        if transitions:
+            self._set(p["transition_count"], chunk_count=n)
+            self._run(p["transition_count"], n, 1, 1)  # one work group per chunk
+        else:
+            self._buffers["transition_meta"].clear(size=16 + n * 32)  # every chunk's counts are 0
         self._barrier()
 
-    def _emit_until_it_fits(self, n: int, stats: BatchStats):
+    def _emit_until_it_fits(self, n: int, stats: BatchStats, transitions: bool = True):
         """Offsets, compaction and the emit passes into the output buffers; when the batch overflows
         them, grow them to what it needs (with headroom) and emit again, never truncating.
         Returns ((vertices, triangles, transition vertices, transition triangles), the two headers)."""
@@ -552,8 +557,9 @@ class GlBackend:
             self._run_indirect(p["emit_vertices"], meta, 16)
             self._set(p["emit_triangles"], **caps)
             self._run_indirect(p["emit_triangles"], meta, 32)
-            self._set(p["transition_emit"], chunk_count=n, well_shaped=self._well_shaped)
-            self._run(p["transition_emit"], n, 1, 1)
+            if transitions:
+                self._set(p["transition_emit"], chunk_count=n, well_shaped=self._well_shaped)
+                self._run(p["transition_emit"], n, 1, 1)
             self._barrier()
             self._finish()  # wait here with the GIL released, so the reads below do not stall
             header = np.frombuffer(meta.read(size=META_HEADER + n * 32), dtype="<u4")
