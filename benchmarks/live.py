@@ -34,6 +34,7 @@ def run(bpy, ext, voxel: float, rings: int, ticks: int, budget_s: float | None =
     refresh.refresh_planet(obj, scene)  # built once before the motion, as in the orbit test
     stream = stream_mod.existing_stream(obj.planet.uid)
     obj.planet.live = True
+    made_before, swapped_before = stream.made_ahead, stream.swapped
     tick_ms, latencies, switched_at, plan = [], [], None, stream.plan
     next_tick = time.perf_counter()
     try:
@@ -59,7 +60,9 @@ def run(bpy, ext, voxel: float, rings: int, ticks: int, budget_s: float | None =
             "latency_max_ms": max(latencies, default=0.0),
             "tick_avg_ms": statistics.fmean(tick_ms), "tick_max_ms": max(tick_ms),
             "behind_at_end_ms": behind_ms,  # a switch still not complete when the run ended, for so long
-            "chunks": len(stream.chunks), "triangles": stream.triangles}
+            "chunks": len(stream.chunks), "triangles": stream.triangles,
+            "made_ahead": stream.made_ahead - made_before,  # chunks switches found made by the look-ahead
+            "swapped": stream.swapped - swapped_before}  # region writes that swapped a staged mesh in
 
 
 def main() -> None:

@@ -19,13 +19,16 @@ from ..core.regions import pieces_with_triangles
 from ..gpu.api import shared_worker
 from ..schedule.stream import existing_stream, stream_for
 from .planets import is_planet
-from .scene_writer import write_regions
+from .scene_writer import stage_regions, write_regions
 from .viewer import live_viewer, viewer_position
 
 TICK_INTERVAL_S = 0.05
 # One 60 Hz frame of main-thread time per tick of 50 ms: region writes are what a moving camera waits
 # for (benchmarks/live.py), and the interface keeps two thirds of the main thread.
 TICK_BUDGET_S = 0.016
+# A live tick forecasts the plans ahead, or finds the regions they change, only with this much of its
+# budget left (either costs several milliseconds for a new plan); the switch tick always forecasts.
+LOOKAHEAD_MIN_S = 0.008
 # A slider drag sends an edit per step: regenerate once it has paused this long.
 AUTO_REFRESH_DELAY_S = 0.3
 _edited: dict[str, float] = {}  # planet uid -> perf_counter time of its last settings edit (not live)
@@ -106,13 +109,15 @@ def step(scene, window_manager, budget_s: float = TICK_BUDGET_S) -> bool:
 def _step(scene, window_manager, worker, planets, auto, deadline: float) -> bool:
     shown_before = _shown_state(planets)
     _route_results(worker)  # first: what came in for the current plan is not generated again
-    for obj in planets:
-        _plan(obj, scene, window_manager, worker, follow_viewport=obj.planet.live)
+    planned = {obj.planet.uid: _plan(obj, scene, window_manager, worker, follow_viewport=obj.planet.live)
+               for obj in planets}
     for obj in planets:
         stream = stream_for(obj.planet.uid)
         stream.touched |= stream.drop_ready(deadline)
         if stream.touched or stream.rewrite_all:
             stream.touched = write_regions(obj, stream, stream.touched, deadline)
+        if obj.planet.live and planned[obj.planet.uid] is not None:  # what the tick has left: the plans ahead
+            _look_ahead(obj, stream, worker, *planned[obj.planet.uid], deadline)
     _finish_auto(auto)
     if _shown_state(planets) != shown_before:  # only then do the panels' status lines change
         _redraw_panels(window_manager)
@@ -144,28 +149,59 @@ def _shown_state(planets) -> tuple:
     return tuple(out)
 
 
-def _plan(obj, scene, window_manager, worker, follow_viewport: bool = True) -> None:
+def _plan(obj, scene, window_manager, worker, follow_viewport: bool = True) -> tuple | None:
+    """Re-plan and begin the new plan if it changed; returns (viewer, its motion, planet, lod, whether
+    a plan began) for the look-ahead, or None on bad settings."""
     stream = stream_for(obj.planet.uid)
     try:
         planet, lod = obj.planet.to_settings()
     except ValueError as exc:
         stream.error = str(exc)
-        return
+        return None
     stream.error = None
     viewer = live_viewer(obj, scene, window_manager) if follow_viewport else viewer_position(obj, scene)
     plan = stream.planner.update(viewer, planet, lod)
+    motion = stream.lookahead.step(viewer)
+    return viewer, motion, planet, lod, _switch(stream, worker, plan, planet, viewer, lod)
+
+
+def _switch(stream, worker, plan, planet, viewer, lod) -> bool:
+    """Begin the plan unless it is the one under way (or that one must show first); the chunks the
+    look-ahead made for it arrive at once, the rest go to the generator. Returns whether it began."""
     if stream.tag == stream.tag_for(planet, plan, lod.transition_cells):
-        return
+        return False
     if stream.finishing(planet, lod.transition_cells):
-        return  # the switch under way shows first (PlanetStream.finishing); a later tick begins the new plan
+        return False  # the switch under way shows first (PlanetStream.finishing); a later tick begins the new plan
     if stream.job_id is not None:
         worker.cancel(stream.job_id)
     todo = stream.begin(plan, planet, viewer, lod.transition_cells)
+    store = stream.lookahead.store
+    store.reset_for(planet)
+    ready, todo = store.take(todo, stream.transitions)
+    stream.made_ahead += len(ready)
+    stream.touched |= stream.arrive(ready)
     if todo:
         stream.job_id = worker.submit(todo, planet, tag=stream.tag, transitions=stream.transitions_for(todo),
                                       prepare=pieces_with_triangles)  # off the main thread
     else:
         stream.job_id = None
+    return True
+
+
+def _look_ahead(obj, stream, worker, viewer, motion, planet, lod, switched: bool, deadline: float) -> None:
+    """With what is left of the tick after the region writes: forecast the plans the viewer is
+    heading for, make this tick's share of their chunks (lookahead.py) while the generator would
+    otherwise wait for the next switch, and, once the switch under way is shown, fill the regions
+    they change, so a switch mostly swaps meshes in. Never waits for a job: one still running runs
+    on, and a later tick takes it in. A tick with too little time left forecasts nothing (the last
+    forecast's work goes on)."""
+    ahead = stream.lookahead
+    ahead.since_switch = 0 if switched else ahead.since_switch + 1
+    if deadline - time.perf_counter() > LOOKAHEAD_MIN_S or switched:
+        ahead.forecast(stream, viewer, motion, planet, lod, since_switch=ahead.since_switch, deadline=deadline)
+    ahead.prefetch(stream, worker, planet, time.perf_counter())
+    if stream.complete and not stream.touched and deadline - time.perf_counter() > LOOKAHEAD_MIN_S:
+        stage_regions(obj, stream, deadline, whole_writes=True)  # the switch under way is shown: a still state
 
 
 def settings_error(planet_obj) -> str | None:

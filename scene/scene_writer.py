@@ -126,13 +126,14 @@ def _take_staged(stream, region):
     return None
 
 
-def stage_regions(planet_obj, stream, deadline: float | None = None) -> int:
+def stage_regions(planet_obj, stream, deadline: float | None = None, whole_writes: bool = False) -> int:
     """Fill, ahead of the switches, the meshes of the regions the next two forecast plans change, so a
     switch frame swaps them in instead of writing them (the write was most of its cost once the
     look-ahead had made its chunks). A region is filled for a plan once all its chunks are at hand;
     this frame fills its share of what is left (spread evenly up to each switch, the next plan's
-    first), and none once `deadline` (a perf_counter time) has passed. Drops staged meshes the forecast
-    no longer wants. Returns how many it filled."""
+    first), and none once `deadline` (a perf_counter time) has passed (whole_writes: none that would
+    end after it, by write_cost's estimate: a live tick keeps its budget). Drops staged meshes the
+    forecast no longer wants. Returns how many it filled."""
     ahead = stream.lookahead
     # The plan after next from the third frame after a switch on: the two before have work enough.
     plans = [plan for _, plan in ahead.switches[: 2 if ahead.since_switch > 2 else 1]]
@@ -166,7 +167,8 @@ def stage_regions(planet_obj, stream, deadline: float | None = None) -> int:
     material = _surface_material(planet_obj)
     filled = 0
     for region, plan, meshes in todo[:quota]:
-        if deadline is not None and time.perf_counter() > deadline:
+        if deadline is not None and time.perf_counter() + (
+                write_cost.estimate(sum(m.triangle_count for m in meshes)) if whole_writes else 0.0) > deadline:
             break  # the frame is full: the rest is next frame's (a switch not ready waits, see hold)
         mesh = bpy.data.meshes.new(f"{planet_obj.name}.{region.label}")
         mesh[UID_PROP] = stream.uid

@@ -21,14 +21,17 @@ this frame, counters) and memoises what is derived from plans (PlanCache).
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from itertools import islice
 from operator import is_
 
-from ..core.chunks import ChunkKey
+import numpy as np
+
+from ..core.chunks import ChunkKey, key_array
 from ..core.edits import stale_keys
-from ..core.regions import RegionKey, group_by_region, pieces_with_triangles, region_of
+from ..core.regions import REGION_SHIFT, RegionKey, group_by_region, pieces_with_triangles, region_of
 from ..core.settings import LodSettings, PlanetSettings
 from ..gpu.mesh import ChunkMesh
 from ..lod import chunk_edge, nearest_first, replan_margin, snap_centre, transition_masks
@@ -127,11 +130,17 @@ def region_by_region(keys: Sequence[ChunkKey]) -> list[ChunkKey]:
 
     Made in this order, the chunks complete one region after another, and stage_regions fills each
     region as soon as it is complete, a few every frame. Made nearest first across regions, nearly
-    every region would wait for its last chunk until the last frames before the switch."""
-    groups: dict[RegionKey, list[ChunkKey]] = {}
-    for key in keys:
-        groups.setdefault(region_of(key), []).append(key)
-    return [key for group in groups.values() for key in group]
+    every region would wait for its last chunk until the last frames before the switch. In numpy: a
+    forecast plan has a thousand keys and more, and live mode forecasts every tick."""
+    keys = list(keys)
+    if len(keys) < 2:
+        return keys
+    arr = key_array(keys)
+    arr[:, 1:] >>= REGION_SHIFT  # each key's region
+    _, first, inverse = np.unique(arr, axis=0, return_index=True, return_inverse=True)
+    place = np.empty(len(first), dtype=np.int64)
+    place[np.argsort(first)] = np.arange(len(first))  # regions in the order of their first key
+    return [keys[i] for i in np.argsort(place[inverse.ravel()], kind="stable").tolist()]
 
 
 def rebuilt(plan: frozenset[ChunkKey], valid, chunks: dict[ChunkKey, ChunkMesh],
@@ -414,13 +423,15 @@ class Lookahead:
         return step, turn
 
     def forecast(self, stream, viewer: Sequence[float], motion, planet: PlanetSettings, lod: LodSettings,
-                 since_switch: int = 2) -> None:
+                 since_switch: int = 2, deadline: float | None = None) -> None:
         """Forecast the next plans (self.switches) from the viewer and its motion (see step and
         extrapolate), merge close ones, and plan this frame's work (plan_frame).
 
         since_switch: frames since the plan last switched. The switch frame is the costliest: it
         forecasts only the next plan and works from its lists as made before the switch. The frame after
         remakes those lists (the shown chunks changed) and stages; the plan after next waits one more.
+        deadline (a perf_counter time): a plan whose list is still to make after it waits for a later
+        call (plan_frame); live mode's ticks keep their budget so.
         """
         self.store.reset_for(planet)
         self.switches, self._orders, self._quota = [], [], 0
@@ -434,7 +445,7 @@ class Lookahead:
         self.merges += sum(1 for p in merged if not is_one_of(self.merged, p))
         self.merged = merged
         self.switches = switches[:limit]
-        self.plan_frame(stream, planet, lod, settle=since_switch == 0, whole=limit == MAX_PLANS)
+        self.plan_frame(stream, planet, lod, settle=since_switch == 0, whole=limit == MAX_PLANS, deadline=deadline)
 
     def _merge_close(self, switches: list, centre, planet: PlanetSettings, lod: LodSettings) -> tuple:
         """merge_close_switches along this forecast's viewer path, in place; returns the plans merged."""
@@ -442,17 +453,23 @@ class Lookahead:
         return merged
 
     def plan_frame(self, stream, planet: PlanetSettings, lod: LodSettings, settle: bool = False,
-                   whole: bool = True) -> None:
+                   whole: bool = True, deadline: float | None = None) -> None:
         """This frame's work lists (work_lists) and quota (frame_quota). Each plan's list (plan_items)
         is made once while the shown chunks stand; on a switch frame (settle) only lists made before
         are used, and a plan new to the forecast waits for the next frame. Drops from the store what no
-        forecast plan needs (only when `whole`: forecast as far as it goes)."""
-        state = (id(stream.plan), stream.changes, lod.transition_cells)
+        forecast plan needs (only when `whole`: forecast as far as it goes). After `deadline`, a list
+        still to make waits for a later call, as on a switch frame."""
+        # What the lists depend on: the shown plan, its valid chunks, the settings. While the shown plan's
+        # own chunks still stream in (live mode), lists made since it began stand (work_lists passes
+        # what came in since): remade every tick, they would cost live mode's ticks most of their time.
+        state = (id(stream.plan), id(stream.settings), stream.edited, lod.transition_cells,
+                 -1 if stream.pending else len(stream.valid))
         lists, remade = [], False
         for index, plan in self.switches:
             entry = self._lists.get(id(plan))
             if entry is None or entry[0] is not plan or (entry[2] != state and not settle):
-                if settle:
+                if settle or (deadline is not None and time.perf_counter() > deadline):
+                    whole = False  # the store keeps what the plans without lists may need
                     lists.append(())
                     continue
                 masks = self.masks_for(plan, lod.transition_cells)
@@ -465,7 +482,7 @@ class Lookahead:
             self._lists = {id(p): self._lists[id(p)] for _, p in self.switches if id(p) in self._lists}
             self.store.keep_only({item for items in lists for item in items})
         self._orders = work_lists(lists, self.store, self._flying,
-                                  stream.valid if settle else frozenset(), stream.chunks)
+                                  stream.valid if settle or stream.pending else frozenset(), stream.chunks)
         self._quota = frame_quota(self.switches, self._orders)
 
     def frames_to(self, index: int) -> int:

@@ -46,6 +46,7 @@ class PlanetStream:
     lookahead: Lookahead = field(default_factory=Lookahead)  # chunks generated for the plans ahead
     staged: dict = field(default_factory=dict)  # (RegionKey, id(plan)) -> (mesh name, meshes, plan): filled ahead
     swapped: int = 0  # region writes that swapped in a staged mesh, for tests and benchmarks
+    made_ahead: int = 0  # chunks live switches took from the look-ahead's store, for tests and benchmarks
     objects: int | None = None  # region objects in the scene after the last write (refresh reports it)
     changes: int = 0  # counts changes of `chunks`: what was derived from them stands while it stands
     staged_for: tuple = ()  # (forecast plan, shown plan, changes) the staged meshes were checked against

@@ -257,6 +257,34 @@ def test_live_streaming_follows_the_camera_without_holes(scene, installed, bpy_s
     assert ext(installed, "scene.live").status_line(obj).startswith("0 chunks pending")
 
 
+def test_live_mode_makes_what_a_moving_camera_heads_for_ahead(scene, installed, bpy_session):
+    """Live mode looks ahead as the frame loop does: while the camera moves steadily, the chunks of the
+    plans it heads for are made in the ticks before each switch and the regions they change are filled,
+    so a switch takes chunks that are ready and swaps meshes in; no hole opens on the way, and nothing
+    the look-ahead made is left behind as orphan data."""
+    bpy = bpy_session
+    live = ext(installed, "scene.live")
+    obj = make_planet(bpy)
+    cam = make_camera(bpy, (0, 0, 340))
+    stream = run_live_until_complete(installed, bpy, obj)
+    plan, switches = stream.plan, 0
+    for tick in range(160):
+        angle = 0.02 * tick  # about 7 units a tick, a chunk (128 units) in 19 ticks
+        cam.location = (0.0, 340.0 * np.sin(angle), 340.0 * np.cos(angle))
+        bpy.context.view_layer.update()
+        live.step(bpy.context.scene, bpy.context.window_manager, budget_s=0.03)
+        assert covers(stream.chunks, stream.plan)
+        switches += stream.plan is not plan
+        plan = stream.plan
+        threading.Event().wait(0.02)
+    assert switches >= 3, switches
+    assert stream.made_ahead > 0 and stream.swapped > 0, (stream.made_ahead, stream.swapped)
+    done = run_live_until_complete(installed, bpy, obj)
+    assert sum(len(o.data.polygons) for o in chunk_objects(bpy, obj)) == done.triangles
+    obj.planet.live = False
+    assert not orphan_meshes(bpy)
+
+
 def test_live_settings_edit_replaces_chunks_and_discards_old_results(scene, installed, bpy_session):
     bpy = bpy_session
     obj = make_planet(bpy)
