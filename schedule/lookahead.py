@@ -457,8 +457,8 @@ class Lookahead:
         """This frame's work lists (work_lists) and quota (frame_quota). Each plan's list (plan_items)
         is made once while the shown chunks stand; on a switch frame (settle) only lists made before
         are used, and a plan new to the forecast waits for the next frame. Drops from the store what no
-        forecast plan needs (only when `whole`: forecast as far as it goes). After `deadline`, a list
-        still to make waits for a later call, as on a switch frame."""
+        forecast plan needs (only when `whole`: forecast as far as it goes). With a `deadline`, a call
+        makes one list at most, none after it: the others wait for a later call, as on a switch frame."""
         # What the lists depend on: the shown plan, its valid chunks, the settings. While the shown plan's
         # own chunks still stream in (live mode), lists made since it began stand (work_lists passes
         # what came in since): remade every tick, they would cost live mode's ticks most of their time.
@@ -468,7 +468,7 @@ class Lookahead:
         for index, plan in self.switches:
             entry = self._lists.get(id(plan))
             if entry is None or entry[0] is not plan or (entry[2] != state and not settle):
-                if settle or (deadline is not None and time.perf_counter() > deadline):
+                if settle or (deadline is not None and (remade or time.perf_counter() > deadline)):
                     whole = False  # the store keeps what the plans without lists may need
                     lists.append(())
                     continue
