@@ -197,8 +197,9 @@ def _look_ahead(obj, stream, worker, viewer, motion, planet, lod, switched: bool
     forecast's work goes on)."""
     ahead = stream.lookahead
     ahead.since_switch = 0 if switched else ahead.since_switch + 1
-    if deadline - time.perf_counter() > LOOKAHEAD_MIN_S or switched:
-        ahead.forecast(stream, viewer, motion, planet, lod, since_switch=ahead.since_switch, deadline=deadline)
+    if deadline - time.perf_counter() > LOOKAHEAD_MIN_S or switched:  # a plan's list, too, needs the time
+        ahead.forecast(stream, viewer, motion, planet, lod, since_switch=ahead.since_switch,
+                       deadline=deadline - LOOKAHEAD_MIN_S)
     ahead.prefetch(stream, worker, planet, time.perf_counter())
     if stream.complete and not stream.touched and deadline - time.perf_counter() > LOOKAHEAD_MIN_S:
         stage_regions(obj, stream, deadline, whole_writes=True)  # the switch under way is shown: a still state
