@@ -11,7 +11,7 @@ Vertices moved to their secondary positions no longer lie on their edge; the gen
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -118,12 +118,18 @@ class ChunkWelder:
         self._vertices += sum(m.vertex_count for m in meshes)
 
     def finish(self) -> WeldedMesh:
+        """The welded mesh; the welder lets go of its batches on the way (a bake's peak memory is
+        this step and the mesh write after it), and is empty after."""
         if not self._keys:
             return WeldedMesh(np.zeros((0, 3)), np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int64))
-        first, inverse = unique_rows(np.concatenate(self._keys))
-        positions, normals = np.concatenate(self._positions), np.concatenate(self._normals)
-        triangles = np.concatenate(self._triangles)
-        return WeldedMesh(positions[first], normals[first], inverse[triangles])
+        keys, self._keys = self._keys, []
+        first, inverse = unique_rows(np.concatenate(keys))
+        del keys
+        positions = np.concatenate(self._positions)[first]
+        normals = np.concatenate(self._normals)[first]
+        triangles = inverse[np.concatenate(self._triangles)]
+        self._positions, self._normals, self._triangles, self._vertices = [], [], [], 0
+        return WeldedMesh(positions, normals, triangles)
 
 
 class LevelWelders:
@@ -142,9 +148,15 @@ class LevelWelders:
             self._welders.setdefault(level, ChunkWelder()).add(group)
         self.chunks += len(meshes)
 
-    def finish(self) -> list[tuple[int | None, WeldedMesh]]:
-        """(level, or None for the whole bake; its welded mesh), finest level first."""
-        return [(level, self._welders[level].finish()) for level in sorted(self._welders, key=lambda lv: lv or 0)]
+    @property
+    def groups(self) -> int:
+        return len(self._welders)
+
+    def finish(self) -> Iterator[tuple[int | None, WeldedMesh]]:
+        """(level, or None for the whole bake; its welded mesh), finest level first, each welded when
+        it is asked for: one mesh at a time is held, while it is written."""
+        for level in sorted(self._welders, key=lambda lv: lv or 0):
+            yield level, self._welders.pop(level).finish()
 
 
 def weld_chunks(meshes: Sequence[ChunkMesh]) -> WeldedMesh:

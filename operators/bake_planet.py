@@ -224,11 +224,12 @@ class PLANET_OT_bake(bpy.types.Operator):
     # -- the result -----------------------------------------------------------------------------
     def _write(self, context, keys, welders: LevelWelders):
         obj, planet = self._obj, self._planet
-        groups = welders.finish()
+        count = welders.groups
+        self._welders = None
         collection = baked_collection(obj)
         material = baked_material(obj)
         triangles = 0
-        for level, welded in groups:
+        for level, welded in welders.finish():  # welded one at a time, each let go once written
             name = f"{obj.name} Mesh" if level is None else f"{obj.name} Mesh L{level}"
             baked = write_baked(obj, collection, name, welded, planet, self.uvs, material)
             if self.uvs and self.bake_image:
@@ -242,5 +243,5 @@ class PLANET_OT_bake(bpy.types.Operator):
             chunks.hide_viewport = chunks.hide_render = True
         for shell in shell_objects(obj.planet):
             shell.hide_viewport = shell.hide_render = True
-        self.report({"INFO"}, f"Converted {len(keys)} chunks into {len(groups)} meshes, {triangles:,} triangles")
+        self.report({"INFO"}, f"Converted {len(keys)} chunks into {count} meshes, {triangles:,} triangles")
         return {"FINISHED"}

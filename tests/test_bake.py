@@ -251,8 +251,9 @@ def test_welding_batch_by_batch_makes_the_mesh_welding_all_at_once_makes(gl):
     levels = LevelWelders(split_levels=True)
     for a, b in zip(cuts, cuts[1:]):
         levels.add(meshes[a:b])
-    by_level = levels.finish()
-    assert [level for level, _ in by_level] == sorted({m.key.level for m in meshes}) and levels.chunks == len(meshes)
+    assert levels.groups == len({m.key.level for m in meshes}) and levels.chunks == len(meshes)
+    by_level = list(levels.finish())
+    assert [level for level, _ in by_level] == sorted({m.key.level for m in meshes})
     for level, welded in by_level:
         expected = weld_chunks([m for m in meshes if m.key.level == level])
         np.testing.assert_array_equal(welded.triangles, expected.triangles)
