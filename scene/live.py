@@ -27,7 +27,7 @@ TICK_INTERVAL_S = 0.05
 # for (benchmarks/live.py), and the interface keeps two thirds of the main thread.
 TICK_BUDGET_S = 0.016
 # A live tick forecasts the plans ahead, or finds the regions they change, only with this much of its
-# budget left (either costs several milliseconds for a new plan); the switch tick always forecasts.
+# budget left (either costs several milliseconds for a new plan).
 LOOKAHEAD_MIN_S = 0.008
 # A slider drag sends an edit per step: regenerate once it has paused this long.
 AUTO_REFRESH_DELAY_S = 0.3
@@ -197,10 +197,12 @@ def _look_ahead(obj, stream, worker, viewer, motion, planet, lod, switched: bool
     forecast's work goes on)."""
     ahead = stream.lookahead
     ahead.since_switch = 0 if switched else ahead.since_switch + 1
-    if deadline - time.perf_counter() > LOOKAHEAD_MIN_S or switched:  # a plan's list, too, needs the time
+    if deadline - time.perf_counter() > LOOKAHEAD_MIN_S:  # a plan's list, too, needs that time
         ahead.forecast(stream, viewer, motion, planet, lod, since_switch=ahead.since_switch,
                        deadline=deadline - LOOKAHEAD_MIN_S)
-    ahead.prefetch(stream, worker, planet, time.perf_counter())
+        ahead.prefetch(stream, worker, planet, time.perf_counter())
+    else:  # the last forecast's work lists may be the plan shown now: take jobs in, submit none
+        ahead.gather(worker, time.perf_counter())
     if stream.complete and not stream.touched and deadline - time.perf_counter() > LOOKAHEAD_MIN_S:
         stage_regions(obj, stream, deadline, whole_writes=True)  # the switch under way is shown: a still state
 
