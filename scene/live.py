@@ -193,8 +193,8 @@ def _look_ahead(obj, stream, worker, viewer, motion, planet, lod, switched: bool
     heading for, make this tick's share of their chunks (lookahead.py) while the generator would
     otherwise wait for the next switch, and, once the switch under way is shown, fill the regions
     they change, so a switch mostly swaps meshes in. Never waits for a job: one still running runs
-    on, and a later tick takes it in. A tick with too little time left forecasts nothing (the last
-    forecast's work goes on)."""
+    on, and a later tick takes it in. A tick with too little time left forecasts and submits nothing
+    (the jobs in flight run on)."""
     ahead = stream.lookahead
     ahead.since_switch = 0 if switched else ahead.since_switch + 1
     if deadline - time.perf_counter() > LOOKAHEAD_MIN_S:  # a plan's list, too, needs that time
