@@ -32,6 +32,7 @@ import numpy as np
 from ..core.chunks import ChunkKey, key_array
 from ..core.edits import stale_keys
 from ..core.regions import REGION_SHIFT, RegionKey, group_by_region, pieces_with_triangles, region_of
+from ..core.rows import unique_rows
 from ..core.settings import LodSettings, PlanetSettings
 from ..gpu.mesh import ChunkMesh
 from ..lod import chunk_edge, nearest_first, replan_margin, snap_centre, transition_masks
@@ -136,14 +137,11 @@ def region_by_region(keys: Sequence[ChunkKey]) -> list[ChunkKey]:
     if len(keys) < 2:
         return keys
     arr = key_array(keys)
-    arr[:, 1:] >>= REGION_SHIFT  # each key's region, as one code (a plan spans few regions per level)
-    arr -= arr.min(axis=0)
-    span = arr.max(axis=0) + 1
-    code = ((arr[:, 0] * span[1] + arr[:, 1]) * span[2] + arr[:, 2]) * span[3] + arr[:, 3]
-    _, first, inverse = np.unique(code, return_index=True, return_inverse=True)
+    arr[:, 1:] >>= REGION_SHIFT  # each key's region
+    first, inverse = unique_rows(arr)
     place = np.empty(len(first), dtype=np.int64)
     place[np.argsort(first)] = np.arange(len(first))  # regions in the order of their first key
-    return [keys[i] for i in np.argsort(place[inverse.ravel()], kind="stable").tolist()]
+    return [keys[i] for i in np.argsort(place[inverse], kind="stable").tolist()]
 
 
 def rebuilt(plan: frozenset[ChunkKey], valid, chunks: dict[ChunkKey, ChunkMesh],
