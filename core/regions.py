@@ -13,6 +13,7 @@ import numpy as np
 
 from .attributes import surface_height_slope
 from .chunks import ChunkKey, key_array
+from .mesh_edges import triangle_edges
 from .settings import CHUNK_CELLS, PlanetSettings
 
 REGION_SHIFT = 2
@@ -73,6 +74,19 @@ class RegionPiece(NamedTuple):
     height: np.ndarray  # float32 (V,)
     slope: np.ndarray  # float32 (V,)
     triangles: np.ndarray  # int32 (T, 3), indices into this piece
+    edges: np.ndarray  # int32 (E, 2), indices into this piece (Blender's .edge_verts)
+    corner_edges: np.ndarray  # int32 (3T,), indices into `edges` (Blender's .corner_edge)
+
+
+class RegionMesh(NamedTuple):
+    """One region's arrays, as mesh_writer.fill_mesh takes them."""
+
+    positions: np.ndarray
+    normals: np.ndarray
+    triangles: np.ndarray
+    floats: dict[str, np.ndarray]  # float point attributes: "height", "slope"
+    edges: np.ndarray
+    corner_edges: np.ndarray
 
 
 def region_pieces(meshes, planet: PlanetSettings) -> list[RegionPiece]:
@@ -91,10 +105,35 @@ def region_pieces(meshes, planet: PlanetSettings) -> list[RegionPiece]:
     normals = np.concatenate([m.normals for m in meshes]).astype(np.float32, copy=False)
     planet_positions = positions + np.repeat(origins, counts, axis=0)  # float64
     height, slope = surface_height_slope(planet_positions, normals, planet)
+    triangles = [_as_int32(m.triangles) for m in meshes]
+    edges, corner_edges, edge_counts = _batch_edges(triangles, counts)
     ends = np.cumsum(counts).tolist()
     starts = [0] + ends[:-1]
-    return [RegionPiece(m, positions[a:b], normals[a:b], height[a:b], slope[a:b], _as_int32(m.triangles))
-            for m, a, b in zip(meshes, starts, ends)]
+    edge_ends = np.cumsum(edge_counts).tolist()
+    edge_starts = [0] + edge_ends[:-1]
+    corner_ends = np.cumsum([t.size for t in triangles]).tolist()
+    corner_starts = [0] + corner_ends[:-1]
+    return [RegionPiece(m, positions[a:b], normals[a:b], height[a:b], slope[a:b], t, edges[ea:eb],
+                        corner_edges[ca:cb])
+            for m, t, a, b, ea, eb, ca, cb in zip(meshes, triangles, starts, ends, edge_starts, edge_ends,
+                                                  corner_starts, corner_ends)]
+
+
+def _batch_edges(triangles: list[np.ndarray], counts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every piece's edges and corner edges, local to the piece, from one sort over the batch (per chunk,
+    numpy's call overhead would cost more than the sort): (edges, corner_edges, edges per piece)."""
+    vertex_starts = np.concatenate(([0], np.cumsum(counts)[:-1])).astype(np.int64)
+    triangle_counts = np.array([len(t) for t in triangles])
+    joined = np.concatenate(triangles).astype(np.int64)
+    joined += np.repeat(vertex_starts, triangle_counts)[:, None]
+    edges, corner_edges = triangle_edges(joined, int(counts.sum()))
+    # Edges come in vertex order, and a piece's vertices follow the piece before's: each piece's edges
+    # lie together, in piece order.
+    edge_starts = np.searchsorted(edges[:, 0], vertex_starts)
+    edge_counts = np.diff(np.append(edge_starts, len(edges)))
+    edges -= np.repeat(vertex_starts.astype(np.int32), edge_counts)[:, None]
+    corner_edges -= np.repeat(edge_starts.astype(np.int32), 3 * triangle_counts)
+    return edges, corner_edges, edge_counts
 
 
 def pieces_with_triangles(meshes, planet: PlanetSettings) -> list[RegionPiece]:
@@ -109,17 +148,21 @@ def _as_int32(triangles: np.ndarray) -> np.ndarray:
     return t.view(np.int32) if t.dtype == np.uint32 else t.astype(np.int32)
 
 
-def merge_pieces(pieces) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-    """(positions, normals, triangles, {"height", "slope"}) of one region from its chunks' pieces."""
+def merge_pieces(pieces) -> RegionMesh:
+    """One region's mesh from its chunks' pieces (see RegionMesh)."""
     pieces = [p for p in pieces if len(p.triangles)]
     if not pieces:
         empty = np.zeros((0, 3), np.float32)
-        return empty, empty, np.zeros((0, 3), np.int32), {"height": np.zeros(0, np.float32),
-                                                          "slope": np.zeros(0, np.float32)}
-    counts = np.array([len(p.positions) for p in pieces])
-    bases = np.concatenate(([0], np.cumsum(counts)[:-1])).astype(np.int32)
-    triangles = np.concatenate([p.triangles for p in pieces])
-    triangles += np.repeat(bases, [len(p.triangles) for p in pieces])[:, None]
-    return (np.concatenate([p.positions for p in pieces]), np.concatenate([p.normals for p in pieces]),
-            triangles, {"height": np.concatenate([p.height for p in pieces]),
-                        "slope": np.concatenate([p.slope for p in pieces])})
+        return RegionMesh(empty, empty, np.zeros((0, 3), np.int32),
+                          {"height": np.zeros(0, np.float32), "slope": np.zeros(0, np.float32)},
+                          np.zeros((0, 2), np.int32), np.zeros(0, np.int32))
+    # Offsets added piece by piece, then one concatenation: no (T,)-long offset arrays to build, and
+    # small operations that keep the GIL instead of trading it with the generator thread's numpy.
+    bases = np.cumsum([0] + [len(p.positions) for p in pieces[:-1]]).tolist()
+    edge_bases = np.cumsum([0] + [len(p.edges) for p in pieces[:-1]]).tolist()
+    return RegionMesh(np.concatenate([p.positions for p in pieces]), np.concatenate([p.normals for p in pieces]),
+                      np.concatenate([p.triangles + b for p, b in zip(pieces, bases)]),
+                      {"height": np.concatenate([p.height for p in pieces]),
+                       "slope": np.concatenate([p.slope for p in pieces])},
+                      np.concatenate([p.edges + b for p, b in zip(pieces, bases)]),
+                      np.concatenate([p.corner_edges + b for p, b in zip(pieces, edge_bases)]))

@@ -27,18 +27,26 @@ def triangle_loop_starts(count: int) -> list[int]:
 
 
 def fill_mesh(mesh, positions: np.ndarray, normals: np.ndarray, triangles: np.ndarray,
-              point_floats: dict[str, np.ndarray] | None = None) -> None:
+              point_floats: dict[str, np.ndarray] | None = None, edges: np.ndarray | None = None,
+              corner_edges: np.ndarray | None = None) -> None:
     """Replace mesh geometry with a triangle mesh; normals become custom (gradient) normals;
-    point_floats become float point attributes (e.g. height for the material)."""
+    point_floats become float point attributes (e.g. height for the material). edges and corner_edges
+    (core.mesh_edges.triangle_edges), where given, are written as they are, so mesh.update() skips
+    its edge pass (most of a write's time otherwise)."""
     mesh.clear_geometry()
     nv, nt = len(positions), len(triangles)
     if nv == 0 or nt == 0:
         return
     mesh.vertices.add(nv)
+    if edges is not None:
+        mesh.edges.add(len(edges))
     mesh.loops.add(3 * nt)
     mesh.polygons.add(nt)
     mesh.attributes["position"].data.foreach_set("vector", np.ascontiguousarray(positions, np.float32).ravel())
     mesh.attributes[".corner_vert"].data.foreach_set("value", np.ascontiguousarray(triangles, np.int32).ravel())
+    if edges is not None:
+        mesh.attributes[".edge_verts"].data.foreach_set("value", np.ascontiguousarray(edges, np.int32).ravel())
+        mesh.attributes[".corner_edge"].data.foreach_set("value", np.ascontiguousarray(corner_edges, np.int32))
     mesh.polygons.foreach_set("loop_start", triangle_loop_starts(nt))
     for name, values in (point_floats or {}).items():
         attr = mesh.attributes.get(name) or mesh.attributes.new(name, "FLOAT", "POINT")
@@ -51,3 +59,9 @@ def fill_mesh(mesh, positions: np.ndarray, normals: np.ndarray, triangles: np.nd
     else:
         mesh.update()
         mesh.normals_split_custom_set_from_vertices(normals)
+
+
+def fill_region_mesh(mesh, region) -> None:
+    """fill_mesh with a core.regions.RegionMesh, its edges included."""
+    fill_mesh(mesh, region.positions, region.normals, region.triangles, region.floats, region.edges,
+              region.corner_edges)

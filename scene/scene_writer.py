@@ -8,7 +8,7 @@ import bpy
 
 from ..core.regions import merge_pieces, region_pieces
 from ..schedule.lookahead import MAX_STAGED
-from .mesh_writer import fill_mesh
+from .mesh_writer import fill_region_mesh
 from .region_objects import (
     STAGED_PROP,
     UID_PROP,
@@ -65,9 +65,9 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
             stream.swapped += 1
         else:
             t0 = time.perf_counter()
-            pos, nrm, tri, floats = merge_pieces(stream.pieces_of(sorted(wanted[region])))
-            fill_mesh(obj.data, pos, nrm, tri, floats)
-            write_cost.observe(len(tri), time.perf_counter() - t0)
+            merged = merge_pieces(stream.pieces_of(sorted(wanted[region])))
+            fill_region_mesh(obj.data, merged)
+            write_cost.observe(len(merged.triangles), time.perf_counter() - t0)
         _assign_material(obj, material)
     if replaced:
         bpy.data.batch_remove([m for m in replaced if m.users == 0])
@@ -174,8 +174,7 @@ def stage_regions(planet_obj, stream, deadline: float | None = None, whole_write
         mesh[UID_PROP] = stream.uid
         mesh[STAGED_PROP] = True
         mesh.use_extra_user = True  # owned by the stream until swapped in; save_pre drops it
-        pos, nrm, tri, floats = merge_pieces(_pieces(stream, meshes))
-        fill_mesh(mesh, pos, nrm, tri, floats)
+        fill_region_mesh(mesh, merge_pieces(_pieces(stream, meshes)))
         mesh.materials.append(material)  # so the switch frame has nothing left to set
         stream.staged[(region, id(plan))] = (mesh.name, meshes, plan)
         filled += 1

@@ -32,6 +32,53 @@ def test_refresh_builds_exactly_the_planned_chunks(scene, installed, bpy_session
     assert all("height" in o.data.attributes and "slope" in o.data.attributes for o in objects)
 
 
+def test_region_meshes_carry_the_edges_blenders_own_pass_makes(scene, installed, bpy_session):
+    """Region writes supply edges (so mesh.update() skips its edge pass): they must be exactly the ones
+    Blender derives from the faces, with each corner pointing at the edge to the face's next corner."""
+    bpy = bpy_session
+    writer, edges_mod = ext(installed, "scene.mesh_writer"), ext(installed, "core.mesh_edges")
+    obj = make_planet(bpy, rings=2)
+    make_camera(bpy, (0, 0, 380))
+    assert bpy.ops.planet.refresh() == {"FINISHED"}
+    objects = [o for o in chunk_objects(bpy, obj) if len(o.data.polygons)]
+    assert len(objects) > 3
+    for o in objects:
+        mesh = o.data
+        nv, ne, nc = len(mesh.vertices), len(mesh.edges), len(mesh.loops)
+        edges = np.zeros(2 * ne, np.int32)
+        mesh.attributes[".edge_verts"].data.foreach_get("value", edges)
+        corners, corner_edges = np.zeros(nc, np.int32), np.zeros(nc, np.int32)
+        mesh.attributes[".corner_vert"].data.foreach_get("value", corners)
+        mesh.attributes[".corner_edge"].data.foreach_get("value", corner_edges)
+        triangles = corners.reshape(-1, 3)
+        positions = np.zeros(3 * nv, np.float32)
+        mesh.attributes["position"].data.foreach_get("vector", positions)
+        plain = bpy.data.meshes.new("edges by Blender")
+        try:
+            writer.fill_mesh(plain, positions.reshape(-1, 3), np.zeros((nv, 3), np.float32) + (0, 0, 1), triangles)
+            theirs = np.zeros(2 * len(plain.edges), np.int32)
+            plain.attributes[".edge_verts"].data.foreach_get("value", theirs)
+        finally:
+            bpy.data.meshes.remove(plain)
+        ours = edges.reshape(-1, 2)
+        assert (ours[:, 0] < ours[:, 1]).all() and len(np.unique(ours, axis=0)) == ne
+        assert np.array_equal(np.unique(ours, axis=0), np.unique(np.sort(theirs.reshape(-1, 2), axis=1), axis=0))
+        following = triangles[:, (1, 2, 0)].ravel()
+        pointed = ours[corner_edges]
+        assert np.array_equal(pointed[:, 0], np.minimum(corners, following))
+        assert np.array_equal(pointed[:, 1], np.maximum(corners, following))
+        assert not mesh.validate(verbose=False)  # nothing for Blender to correct
+    # The pure function on its own: a mesh whose vertex and corner counts need the slow path's bits too.
+    rng = np.random.default_rng(5)
+    triangles = rng.integers(0, 40, size=(200, 3))
+    triangles = triangles[(triangles[:, 0] != triangles[:, 1]) & (triangles[:, 1] != triangles[:, 2])
+                          & (triangles[:, 0] != triangles[:, 2])]
+    for vertex_count in (40, 1 << 30):
+        edges, corner_edges = edges_mod.triangle_edges(triangles, vertex_count)
+        pairs = np.sort(np.stack([triangles.ravel(), triangles[:, (1, 2, 0)].ravel()], axis=1), axis=1)
+        assert np.array_equal(edges, np.unique(pairs, axis=0)) and np.array_equal(edges[corner_edges], pairs)
+
+
 def test_fill_mesh_writes_triangles_normals_and_point_attributes(scene, installed, bpy_session):
     bpy = bpy_session
     writer = ext(installed, "scene.mesh_writer")
