@@ -74,8 +74,10 @@ class RegionPiece(NamedTuple):
     height: np.ndarray  # float32 (V,)
     slope: np.ndarray  # float32 (V,)
     triangles: np.ndarray  # int32 (T, 3), indices into this piece
-    edges: np.ndarray  # int32 (E, 2), indices into this piece (Blender's .edge_verts)
-    corner_edges: np.ndarray  # int32 (3T,), indices into `edges` (Blender's .corner_edge)
+    # Blender's .edge_verts, int32 (E, 2) into this piece, and .corner_edge, int32 (3T,) into them; None
+    # where the piece was made on the main thread, whose write lets Blender derive them instead.
+    edges: np.ndarray | None
+    corner_edges: np.ndarray | None
 
 
 class RegionMesh(NamedTuple):
@@ -85,13 +87,15 @@ class RegionMesh(NamedTuple):
     normals: np.ndarray
     triangles: np.ndarray
     floats: dict[str, np.ndarray]  # float point attributes: "height", "slope"
-    edges: np.ndarray
-    corner_edges: np.ndarray
+    edges: np.ndarray | None  # None unless every piece had its edges
+    corner_edges: np.ndarray | None
 
 
-def region_pieces(meshes, planet: PlanetSettings) -> list[RegionPiece]:
+def region_pieces(meshes, planet: PlanetSettings, with_edges: bool = False) -> list[RegionPiece]:
     """The pieces of several ChunkMesh in their regions' frames (see RegionPiece), in one vectorised
-    pass: per chunk, numpy's call overhead would cost more than the arithmetic."""
+    pass: per chunk, numpy's call overhead would cost more than the arithmetic. with_edges: with their
+    edges too, for a thread beside Blender's (numpy's edges cost about what Blender's own pass does,
+    but once per chunk mesh instead of once per write, and off the main thread)."""
     if not meshes:
         return []
     counts = np.array([m.vertex_count for m in meshes])
@@ -106,40 +110,57 @@ def region_pieces(meshes, planet: PlanetSettings) -> list[RegionPiece]:
     planet_positions = positions + np.repeat(origins, counts, axis=0)  # float64
     height, slope = surface_height_slope(planet_positions, normals, planet)
     triangles = [_as_int32(m.triangles) for m in meshes]
-    edges, corner_edges, edge_counts = _batch_edges(triangles, counts)
     ends = np.cumsum(counts).tolist()
     starts = [0] + ends[:-1]
-    edge_ends = np.cumsum(edge_counts).tolist()
-    edge_starts = [0] + edge_ends[:-1]
-    corner_ends = np.cumsum([t.size for t in triangles]).tolist()
-    corner_starts = [0] + corner_ends[:-1]
-    return [RegionPiece(m, positions[a:b], normals[a:b], height[a:b], slope[a:b], t, edges[ea:eb],
-                        corner_edges[ca:cb])
-            for m, t, a, b, ea, eb, ca, cb in zip(meshes, triangles, starts, ends, edge_starts, edge_ends,
-                                                  corner_starts, corner_ends)]
+    edges = _piece_edges(triangles, counts) if with_edges else [(None, None)] * len(meshes)
+    return [RegionPiece(m, positions[a:b], normals[a:b], height[a:b], slope[a:b], t, *e)
+            for m, t, a, b, e in zip(meshes, triangles, starts, ends, edges)]
 
 
-def _batch_edges(triangles: list[np.ndarray], counts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every piece's edges and corner edges, local to the piece, from one sort over the batch (per chunk,
-    numpy's call overhead would cost more than the sort): (edges, corner_edges, edges per piece)."""
+EDGE_RUN_TRIANGLES = 1 << 15  # triangles per sort: longer runs page-fault their temporaries afresh
+
+
+def _piece_edges(triangles: list[np.ndarray], counts: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(edges, corner_edges) of each piece, local to it, from one sort per run of pieces (per piece,
+    numpy's call overhead would cost more than the sort)."""
+    out = []
+    run, run_triangles = [], 0
+    for n, t in enumerate(triangles):
+        run.append(n)
+        run_triangles += len(t)
+        if run_triangles >= EDGE_RUN_TRIANGLES or n == len(triangles) - 1:
+            out += _run_edges([triangles[i] for i in run], counts[run[0] : run[-1] + 1])
+            run, run_triangles = [], 0
+    return out
+
+
+def _run_edges(triangles: list[np.ndarray], counts: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
     vertex_starts = np.concatenate(([0], np.cumsum(counts)[:-1])).astype(np.int64)
-    triangle_counts = np.array([len(t) for t in triangles])
+    triangle_counts = [len(t) for t in triangles]
     joined = np.concatenate(triangles).astype(np.int64)
     joined += np.repeat(vertex_starts, triangle_counts)[:, None]
     edges, corner_edges = triangle_edges(joined, int(counts.sum()))
     # Edges come in vertex order, and a piece's vertices follow the piece before's: each piece's edges
     # lie together, in piece order.
-    edge_starts = np.searchsorted(edges[:, 0], vertex_starts)
-    edge_counts = np.diff(np.append(edge_starts, len(edges)))
-    edges -= np.repeat(vertex_starts.astype(np.int32), edge_counts)[:, None]
-    corner_edges -= np.repeat(edge_starts.astype(np.int32), 3 * triangle_counts)
-    return edges, corner_edges, edge_counts
+    edge_starts = np.searchsorted(edges[:, 0], vertex_starts).tolist()
+    edge_ends = edge_starts[1:] + [len(edges)]
+    corner_ends = np.cumsum(triangle_counts).tolist()
+    corner_starts = [0] + corner_ends[:-1]
+    return [(edges[ea:eb] - v, corner_edges[3 * ca : 3 * cb] - ea)
+            for v, ea, eb, ca, cb in zip(vertex_starts.tolist(), edge_starts, edge_ends, corner_starts, corner_ends)]
 
 
 def pieces_with_triangles(meshes, planet: PlanetSettings) -> list[RegionPiece]:
     """The region pieces of the meshes with triangles: a job's `prepare` function, so the generator
     thread makes them while Blender's main thread works (the stream takes them as the meshes arrive)."""
     return region_pieces([m for m in meshes if m.triangle_count], planet)
+
+
+def pieces_with_edges(meshes, planet: PlanetSettings) -> list[RegionPiece]:
+    """pieces_with_triangles with their edges: live mode's `prepare`, where the main thread's time per
+    tick is what counts. A frame loop waits for the generator as well as for its writes, and on a CPU
+    driver the edges would lengthen the generator's turn about as much as they shorten the writes."""
+    return region_pieces([m for m in meshes if m.triangle_count], planet, with_edges=True)
 
 
 def _as_int32(triangles: np.ndarray) -> np.ndarray:
@@ -155,14 +176,17 @@ def merge_pieces(pieces) -> RegionMesh:
         empty = np.zeros((0, 3), np.float32)
         return RegionMesh(empty, empty, np.zeros((0, 3), np.int32),
                           {"height": np.zeros(0, np.float32), "slope": np.zeros(0, np.float32)},
-                          np.zeros((0, 2), np.int32), np.zeros(0, np.int32))
+                          None, None)
     # Offsets added piece by piece, then one concatenation: no (T,)-long offset arrays to build, and
     # small operations that keep the GIL instead of trading it with the generator thread's numpy.
     bases = np.cumsum([0] + [len(p.positions) for p in pieces[:-1]]).tolist()
-    edge_bases = np.cumsum([0] + [len(p.edges) for p in pieces[:-1]]).tolist()
+    edges = corner_edges = None
+    if all(p.edges is not None for p in pieces):
+        edge_bases = np.cumsum([0] + [len(p.edges) for p in pieces[:-1]]).tolist()
+        edges = np.concatenate([p.edges + b for p, b in zip(pieces, bases)])
+        corner_edges = np.concatenate([p.corner_edges + b for p, b in zip(pieces, edge_bases)])
     return RegionMesh(np.concatenate([p.positions for p in pieces]), np.concatenate([p.normals for p in pieces]),
                       np.concatenate([p.triangles + b for p, b in zip(pieces, bases)]),
                       {"height": np.concatenate([p.height for p in pieces]),
                        "slope": np.concatenate([p.slope for p in pieces])},
-                      np.concatenate([p.edges + b for p, b in zip(pieces, bases)]),
-                      np.concatenate([p.corner_edges + b for p, b in zip(pieces, edge_bases)]))
+                      edges, corner_edges)

@@ -15,7 +15,7 @@ import traceback
 
 import bpy
 
-from ..core.regions import pieces_with_triangles
+from ..core.regions import pieces_with_edges
 from ..gpu.api import shared_worker
 from ..schedule.stream import existing_stream, stream_for
 from .planets import is_planet
@@ -182,7 +182,7 @@ def _switch(stream, worker, plan, planet, viewer, lod) -> bool:
     stream.touched |= stream.arrive(ready)
     if todo:
         stream.job_id = worker.submit(todo, planet, tag=stream.tag, transitions=stream.transitions_for(todo),
-                                      prepare=pieces_with_triangles)  # off the main thread
+                                      prepare=pieces_with_edges)  # off the main thread
     else:
         stream.job_id = None
     return True
@@ -200,7 +200,7 @@ def _look_ahead(obj, stream, worker, viewer, motion, planet, lod, switched: bool
     if deadline - time.perf_counter() > LOOKAHEAD_MIN_S:  # a plan's list, too, needs that time
         ahead.forecast(stream, viewer, motion, planet, lod, since_switch=ahead.since_switch,
                        deadline=deadline - LOOKAHEAD_MIN_S)
-        ahead.prefetch(stream, worker, planet, time.perf_counter())
+        ahead.prefetch(stream, worker, planet, time.perf_counter(), prepare=pieces_with_edges)
     else:  # the last forecast's work lists may be the plan shown now: take jobs in, submit none
         ahead.gather(worker, time.perf_counter())
     if stream.complete and not stream.touched and deadline - time.perf_counter() > LOOKAHEAD_MIN_S:

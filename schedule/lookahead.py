@@ -603,7 +603,8 @@ class Lookahead:
 
     # -- jobs --------------------------------------------------------------------------------------
 
-    def prefetch(self, stream, worker, planet: PlanetSettings, deadline: float | None = None) -> None:
+    def prefetch(self, stream, worker, planet: PlanetSettings, deadline: float | None = None,
+                 prepare=pieces_with_triangles) -> None:
         """Submit this frame's quota of the forecast plans' chunks (the work lists, the next plan's
         first) as one job, after taking in the jobs of earlier frames that are done (gather). A job
         runs on while the frame ends and the next one plans, forecasts and fills regions; a switch that
@@ -612,7 +613,7 @@ class Lookahead:
         between jobs (a switch frame, or the first frames of a camera that starts moving, where every
         job is big); with MAX_JOBS in flight it submits nothing. Only the quota: making more in frames
         that have time costs more than it saves (small batches, and chunks for plans that may not
-        come)."""
+        come). prepare: the jobs' prepare function (live mode's makes the pieces' edges too)."""
         if not self.gather(worker, deadline) and len(self._jobs) >= MAX_JOBS:
             return  # the generator is behind: nothing more until it catches up
         batch = [item for order in self._orders for item in order
@@ -621,7 +622,7 @@ class Lookahead:
         self._quota -= len(batch)
         if batch:
             job = worker.submit([k for k, _ in batch], planet, transitions=[m for _, m in batch], collect=True,
-                                prepare=pieces_with_triangles)
+                                prepare=prepare)
             self._jobs.append(_Job(worker, job, planet, frozenset(batch)))
             self._note_flying()
 

@@ -33,42 +33,48 @@ def test_refresh_builds_exactly_the_planned_chunks(scene, installed, bpy_session
 
 
 def test_region_meshes_carry_the_edges_blenders_own_pass_makes(scene, installed, bpy_session):
-    """Region writes supply edges (so mesh.update() skips its edge pass): they must be exactly the ones
-    Blender derives from the faces, with each corner pointing at the edge to the face's next corner."""
+    """Pieces made beside the main thread (a job's prepare) carry their edges, so a region write skips
+    mesh.update()'s edge pass: they must be exactly the edges Blender derives from the faces, with each
+    corner pointing at the edge to the face's next corner."""
     bpy = bpy_session
     writer, edges_mod = ext(installed, "scene.mesh_writer"), ext(installed, "core.mesh_edges")
+    regions, stream_mod = ext(installed, "core.regions"), ext(installed, "schedule.stream")
     obj = make_planet(bpy, rings=2)
     make_camera(bpy, (0, 0, 380))
     assert bpy.ops.planet.refresh() == {"FINISHED"}
-    objects = [o for o in chunk_objects(bpy, obj) if len(o.data.polygons)]
-    assert len(objects) > 3
-    for o in objects:
-        mesh = o.data
-        nv, ne, nc = len(mesh.vertices), len(mesh.edges), len(mesh.loops)
-        edges = np.zeros(2 * ne, np.int32)
-        mesh.attributes[".edge_verts"].data.foreach_get("value", edges)
-        corners, corner_edges = np.zeros(nc, np.int32), np.zeros(nc, np.int32)
-        mesh.attributes[".corner_vert"].data.foreach_get("value", corners)
-        mesh.attributes[".corner_edge"].data.foreach_get("value", corner_edges)
-        triangles = corners.reshape(-1, 3)
-        positions = np.zeros(3 * nv, np.float32)
-        mesh.attributes["position"].data.foreach_get("vector", positions)
-        plain = bpy.data.meshes.new("edges by Blender")
+    stream = stream_mod.existing_stream(obj.planet.uid)
+    groups = [sorted(keys) for keys in stream.by_region.values()]
+    assert len(groups) > 3
+    meshes = [stream.chunks[k] for keys in groups for k in keys]
+    regions.EDGE_RUN_TRIANGLES, run = 5000, regions.EDGE_RUN_TRIANGLES  # several runs, cut mid-region
+    try:
+        pieces = dict(zip((m.key for m in meshes), regions.pieces_with_edges(meshes, stream.settings)))
+    finally:
+        regions.EDGE_RUN_TRIANGLES = run
+    for keys in groups:
+        merged = regions.merge_pieces([pieces[k] for k in keys])
+        ours, theirs = bpy.data.meshes.new("supplied edges"), bpy.data.meshes.new("edges by Blender")
         try:
-            writer.fill_mesh(plain, positions.reshape(-1, 3), np.zeros((nv, 3), np.float32) + (0, 0, 1), triangles)
-            theirs = np.zeros(2 * len(plain.edges), np.int32)
-            plain.attributes[".edge_verts"].data.foreach_get("value", theirs)
+            writer.fill_region_mesh(ours, merged)
+            writer.fill_mesh(theirs, merged.positions, merged.normals, merged.triangles, merged.floats)
+            assert not ours.validate(verbose=False)  # nothing for Blender to correct
+            got, want = (np.zeros(2 * len(m.edges), np.int32) for m in (ours, theirs))
+            ours.attributes[".edge_verts"].data.foreach_get("value", got)
+            theirs.attributes[".edge_verts"].data.foreach_get("value", want)
+            corner_edges = np.zeros(len(ours.loops), np.int32)
+            ours.attributes[".corner_edge"].data.foreach_get("value", corner_edges)
         finally:
-            bpy.data.meshes.remove(plain)
-        ours = edges.reshape(-1, 2)
-        assert (ours[:, 0] < ours[:, 1]).all() and len(np.unique(ours, axis=0)) == ne
-        assert np.array_equal(np.unique(ours, axis=0), np.unique(np.sort(theirs.reshape(-1, 2), axis=1), axis=0))
-        following = triangles[:, (1, 2, 0)].ravel()
-        pointed = ours[corner_edges]
-        assert np.array_equal(pointed[:, 0], np.minimum(corners, following))
-        assert np.array_equal(pointed[:, 1], np.maximum(corners, following))
-        assert not mesh.validate(verbose=False)  # nothing for Blender to correct
-    # The pure function on its own: a mesh whose vertex and corner counts need the slow path's bits too.
+            bpy.data.meshes.remove(ours)
+            bpy.data.meshes.remove(theirs)
+        edges = got.reshape(-1, 2)
+        assert np.array_equal(edges, np.unique(np.sort(want.reshape(-1, 2), axis=1), axis=0))
+        corners = merged.triangles.ravel()
+        following = merged.triangles[:, (1, 2, 0)].ravel()
+        assert np.array_equal(edges[corner_edges], np.stack([np.minimum(corners, following),
+                                                             np.maximum(corners, following)], axis=1))
+    # A main-thread write leaves the edges to Blender: no piece of the refresh carries them.
+    assert all(stream.pieces_of(keys)[0].edges is None for keys in groups)
+    # The function on its own, also where vertex and corner counts need more than 63 bits of code.
     rng = np.random.default_rng(5)
     triangles = rng.integers(0, 40, size=(200, 3))
     triangles = triangles[(triangles[:, 0] != triangles[:, 1]) & (triangles[:, 1] != triangles[:, 2])
@@ -326,6 +332,9 @@ def test_live_mode_makes_what_a_moving_camera_heads_for_ahead(scene, installed, 
         threading.Event().wait(0.02)
     assert switches >= 2, switches  # the camera crossed the planner's margins: the look-ahead had work
     assert stream.made_ahead > 0 and stream.swapped > 0, (stream.made_ahead, stream.swapped)
+    # Live jobs make their pieces' edges on the generator thread (look-ahead jobs' included).
+    assert any(p.edges is not None for p in stream.pieces.values())
+    assert any(p.edges is not None for p in stream.lookahead.pieces.values()) or not stream.lookahead.pieces
     done = run_live_until_complete(installed, bpy, obj)
     assert sum(len(o.data.polygons) for o in chunk_objects(bpy, obj)) == done.triangles
     obj.planet.live = False
