@@ -1,6 +1,8 @@
 """Streaming cost in a full scene: write a batch of 200 chunks into a scene that already holds the
 meshes of 4,000 chunks, against a raw attribute-API fill of the same chunks into one fresh mesh (merged
-arrays, the same normals, height and slope), side by side in one run.
+arrays, the same normals, height and slope), side by side in one run. Then the batch's region meshes
+filled as live mode fills them, their pieces carrying edges, against the same pieces without (Blender
+derives the edges), and what making the pieces with edges costs the thread that makes them.
 
 Usage: .venv/bin/python benchmarks/streaming.py   (last line: JSON)
 """
@@ -48,6 +50,8 @@ def main() -> None:
     stream_s = timed_write(mod, obj, stream, batch_meshes, "--profile" in sys.argv)
     raw_fill_s = raw_fill(bpy, mod, batch_meshes, planet)
 
+    edges = region_fills(bpy, mod, batch_meshes, planet)
+
     triangles = int(sum(m.triangle_count for m in batch_meshes))
     result = {
         "stream_s": stream_s,
@@ -59,11 +63,15 @@ def main() -> None:
         "batch_chunks": len(batch_meshes),
         "batch_triangles": triangles,
         "generate_s": generate_s,
+        **edges,
         "backend": mod["gpu.api"].backend_status(),
     }
     print(f"200 chunks ({triangles:,} triangles) into a scene of {objects_before} objects holding "
           f"{len(background)} chunks: {stream_s * 1e3:.1f} ms vs raw fill {raw_fill_s * 1e3:.1f} ms "
           f"(ratio {result['ratio']:.2f})")
+    print(f"their {edges['regions']} regions filled with the pieces' edges {edges['fill_with_edges_s'] * 1e3:.1f} ms "
+          f"vs Blender's edge pass {edges['fill_s'] * 1e3:.1f} ms; pieces with edges "
+          f"{edges['pieces_with_edges_s'] * 1e3:.1f} ms vs without {edges['pieces_s'] * 1e3:.1f} ms")
     print(json.dumps(result))
 
 
@@ -105,6 +113,30 @@ def timed_write(mod, obj, stream, meshes, profile: bool) -> float:
         profiler.disable()
         pstats.Stats(profiler).sort_stats("tottime").print_stats(12)
     return seconds
+
+
+def region_fills(bpy, mod, meshes, planet, rounds: int = 5) -> dict:
+    """Best of `rounds`: the meshes' pieces made without and with edges (the job's prepare in live mode),
+    and their regions merged and filled into fresh meshes from each."""
+    regions = mod["core.regions"]
+    writer = mod["scene.mesh_writer"]
+    best = {"pieces_s": float("inf"), "pieces_with_edges_s": float("inf"), "fill_s": float("inf"),
+            "fill_with_edges_s": float("inf")}
+    groups = regions.group_by_region([m.key for m in meshes])
+    for _ in range(rounds):
+        for label, make in (("pieces_s", regions.pieces_with_triangles),
+                            ("pieces_with_edges_s", regions.pieces_with_edges)):
+            t0 = time.perf_counter()
+            pieces = {p.source.key: p for p in make(meshes, planet)}
+            best[label] = min(best[label], time.perf_counter() - t0)
+            fill = "fill_with_edges_s" if label == "pieces_with_edges_s" else "fill_s"
+            targets = [bpy.data.meshes.new("region fill") for _ in groups]
+            t0 = time.perf_counter()
+            for target, keys in zip(targets, groups.values()):
+                writer.fill_region_mesh(target, regions.merge_pieces([pieces[k] for k in keys if k in pieces]))
+            best[fill] = min(best[fill], time.perf_counter() - t0)
+            bpy.data.batch_remove(targets)
+    return {**best, "regions": len(groups), "fill_edges_ratio": best["fill_s"] / best["fill_with_edges_s"]}
 
 
 def raw_fill(bpy, mod, meshes, planet) -> float:
