@@ -135,9 +135,9 @@ def _piece_edges(triangles: list[np.ndarray], counts: np.ndarray) -> list[tuple[
 
 
 def _run_edges(triangles: list[np.ndarray], counts: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-    vertex_starts = np.concatenate(([0], np.cumsum(counts)[:-1])).astype(np.int64)
+    vertex_starts = np.concatenate(([0], np.cumsum(counts)[:-1])).astype(np.int32)  # a run: far below 2**31
     triangle_counts = [len(t) for t in triangles]
-    joined = np.concatenate(triangles).astype(np.int64)
+    joined = np.concatenate(triangles)
     joined += np.repeat(vertex_starts, triangle_counts)[:, None]
     edges, corner_edges = triangle_edges(joined, int(counts.sum()))
     # Edges come in vertex order, and a piece's vertices follow the piece before's: each piece's edges
