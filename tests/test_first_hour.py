@@ -2,6 +2,8 @@
 planet is visible, edits show without Refresh, clicking a chunk shows the planet, a conversion to mesh
 stands alone, the artist's material edits survive, and long work can be cancelled."""
 
+import threading
+
 import numpy as np
 import pytest
 from helpers import PLAIN_TERRAIN, Recorder, chunk_objects, ext, mesh_digest, orphan_meshes
@@ -76,9 +78,12 @@ def test_a_seed_edit_regenerates_without_refresh_or_live(factory_scene, installe
     obj.planet.seed = 99
     assert live.out_of_date(obj) and live.updating(obj) and not obj.planet.live
     assert "Out of date" in live.status_line(obj)
-    for _ in range(2000):  # what the timer does, tick by tick
+    for _ in range(400):  # what the timer does, tick by tick
         if not live.step(factory_scene, bpy.context.window_manager):
             break
+        # The timer's pause between ticks, shortened: during a tick the generator's Python steps wait
+        # for the main thread (ChunkWorker.main_thread_busy), so ticks back to back would starve it.
+        threading.Event().wait(0.01)
     assert not live.updating(obj) and not live.out_of_date(obj)
     after = mesh_digest(chunk_objects(bpy, obj))
     assert after != before
