@@ -41,10 +41,22 @@ def region_of(key: ChunkKey) -> RegionKey:
 
 
 def group_by_region(keys: Iterable[ChunkKey]) -> dict[RegionKey, list[ChunkKey]]:
-    groups: dict[RegionKey, list[ChunkKey]] = {}
-    for key in sorted(keys):
-        groups.setdefault(region_of(key), []).append(key)
-    return groups
+    """Keys by region, each region's in key order, the regions in the order of their first keys (as
+    grouping the sorted keys gives them). Grouped by plain tuples first and each group sorted on its
+    own: a live tick does this for a whole forecast plan, and sorting the plan's named tuples and
+    making a RegionKey per key took twice as long."""
+    groups: dict[tuple, list[ChunkKey]] = {}
+    for key in keys:
+        level, x, y, z = key
+        region = (level, x >> REGION_SHIFT, y >> REGION_SHIFT, z >> REGION_SHIFT)
+        group = groups.get(region)
+        if group is None:
+            groups[region] = [key]
+        else:
+            group.append(key)
+    for group in groups.values():
+        group.sort()
+    return {RegionKey(*region): group for region, group in sorted(groups.items(), key=lambda item: item[1][0])}
 
 
 def merge_meshes(meshes, origin: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -185,6 +185,19 @@ def test_region_by_region_groups_keys_by_region_in_first_seen_order():
     assert list(grouped) == list(dict.fromkeys(region_of(k) for k in sorted(keys)))
 
 
+def test_group_by_region_groups_as_the_sorted_keys_do(plans):
+    """group_by_region groups without sorting the whole plan: the same dict, in the same order, as
+    grouping the sorted keys one by one, also for negative coordinates and several levels."""
+    rng = np.random.default_rng(11)
+    scattered = {ChunkKey(int(lv), *map(int, xyz)) for lv, *xyz in rng.integers(-40, 40, size=(3000, 4)) if lv >= 0}
+    for keys in (*plans, frozenset(scattered)):
+        expected: dict = {}
+        for key in sorted(keys):
+            expected.setdefault(region_of(key), []).append(key)
+        grouped = group_by_region(keys)
+        assert grouped == expected and list(grouped) == list(expected)
+
+
 def test_a_plan_lists_its_new_chunks_then_its_rebuilt_ones_region_by_region(plans):
     shown, target = plans[0], plans[1]
     viewer = (300.0, 0.0, 330.0)
