@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.rows import unique_rows
-from ..gpu.layout import SAMPLES
+from ..gpu.layout import CELLS, SAMPLES
 from ..gpu.mesh import ChunkMesh
 from ..gpu.reference_mc import T_MIN
 
@@ -26,7 +26,7 @@ from ..gpu.reference_mc import T_MIN
 class WeldedMesh:
     positions: np.ndarray  # float64 (V, 3), planet space
     normals: np.ndarray  # float32 (V, 3)
-    triangles: np.ndarray  # int64 (T, 3)
+    triangles: np.ndarray  # int32 (T, 3), as Blender stores corners
 
     @property
     def triangle_count(self) -> int:
@@ -49,6 +49,12 @@ def _positional_keys(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def edge_keys(meshes: Sequence[ChunkMesh]) -> np.ndarray:
     """(V, 5) int64 for the meshes' vertices in order: level, edge start on the level's global lattice
     (x, y, z), axis. All chunks at once: a bake welds thousands."""
+    return _edge_keys(meshes)[0]
+
+
+def _edge_keys(meshes: Sequence[ChunkMesh]) -> tuple[np.ndarray, np.ndarray]:
+    """(edge_keys, whether each vertex is inside its chunk): on a regular edge whose line lies off the
+    chunk's faces, so no other chunk has a vertex with its key (a chunk has one vertex an edge)."""
     counts = np.array([m.vertex_count for m in meshes], dtype=np.int64)
     n = int(counts.sum())
     level = np.repeat(np.array([m.key.level for m in meshes], dtype=np.int64), counts)
@@ -75,46 +81,93 @@ def edge_keys(meshes: Sequence[ChunkMesh]) -> np.ndarray:
     positions = np.concatenate([m.positions for m in meshes]).astype(np.float64)
     cell, axis = _positional_keys(positions[read] / (step[read] * np.where(coarse[read], 2.0, 1.0))[:, None])
     keys[read, 1:4], keys[read, 4] = cell, axis
+    # Inside: off the faces on both axes across the edge (a coarse vertex lies on the neighbour's edge).
+    local = keys[:, 1:4]
+    across = np.arange(3) != keys[:, 4:5]
+    inside = ~coarse & (((local > 0) & (local < CELLS)) | ~across).all(axis=1)
     keys[:, 1:4] += chunk * np.where(coarse, 8, 16)[:, None]
-    return keys
+    return keys, inside
 
 
 class ChunkWelder:
-    """weld_chunks over meshes that arrive a batch at a time: each batch's edge keys and arrays are
-    made as it comes, while the generator makes the next, and the shared vertices are found once at
-    the end. The result is the same as weld_chunks of all the meshes in the order they came."""
+    """weld_chunks over meshes that arrive a batch at a time, while the generator makes the next.
+
+    A vertex inside its chunk (see _edge_keys) is the only one with its key, so it gets its place in
+    the welded mesh as its batch comes; only the vertices on chunk faces, about a tenth, wait for the
+    end, where one sort of their keys finds the shared ones. The result is the same as weld_chunks of
+    all the meshes in the order they came."""
 
     def __init__(self) -> None:
-        self._keys: list[np.ndarray] = []
-        self._positions: list[np.ndarray] = []
-        self._normals: list[np.ndarray] = []
-        self._triangles: list[np.ndarray] = []
-        self._vertices = 0
+        self._inside_positions: list[np.ndarray] = []
+        self._inside_normals: list[np.ndarray] = []
+        self._face_keys: list[np.ndarray] = []
+        self._face_positions: list[np.ndarray] = []
+        self._face_normals: list[np.ndarray] = []
+        self._triangles: list[np.ndarray] = []  # welded index if >= 0, else -1 - index among face vertices
+        self._inside = 0
+        self._faces = 0
 
     def add(self, meshes: Sequence[ChunkMesh]) -> None:
         meshes = [m for m in meshes if m.triangle_count]
         if not meshes:
             return
-        self._keys.append(edge_keys(meshes))
-        self._positions.append(np.concatenate([m.planet_positions() for m in meshes]))
-        self._normals.append(np.concatenate([m.normals for m in meshes]))
-        offsets = self._vertices + np.cumsum([0] + [m.vertex_count for m in meshes[:-1]])
-        self._triangles.append(np.concatenate([m.triangles.astype(np.int64) + o for m, o in zip(meshes, offsets)]))
-        self._vertices += sum(m.vertex_count for m in meshes)
+        keys, inside = _edge_keys(meshes)
+        positions = np.concatenate([m.planet_positions() for m in meshes])
+        normals = np.concatenate([m.normals for m in meshes])
+        place = np.empty(len(keys), dtype=np.int32)
+        inside_count = int(inside.sum())
+        place[inside] = np.arange(self._inside, self._inside + inside_count)
+        place[~inside] = -1 - np.arange(self._faces, self._faces + len(keys) - inside_count)
+        self._inside += inside_count
+        self._faces += len(keys) - inside_count
+        self._inside_positions.append(positions[inside])
+        self._inside_normals.append(normals[inside])
+        self._face_keys.append(keys[~inside])
+        self._face_positions.append(positions[~inside])
+        self._face_normals.append(normals[~inside])
+        offsets = np.cumsum([0] + [m.vertex_count for m in meshes[:-1]])
+        corners = np.concatenate([m.triangles.astype(np.int64) + o for m, o in zip(meshes, offsets)])
+        self._triangles.append(place[corners])
 
     def finish(self) -> WeldedMesh:
-        """The welded mesh; the welder lets go of its batches on the way (a bake's peak memory is
-        this step and the mesh write after it), and is empty after."""
-        if not self._keys:
-            return WeldedMesh(np.zeros((0, 3)), np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int64))
-        keys, self._keys = self._keys, []
-        first, inverse = unique_rows(np.concatenate(keys))
-        del keys
-        positions = np.concatenate(self._positions)[first]
-        normals = np.concatenate(self._normals)[first]
-        triangles = inverse[np.concatenate(self._triangles)]
-        self._positions, self._normals, self._triangles, self._vertices = [], [], [], 0
+        """The welded mesh: the inside vertices in the order they came, then the distinct face
+        vertices in key order (each the first copy that came). The welder lets go of its batches as
+        it copies them into the result (a bake's peak memory is this step and the mesh write after
+        it), and is empty after."""
+        if not self._triangles:
+            return WeldedMesh(np.zeros((0, 3)), np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32))
+        face_keys = np.concatenate(_drain(self._face_keys))
+        first, inverse = unique_rows(face_keys) if len(face_keys) else (np.zeros(0, np.int64),) * 2
+        del face_keys
+        inside = self._inside
+        positions = _joined(self._inside_positions, inside + len(first), np.float64)
+        positions[inside:] = np.concatenate(_drain(self._face_positions))[first]
+        normals = _joined(self._inside_normals, inside + len(first), np.float32)
+        normals[inside:] = np.concatenate(_drain(self._face_normals))[first]
+        for part in self._triangles:  # face vertices: their place among the distinct ones, after the inside
+            on_faces = part < 0
+            part[on_faces] = inside + inverse[-1 - part[on_faces]]
+        triangles = _joined(self._triangles, sum(len(t) for t in self._triangles), np.int32)
+        self.__init__()
         return WeldedMesh(positions, normals, triangles)
+
+
+def _drain(parts: list) -> list:
+    """The list's items, the list emptied (so the caller's copy is the last reference)."""
+    items = parts[:]
+    parts.clear()
+    return items
+
+
+def _joined(parts: list[np.ndarray], rows: int, dtype) -> np.ndarray:
+    """The parts one after another at the top of a (rows, 3) array, each let go once copied."""
+    out = np.empty((rows, 3), dtype=dtype)
+    at = 0
+    while parts:
+        part = parts.pop(0)
+        out[at:at + len(part)] = part
+        at += len(part)
+    return out
 
 
 class LevelWelders:

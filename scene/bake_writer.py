@@ -70,17 +70,18 @@ def write_baked_shells(planet_obj, collection) -> list:
 
 def write_baked(planet_obj, collection, name: str, welded, planet, uvs: bool, material) -> bpy.types.Object:
     """A mesh object for one welded mesh, where the planet is, with the bake's material."""
-    positions = welded.positions.astype(np.float32)
-    normals, triangles = welded.normals, welded.triangles
+    planet_positions, normals, triangles = welded.positions, welded.normals, welded.triangles
+    positions = planet_positions.astype(np.float32)
     uv = None
     if uvs:
         import xatlas
 
         vmapping, triangles, uv = xatlas.parametrize(positions, triangles.astype(np.uint32))
-        positions, normals = positions[vmapping], normals[vmapping]
+        planet_positions, positions, normals = planet_positions[vmapping], positions[vmapping], normals[vmapping]
     mesh = bpy.data.meshes.new(name)
-    height, slope = surface_height_slope(positions.astype(np.float64), normals, planet)  # planet space
-    fill_mesh(mesh, positions, normals, triangles.astype(np.int32), {"height": height, "slope": slope})
+    height, slope = surface_height_slope(planet_positions, normals, planet)  # planet space, as regions do
+    del planet_positions
+    fill_mesh(mesh, positions, normals, np.asarray(triangles, np.int32), {"height": height, "slope": slope})
     if uv is not None:
         layer = mesh.uv_layers.new(name="UVMap")
         layer.data.foreach_set("uv", uv[np.asarray(triangles).ravel()].astype(np.float32).ravel())

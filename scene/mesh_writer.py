@@ -10,17 +10,18 @@ import numpy as np
 # attribute write. Before that, normals_split_custom_set_from_vertices does it, several times slower.
 FREE_NORMALS = bpy.app.version >= (4, 5, 0)
 # Face offsets have no attribute: polygons.foreach_set("loop_start") takes a Python list about 4x faster
-# than a numpy array, so the starts of every
-# triangle mesh up to this many faces are kept as one list and sliced.
+# than an int64 array, so the starts of every triangle mesh up to this many faces are kept as one list
+# and sliced. Beyond it (bakes) an int32 array goes as fast as a fresh list, without the list's
+# 40 bytes a face (a 6 M-triangle bake's peak memory grew by 240 MB for it).
 CACHED_FACES = 1 << 18
 _loop_starts: list[int] = []
 
 
-def triangle_loop_starts(count: int) -> list[int]:
+def triangle_loop_starts(count: int) -> list[int] | np.ndarray:
     """[0, 3, 6, ...]: the first corner of each of `count` triangles, as a list (see CACHED_FACES)."""
     global _loop_starts
     if count > CACHED_FACES:
-        return np.arange(0, 3 * count, 3, dtype=np.int64).tolist()
+        return np.arange(0, 3 * count, 3, dtype=np.int32)
     if count > len(_loop_starts):
         _loop_starts = list(range(0, 3 * max(count, 2 * len(_loop_starts), 1024), 3))[:CACHED_FACES]
     return _loop_starts[:count]

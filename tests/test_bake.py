@@ -226,8 +226,19 @@ def test_weld_keys_and_their_order_are_those_of_a_row_by_row_unique(gl):
     packed_first, packed_inverse = unique_rows(wide)
     np.testing.assert_array_equal(packed_first, first)
     np.testing.assert_array_equal(packed_inverse, inverse.ravel())
+    # The weld sorts only the keys of vertices on chunk faces: the others are alone with their key.
+    # Against the obvious weld, every vertex's key sorted: one vertex a distinct key, and the same
+    # triangles on the same positions and normals, each shared vertex the first copy that came.
     welded = weld_chunks(meshes)
-    assert len(welded.positions) == len(np.unique(keys, axis=0)) < len(keys)
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    assert len(welded.positions) == len(first) < len(keys)
+    positions = np.concatenate([m.planet_positions() for m in meshes])[first]
+    normals = np.concatenate([m.normals for m in meshes])[first]
+    offsets = np.cumsum([0] + [m.vertex_count for m in meshes[:-1]])
+    triangles = inverse.ravel()[np.concatenate([m.triangles.astype(np.int64) + o for m, o in zip(meshes, offsets)])]
+    np.testing.assert_array_equal(welded.positions[welded.triangles], positions[triangles])
+    np.testing.assert_array_equal(welded.normals[welded.triangles], normals[triangles])
+    assert len(np.unique(welded.triangles)) == len(welded.positions)  # every vertex used
 
 
 def test_welding_batch_by_batch_makes_the_mesh_welding_all_at_once_makes(gl):
