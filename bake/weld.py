@@ -93,7 +93,7 @@ class ChunkWelder:
     """weld_chunks over meshes that arrive a batch at a time, while the generator makes the next.
 
     A vertex inside its chunk (see _edge_keys) is the only one with its key, so it gets its place in
-    the welded mesh as its batch comes; only the vertices on chunk faces, about a tenth, wait for the
+    the welded mesh as its batch comes; only the vertices on chunk faces, about a fifth, wait for the
     end, where one sort of their keys finds the shared ones. The result is the same as weld_chunks of
     all the meshes in the order they came."""
 
