@@ -10,6 +10,10 @@ not loading), and that first build is reported apart.
 
 Usage: .venv/bin/python benchmarks/orbit.py [--frames 600] [--live-frames 60] [--voxels 8 16 32 64 128]
        [--lods off 'rings 4' ...] [--no-lookahead] [--out NAME]
+Each row also gives the generator's floor: the chunks the orbit's plan switches make (the chunks
+each adds, and the kept ones whose transition faces change), generated back to back on a generator
+of their own, without Blender, divided by the frames. No frame loop on this machine can average less.
+
 Writes out/orbit/orbit.json (rows, per-frame times, and per frame what it spent them on) and
 out/orbit/orbit.png; last line: JSON with "rows" (each with its worst frame's parts).
 """
@@ -102,7 +106,8 @@ def main() -> None:
     import bpy
 
     modules = {name: sys.modules[f"{ext.__name__}.{name}"] for name in ("scene.refresh", "scene.live",
-                                                                           "schedule.stream", "gpu.api")}
+                                                                           "schedule.stream", "gpu.api",
+                                                                           "gpu.worker", "lod")}
     default_rings = bpy.types.Object.bl_rna.properties["planet"].fixed_type.properties["rings"].default
     rows, traces, frame_parts = [], {}, {}
     for voxel in args.voxels:
@@ -117,6 +122,7 @@ def main() -> None:
             orbit = run_orbit(bpy, modules, obj, cam, args.frames, args.lookahead)
             tick_ms, latency_ms = run_live(bpy, modules, obj, cam, args.frames, args.live_frames)
             row = make_row(voxel, name, rings, max_levels, initial_ms, orbit, tick_ms, latency_ms, args)
+            row.update(generator_floor(modules, obj, args.frames))
             rows.append(row)
             traces[f"{voxel:g}/{name}"] = orbit["frame_ms"]
             frame_parts[f"{voxel:g}/{name}"] = orbit["parts"]
@@ -165,6 +171,40 @@ def run_orbit(bpy, modules, obj, cam, frames: int, lookahead: bool) -> dict:
     gc.callbacks.remove(time_collections)
     out["pauses"] = list(pauses)
     return out
+
+
+def generator_floor(modules, obj, frames: int) -> dict:
+    """The chunks the orbit's switches make, generated back to back on a new generator (an empty
+    density cache, like the orbit's at its first build): the time it takes over the frames is the
+    least a frame can average here. Chunks found empty are not made again for new transition faces,
+    as the stream does not; the first plan is left out, as the orbit leaves out the first build."""
+    lod_mod = modules["lod"]
+    planet, lod = obj.planet.to_settings()
+    planner, shown, masks, switches = lod_mod.Planner(), frozenset(), {}, []
+    for frame in range(frames + 1):
+        angle, r = 2 * math.pi * frame / ORBIT_FRAMES, RADIUS + ALTITUDE
+        plan = planner.update((r * math.cos(angle), r * math.sin(angle), 0.0), planet, lod)
+        if plan is shown:
+            continue
+        new_masks = lod_mod.transition_masks(plan) if lod.transition_cells else dict.fromkeys(plan, 0)
+        kept = sorted(k for k in plan & shown if new_masks[k] != masks[k])
+        switches.append([(k, new_masks[k]) for k in sorted(plan - shown) + kept])
+        shown, masks = plan, new_masks
+    worker, empty, seconds, chunks = modules["gpu.worker"].ChunkWorker().start(), set(), 0.0, 0
+    try:
+        for index, items in enumerate(switches):
+            items = [(k, mask) for k, mask in items if k not in empty]
+            t0 = time.perf_counter()
+            job = worker.submit([k for k, _ in items], planet, transitions=[mask for _, mask in items],
+                                collect=True)
+            meshes = worker.collect(job)
+            if index:
+                seconds += time.perf_counter() - t0
+                chunks += len(items)
+            empty.update(m.key for m in meshes if not m.triangle_count)
+    finally:
+        worker.stop()
+    return {"generator_floor_ms": seconds * 1e3 / frames, "generator_floor_chunks": chunks}
 
 
 def run_live(bpy, modules, obj, cam, first: int, frames: int) -> tuple[list, list]:
@@ -228,7 +268,9 @@ def print_row(row) -> None:
           f"tick {row['live_tick_avg_ms']:5.2f}"
           f"/{row['live_tick_max_ms']:5.1f} ms  latency {row['live_latency_avg_ms']:6.1f} ms  "
           f"{row['chunks_avg']:7.0f} chunks {row['triangles_avg']:9.0f} tris {row['objects_max']:4d} obj  "
-          f"{row['prefetched']}/{row['built']} built ahead, {row['held']} frames held; worst frame {w['frame']}: "
+          f"{row['prefetched']}/{row['built']} built ahead, {row['held']} frames held; "
+          f"generator floor {row['generator_floor_ms']:.1f} ms ({row['generator_floor_chunks']} chunks); "
+          f"worst frame {w['frame']}: "
           f"wait {w['generate_ms']:.1f}, write {w['write_ms']:.1f}, other {w['other_ms']:.1f}, "
           f"gc {w['gc_ms']:.1f} ms{', a switch' if w['switched'] else ''}{', held' if w['held'] else ''}",
           flush=True)

@@ -40,6 +40,10 @@ def test_a_short_orbit_prints_its_rows_and_writes_its_files(tmp_path):
         assert worst["ms"] == r["max_ms"] == frames[worst["frame"] - 1] and worst == {
             "frame": worst["frame"], "ms": worst["ms"], **parts[worst["frame"] - 1]}
         assert all(p["generate_ms"] >= 0 and p["write_ms"] >= 0 and p["gc_ms"] >= 0 for p in parts)
+        # The generator's floor replays the camera's plan switches: some chunks exactly when the orbit
+        # switched plans or held one back for its chunks.
+        switched = any(p["switched"] or p["held"] for p in parts)
+        assert (r["generator_floor_chunks"] > 0) == switched and (r["generator_floor_ms"] > 0) == switched
         assert all(p["generate_ms"] + p["write_ms"] + p["other_ms"] == pytest.approx(ms)
                    for p, ms in zip(parts, frames))
     assert rows[1]["rings"] > rows[0]["rings"] and rows[1]["chunks_avg"] > rows[0]["chunks_avg"]  # LOD on
