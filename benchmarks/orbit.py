@@ -142,7 +142,7 @@ def run_orbit(bpy, modules, obj, cam, frames: int, lookahead: bool) -> dict:
     refresh, stream_mod = modules["scene.refresh"], modules["schedule.stream"]
     scene, p = bpy.context.scene, obj.planet
     out = {"frame_ms": [], "parts": [], "chunks": [], "triangles": [], "objects": [],
-           "built": 0, "prefetched": 0, "held": 0}
+           "built": 0, "prefetched": 0, "recalled": 0, "held": 0}
     pauses.clear()
     gc.callbacks.append(time_collections)
     for frame in range(1, frames + 1):
@@ -160,13 +160,15 @@ def run_orbit(bpy, modules, obj, cam, frames: int, lookahead: bool) -> dict:
             "other_ms": ms - generate_ms - write_ms,  # planning, look-ahead, staging
             "gc_ms": sum(pause for _, pause in pauses[collected:]),
             "switched": stream_mod.existing_stream(p.uid).plan is not shown,
-            "built": report.built, "prefetched": report.prefetched, "held": report.held,
+            "built": report.built, "prefetched": report.prefetched, "recalled": report.recalled,
+            "held": report.held,
         })
         out["chunks"].append(report.chunks)
         out["triangles"].append(report.triangles)
         out["objects"].append(report.objects)
         out["built"] += report.built
         out["prefetched"] += report.prefetched
+        out["recalled"] += report.recalled
         out["held"] += report.held
     gc.callbacks.remove(time_collections)
     out["pauses"] = list(pauses)
@@ -176,8 +178,9 @@ def run_orbit(bpy, modules, obj, cam, frames: int, lookahead: bool) -> dict:
 def generator_floor(modules, obj, frames: int) -> dict:
     """The chunks the orbit's switches make, generated back to back on a new generator (an empty
     density cache, like the orbit's at its first build): the time it takes over the frames is the
-    least a frame can average here. Chunks found empty are not made again for new transition faces,
-    as the stream does not; the first plan is left out, as the orbit leaves out the first build."""
+    least a frame can average here. A chunk made before with the same transition faces, or found
+    empty, is not made again (the stream keeps recent meshes, within bounds); the first plan is left
+    out, as the orbit leaves out the first build."""
     lod_mod = modules["lod"]
     planet, lod = obj.planet.to_settings()
     planner, shown, masks, switches = lod_mod.Planner(), frozenset(), {}, []
@@ -190,10 +193,11 @@ def generator_floor(modules, obj, frames: int) -> dict:
         kept = sorted(k for k in plan & shown if new_masks[k] != masks[k])
         switches.append([(k, new_masks[k]) for k in sorted(plan - shown) + kept])
         shown, masks = plan, new_masks
-    worker, empty, seconds, chunks = modules["gpu.worker"].ChunkWorker().start(), set(), 0.0, 0
+    worker, empty, made, seconds, chunks = modules["gpu.worker"].ChunkWorker().start(), set(), set(), 0.0, 0
     try:
         for index, items in enumerate(switches):
-            items = [(k, mask) for k, mask in items if k not in empty]
+            items = [item for item in items if item[0] not in empty and item not in made]
+            made.update(items)
             t0 = time.perf_counter()
             job = worker.submit([k for k, _ in items], planet, transitions=[mask for _, mask in items],
                                 collect=True)
@@ -254,6 +258,7 @@ def make_row(voxel, name, rings, max_levels, initial_ms, orbit, tick_ms, latency
         "live_latency_max_ms": max(latency_ms, default=0.0),
         "chunks_avg": statistics.fmean(orbit["chunks"]), "triangles_avg": statistics.fmean(orbit["triangles"]),
         "objects_max": max(orbit["objects"]), "built": orbit["built"], "prefetched": orbit["prefetched"],
+        "recalled": orbit["recalled"],
         "held": orbit["held"], "lookahead": args.lookahead, "transition_cells": not args.no_transition_cells,
         "worst_frame": {"frame": worst + 1, "ms": frame_ms[worst], **orbit["parts"][worst]},
     }
@@ -268,7 +273,8 @@ def print_row(row) -> None:
           f"tick {row['live_tick_avg_ms']:5.2f}"
           f"/{row['live_tick_max_ms']:5.1f} ms  latency {row['live_latency_avg_ms']:6.1f} ms  "
           f"{row['chunks_avg']:7.0f} chunks {row['triangles_avg']:9.0f} tris {row['objects_max']:4d} obj  "
-          f"{row['prefetched']}/{row['built']} built ahead, {row['held']} frames held; "
+          f"{row['prefetched']}/{row['built']} built ahead, {row['recalled']} shown before, "
+          f"{row['held']} frames held; "
           f"generator floor {row['generator_floor_ms']:.1f} ms ({row['generator_floor_chunks']} chunks); "
           f"worst frame {w['frame']}: "
           f"wait {w['generate_ms']:.1f}, write {w['write_ms']:.1f}, other {w['other_ms']:.1f}, "

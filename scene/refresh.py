@@ -35,6 +35,7 @@ class RefreshReport:
     write_s: float = 0.0  # writing region meshes
     prefetched: int = 0  # of `built`, how many an earlier refresh's look-ahead had made
     held: bool = False  # the look-ahead kept the plan one more frame (its switch was not ready)
+    recalled: int = 0  # of `built`, how many the switch took straight from the meshes shown before
 
     def message(self) -> str:
         if not self.triangles:
@@ -73,7 +74,9 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     shown_before = stream.plan
     todo = stream.begin(plan, planet, viewer, lod.transition_cells)
     velocity = stream.lookahead.step(viewer)
+    recalled = stream.lookahead.store.recalled
     ready, todo = _take_prepared(stream, worker, planet, todo, prepared)
+    recalled = stream.lookahead.store.recalled - recalled
     touched = stream.arrive(ready)
     t1 = time.perf_counter()
     touched |= _generate(stream, worker, planet, todo, progress)
@@ -92,7 +95,7 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     edit_shown(planet_obj.planet.uid)
     return RefreshReport(len(todo) + len(ready), len(stream.chunks), stream.triangles,
                          stream.objects, time.perf_counter() - t0, worker.backend_name,
-                         t2 - t1, t3 - t2, len(ready), held)
+                         t2 - t1, t3 - t2, len(ready) - recalled, held, recalled)
 
 
 def _choose_plan(stream, viewer, planet, lod, worker, t0: float, deterministic: bool, lookahead: bool):

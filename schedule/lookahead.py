@@ -41,6 +41,11 @@ HORIZON_STEPS = 48  # viewer steps (frames) forecast ahead
 MAX_PLANS = 2  # future plans prefetched at once
 MAX_STEP_CHUNKS = 4.0  # a step longer than this many level-0 chunks is a jump, not motion: no forecast
 STORE_CHUNKS = 4096  # meshes the store keeps (and region pieces with them)
+# Meshes shown before (dropped, or replaced for new transition faces) that the store keeps for the
+# viewer coming back: a scrubbed timeline, or the coarse chunk ahead of a camera shown again behind
+# it. Oldest first out, past either bound (about 60 MB of meshes at the triangle bound).
+RECENT_CHUNKS = 8192
+RECENT_TRIANGLES = 2_000_000
 MAX_QUOTA = 40  # chunks one frame makes at most, however close a forecast switch: the switch may not
 # come, and one that is not ready waits a few frames instead (hold_decision)
 MAX_STAGED = 6  # regions one frame fills at most, for the same reason
@@ -61,6 +66,7 @@ MERGE_FRAMES = 8
 
 Viewer = tuple[float, float, float]
 Item = tuple[ChunkKey, int]  # a chunk to make: its key and its transition mask
+EMPTY = -1  # the mask an empty mesh is kept under among the recent ones: it serves every mask
 Switch = tuple[int, frozenset[ChunkKey]]  # a forecast switch: (the viewer step that makes it, its plan)
 
 
@@ -179,6 +185,8 @@ def work_lists(lists: Sequence[Sequence[Item]], store: PrefetchStore, flying, va
                 mesh = chunks[item[0]]
                 if mesh.transitions == item[1] or not mesh.vertex_count:
                     continue
+            if store.recall(item):  # shown before: in the store again, nothing to make
+                continue
             order.append(item)
         orders.append(order)
     return orders
@@ -293,23 +301,84 @@ class PrefetchStore:
     An empty chunk is stored once for every mask: transition cells read only its own samples, so it
     is empty whatever its faces."""
 
-    def __init__(self, capacity: int = STORE_CHUNKS) -> None:
+    def __init__(self, capacity: int = STORE_CHUNKS, recent_chunks: int = RECENT_CHUNKS,
+                 recent_triangles: int = RECENT_TRIANGLES) -> None:
         self.capacity = capacity
         self.settings: PlanetSettings | None = None
         self.meshes: dict[tuple[ChunkKey, int], ChunkMesh] = {}
         self.empty: dict[ChunkKey, ChunkMesh] = {}
+        # Meshes shown before or made ahead for plans no forecast holds any more, by (key, mask) (an
+        # empty one by (key, EMPTY)), oldest first: recall() puts them back in the store when a plan
+        # needs them again, and take() finds them, so nothing is made twice while they last.
+        self.recent: dict[Item, ChunkMesh] = {}
+        self.recent_pieces: dict[Item, object] = {}  # their region pieces, where made
+        # ChunkKey -> RegionPiece of a stored mesh (made with its job, for staging, or kept with a
+        # recent mesh and handed back with it); Lookahead.pieces is this dict
+        self.pieces: dict = {}
+        self.recent_chunks, self.recent_triangles = recent_chunks, recent_triangles
+        self._recent_triangles = 0
+        self.recalled = 0  # meshes found among the recent ones, for tests and benchmarks
 
     def reset_for(self, planet: PlanetSettings) -> None:
         if planet != self.settings:
             if self.settings is not None and planet.base == self.settings.base:  # new edits: drop what they reach
-                keys = {k for k, _ in self.meshes} | set(self.empty)
+                keys = {k for k, _ in self.meshes} | set(self.empty) | {m.key for m in self.recent.values()}
                 stale = stale_keys(keys, self.settings.edits, planet.edits, planet.voxel_size)
                 self.meshes = {km: m for km, m in self.meshes.items() if km[0] not in stale}
                 self.empty = {k: m for k, m in self.empty.items() if k not in stale}
+                self.recent = {item: m for item, m in self.recent.items() if m.key not in stale}
+                self.recent_pieces = {km: p for km, p in self.recent_pieces.items() if km in self.recent}
+                self._recent_triangles = sum(m.triangle_count for m in self.recent.values())
             else:
                 self.meshes.clear()
                 self.empty.clear()
+                self.recent.clear()
+                self.recent_pieces.clear()
+                self._recent_triangles = 0
             self.settings = planet
+
+    def remember(self, meshes: Sequence[ChunkMesh], planet: PlanetSettings, pieces=None) -> None:
+        """Keep meshes made with `planet` that are shown no more, for a plan that needs them again
+        (only while they are the store's settings), with their region pieces where given (one per
+        mesh, or None), so a mesh shown again needs none made."""
+        if planet != self.settings:
+            return
+        recent, recent_pieces = self.recent, self.recent_pieces
+        for mesh, piece in zip(meshes, pieces or [None] * len(meshes)):
+            item = (mesh.key, mesh.transitions if mesh.vertex_count else EMPTY)
+            old = recent.pop(item, None)
+            if old is not None:
+                self._recent_triangles -= old.triangle_count
+            recent[item] = mesh
+            self._recent_triangles += mesh.triangle_count
+            if piece is not None and piece.source is mesh:
+                recent_pieces[item] = piece
+            else:
+                recent_pieces.pop(item, None)
+        while recent and (len(recent) > self.recent_chunks or self._recent_triangles > self.recent_triangles):
+            item = next(iter(recent))
+            self._recent_triangles -= recent.pop(item).triangle_count
+            recent_pieces.pop(item, None)
+
+    def _recent_mesh(self, key: ChunkKey, mask: int) -> ChunkMesh | None:
+        """A recent mesh for (key, mask), taken out of the recent ones (its piece back among the
+        pieces); None without one."""
+        item = (key, mask) if (key, mask) in self.recent else (key, EMPTY)
+        mesh = self.recent.pop(item, None)
+        if mesh is not None:
+            self._recent_triangles -= mesh.triangle_count
+            self.recalled += 1
+            piece = self.recent_pieces.pop(item, None)
+            if piece is not None:
+                self.pieces[key] = piece
+        return mesh
+
+    def recall(self, item: Item) -> bool:
+        """Put a recent mesh for (key, mask) back among the stored ones; whether there was one."""
+        mesh = self._recent_mesh(*item) if self.recent else None
+        if mesh is not None:
+            self.put([mesh])
+        return mesh is not None
 
     def has(self, key: ChunkKey, mask: int) -> bool:
         return key in self.empty or (key, mask) in self.meshes
@@ -330,18 +399,25 @@ class PrefetchStore:
                 del store[next(iter(store))]
 
     def take(self, keys: Sequence[ChunkKey], masks: dict[ChunkKey, int]) -> tuple[list[ChunkMesh], list[ChunkKey]]:
-        """(stored meshes for keys with their masks, the keys still to generate), order kept."""
+        """(stored or recent meshes for keys with their masks, the keys still to generate), order kept."""
         found, missing = [], []
+        recent = self.recent
         for key in keys:
             mesh = self.empty.pop(key, None) or self.meshes.pop((key, masks[key]), None)
+            if mesh is None and recent:
+                mesh = self._recent_mesh(key, masks[key])
             (missing if mesh is None else found).append(key if mesh is None else mesh)
         return found, missing
 
     def keep_only(self, wanted: set[Item]) -> None:
-        """Forget what no forecast plan needs any more (the viewer turned, or passed them)."""
+        """Set aside what no forecast plan needs any more (the viewer turned, or passed them) among
+        the recent meshes."""
         keys = {k for k, _ in wanted}
+        unwanted = [m for km, m in self.meshes.items() if km not in wanted]
+        unwanted += [m for k, m in self.empty.items() if k not in keys]
         self.meshes = {km: m for km, m in self.meshes.items() if km in wanted}
         self.empty = {k: m for k, m in self.empty.items() if k in keys}
+        self.remember(unwanted, self.settings, [self.pieces.get(m.key) for m in unwanted])
 
 
 class PlanCache:
@@ -382,7 +458,7 @@ class Lookahead:
 
     def __init__(self) -> None:
         self.store = PrefetchStore()
-        self.pieces: dict = {}  # ChunkKey -> RegionPiece of a stored mesh (made with its job, or for staging)
+        self.pieces = self.store.pieces  # ChunkKey -> RegionPiece of a stored mesh (see PrefetchStore)
         self.last_viewer: Viewer | None = None
         self.last_step: Viewer | None = None
         # Frames since the shown plan last switched (refresh keeps count). The first forecast, like the

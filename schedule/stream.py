@@ -34,6 +34,7 @@ class PlanetStream:
     transitions_of: tuple = ()  # the (plan, transition_cells) they were computed for
     chunks: dict[ChunkKey, ChunkMesh] = field(default_factory=dict)  # shown now (valid or leftover)
     valid: set[ChunkKey] = field(default_factory=set)  # shown and right for (settings, plan)
+    current: set[ChunkKey] = field(default_factory=set)  # shown and made with `settings` (any plan's)
     pending: set[ChunkKey] = field(default_factory=set)  # in the plan, still being generated
     tag: object = None  # identifies the current job; results with another tag are stale
     job_id: int | None = None
@@ -68,12 +69,14 @@ class PlanetStream:
         if planet != self.settings:
             if self.settings is not None and planet.base == self.settings.base:
                 # Only the edits changed: the chunks they reach are stale, every other one stands.
-                stale = stale_keys(self.valid, self.settings.edits, planet.edits, planet.voxel_size)
+                stale = stale_keys(self.current, self.settings.edits, planet.edits, planet.voxel_size)
+                self.edited += len(stale & self.valid)
                 self.valid -= stale
-                self.edited += len(stale)
+                self.current -= stale
                 self.changes += 1  # what was staged from the old chunks is checked again
             else:
                 self.valid.clear()  # everything shown was made with other settings
+                self.current.clear()
                 self.pieces.clear()  # their region frames and attributes follow the settings
             self.settings = planet
         if (plan, transition_cells) != self.transitions_of:  # the masks depend on the plan alone
@@ -141,6 +144,7 @@ class PlanetStream:
             if mesh.triangle_count:
                 self.by_region.setdefault(region_of(mesh.key), set()).add(mesh.key)
             self.valid.add(mesh.key)
+            self.current.add(mesh.key)
             if mesh.triangle_count or shown_before:  # an empty chunk changes nothing in the scene
                 touched.add(region_of(mesh.key))
         for piece in pieces:
@@ -164,11 +168,15 @@ class PlanetStream:
         return [self.pieces[k] for k in keys]
 
     def _remove(self, key: ChunkKey) -> bool:
-        """Forget a chunk; returns whether it had triangles in the scene."""
+        """Forget a chunk (its mesh, and its region piece, kept with the look-ahead's recent meshes
+        while they stand for the settings); returns whether it had triangles in the scene."""
         old = self.chunks.pop(key, None)
-        self.pieces.pop(key, None)
+        piece = self.pieces.pop(key, None)
         if old is None:
             return False
+        if key in self.current:
+            self.current.discard(key)
+            self.lookahead.store.remember((old,), self.settings, (piece,))
         self.changes += 1
         self.triangles -= old.triangle_count
         region = region_of(key)

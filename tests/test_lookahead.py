@@ -146,6 +146,56 @@ def test_a_moving_camera_gets_the_same_geometry_served_ahead(scene, installed, b
     assert not [m for m in bpy.data.meshes if m.get(staged_prop)] and not orphan_meshes(bpy)
 
 
+def out_and_back(bpy, installed, made: list, keep_recent: bool) -> dict:
+    """Fly out 12 frames and back, then stand. What the way back made again (made: the generator's
+    jobs as (keys, transitions), appended to by the caller's hook) of the (key, transition mask)
+    meshes shown before, what it switched in, and the regions shown at the start and at the end."""
+    refresh = ext(installed, "scene.refresh")
+    stream_mod = ext(installed, "schedule.stream")
+    bpy.ops.wm.read_homefile(use_empty=True)
+    obj = make_planet(bpy, rings=2)
+    cam = make_camera(bpy, (0, 0, 330))
+    scene = bpy.context.scene
+    refresh.refresh_planet(obj, scene, lookahead=True)
+    stream = stream_mod.existing_stream(obj.planet.uid)
+    if not keep_recent:
+        stream.lookahead.store.recent_chunks = 0
+    start = region_digests(bpy, obj)
+    shown = {(k, m.transitions) for k, m in stream.chunks.items()}
+    path = [30.0 * f for f in range(1, 13)]
+    for xs in (path, path[-2::-1] + [0.0] * 5):
+        made.clear()
+        shown_before, switched, taken = set(shown), 0, 0
+        for x in xs:
+            cam.location = (x, 0.0, 330.0)
+            bpy.context.view_layer.update()
+            report = refresh.refresh_planet(obj, scene, lookahead=True)
+            switched, taken = switched + report.built, taken + report.prefetched + report.recalled
+            shown |= {(k, m.transitions) for k, m in stream.chunks.items()}
+    assert not orphan_meshes(bpy)
+    again = [item for keys, masks in made for item in zip(keys, masks) if item in shown_before]
+    return {"again": len(again), "switched": switched, "taken": taken,
+            "recalled": stream.lookahead.store.recalled, "start": start, "end": region_digests(bpy, obj)}
+
+
+def test_a_camera_coming_back_is_shown_what_was_made_on_the_way_out(scene, installed, bpy_session, monkeypatch):
+    """Scrubbing back: the meshes of chunks shown before wait in the look-ahead's store, so the way
+    back makes none of them again (only the look-ahead's guesses past the turn, never shown), and
+    shows what the way out showed."""
+    bpy = bpy_session
+    worker = ext(installed, "gpu.api").shared_worker()
+    made = []
+    submit = worker.submit
+    monkeypatch.setattr(worker, "submit", lambda keys, planet, **k: made.append(
+        (list(keys), list(k.get("transitions") or [0] * len(keys)))) or submit(keys, planet, **k))
+    without = out_and_back(bpy, installed, made, keep_recent=False)
+    kept = out_and_back(bpy, installed, made, keep_recent=True)
+    assert kept["switched"] == without["switched"] > 20  # the same switch back, in both
+    assert without["recalled"] == 0 and without["again"] >= kept["switched"]  # made again without them
+    assert kept["again"] == 0 and kept["recalled"] >= kept["switched"] == kept["taken"]  # none, with them
+    assert kept["end"] == kept["start"] == without["end"] == without["start"]  # the same regions
+
+
 def test_switches_close_together_become_one(scene, installed, bpy_session):
     """A camera flying diagonally to the grid crosses the x and y margins a frame or two apart: the
     look-ahead prepares the later plan and holds the first switch until it, so the intermediate plan

@@ -5,6 +5,7 @@ plan cache."""
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -220,6 +221,50 @@ def test_the_work_lists_leave_out_what_is_made_or_listed_before(plans):
     assert orders[0] == first[2:]
     assert orders[1] == [item for item in second if item not in first]
     assert len(orders[1]) < len(second)  # the two plans share chunks: made once, for the first
+
+
+def _mesh(key: ChunkKey, triangles: int, mask: int = 0) -> ChunkMesh:
+    """A chunk mesh of `triangles` triangles (0: an empty chunk) with transition mask `mask`."""
+    if not triangles:
+        return ChunkMesh.empty(key, PLANET.voxel_size, mask)
+    positions = np.zeros((3, 3), np.float32)
+    return ChunkMesh(key, PLANET.voxel_size, positions, positions.copy(), np.zeros((triangles, 3), np.uint32), mask)
+
+
+def test_the_store_keeps_meshes_shown_before_for_a_plan_that_needs_them_again(plans):
+    """Meshes the stream stops showing, and made-ahead ones no forecast wants, wait among the recent
+    ones: a later switch takes them and the work lists leave them out, so nothing is made twice while
+    they last; oldest out first past either bound, and none kept across a change of settings."""
+    a, b, c, d, e = (ChunkKey(0, x, 0, 2) for x in range(5))
+    store = PrefetchStore(recent_chunks=3, recent_triangles=100)
+    store.reset_for(PLANET)
+    other = PlanetSettings(layers=PLAIN_LAYERS, radius=310.0, voxel_size=8.0)
+    store.remember([_mesh(e, 10)], other)  # made with other settings: not kept
+    shown_a, shown_b = _mesh(a, 10, mask=1), _mesh(b, 0, mask=2)
+    piece_a = SimpleNamespace(source=shown_a)  # its region piece comes back with it
+    store.remember([shown_a, shown_b], PLANET, [piece_a, SimpleNamespace(source=shown_a)])
+    assert not store.has(a, 1) and len(store.recent) == 2  # not stored: a forecast's lists recall them
+    found, missing = store.take([a, b, c], {a: 1, b: 5, c: 0})
+    assert found == [shown_a, shown_b] and missing == [c]  # an empty chunk serves every mask
+    assert store.recalled == 2 and not store.recent and not store.recent_pieces
+    assert store.pieces == {a: piece_a}  # another mesh's piece is not b's
+    store.remember([shown_a], PLANET)
+    assert store.take([a], {a: 3}) == ([], [a])  # another mask: other transition cells, made anew
+    # Recalled into the store by the work lists: not listed, and then at hand for the switch.
+    orders = work_lists([[(a, 1), (c, 0)]], store, frozenset())
+    assert orders == [[(c, 0)]] and store.has(a, 1) and store.meshes[(a, 1)] is shown_a
+    # keep_only sets aside what the forecast no longer needs, rather than forgetting it.
+    store.keep_only(set())
+    assert not store.has(a, 1) and store.recent[(a, 1)] is shown_a
+    # Bounds: three meshes at most, 100 triangles at most; the oldest go first.
+    store.remember([_mesh(b, 30), _mesh(c, 30)], PLANET)
+    assert list(store.recent) == [(a, 1), (b, 0), (c, 0)]
+    store.remember([_mesh(d, 0)], PLANET)
+    assert list(store.recent) == [(b, 0), (c, 0), (d, -1)]
+    store.remember([_mesh(e, 50)], PLANET)
+    assert list(store.recent) == [(c, 0), (d, -1), (e, 0)]  # 110 triangles with b's 30
+    store.reset_for(other)
+    assert not store.recent and store.take([c], {c: 0}) == ([], [c])
 
 
 def test_the_quota_spreads_the_work_evenly_up_to_each_switch(plans):

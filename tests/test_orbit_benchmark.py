@@ -35,7 +35,7 @@ def test_a_short_orbit_prints_its_rows_and_writes_its_files(tmp_path):
         assert r["gc_full_passes"] >= 0 and r["gc_max_ms"] >= r["gc_full_max_ms"] >= 0.0
         parts = saved["frame_parts"][f"128/{r['lod']}"]
         assert len(parts) == FRAMES and sum(p["built"] for p in parts) == r["built"]
-        assert sum(p["held"] for p in parts) == r["held"]
+        assert sum(p["held"] for p in parts) == r["held"] and sum(p["recalled"] for p in parts) == r["recalled"]
         worst = r["worst_frame"]
         assert worst["ms"] == r["max_ms"] == frames[worst["frame"] - 1] and worst == {
             "frame": worst["frame"], "ms": worst["ms"], **parts[worst["frame"] - 1]}
