@@ -307,7 +307,7 @@ class PrefetchStore:
         self.settings: PlanetSettings | None = None
         self.meshes: dict[tuple[ChunkKey, int], ChunkMesh] = {}
         self.empty: dict[ChunkKey, ChunkMesh] = {}
-        # Meshes shown before or made ahead for plans no forecast holds any more, by (key, mask) (an
+        # Meshes shown before (see PlanetStream._remove), by (key, mask) (an
         # empty one by (key, EMPTY)), oldest first: recall() puts them back in the store when a plan
         # needs them again, and take() finds them, so nothing is made twice while they last.
         self.recent: dict[Item, ChunkMesh] = {}
@@ -410,14 +410,10 @@ class PrefetchStore:
         return found, missing
 
     def keep_only(self, wanted: set[Item]) -> None:
-        """Set aside what no forecast plan needs any more (the viewer turned, or passed them) among
-        the recent meshes."""
+        """Forget what no forecast plan needs any more (the viewer turned, or passed them)."""
         keys = {k for k, _ in wanted}
-        unwanted = [m for km, m in self.meshes.items() if km not in wanted]
-        unwanted += [m for k, m in self.empty.items() if k not in keys]
         self.meshes = {km: m for km, m in self.meshes.items() if km in wanted}
         self.empty = {k: m for k, m in self.empty.items() if k in keys}
-        self.remember(unwanted, self.settings, [self.pieces.get(m.key) for m in unwanted])
 
 
 class PlanCache:

@@ -232,9 +232,9 @@ def _mesh(key: ChunkKey, triangles: int, mask: int = 0) -> ChunkMesh:
 
 
 def test_the_store_keeps_meshes_shown_before_for_a_plan_that_needs_them_again(plans):
-    """Meshes the stream stops showing, and made-ahead ones no forecast wants, wait among the recent
-    ones: a later switch takes them and the work lists leave them out, so nothing is made twice while
-    they last; oldest out first past either bound, and none kept across a change of settings."""
+    """Meshes the stream stops showing wait among the recent ones: a later switch takes them and the
+    work lists leave them out, so nothing is made twice while they last; oldest out first past either
+    bound, and none kept across a change of settings."""
     a, b, c, d, e = (ChunkKey(0, x, 0, 2) for x in range(5))
     store = PrefetchStore(recent_chunks=3, recent_triangles=100)
     store.reset_for(PLANET)
@@ -253,10 +253,11 @@ def test_the_store_keeps_meshes_shown_before_for_a_plan_that_needs_them_again(pl
     # Recalled into the store by the work lists: not listed, and then at hand for the switch.
     orders = work_lists([[(a, 1), (c, 0)]], store, frozenset())
     assert orders == [[(c, 0)]] and store.has(a, 1) and store.meshes[(a, 1)] is shown_a
-    # keep_only sets aside what the forecast no longer needs, rather than forgetting it.
+    # What the forecast no longer needs is forgotten: only meshes shown before are kept.
     store.keep_only(set())
-    assert not store.has(a, 1) and store.recent[(a, 1)] is shown_a
+    assert not store.has(a, 1) and not store.recent
     # Bounds: three meshes at most, 100 triangles at most; the oldest go first.
+    store.remember([shown_a], PLANET)
     store.remember([_mesh(b, 30), _mesh(c, 30)], PLANET)
     assert list(store.recent) == [(a, 1), (b, 0), (c, 0)]
     store.remember([_mesh(d, 0)], PLANET)
