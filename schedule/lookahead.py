@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from itertools import islice
@@ -310,7 +311,9 @@ class PrefetchStore:
         # Meshes shown before (see PlanetStream._remove), by (key, mask) (an
         # empty one by (key, EMPTY)), oldest first: recall() puts them back in the store when a plan
         # needs them again, and take() finds them, so nothing is made twice while they last.
-        self.recent: dict[Item, ChunkMesh] = {}
+        # (an OrderedDict: a dict's first item is found past the holes its removed ones left, so taking
+        # the oldest out one at a time from a full dict costs more the more were taken)
+        self.recent: OrderedDict[Item, ChunkMesh] = OrderedDict()
         self.recent_pieces: dict[Item, object] = {}  # their region pieces, where made
         # ChunkKey -> RegionPiece of a stored mesh (made with its job, for staging, or kept with a
         # recent mesh and handed back with it); Lookahead.pieces is this dict
@@ -326,7 +329,7 @@ class PrefetchStore:
                 stale = stale_keys(keys, self.settings.edits, planet.edits, planet.voxel_size)
                 self.meshes = {km: m for km, m in self.meshes.items() if km[0] not in stale}
                 self.empty = {k: m for k, m in self.empty.items() if k not in stale}
-                self.recent = {item: m for item, m in self.recent.items() if m.key not in stale}
+                self.recent = OrderedDict((item, m) for item, m in self.recent.items() if m.key not in stale)
                 self.recent_pieces = {km: p for km, p in self.recent_pieces.items() if km in self.recent}
                 self._recent_triangles = sum(m.triangle_count for m in self.recent.values())
             else:
@@ -356,8 +359,8 @@ class PrefetchStore:
             else:
                 recent_pieces.pop(item, None)
         while recent and (len(recent) > self.recent_chunks or self._recent_triangles > self.recent_triangles):
-            item = next(iter(recent))
-            self._recent_triangles -= recent.pop(item).triangle_count
+            item, oldest = recent.popitem(last=False)
+            self._recent_triangles -= oldest.triangle_count
             recent_pieces.pop(item, None)
 
     def _recent_mesh(self, key: ChunkKey, mask: int) -> ChunkMesh | None:
