@@ -7,7 +7,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from ..core.chunks import ChunkKey
+from ..core.chunks import ChunkKey, chunk_size
 from ..core.settings import PlanetSettings
 from ..lod.band import Box, band_chunks, planet_range
 from ..lod.cubes import inner_lattice_radius, outer_lattice_radius
@@ -23,19 +23,20 @@ def uniform_chunks(planet: PlanetSettings, level: int) -> list[ChunkKey]:
     if len(planet.edits):
         extra = in_box(extra_chunks(planet.edits, planet.voxel_size, level, r_in, r_out), box.lo, box.hi)
         levels, xyz = with_edit_chunks(levels, xyz, [(level, extra)])
-    return [ChunkKey(level, *map(int, c)) for c in xyz]
+    return [(level, *map(int, c)) for c in xyz]
 
 
 def _in_band(key: ChunkKey, r_in: float, r_out: float, edit_boxes=None) -> bool:
     """Whether the chunk meets the band, or the box of an edit that reaches outside it."""
-    lo = [c * key.size for c in key[1:]]
-    near = sum(max(a, -(a + key.size), 0) ** 2 for a in lo) ** 0.5
-    far = sum(max(abs(a), abs(a + key.size)) ** 2 for a in lo) ** 0.5
+    size = chunk_size(key)
+    lo = [c * size for c in key[1:]]
+    near = sum(max(a, -(a + size), 0) ** 2 for a in lo) ** 0.5
+    far = sum(max(abs(a), abs(a + size)) ** 2 for a in lo) ** 0.5
     if near <= r_out and far >= r_in:
         return True
     if edit_boxes is None or not len(edit_boxes[0]):
         return False
-    a, b = np.array(lo, dtype=np.float64), np.array(lo, dtype=np.float64) + key.size
+    a, b = np.array(lo, dtype=np.float64), np.array(lo, dtype=np.float64) + size
     return bool(((a <= edit_boxes[1]) & (b >= edit_boxes[0])).all(axis=1).any())
 
 
@@ -48,22 +49,23 @@ def refine_union(plans: Iterable[Iterable[ChunkKey]], planet: PlanetSettings) ->
     for plan in plans:
         keys |= set(plan)
     ancestors = set()
-    for k in keys:
-        for up in range(1, 32 - k.level):
-            ancestors.add((k.level + up, k.x >> up, k.y >> up, k.z >> up))
-    todo = [k for k in keys if tuple(k) in ancestors]
+    for level, x, y, z in keys:
+        for up in range(1, 32 - level):
+            ancestors.add((level + up, x >> up, y >> up, z >> up))
+    todo = [k for k in keys if k in ancestors]
     while todo:
         key = todo.pop()
         if key not in keys:
             continue
         keys.discard(key)
+        level, x, y, z = key
         for dx in (0, 1):
             for dy in (0, 1):
                 for dz in (0, 1):
-                    child = ChunkKey(key.level - 1, 2 * key.x + dx, 2 * key.y + dy, 2 * key.z + dz)
+                    child = (level - 1, 2 * x + dx, 2 * y + dy, 2 * z + dz)
                     if child in keys or not _in_band(child, r_in, r_out, edit_boxes):
                         continue
                     keys.add(child)
-                    if tuple(child) in ancestors:
+                    if child in ancestors:
                         todo.append(child)
     return frozenset(keys)

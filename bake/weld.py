@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core.chunks import chunk_step
 from ..core.rows import unique_rows
 from ..gpu.layout import CELLS, SAMPLES
 from ..gpu.mesh import ChunkMesh
@@ -57,8 +58,8 @@ def _edge_keys(meshes: Sequence[ChunkMesh]) -> tuple[np.ndarray, np.ndarray]:
     chunk's faces, so no other chunk has a vertex with its key (a chunk has one vertex an edge)."""
     counts = np.array([m.vertex_count for m in meshes], dtype=np.int64)
     n = int(counts.sum())
-    level = np.repeat(np.array([m.key.level for m in meshes], dtype=np.int64), counts)
-    step = np.repeat(np.array([float(np.float32(m.voxel_size * m.key.step)) for m in meshes]), counts)
+    level = np.repeat(np.array([m.key[0] for m in meshes], dtype=np.int64), counts)
+    step = np.repeat(np.array([float(np.float32(m.voxel_size * chunk_step(m.key))) for m in meshes]), counts)
     chunk = np.repeat(np.array([m.key[1:] for m in meshes], dtype=np.int64).reshape(-1, 3), counts, axis=0)
     # Regular vertices may sit at secondary positions: their edges come from the generator. The
     # coarse ones lie on the coarser neighbour's edges, where it has the same vertices.
@@ -181,7 +182,7 @@ class LevelWelders:
     def add(self, meshes: Sequence[ChunkMesh]) -> None:
         groups: dict[int | None, list[ChunkMesh]] = {}
         for mesh in meshes:
-            groups.setdefault(mesh.key.level if self._split else None, []).append(mesh)
+            groups.setdefault(mesh.key[0] if self._split else None, []).append(mesh)  # key[0]: its level
         for level, group in groups.items():
             self._welders.setdefault(level, ChunkWelder()).add(group)
         self.chunks += len(meshes)

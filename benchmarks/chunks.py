@@ -52,7 +52,7 @@ def surface_chunks(planet: PlanetSettings, count: int) -> list[ChunkKey]:
                 if max(abs(x), abs(y)) != ring:
                     continue
                 z = np.sqrt(max(planet.radius**2 - ((x + 0.5) * size) ** 2 - ((y + 0.5) * size) ** 2, 0))
-                keys.append(ChunkKey(0, x, y, int((z + planet.noise.amplitude * 0.3) // size)))
+                keys.append((0, x, y, int((z + planet.noise.amplitude * 0.3) // size)))
         ring += 1
     return keys[:count]
 

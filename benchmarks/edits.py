@@ -62,7 +62,7 @@ def ground_below(bpy, obj, top):
 
 
 def chunk_box_meets(key, lo, hi, voxel_size) -> bool:
-    step, size = 1 << key.level, 16 << key.level
+    step, size = 1 << key[0], 16 << key[0]
     origin = np.array(key[1:], dtype=np.float64) * size
     a, b = (origin - step) * voxel_size, (origin + size + step) * voxel_size
     return bool(((a <= hi) & (b >= lo)).all())
@@ -99,7 +99,7 @@ def stamp_figures(bpy, ext, mode: str, radius_chunks: float = STAMP_CHUNKS) -> d
     outside = [k for k in rebuilt if not chunk_box_meets(k, lo[-1], hi[-1], planet.voxel_size)]
     return {"ms": seconds * 1e3, "first_stamp_ms": first_ms, "rebuilt": len(rebuilt),
             "rebuilt_outside_bounds": len(outside),
-            "plan_chunks": len(stream.plan), "levels_rebuilt": sorted({k.level for k in rebuilt})}
+            "plan_chunks": len(stream.plan), "levels_rebuilt": sorted({k[0] for k in rebuilt})}
 
 
 def spread_edits(ext, planet, count: int, seed: int = 7) -> np.ndarray:
@@ -116,12 +116,13 @@ def density_cost(ext, repeats: int) -> dict:
     settings = mod(ext, "core.settings")
     edits_mod = mod(ext, "core.edits")
     lod = mod(ext, "lod")
+    chunk_origin = mod(ext, "core.chunks").chunk_origin
     gl = mod(ext, "gpu.gl_backend")
     plain = settings.PlanetSettings()
     edited = settings.PlanetSettings(edits=edits_mod.Edits(spread_edits(ext, plain, 1000)))
     viewer = (0.0, 0.0, plain.radius + plain.land_bound)
-    keys = sorted((k for k in lod.plan(viewer, plain, settings.LodSettings()) if k.level == 0),
-                  key=lambda k: np.linalg.norm(np.array(k.origin) * plain.voxel_size - viewer))[:64]
+    keys = sorted((k for k in lod.plan(viewer, plain, settings.LodSettings()) if k[0] == 0),
+                  key=lambda k: np.linalg.norm(np.array(chunk_origin(k)) * plain.voxel_size - viewer))[:64]
     touched = sum(1 for t in edits_mod.touching(keys, edited.edits, plain.voxel_size) if len(t))
     backend = gl.GlBackend()
     times = {"plain": [], "edited": []}

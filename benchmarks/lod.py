@@ -53,7 +53,7 @@ def tangent_move(viewer, distance: float) -> tuple[float, float, float]:
 def scene(name: str, planet: PlanetSettings, lod: LodSettings, viewer) -> dict:
     keys = plan(viewer, planet, lod)
     plan_ms = median_ms(lambda: plan(viewer, planet, lod))
-    levels = sorted(Counter(k.level for k in keys).items())
+    levels = sorted(Counter(k[0] for k in keys).items())
     # Small camera move: a bit over two level-0 chunks, which always moves the level-0 cube.
     edge = CHUNK_CELLS * planet.voxel_size
     moved = tangent_move(viewer, 2.1 * edge)

@@ -68,7 +68,7 @@ def main() -> None:
             keys = sorted(plan(viewer, planet, LodSettings(rings=rings)))
             mask_s, masks = best_of(lambda keys=keys: transition_masks(keys))
             on = [masks[k] for k in keys]
-            row = {"planet": name, "rings": rings, "chunks": len(keys), "levels": len({k.level for k in keys}),
+            row = {"planet": name, "rings": rings, "chunks": len(keys), "levels": len({k[0] for k in keys}),
                    "transition_chunks": sum(1 for m in on if m), "mask_ms": mask_s * 1e3}
             for label, transitions in (("off", None), ("on", on)):
                 seconds, meshes = best_of(lambda t=transitions, k=keys, p=planet: gl.generate(k, p, transitions=t))

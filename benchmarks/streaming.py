@@ -86,7 +86,7 @@ def background_and_batch(mod, planet):
     near = np.linalg.norm(np.clip(0, lo * size, (lo + 1) * size), axis=1)
     far = np.linalg.norm(np.maximum(np.abs(lo * size), np.abs((lo + 1) * size)), axis=1)
     band = lo[(near <= planet.outer_radius) & (far >= planet.inner_radius)]
-    keys = [mod["core.chunks"].ChunkKey(0, *map(int, k)) for k in band]
+    keys = [(0, *map(int, k)) for k in band]
     by_region = mod["core.regions"].group_by_region(keys)
     background, batch = [], []
     for region in sorted(by_region):

@@ -86,7 +86,7 @@ def surface_chunk_keys(planet: PlanetSettings, count: int, seed: int = 2) -> lis
     for d in directions(count, seed):
         for r in np.linspace(planet.radius, planet.outer_radius, 4):
             x, y, z = (int(c) for c in np.floor(d * r / size))
-            keys[ChunkKey(0, x, y, z)] = None
+            keys[(0, x, y, z)] = None
     return list(keys)
 
 

@@ -31,6 +31,7 @@ from helpers import CAVES, NOISY, area_volume, min_angles, nonmanifold_vertices,
 from seams import best_of  # noqa: E402
 from skimage.measure import marching_cubes, mesh_surface_area  # noqa: E402
 from voxel_planets.bake import weld_chunks  # noqa: E402
+from voxel_planets.core.chunks import chunk_step  # noqa: E402
 from voxel_planets.core.settings import LodSettings, PlanetSettings  # noqa: E402
 from voxel_planets.gpu.gl_backend import GlBackend  # noqa: E402
 from voxel_planets.gpu.reference import density_grid  # noqa: E402
@@ -62,7 +63,7 @@ def skimage_areas(keys, planet) -> dict:
             verts, faces, _, _ = marching_cubes(d, level=0.0, method="lorensen")
             plain = chunk_mesh_arrays(grid, 1.0, well_shaped=False)[2]
             if len(plain) == len(faces):
-                areas[key] = mesh_surface_area(verts, faces) * (planet.voxel_size * key.step) ** 2
+                areas[key] = mesh_surface_area(verts, faces) * (planet.voxel_size * chunk_step(key)) ** 2
     return areas
 
 
@@ -72,7 +73,7 @@ def chunk_area(meshes, areas) -> float:
 
 def measure(gl, planet, keys, masks):
     seconds, meshes = best_of(lambda: gl.generate(keys, planet, transitions=masks))
-    angles = np.concatenate([min_angles(m.positions / (planet.voxel_size * m.key.step), m.triangles)
+    angles = np.concatenate([min_angles(m.positions / (planet.voxel_size * chunk_step(m.key)), m.triangles)
                              for m in meshes if m.triangle_count])
     welded = weld_chunks(meshes)
     topo = topology(welded.positions, welded.triangles)
@@ -105,11 +106,11 @@ def main() -> None:
         area_on, area_off = chunk_area(on_meshes, areas), chunk_area(off_meshes, areas)
         # How far the clamp moved the vertices (chunks without transition faces, where nothing else
         # moves them), and how far any regular vertex moved (secondary positions included), in cells.
-        moves = [(np.linalg.norm(a.positions - b.positions, axis=1).max() / (shaped.voxel_size * a.key.step), mask)
-                 for a, b, mask in zip(on_meshes, off_meshes, masks) if a.vertex_count]
+        moves = [(np.linalg.norm(a.positions - b.positions, axis=1).max() / (shaped.voxel_size * chunk_step(a.key)),
+                  mask) for a, b, mask in zip(on_meshes, off_meshes, masks) if a.vertex_count]
         moved = max((m for m, mask in moves if not mask), default=0.0)
         moved_any = max((m for m, _ in moves), default=0.0)
-        row = {"planet": name, "chunks": len(keys), "levels": len({k.level for k in keys}),
+        row = {"planet": name, "chunks": len(keys), "levels": len({k[0] for k in keys}),
                "transition_chunks": sum(1 for m in masks if m), "on": on, "off": off,
                "area_chunks": len(areas), "skimage_area": reference,
                "area_vs_skimage_on": abs(area_on / reference - 1),

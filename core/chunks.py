@@ -3,43 +3,45 @@
 from __future__ import annotations
 
 from itertools import chain
-from typing import NamedTuple
 
 import numpy as np
 
 from .settings import CHUNK_CELLS
 
+# A chunk key: (level, x, y, z), a cube of CHUNK_CELLS**3 cells, each 2**level voxels wide, covering
+# voxel lattice coordinates [x*s, (x+1)*s) on each axis, where s = CHUNK_CELLS << level. The fields are
+# Python ints, so they never overflow. A plain tuple rather than a named one: the cycle collector
+# untracks a tuple of ints at its first pass, but tracks a tuple subclass for as long as it lives, and
+# plans, masks and stores hold tens of thousands of keys that its younger passes would scan again
+# and again, stopping the main thread for milliseconds.
+ChunkKey = tuple[int, int, int, int]
 
-class ChunkKey(NamedTuple):
-    """A cube of CHUNK_CELLS**3 cells, each 2**level voxels wide.
 
-    Chunk (level, x, y, z) covers voxel lattice coordinates [x*s, (x+1)*s) on each axis, where
-    s = CHUNK_CELLS << level. Keys are Python ints, so they never overflow.
-    """
+def chunk_step(key: ChunkKey) -> int:
+    """Voxels between neighbouring samples of the chunk."""
+    return 1 << key[0]
 
-    level: int
-    x: int
-    y: int
-    z: int
 
-    @property
-    def step(self) -> int:
-        """Voxels between neighbouring samples of this chunk."""
-        return 1 << self.level
+def chunk_size(key: ChunkKey) -> int:
+    """Edge of the chunk in voxels."""
+    return CHUNK_CELLS << key[0]
 
-    @property
-    def size(self) -> int:
-        """Edge of the chunk in voxels."""
-        return CHUNK_CELLS << self.level
 
-    @property
-    def origin(self) -> tuple[int, int, int]:
-        """Lattice coordinates (in level-0 voxels) of the chunk's minimum corner."""
-        s = self.size
-        return (self.x * s, self.y * s, self.z * s)
+def chunk_origin(key: ChunkKey) -> tuple[int, int, int]:
+    """Lattice coordinates (in level-0 voxels) of the chunk's minimum corner."""
+    level, x, y, z = key
+    s = CHUNK_CELLS << level
+    return (x * s, y * s, z * s)
 
-    def origin_array(self) -> np.ndarray:
-        return np.array(self.origin, dtype=np.int64)
+
+def chunk_origin_array(key: ChunkKey) -> np.ndarray:
+    return np.array(chunk_origin(key), dtype=np.int64)
+
+
+def is_chunk_key(key) -> bool:
+    """Whether `key` is a (level, x, y, z) tuple of ints with a level the generators take (0..30)."""
+    return (isinstance(key, tuple) and len(key) == 4 and all(type(v) is int for v in key)
+            and 0 <= key[0] <= 30)
 
 
 def key_array(keys) -> np.ndarray:

@@ -12,7 +12,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .attributes import surface_height_slope
-from .chunks import ChunkKey, key_array
+from .chunks import ChunkKey, chunk_origin_array, key_array
 from .mesh_edges import triangle_edges
 from .settings import CHUNK_CELLS, PlanetSettings
 
@@ -20,32 +20,33 @@ REGION_SHIFT = 2
 REGION_SPAN = 1 << REGION_SHIFT  # chunks per region edge
 
 
-class RegionKey(NamedTuple):
-    level: int
-    x: int
-    y: int
-    z: int
+# A region key: (level, x, y, z) of the region's cube of REGION_SPAN**3 chunks, a plain tuple of ints
+# for the cycle collector's sake, as a ChunkKey is.
+RegionKey = tuple[int, int, int, int]
 
-    def origin(self, voxel_size: float) -> np.ndarray:
-        """Planet-space position (float64) of the region's minimum corner."""
-        chunk = ChunkKey(self.level, self.x << REGION_SHIFT, self.y << REGION_SHIFT, self.z << REGION_SHIFT)
-        return chunk.origin_array().astype(np.float64) * voxel_size
 
-    @property
-    def label(self) -> str:
-        return f"L{self.level}_{self.x}_{self.y}_{self.z}"
+def region_origin(region: RegionKey, voxel_size: float) -> np.ndarray:
+    """Planet-space position (float64) of the region's minimum corner."""
+    level, x, y, z = region
+    chunk = (level, x << REGION_SHIFT, y << REGION_SHIFT, z << REGION_SHIFT)
+    return chunk_origin_array(chunk).astype(np.float64) * voxel_size
+
+
+def region_label(region: RegionKey) -> str:
+    """The region's name in object and mesh names, "L<level>_<x>_<y>_<z>"."""
+    return "L{}_{}_{}_{}".format(*region)
 
 
 def region_of(key: ChunkKey) -> RegionKey:
-    return RegionKey(key.level, key.x >> REGION_SHIFT, key.y >> REGION_SHIFT, key.z >> REGION_SHIFT)
+    level, x, y, z = key
+    return (level, x >> REGION_SHIFT, y >> REGION_SHIFT, z >> REGION_SHIFT)
 
 
 def group_by_region(keys: Iterable[ChunkKey]) -> dict[RegionKey, list[ChunkKey]]:
     """Keys by region, each region's in key order, the regions in the order of their first keys (as
-    grouping the sorted keys gives them). Grouped by plain tuples first and each group sorted on its
-    own: a live tick does this for a whole forecast plan, and sorting the plan's named tuples and
-    making a RegionKey per key took twice as long."""
-    groups: dict[tuple, list[ChunkKey]] = {}
+    grouping the sorted keys gives them). Grouped first and each group sorted on its own: a live tick
+    does this for a whole forecast plan, and sorting the whole plan took twice as long."""
+    groups: dict[RegionKey, list[ChunkKey]] = {}
     for key in keys:
         level, x, y, z = key
         region = (level, x >> REGION_SHIFT, y >> REGION_SHIFT, z >> REGION_SHIFT)
@@ -56,7 +57,7 @@ def group_by_region(keys: Iterable[ChunkKey]) -> dict[RegionKey, list[ChunkKey]]
             group.append(key)
     for group in groups.values():
         group.sort()
-    return {RegionKey(*region): group for region, group in sorted(groups.items(), key=lambda item: item[1][0])}
+    return dict(sorted(groups.items(), key=lambda item: item[1][0]))
 
 
 def merge_meshes(meshes, origin: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -78,7 +79,8 @@ def merge_meshes(meshes, origin: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
 class RegionPiece(NamedTuple):
     """One chunk's share of its region mesh, ready to concatenate: positions in the region's frame and
     the material's attributes. Made once per chunk mesh, so rewriting a region whose other chunks
-    changed costs a concatenation, not a re-derivation (a cube move rewrites each region several times)."""
+    changed costs a concatenation, not a re-derivation (a cube move rewrites each region several times).
+    A named tuple, unlike the keys: it holds its ChunkMesh, so the cycle collector tracks it anyway."""
 
     source: object  # the ChunkMesh it was made from (identity tells whether it is stale)
     positions: np.ndarray  # float32 (V, 3), relative to the region origin
@@ -113,7 +115,7 @@ def region_pieces(meshes, planet: PlanetSettings, with_edges: bool = False) -> l
     counts = np.array([m.vertex_count for m in meshes])
     keys = key_array([m.key for m in meshes])  # (level, x, y, z), exact in the planet's range
     size = (np.int64(CHUNK_CELLS) << keys[:, :1])  # voxels per chunk edge
-    # A chunk's offset in its region is small and exact; the region origin (as RegionKey.origin) carries
+    # A chunk's offset in its region is small and exact; the region origin (as region_origin) carries
     # the magnitude.
     shifts = ((keys[:, 1:] & (REGION_SPAN - 1)) * size).astype(np.float64) * planet.voxel_size
     origins = (((keys[:, 1:] >> REGION_SHIFT) << REGION_SHIFT) * size).astype(np.float64) * planet.voxel_size

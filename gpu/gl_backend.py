@@ -26,7 +26,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..core.chunks import ChunkKey
+from ..core.chunks import ChunkKey, chunk_origin, chunk_step
 from ..core.edits import Edits, touching
 from ..core.settings import PlanetSettings
 from . import mc_tables as mc
@@ -427,7 +427,7 @@ class GlBackend:
         self._params.write(_packed_params(planet))
         self._layer_flags = params.flags
         self._well_shaped = int(planet.well_shaped_triangles)
-        info = np.array([(*k.origin, k.step) for k in keys], dtype=np.int64)
+        info = np.array([(*chunk_origin(k), chunk_step(k)) for k in keys], dtype=np.int64)
         if np.abs(info).max() >= 2**31:
             raise ValueError("chunk origin outside the int32 lattice the GPU addresses")
         chunks = self._buffer("chunks", n * 16)
@@ -471,7 +471,7 @@ class GlBackend:
         for c, (key, t) in enumerate(zip(keys, touched)):
             if not len(t):
                 continue
-            origin, step = np.array(key.origin, dtype=np.float64), float(key.step)
+            origin, step = np.array(chunk_origin(key), dtype=np.float64), float(chunk_step(key))
             for at, margin in ((2, 0.0), (3, max(self._shell_skip_steps, 0) * step)):  # the edits', the skip's
                 first = np.floor((lo[t].min(axis=0) / planet.voxel_size - margin - origin) / step) - 1
                 last = np.ceil((hi[t].max(axis=0) / planet.voxel_size + margin - origin) / step) + 1

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.chunks import ChunkKey
+from ..core.chunks import ChunkKey, chunk_origin_array
 
 
 @dataclass(frozen=True, eq=False, slots=True)  # slots: one object per mesh for the cycle collector, not two
@@ -44,7 +44,7 @@ class ChunkMesh:
     @property
     def origin(self) -> np.ndarray:
         """Chunk origin in planet space (float64, Blender units)."""
-        return self.key.origin_array().astype(np.float64) * self.voxel_size
+        return chunk_origin_array(self.key).astype(np.float64) * self.voxel_size
 
     def planet_positions(self) -> np.ndarray:
         """Vertex positions in planet space, float64."""

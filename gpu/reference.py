@@ -16,7 +16,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from ..core.chunks import MASK_BITS, TRANSITION_FACE_BITS, ChunkKey
+from ..core.chunks import MASK_BITS, TRANSITION_FACE_BITS, ChunkKey, chunk_origin, chunk_origin_array, chunk_step
 from ..core.edits import covered, touching
 from ..core.settings import PlanetSettings
 from .allocator import keep_freed_memory
@@ -106,8 +106,8 @@ def density_grids(keys: Sequence[ChunkKey], planet: PlanetSettings, params=None)
     """(len(keys), GRID, GRID, GRID) samples of chunks no edit touches, in one evaluation: the values
     density_grid gives each."""
     params = params or noise_params(planet)
-    origins = np.array([k.origin for k in keys], dtype=np.int64).reshape(-1, 1, 1, 1, 3)
-    steps = np.array([k.step for k in keys], dtype=np.int64).reshape(-1, 1, 1, 1, 1)
+    origins = np.array([chunk_origin(k) for k in keys], dtype=np.int64).reshape(-1, 1, 1, 1, 3)
+    steps = np.array([chunk_step(k) for k in keys], dtype=np.int64).reshape(-1, 1, 1, 1, 1)
     lattice = origins + _OFFSETS * steps
     step_of = steps[..., 0].astype(np.float64)
     surface = _noise_where_near(lattice[(slice(None), *_SURFACE)], step_of, params)
@@ -125,7 +125,8 @@ def density_grid(key: ChunkKey, planet: PlanetSettings, params=None,
     edits = touching([key], planet.edits, planet.voxel_size)[0]
     if skip_steps == SHELL_SKIP_STEPS and not len(edits):
         return density_grids([key], planet, params)[0]
-    lattice = key.origin_array() + _OFFSETS * key.step
+    step = chunk_step(key)
+    lattice = chunk_origin_array(key) + _OFFSETS * step
     records = planet.edits.records(planet.voxel_size) if len(edits) else None
 
     def values(points: np.ndarray) -> np.ndarray:
@@ -133,9 +134,9 @@ def density_grid(key: ChunkKey, planet: PlanetSettings, params=None,
         if skip_steps is None:
             grid = density(points, params)
         else:
-            grid, near, above = _shell(points, float(key.step), params, skip_steps)
+            grid, near, above = _shell(points, float(step), params, skip_steps)
             if len(edits):  # edits reach outside the band: so does the noise, near their boxes
-                near |= near_edits(points, records, edits, planet.voxel_size, skip_steps * key.step, above)
+                near |= near_edits(points, records, edits, planet.voxel_size, skip_steps * step, above)
             if near.any():
                 grid[near] = density(points[near], params)
         if len(edits) and near is None:
@@ -197,7 +198,7 @@ class ReferenceBackend:
             plain = [n for n, i in enumerate(group) if not masks[i]]  # no transition cells: meshed at once
             out = [(i, self._mesh(keys[i], masks[i], grids[n], planet)) for n, i in enumerate(group) if masks[i]]
             if plain:
-                arrays = group_mesh_arrays(np.asarray(grids)[plain], [planet.voxel_size * keys[group[n]].step
+                arrays = group_mesh_arrays(np.asarray(grids)[plain], [planet.voxel_size * chunk_step(keys[group[n]])
                                                                        for n in plain], planet.well_shaped_triangles)
                 out += [(group[n], ChunkMesh(keys[group[n]], planet.voxel_size, pos, nrm, tri, 0, 0, None))
                         for n, (pos, nrm, tri) in zip(plain, arrays)]
@@ -215,7 +216,7 @@ class ReferenceBackend:
 
     @staticmethod
     def _mesh(key: ChunkKey, mask: int, grid: np.ndarray, planet: PlanetSettings) -> ChunkMesh:
-        pos, nrm, tri, coarse, edges = chunk_mesh_arrays(grid, planet.voxel_size * key.step, mask,
+        pos, nrm, tri, coarse, edges = chunk_mesh_arrays(grid, planet.voxel_size * chunk_step(key), mask,
                                                          sibling_faces(key), planet.well_shaped_triangles)
         return ChunkMesh(key, planet.voxel_size, pos, nrm, tri, mask, coarse, edges if mask else None)
 

@@ -19,7 +19,7 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 
-from ..core.chunks import ChunkKey
+from ..core.chunks import ChunkKey, is_chunk_key
 from ..core.settings import PlanetSettings
 from .generator_settings import GeneratorSettings
 from .mesh import ChunkMesh
@@ -55,10 +55,8 @@ class BatchResult:
 def _validate_keys(keys: Sequence[ChunkKey]) -> list[ChunkKey]:
     out = []
     for k in keys:
-        if not isinstance(k, ChunkKey):
-            raise ValueError(f"chunk keys must be ChunkKey, got {type(k).__name__}")
-        if not 0 <= k.level <= 30:
-            raise ValueError(f"chunk key level must be in 0..30, got {k.level}")
+        if not is_chunk_key(k):
+            raise ValueError(f"chunk keys must be (level, x, y, z) tuples of ints with level 0..30, got {k!r}")
         out.append(k)
     return out
 

@@ -58,10 +58,9 @@ def _levels(keys: Iterable[tuple]) -> list[int]:
     return sorted({k[0] for k in keys})
 
 
-def overlap_pairs(old: Collection[tuple], new: Collection[tuple]) -> Iterator[tuple[tuple, ChunkKey]]:
+def overlap_pairs(old: Collection[ChunkKey], new: Collection[ChunkKey]) -> Iterator[tuple[ChunkKey, ChunkKey]]:
     """Every (old chunk, new chunk) pair that overlaps, each once; old and new are sets (or dicts) of
-    keys. The old key comes as a plain tuple where it was found by lookup (equal to, and hashed as,
-    the ChunkKey in `old`)."""
+    keys."""
     old_levels = _levels(old)
     new_levels = _levels(new)
     for n in new:  # old chunks that contain n (or equal it)
@@ -79,7 +78,7 @@ def overlap_pairs(old: Collection[tuple], new: Collection[tuple]) -> Iterator[tu
                 d = lv - level
                 a = (lv, x >> d, y >> d, z >> d)
                 if a in new:
-                    yield o, ChunkKey(*a)
+                    yield o, a
 
 
 _PACK_BITS = 21  # per coordinate in overlap_index_pairs' codes: |x| < 2**20 chunks (Earth at 1 m: 400,000)
@@ -127,15 +126,15 @@ def overlapping(old: Iterable[ChunkKey], new: Iterable[ChunkKey]) -> dict[ChunkK
     Passing the diff's to_build as `new` is enough when every other chunk of the next plan is already
     built; passing the whole next plan is also exact, just slower.
     """
-    found: dict[tuple, set] = {k: set() for k in frozenset(old)}
+    found: dict[ChunkKey, set] = {k: set() for k in frozenset(old)}
     for o, n in overlap_pairs(found, frozenset(new)):
         found[o].add(n)
-    return {ChunkKey(*k): frozenset(v) for k, v in found.items()}
+    return {k: frozenset(v) for k, v in found.items()}
 
 
 def replacements(dropped: ChunkKey, next_plan: Iterable[ChunkKey]) -> frozenset[ChunkKey]:
     """The chunks of next_plan that overlap `dropped`: what must be ready before it may disappear."""
-    return overlapping((dropped,), next_plan)[ChunkKey(*dropped)]
+    return overlapping((dropped,), next_plan)[dropped]
 
 
 def droppable(

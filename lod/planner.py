@@ -17,7 +17,6 @@ Guarantees (proved by tests/test_lod.py):
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from itertools import repeat
 
 import numpy as np
 
@@ -62,16 +61,15 @@ def chunk_arrays(centre: Sequence[int], planet: PlanetSettings, lod: LodSettings
 def keys_from_arrays(chunks: Chunks, known: dict | None = None) -> frozenset[ChunkKey]:
     """Build the frozenset of ChunkKeys with Python-int fields (tolist converts int64 exactly).
 
-    known: {key: key} of an earlier plan, whose key objects are reused. A move changes a few percent of
-    a plan, and every new ChunkKey is one more object for Python's cycle collector to track: without
-    reuse the plans of one orbit add enough of them to set off full collections mid-frame.
+    known: {key: key} of an earlier plan, whose key objects are reused: a move changes a few percent of
+    a plan, and reused keys are objects the allocator and the cycle collector's young passes never see.
     """
     levels, xyz = chunks
     rows = zip(levels.tolist(), *xyz.T.tolist())
     if not known:
-        return frozenset(map(tuple.__new__, repeat(ChunkKey), rows))
-    get, make = known.get, ChunkKey._make
-    return frozenset([get(row) or make(row) for row in rows])
+        return frozenset(rows)
+    get = known.get
+    return frozenset([get(row) or row for row in rows])
 
 
 def cull_frustum(chunks: Chunks, frustum: Iterable[Plane], voxel_size: float) -> Chunks:

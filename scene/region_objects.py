@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import bpy
 
-from ..core.regions import RegionKey
+from ..core.regions import RegionKey, region_label, region_origin
 
 UID_PROP = "voxel_planet_uid"
 REGION_PROP = "voxel_planet_region"
@@ -57,24 +57,25 @@ def region_objects(planet_obj) -> dict[str, bpy.types.Object]:
 
 def region_object(planet_obj, collection, region: RegionKey, existing: dict, mesh=None):
     """The region's object, made (with `mesh`, else a new empty one) where it has none yet."""
-    obj = existing.get(region.label)
+    label = region_label(region)
+    obj = existing.get(label)
     if obj is not None:
         # The label names lattice coordinates; with another voxel size they sit elsewhere.
-        origin = region.origin(planet_obj.planet.voxel_size)
+        origin = region_origin(region, planet_obj.planet.voxel_size)
         if tuple(obj.location) != tuple(origin):
             obj.location = origin
         return obj
-    name = f"{planet_obj.name}.{region.label}"
+    name = f"{planet_obj.name}.{label}"
     if mesh is None:
         mesh = bpy.data.meshes.new(name)
         mesh[UID_PROP] = planet_obj.planet.uid
     obj = bpy.data.objects.new(name, mesh)
     obj[UID_PROP] = planet_obj.planet.uid
-    obj[REGION_PROP] = region.label
-    obj.location = region.origin(planet_obj.planet.voxel_size)
+    obj[REGION_PROP] = label
+    obj.location = region_origin(region, planet_obj.planet.voxel_size)
     obj.parent = planet_obj
     collection.objects.link(obj)
-    existing[region.label] = obj
+    existing[label] = obj
     return obj
 
 

@@ -6,7 +6,7 @@ import time
 
 import bpy
 
-from ..core.regions import merge_pieces, region_pieces
+from ..core.regions import merge_pieces, region_label, region_pieces
 from ..schedule.lookahead import MAX_STAGED
 from .mesh_writer import fill_region_mesh
 from .region_objects import (
@@ -33,11 +33,11 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
     regions = set(touched)
     if stream.rewrite_all:
         regions |= set(wanted)
-    labels = {r.label for r in regions}
+    labels = {region_label(r) for r in regions}
     if stream.rewrite_all:
         labels |= set(existing)
         stream.rewrite_all = False
-    wanted_labels = {r.label for r in wanted}
+    wanted_labels = {region_label(r) for r in wanted}
     stale = [label for label in labels if label in existing and label not in wanted_labels]
     remove_objects([existing.pop(label) for label in stale])
     collection = chunk_collection(planet_obj)
@@ -170,7 +170,7 @@ def stage_regions(planet_obj, stream, deadline: float | None = None, whole_write
         if deadline is not None and time.perf_counter() + (
                 write_cost.estimate(sum(m.triangle_count for m in meshes)) if whole_writes else 0.0) > deadline:
             break  # the frame is full: the rest is next frame's (a switch not ready waits, see hold)
-        mesh = bpy.data.meshes.new(f"{planet_obj.name}.{region.label}")
+        mesh = bpy.data.meshes.new(f"{planet_obj.name}.{region_label(region)}")
         mesh[UID_PROP] = stream.uid
         mesh[STAGED_PROP] = True
         mesh.use_extra_user = True  # owned by the stream until swapped in; save_pre drops it

@@ -7,7 +7,6 @@ import hashlib
 import sys
 
 import numpy as np
-from voxel_planets.core.chunks import ChunkKey
 from voxel_planets.core.settings import NoiseSettings, PlanetSettings, TerrainLayers
 
 # -- meshes and planets without Blender ---------------------------------------------------------
@@ -160,7 +159,7 @@ def assert_closed_plan(meshes, planet) -> None:
 
 def surface_keys(planet, level=0, limit=None):
     """Chunks of one level whose box meets the surface band (cheap stand-in for a LOD plan)."""
-    keys = [ChunkKey(level, x, y, z) for x, y, z, near, far in chunk_boxes(planet, level)
+    keys = [(level, x, y, z) for x, y, z, near, far in chunk_boxes(planet, level)
             if near <= planet.outer_radius and far >= planet.inner_radius]
     return keys[:limit] if limit else keys
 

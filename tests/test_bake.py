@@ -44,7 +44,7 @@ def test_bake_what_it_shows_is_welded_outward_and_hides_the_live_planet(scene, i
     assert len(np.unique(co, axis=0)) == len(co)  # no duplicate vertex positions: the weld is exact
     used, counts = edges_of(tri)
     assert len(used) == len(baked.data.edges)  # no loose edges
-    levels = {k.level for k in ext_stream(installed).existing_stream(obj.planet.uid).chunks}
+    levels = {k[0] for k in ext_stream(installed).existing_stream(obj.planet.uid).chunks}
     assert len(levels) > 1 and (counts == 2).all()  # several levels, joined by transition cells: closed
     directed = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
     assert len(np.unique(directed, axis=0)) == len(directed)  # consistent winding: each directed edge once
@@ -101,7 +101,7 @@ def test_camera_path_bake_covers_every_frame_without_overlaps(scene, installed, 
     baked = baked_objects(bpy, obj)
     assert len(baked) >= 2  # several levels
     planet, lod_settings = obj.planet.to_settings()
-    finest = min(k.level for k in lod.plan((340.0, 0.0, 0.0), planet, lod_settings))
+    finest = min(k[0] for k in lod.plan((340.0, 0.0, 0.0), planet, lod_settings))
     assert any(o.name.endswith(f"L{finest}") for o in baked)
     assert bpy.context.scene.frame_current == 1
     # Baked as one mesh, the camera path's tiling of several levels is one closed surface.
@@ -250,7 +250,7 @@ def test_welding_batch_by_batch_makes_the_mesh_welding_all_at_once_makes(gl):
     from voxel_planets.lod import plan
 
     meshes = generate(gl, plan(viewer_at((0.3, 0.2, 1.0), 30.0, NOISY), NOISY, LodSettings(rings=2)), NOISY)
-    assert any(not m.triangle_count for m in meshes) and len({m.key.level for m in meshes}) > 1
+    assert any(not m.triangle_count for m in meshes) and len({m.key[0] for m in meshes}) > 1
     whole = weld_chunks(meshes)
     welder = ChunkWelder()
     cuts = [0, 1, 1, 7, 30, len(meshes) // 2, len(meshes)]  # an empty batch and a one-chunk batch too
@@ -262,10 +262,10 @@ def test_welding_batch_by_batch_makes_the_mesh_welding_all_at_once_makes(gl):
     levels = LevelWelders(split_levels=True)
     for a, b in zip(cuts, cuts[1:]):
         levels.add(meshes[a:b])
-    assert levels.groups == len({m.key.level for m in meshes}) and levels.chunks == len(meshes)
+    assert levels.groups == len({m.key[0] for m in meshes}) and levels.chunks == len(meshes)
     by_level = list(levels.finish())
-    assert [level for level, _ in by_level] == sorted({m.key.level for m in meshes})
+    assert [level for level, _ in by_level] == sorted({m.key[0] for m in meshes})
     for level, welded in by_level:
-        expected = weld_chunks([m for m in meshes if m.key.level == level])
+        expected = weld_chunks([m for m in meshes if m.key[0] == level])
         np.testing.assert_array_equal(welded.triangles, expected.triangles)
         np.testing.assert_array_equal(welded.positions, expected.positions)

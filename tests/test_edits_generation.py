@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from helpers import PLAIN_LAYERS, digest, surface_keys, topology
 from voxel_planets.bake import weld_chunks
-from voxel_planets.core.chunks import ChunkKey
+from voxel_planets.core.chunks import chunk_origin, chunk_step
 from voxel_planets.core.edits import NO_EDITS, Edits, chunk_boxes, make_edit, stale_keys, touching
 from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings, TerrainLayers
 from voxel_planets.gpu.gl_backend import GPU_SLICE_ROWS, GlBackend
@@ -60,7 +60,7 @@ def band_keys(planet, level):
     near = np.linalg.norm(np.clip(0.0, lo, lo + size), axis=1)
     far = np.linalg.norm(np.maximum(np.abs(lo), np.abs(lo + size)), axis=1)
     keep = (near <= planet.outer_radius) & (far >= planet.inner_radius)
-    return [ChunkKey(level, int(a), int(b), int(c)) for a, b, c in zip(x[keep], y[keep], z[keep])]
+    return [(level, int(a), int(b), int(c)) for a, b, c in zip(x[keep], y[keep], z[keep])]
 
 
 def touched_keys(planet, levels=(0, 1)):
@@ -72,7 +72,8 @@ def sample_points(key, planet):
     """Planet-space positions of a chunk's GRID**3 samples [z, y, x, 3] (float64)."""
     idx = np.arange(GRID) - 1
     z, y, x = np.meshgrid(idx, idx, idx, indexing="ij")
-    return (np.array(key.origin)[None, None, None] + np.stack([x, y, z], axis=-1) * key.step) * planet.voxel_size
+    origin = np.array(chunk_origin(key))[None, None, None]
+    return (origin + np.stack([x, y, z], axis=-1) * chunk_step(key)) * planet.voxel_size
 
 
 @pytest.fixture(scope="module")
@@ -101,7 +102,7 @@ EDITED = with_edits(EVERY_KIND + OVERLAPPING)
 
 def test_gpu_density_with_edits_equals_the_reference_bit_for_bit(gl, small_block):
     keys = touched_keys(EDITED)[::2]
-    assert {k.level for k in keys} == {0, 1} and len(keys) > 60
+    assert {k[0] for k in keys} == {0, 1} and len(keys) > 60
     grids = gl.density_grids(keys, EDITED)  # the records in a uniform block
     # Two records fit small_block's: its batches take the storage buffer and its index list.
     np.testing.assert_array_equal(small_block.density_grids(keys, EDITED), grids)
@@ -144,7 +145,7 @@ def test_a_full_strength_sphere_fills_or_empties_its_inside_and_leaves_the_rest(
         np.testing.assert_array_equal(density_grid(key, planet, skip_steps=None)[surface][beyond], unedited[beyond])
         # The shell skip gives a sample far from the band and from every edit the band's distance.
         kept = density_grid(key, PLANET)[surface]
-        m = SHELL_SKIP_STEPS * key.step * planet.voxel_size
+        m = SHELL_SKIP_STEPS * chunk_step(key) * planet.voxel_size
         far = ((p < lo[0] - m) | (p > hi[0] + m)).any(axis=-1) & (kept != unedited)
         np.testing.assert_array_equal(grid[far], kept[far])
         skipped += int(far.sum())
@@ -181,7 +182,7 @@ def test_a_dug_tunnel_goes_through_the_crust(gl):
 def test_only_the_chunks_an_edit_touches_change(gl):
     viewer = on_surface((0.3, 0.2, 1.0), 30.0)
     keys = sorted(plan(viewer, PLANET, LodSettings(rings=2)))
-    assert len({k.level for k in keys}) > 2
+    assert len({k[0] for k in keys}) > 2
     edits = [make_edit("ADD", on_surface((0.3, 0.2, 1.0), 4.0), 14.0, 1.0, 5.0),
              make_edit("SUBTRACT", on_surface((0.25, 0.3, 1.0)), 10.0, shape="BOX")]
     planet = with_edits(edits)
@@ -257,7 +258,7 @@ def test_a_whole_plan_with_edits_is_closed(gl):
              make_edit("ADD", on_surface(d - 0.05 * side), 8.0, 1.0, 0.0, "BOX")]
     planet = with_edits(edits)
     keys, meshes = plan_meshes(gl, planet, on_surface(d, 20.0))
-    assert len({k.level for k in keys}) > 1
+    assert len({k[0] for k in keys}) > 1
     assert sum(1 for t in touching(keys, planet.edits, planet.voxel_size) if len(t)) >= 3
     welded = weld_chunks(meshes)
     topo = topology(welded.positions, welded.triangles)
@@ -330,7 +331,7 @@ def test_the_shell_skip_near_edits_changes_no_mesh(gl):
         surface = (slice(1, -1),) * 3  # the apron takes its nearest surface sample's value where unread
         np.testing.assert_array_equal(grid[surface] < 0, slow[surface] < 0)
         skipped += int((grid[surface] != slow[surface]).sum())
-        pos, nrm, tri, *_ = chunk_mesh_arrays(slow, planet.voxel_size * key.step, mask, sibling_faces(key))
+        pos, nrm, tri, *_ = chunk_mesh_arrays(slow, planet.voxel_size * chunk_step(key), mask, sibling_faces(key))
         np.testing.assert_array_equal(a.positions, pos)
         np.testing.assert_array_equal(a.triangles, tri)
     assert skipped > 0 and sum(m.triangle_count for m in fast) > 500

@@ -79,7 +79,7 @@ import addon_utils
 addon_utils.enable({installed.__name__!r}, default_set=True)
 import wgpu, cffi
 backend = importlib.import_module({installed.__name__!r} + ".gpu.wgpu_backend").WgpuBackend()
-keys = [importlib.import_module({installed.__name__!r} + ".core.chunks").ChunkKey(0, x, 0, 0) for x in range(-3, 3)]
+keys = [(0, x, 0, 0) for x in range(-3, 3)]
 settings = importlib.import_module({installed.__name__!r} + ".core.settings").PlanetSettings(radius=40.0)
 meshes = backend.generate(keys, settings)
 cpu = importlib.import_module({installed.__name__!r} + ".gpu.reference").ReferenceBackend().generate(keys, settings)

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from helpers import NOISY, PLAIN_LAYERS, area_volume, digest, join, surface_keys, topology
-from voxel_planets.core.chunks import ChunkKey
+from voxel_planets.core.chunks import chunk_step
 from voxel_planets.core.settings import NoiseSettings, PlanetSettings
 from voxel_planets.gpu import ChunkWorker, GeneratorSettings, generate_chunks
 from voxel_planets.gpu.gl_backend import GlBackend
@@ -33,7 +33,7 @@ def test_gpu_density_and_meshes_match_reference(gl):
     for g, r in zip(gpu, ref):
         assert g.key == r.key and g.triangle_count == r.triangle_count
         np.testing.assert_array_equal(g.triangles, r.triangles)
-        step = NOISY.voxel_size * g.key.step
+        step = NOISY.voxel_size * chunk_step(g.key)
         if g.vertex_count:
             assert np.abs(g.positions - r.positions).max() <= 1e-4 * step
             assert np.abs(g.normals - r.normals).max() <= 1e-4
@@ -46,10 +46,10 @@ def test_shared_face_vertices_and_normals_are_bitwise_equal(gl, voxel_size, axis
     planet = PlanetSettings(layers=PLAIN_LAYERS, radius=300.0 * scale, voxel_size=voxel_size,
                             noise=NoiseSettings(seed=3, frequency=1 / (90 * scale), amplitude=40.0 * scale,
                                                                 min_height=0.0))
-    a = ChunkKey(0, *[0 if i != axis else -1 for i in range(3)])
-    candidates = [k for k in surface_keys(planet) if getattr(k, "xyz"[axis]) == -1]
+    a = (0, *[0 if i != axis else -1 for i in range(3)])
+    candidates = [k for k in surface_keys(planet) if k[1 + axis] == -1]
     a = max(candidates, key=lambda k: len(gl.generate([k], planet)[0].positions))
-    b = ChunkKey(0, *[c + (1 if i == axis else 0) for i, c in enumerate(a[1:])])
+    b = (0, *[c + (1 if i == axis else 0) for i, c in enumerate(a[1:])])
     ma, mb = gl.generate([a, b], planet)
     face = np.float32(CELLS * voxel_size)  # 16 * float32(step) is exact: power-of-two multiple
     on_a = ma.positions[:, axis] == face
@@ -73,7 +73,7 @@ def test_no_noise_sphere_across_chunks_is_closed(gl, backend):
     r = 100.0
     planet = PlanetSettings(layers=PLAIN_LAYERS, radius=r, voxel_size=3.0,
                             noise=NoiseSettings(frequency=1 / 2000, amplitude=0.0, min_height=0.0))
-    keys = [ChunkKey(0, x, y, z) for x in range(-3, 3) for y in range(-3, 3) for z in range(-3, 3)]
+    keys = [(0, x, y, z) for x in range(-3, 3) for y in range(-3, 3) for z in range(-3, 3)]
     meshes = gl.generate(keys, planet) if backend == "gpu" else ReferenceBackend().generate(keys, planet)
     vertices, normals, triangles, raw = join(meshes)
     topo = topology(vertices, triangles)
@@ -158,8 +158,8 @@ def test_earth_radius_at_one_metre_voxels_has_no_float32_jitter(gl):
                            noise=NoiseSettings(frequency=1 / 2000, amplitude=0.0, min_height=0.0))
     # A chunk on the surface, 45 degrees up from the x axis.
     s = 6_371_000.0 / np.sqrt(2) / CELLS
-    key = ChunkKey(0, int(s), 0, int(s))
-    meshes = gl.generate([key, ChunkKey(0, int(s), 0, int(s) - 1), ChunkKey(0, int(s) - 1, 0, int(s))], earth)
+    key = (0, int(s), 0, int(s))
+    meshes = gl.generate([key, (0, int(s), 0, int(s) - 1), (0, int(s) - 1, 0, int(s))], earth)
     p = np.concatenate([m.planet_positions() for m in meshes])
     assert len(p) > 100
     radial_error = np.abs(np.linalg.norm(p, axis=1) - earth.radius)
@@ -190,9 +190,11 @@ def test_invalid_settings_raise_value_error_naming_the_field(make, field):
         make()
 
 
-def test_bad_keys_raise_value_error():
-    with pytest.raises(ValueError, match="ChunkKey"):
-        generate_chunks([(0, 1, 2, 3)], NOISY)
+@pytest.mark.parametrize("bad", [(0, 1, 2), (31, 0, 0, 0), (-1, 0, 0, 0), (0, 1.5, 2, 3), (0, np.int64(1), 2, 3),
+                                 [0, 1, 2, 3], "0123"])
+def test_bad_keys_raise_value_error(bad):
+    with pytest.raises(ValueError, match=r"\(level, x, y, z\) tuples of ints with level 0\.\.30"):
+        generate_chunks([(0, 1, 2, 3), bad], NOISY)
 
 
 def test_worker_start_stop_twenty_times_leaves_no_threads():
@@ -246,7 +248,7 @@ def test_cpu_fallback_reports_why_and_computes_the_same(monkeypatch):
 
 def test_worker_survives_a_failing_job():
     with ChunkWorker("gpu") as worker:
-        too_far = ChunkKey(0, 2**28, 0, 0)  # origin past the GPU's int32 lattice
+        too_far = (0, 2**28, 0, 0)  # origin past the GPU's int32 lattice
         with pytest.raises(RuntimeError, match="int32 lattice"):
             worker.generate([too_far], NOISY)
         assert worker.running and worker.generate(surface_keys(NOISY, 2), NOISY)
@@ -310,7 +312,7 @@ def test_a_collected_job_can_be_taken_batch_by_batch():
         assert [m.key for m in worker.generate(keys[:3], NOISY)] == keys[:3]  # it reads past the rest
         worker.poll()
         assert not worker._held and job not in worker._cancelled
-        failing = worker.submit([ChunkKey(0, 2**28, 0, 0)], NOISY, collect=True)  # past the int32 lattice
+        failing = worker.submit([(0, 2**28, 0, 0)], NOISY, collect=True)  # past the int32 lattice
         with pytest.raises(RuntimeError, match="int32 lattice"):
             list(worker.batches(failing))
         assert failing not in worker._owned and worker.generate(keys[:2], NOISY)
@@ -439,7 +441,7 @@ def test_cpu_fallback_on_every_core_makes_the_bytes_one_thread_makes():
     for key, grid in zip(keys, group):
         np.testing.assert_array_equal(grid, density_grids([key], CAVES)[0])
     for well_shaped in (True, False):
-        steps = [CAVES.voxel_size * k.step for k in keys[:GROUP_CHUNKS]]
+        steps = [CAVES.voxel_size * chunk_step(k) for k in keys[:GROUP_CHUNKS]]
         together = group_mesh_arrays(group, steps, well_shaped)
         assert sum(len(t) for _, _, t in together) > 100
         for grid, step, arrays in zip(group, steps, together):

@@ -15,7 +15,7 @@ import pytest
 from helpers import PLAIN_LAYERS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from voxel_planets.core.chunks import ChunkKey, key_array
+from voxel_planets.core.chunks import key_array
 from voxel_planets.core.settings import CHUNK_CELLS, LodSettings, NoiseSettings, PlanetSettings
 from voxel_planets.lod import (
     Planner,
@@ -139,7 +139,7 @@ def cube_region(cubes, level: int):
             in_xy = hx0 <= x < hx1 and hy0 <= y < hy1
             for z in range(z0, z1):
                 if not (in_xy and hz0 <= z < hz1):
-                    yield ChunkKey(level, x, y, z)
+                    yield (level, x, y, z)
 
 
 def clipped_region(cubes, level: int, r_out: Fraction):
@@ -160,7 +160,7 @@ def ancestors(key, max_level: int):
 
 def assert_no_overlap(keys) -> None:
     """Aligned octree cells overlap iff one contains the other."""
-    top = max(k.level for k in keys)
+    top = max(k[0] for k in keys)
     for k in keys:
         for a in ancestors(k, top):
             assert a not in keys, f"{k} overlaps {a}"
@@ -172,7 +172,7 @@ def assert_balanced(keys) -> None:
     If a chunk B two levels coarser than A touched a face of A, B would contain A's same-level face
     neighbour cell; the converse (a much finer chunk across A's face) is the same check from its side.
     """
-    top = max(k.level for k in keys)
+    top = max(k[0] for k in keys)
     for level, x, y, z in keys:
         for dx, dy, dz in ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)):
             n = (level, x + dx, y + dy, z + dz)
@@ -211,7 +211,7 @@ def cubes_for(viewer, planet, lod):
 def by_level(keys) -> dict[int, set]:
     out: dict[int, set] = {}
     for k in keys:
-        out.setdefault(k.level, set()).add(k)
+        out.setdefault(k[0], set()).add(k)
     return out
 
 
@@ -306,7 +306,7 @@ def test_untruncated_tiling_is_balanced(scene):
     tiling = {k for level in range(len(cubes)) for k in cube_region(cubes, level)}
     assert_no_overlap(tiling)
     assert_balanced(tiling)
-    volume = sum((CHUNK_CELLS << k.level) ** 3 for k in tiling)
+    volume = sum((CHUNK_CELLS << k[0]) ** 3 for k in tiling)
     assert volume == (cubes[-1].width * (CHUNK_CELLS << cubes[-1].level)) ** 3  # no holes either
 
 
@@ -380,7 +380,7 @@ def test_far_viewer_is_fast_and_still_sees_the_planet():
     keys = plan(viewer, planet, lod)
     elapsed = time.perf_counter() - start
     assert elapsed < 0.5
-    assert keys and min(k.level for k in keys) > 0  # the level-0 cube holds no surface
+    assert keys and min(k[0] for k in keys) > 0  # the level-0 cube holds no surface
     cubes = cubes_for(viewer, planet, lod)
     assert len(cubes) < lod.max_levels
     points = band_points(planet, 400, seed=1)
@@ -400,9 +400,9 @@ def test_earth_plans_exactly_with_int_keys():
     cubes = cubes_for(viewer, EARTH, lod)
     assert len(cubes) < lod.max_levels  # the coarsest level holds the whole planet
     # Level 0 is the full cube (the camera sits inside the 8 km band) around the viewer's chunk.
-    level0 = {k for k in keys if k.level == 0}
+    level0 = {k for k in keys if k[0] == 0}
     assert level0 == set(cube_region(cubes, 0))
-    assert ChunkKey(0, 0, 0, math.floor((EARTH.radius + 100.0) / CHUNK_CELLS)) in level0
+    assert (0, 0, 0, math.floor((EARTH.radius + 100.0) / CHUNK_CELLS)) in level0
     assert_no_overlap(keys)
     assert_balanced(keys)
     points = band_points(EARTH, 300, seed=2)
@@ -435,7 +435,7 @@ def test_capped_levels_keep_what_fits():
     lod = LodSettings(rings=4, max_levels=3)
     viewer = (0.0, 0.0, planet.radius + 10.0)
     keys = plan(viewer, planet, lod)
-    assert keys and max(k.level for k in keys) <= 2
+    assert keys and max(k[0] for k in keys) <= 2
     assert_no_overlap(keys)
     assert_balanced(keys)
 
@@ -466,7 +466,7 @@ def test_frustum_culling_drops_only_chunks_outside_a_plane(scene, raw_planes):
     assert plan(viewer, planet, culled_lod) == full  # no frustum given: nothing to cull
 
     def corner_values(k):
-        s = (CHUNK_CELLS << k.level) * planet.voxel_size
+        s = (CHUNK_CELLS << k[0]) * planet.voxel_size
         lo = np.array(k[1:], dtype=np.float64) * s
         corners = lo + s * np.array([[i, j, m] for i in (0, 1) for j in (0, 1) for m in (0, 1)])
         return corners @ np.array(planes)[:, :3].T + np.array(planes)[:, 3]  # (8, planes)
@@ -632,7 +632,7 @@ def test_diff_applies_and_is_nearest_first(pair):
 def test_streaming_with_droppable_never_opens_a_hole(pair, rnd):
     planet, prev, nxt, viewer = pair
     to_build, to_drop = diff(prev, nxt, viewer, planet)
-    top = max((k.level for k in prev | nxt), default=0)
+    top = max((k[0] for k in prev | nxt), default=0)
     points = band_points(planet, 200, seed=len(prev))
     # Points where both plans have a chunk must stay covered throughout (elsewhere a cap or a teleport
     # legitimately changes what is covered).
@@ -702,14 +702,14 @@ def test_vectorised_overlap_pairs_are_the_pairs_found_one_at_a_time(pair):
     i, j = overlap_index_pairs(key_array(old), key_array(new))
     assert len(i) == len(set(zip(i.tolist(), j.tolist())))  # each pair once
     assert sorted((old[a], new[b]) for a, b in zip(i.tolist(), j.tolist())) == sorted(
-        (ChunkKey(*o), ChunkKey(*n)) for o, n in overlap_pairs(set(old), set(new)))
+        (o, n) for o, n in overlap_pairs(set(old), set(new)))
 
 
 def test_drop_index_beyond_the_packed_range_frees_as_droppable():
     """Chunk coordinates too large for the vectorised codes take the one-at-a-time path."""
     far = 1 << 21
-    coarse = ChunkKey(1, far, 0, 0)
-    fine = [ChunkKey(0, 2 * far + x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]
+    coarse = (1, far, 0, 0)
+    fine = [(0, 2 * far + x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]
     assert overlap_index_pairs(key_array([coarse]), key_array(fine)) is None
     index = DropIndex()
     index.build({coarse, fine[0]}, fine)  # fine[0] is rebuilt: its own leftover
@@ -722,8 +722,8 @@ def test_drop_index_beyond_the_packed_range_frees_as_droppable():
 
 
 def test_droppable_waits_for_all_finer_replacements():
-    coarse = ChunkKey(1, 0, 0, 0)
-    fine = [ChunkKey(0, x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]
+    coarse = (1, 0, 0, 0)
+    fine = [(0, x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]
     nxt = frozenset(fine[:5])  # three children culled: no surface there
     assert replacements(coarse, nxt) == nxt
     assert droppable({coarse}, set(fine[:4]), nxt) == frozenset()
@@ -732,7 +732,7 @@ def test_droppable_waits_for_all_finer_replacements():
     assert droppable(set(fine), set(), {coarse}) == frozenset()
     assert droppable(set(fine), {coarse}, {coarse}) == set(fine)
     # A chunk nothing replaces (e.g. now outside the frustum) goes at once.
-    assert droppable({ChunkKey(0, 9, 9, 9)}, set(), nxt) == {ChunkKey(0, 9, 9, 9)}
+    assert droppable({(0, 9, 9, 9)}, set(), nxt) == {(0, 9, 9, 9)}
     # A key present on both sides overlaps itself (a stale copy is never dropped before it is ready).
     assert overlapping({coarse}, {coarse}) == {coarse: frozenset({coarse})}
     assert droppable({coarse}, set(), {coarse}) == frozenset()
@@ -741,7 +741,7 @@ def test_droppable_waits_for_all_finer_replacements():
 @SETTINGS
 @given(st.lists(st.tuples(st.integers(0, 30), *[st.integers(-(2**40), 2**40)] * 3), max_size=40))
 def test_key_array_holds_the_keys_exactly(rows):
-    keys = [ChunkKey(*row) for row in rows]
+    keys = [tuple(row) for row in rows]
     arr = key_array(iter(keys))  # any iterable, as a plan's frozenset
     assert arr.dtype == np.int64 and arr.shape == (len(keys), 4)
     assert arr.tolist() == [list(k) for k in keys]

@@ -58,9 +58,8 @@ def test_chunks_are_made_region_by_region(installed):
     can be filled while the rest are made): each region's keys together, regions in the order of their
     first key, keys in their order within a region, nothing lost or added."""
     la, regions = ext(installed, "schedule.lookahead"), ext(installed, "core.regions")
-    key = ext(installed, "core.chunks").ChunkKey
-    keys = [key(0, 0, 0, 0), key(0, 5, 0, 0), key(1, 1, 1, 0), key(0, 9, 9, 0), key(0, 1, 1, 0),
-            key(0, 6, 2, 0), key(1, 0, 0, 0), key(0, 2, 3, 1)]
+    keys = [(0, 0, 0, 0), (0, 5, 0, 0), (1, 1, 1, 0), (0, 9, 9, 0), (0, 1, 1, 0),
+            (0, 6, 2, 0), (1, 0, 0, 0), (0, 2, 3, 1)]
     out = la.region_by_region(keys)
     assert sorted(out) == sorted(keys)
     of = [regions.region_of(k) for k in out]

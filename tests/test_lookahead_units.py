@@ -173,13 +173,13 @@ def test_a_switch_is_held_only_while_it_waits_for_work_within_the_grace():
 # -- work lists and quota ------------------------------------------------------------------------------
 
 def test_region_by_region_groups_keys_by_region_in_first_seen_order():
-    keys = [ChunkKey(0, 5, 0, 0), ChunkKey(0, 0, 0, 0), ChunkKey(0, 6, 1, 0), ChunkKey(1, 0, 0, 0),
-            ChunkKey(0, 1, 2, 3), ChunkKey(0, 4, 3, 3), ChunkKey(1, 2, 1, 0), ChunkKey(0, 9, 0, 0)]
+    keys = [(0, 5, 0, 0), (0, 0, 0, 0), (0, 6, 1, 0), (1, 0, 0, 0),
+            (0, 1, 2, 3), (0, 4, 3, 3), (1, 2, 1, 0), (0, 9, 0, 0)]
     out = region_by_region(keys)
-    assert out == [ChunkKey(0, 5, 0, 0), ChunkKey(0, 6, 1, 0), ChunkKey(0, 4, 3, 3),  # region (0, 1, 0, 0)
-                   ChunkKey(0, 0, 0, 0), ChunkKey(0, 1, 2, 3),  # region (0, 0, 0, 0)
-                   ChunkKey(1, 0, 0, 0), ChunkKey(1, 2, 1, 0),  # region (1, 0, 0, 0)
-                   ChunkKey(0, 9, 0, 0)]  # region (0, 2, 0, 0)
+    assert out == [(0, 5, 0, 0), (0, 6, 1, 0), (0, 4, 3, 3),  # region (0, 1, 0, 0)
+                   (0, 0, 0, 0), (0, 1, 2, 3),  # region (0, 0, 0, 0)
+                   (1, 0, 0, 0), (1, 2, 1, 0),  # region (1, 0, 0, 0)
+                   (0, 9, 0, 0)]  # region (0, 2, 0, 0)
     # Sorted keys come out as core.regions.group_by_region groups them: key order within each region.
     grouped = group_by_region(keys)
     assert region_by_region(sorted(keys)) == [k for group in grouped.values() for k in group]
@@ -190,7 +190,7 @@ def test_group_by_region_groups_as_the_sorted_keys_do(plans):
     """group_by_region groups without sorting the whole plan: the same dict, in the same order, as
     grouping the sorted keys one by one, also for negative coordinates and several levels."""
     rng = np.random.default_rng(11)
-    scattered = {ChunkKey(int(lv), *map(int, xyz)) for lv, *xyz in rng.integers(-40, 40, size=(3000, 4)) if lv >= 0}
+    scattered = {(int(lv), *map(int, xyz)) for lv, *xyz in rng.integers(-40, 40, size=(3000, 4)) if lv >= 0}
     for keys in (*plans, frozenset(scattered)):
         expected: dict = {}
         for key in sorted(keys):
@@ -235,7 +235,7 @@ def test_the_store_keeps_meshes_shown_before_for_a_plan_that_needs_them_again(pl
     """Meshes the stream stops showing wait among the recent ones: a later switch takes them and the
     work lists leave them out, so nothing is made twice while they last; oldest out first past either
     bound, and none kept across a change of settings."""
-    a, b, c, d, e = (ChunkKey(0, x, 0, 2) for x in range(5))
+    a, b, c, d, e = ((0, x, 0, 2) for x in range(5))
     store = PrefetchStore(recent_chunks=3, recent_triangles=100)
     store.reset_for(PLANET)
     other = PlanetSettings(layers=PLAIN_LAYERS, radius=310.0, voxel_size=8.0)

@@ -33,7 +33,7 @@ def _shown_vertices(bpy, obj) -> np.ndarray:
 def _chunk_reached(key, lo, hi, centre, reach, voxel_size) -> bool:
     """Brute force: the chunk's sample box (apron included) meets the sphere edit's box [lo, hi] and
     comes nearer its centre than `reach` (the radius plus the fade)."""
-    step, size = 1 << key.level, 16 << key.level
+    step, size = 1 << key[0], 16 << key[0]
     origin = np.array(key[1:], dtype=np.float64) * size
     a, b = (origin - step) * voxel_size, (origin + size + step) * voxel_size
     return bool(((a <= hi) & (b >= lo)).all()) and np.linalg.norm(np.clip(centre, a, b) - centre) < reach
@@ -85,7 +85,7 @@ def test_a_stamp_rebuilds_exactly_the_chunks_its_bounds_reach(scene, installed, 
                    if _chunk_reached(k, lo[n], hi[n], np.array(where), reach, planet.voxel_size)}
         rebuilt = {k for k, mesh in stream.chunks.items() if shown_before.get(k) is not mesh}
         assert reached and rebuilt == reached  # the chunks its box reaches, and nothing else
-        levels |= {k.level for k in reached}
+        levels |= {k[0] for k in reached}
         # Brute force: the chunks whose meshes the edit changes are among those rebuilt.
         keys = sorted(shown_before)
         masks = [shown_before[k].transitions for k in keys]

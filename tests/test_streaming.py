@@ -137,7 +137,7 @@ def test_camera_move_rewrites_only_the_regions_the_diff_touches(scene, installed
     after_plan = lod.plan((260.0, 0.0, 180.0), planet, lod_settings)
     assert frozenset(stream.chunks) == after_plan != before_plan
     step = lod.diff(before_plan, after_plan, (260.0, 0.0, 180.0), planet)
-    allowed = {f"{obj.name}.{regions.region_of(k).label}" for k in (*step.to_build, *step.to_drop)}
+    allowed = {f"{obj.name}.{regions.region_label(regions.region_of(k))}" for k in (*step.to_build, *step.to_drop)}
     after = {o.name: mesh_digest([o]) for o in chunk_objects(bpy, obj)}
     changed = {name for name in after if before.get(name) != after[name]} | (set(before) - set(after))
     assert changed and changed <= allowed
@@ -245,15 +245,15 @@ def run_live_until_complete(installed, bpy, obj, max_ticks=400, check=None):
 def covers(shown, plan):
     """Every chunk of the plan lies inside shown chunks (equal, coarser ancestor or finer children)."""
     shown = set(shown)
-    levels = sorted({k.level for k in shown})
+    levels = sorted({k[0] for k in shown})
     for key in plan:
-        if key in shown or any((lv, key.x >> (lv - key.level), key.y >> (lv - key.level),
-                                key.z >> (lv - key.level)) in shown for lv in levels if lv > key.level):
+        if key in shown or any((lv, key[1] >> (lv - key[0]), key[2] >> (lv - key[0]),
+                                key[3] >> (lv - key[0])) in shown for lv in levels if lv > key[0]):
             continue
         # Finer old chunks still shown where the new coarse one is not in yet (only the ones with
         # surface ever existed, so one is enough).
-        if not any(k.level < key.level and (k.x >> (key.level - k.level), k.y >> (key.level - k.level),
-                                            k.z >> (key.level - k.level)) == key[1:] for k in shown):
+        if not any(k[0] < key[0] and (k[1] >> (key[0] - k[0]), k[2] >> (key[0] - k[0]),
+                                            k[3] >> (key[0] - k[0])) == key[1:] for k in shown):
             return False
     return True
 

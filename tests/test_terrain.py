@@ -6,7 +6,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 from helpers import chunk_boxes, digest, surface_keys
-from voxel_planets.core.chunks import ChunkKey
+from voxel_planets.core.chunks import chunk_origin_array, chunk_step
 from voxel_planets.core.settings import CRATER_RADIUS, CRATER_REACH, NoiseSettings, PlanetSettings, TerrainLayers
 from voxel_planets.gpu.gl_backend import GlBackend
 from voxel_planets.gpu.noise_params import noise_params
@@ -45,7 +45,7 @@ def test_gpu_and_reference_agree_for_every_layer(gl, layer):
     for g, r in zip(gpu, ref):
         assert g.triangle_count == r.triangle_count, g.key
         if g.vertex_count:
-            assert np.abs(g.positions - r.positions).max() <= 1e-4 * planet.voxel_size * g.key.step
+            assert np.abs(g.positions - r.positions).max() <= 1e-4 * planet.voxel_size * chunk_step(g.key)
 
 
 @pytest.mark.parametrize("layer", ["plain", "all"])
@@ -75,7 +75,7 @@ def test_skipping_the_noise_where_no_vertex_reads_it_changes_no_mesh(gl, layer):
         np.testing.assert_array_equal(fast[read] < 0, slow[read] < 0)
         skipped, total = skipped + int((fast[surface] != slow[surface]).sum()), total + fast[surface].size
         apron, apron_total = apron + int(read.sum()), apron_total + fast.size - fast[surface].size
-        pos, nrm, tri, *_ = chunk_mesh_arrays(slow, planet.voxel_size * key.step, mask, sibling_faces(key))
+        pos, nrm, tri, *_ = chunk_mesh_arrays(slow, planet.voxel_size * chunk_step(key), mask, sibling_faces(key))
         np.testing.assert_array_equal(mesh.positions, pos)
         np.testing.assert_array_equal(mesh.normals, nrm)
         np.testing.assert_array_equal(mesh.triangles, tri)
@@ -99,7 +99,7 @@ def test_the_open_sea_leaves_the_terrain_out_and_keeps_every_bit(gl, layer):
     sea = floors = 0
     surface = (slice(1, -1),) * 3  # the apron's samples no normal reads are left unset
     for key, grid in zip(keys, gl.density_grids(keys, planet)):
-        grid, lattice = grid[surface], (key.origin_array() + _OFFSETS * key.step)[surface]
+        grid, lattice = grid[surface], (chunk_origin_array(key) + _OFFSETS * chunk_step(key))[surface]
         th = params.layer["continent_threshold"]
         land = smoothstep(th - np.float32(0.15), th + np.float32(0.15),
                           noise_at(lattice, params, CONTINENT, params.seeds[SEED_CONTINENT]))
@@ -108,7 +108,7 @@ def test_the_open_sea_leaves_the_terrain_out_and_keeps_every_bit(gl, layer):
         open_sea = land == 0
         np.testing.assert_array_equal(grid[open_sea], density_grid(key, planet)[surface][open_sea])
         if layer == "continents":  # no layer after the continents: the sea floor is flat
-            floor = open_sea & (np.abs(sphere + params.layer["ocean_depth"]) < planet.voxel_size * key.step)
+            floor = open_sea & (np.abs(sphere + params.layer["ocean_depth"]) < planet.voxel_size * chunk_step(key))
             np.testing.assert_array_equal(grid[floor], sphere[floor] + params.layer["ocean_depth"])
             floors += int(floor.sum())
         sea += int(open_sea.sum())
@@ -191,7 +191,7 @@ def test_band_culling_keeps_every_chunk_with_surface(layers):
         # by the sphere term by construction (and brute force gets slow).
         near_band = near <= planet.outer_radius + size and far >= planet.inner_radius - size
         if not in_band and near_band:
-            grid = density_grid(ChunkKey(0, x, y, z), planet, skip_steps=None)[1:-1, 1:-1, 1:-1]
+            grid = density_grid((0, x, y, z), planet, skip_steps=None)[1:-1, 1:-1, 1:-1]
             assert grid.min() >= 0 or grid.max() < 0, (x, y, z)  # no surface outside the band
 
 

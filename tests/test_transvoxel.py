@@ -23,7 +23,7 @@ from helpers import (
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from voxel_planets.bake import weld_chunks
-from voxel_planets.core.chunks import ChunkKey
+from voxel_planets.core.chunks import chunk_size, chunk_step
 from voxel_planets.core.settings import LodSettings
 from voxel_planets.gpu import transvoxel_tables as tv
 from voxel_planets.gpu.layout import CELLS
@@ -79,7 +79,7 @@ def test_the_shipped_triangle_tables_are_what_the_derivations_make():
 def test_masks_mark_exactly_the_faces_that_touch_a_coarser_chunk(direction, altitude, rings):
     keys = plan(viewer_at(direction, altitude, NOISY), NOISY, LodSettings(rings=rings))
     masks = transition_masks(keys)
-    boxes = {k: (np.array(k[1:]) * k.size, np.array(k[1:]) * k.size + k.size) for k in keys}
+    boxes = {k: (np.array(k[1:]) * chunk_size(k), np.array(k[1:]) * chunk_size(k) + chunk_size(k)) for k in keys}
     for key, mask in masks.items():
         lo, hi = boxes[key]
         for axis in range(3):
@@ -88,10 +88,10 @@ def test_masks_mark_exactly_the_faces_that_touch_a_coarser_chunk(direction, alti
                 probe = (lo + hi) / 2.0
                 probe[axis] = hi[axis] + 0.5 if side else lo[axis] - 0.5
                 holders = [k for k, (a, b) in boxes.items() if (probe >= a).all() and (probe < b).all()]
-                coarser = bool(holders) and holders[0].level > key.level
+                coarser = bool(holders) and holders[0][0] > key[0]
                 assert bool(mask & face_bit(axis, side)) == coarser
                 if holders:
-                    assert abs(holders[0].level - key.level) <= 1  # 2:1: one level is all a cell spans
+                    assert abs(holders[0][0] - key[0]) <= 1  # 2:1: one level is all a cell spans
 
 
 # -- the whole planet ---------------------------------------------------------------------------
@@ -102,7 +102,7 @@ def test_whole_plan_is_closed_and_two_manifold(gl, direction, altitude, rings, c
     planet = CAVES if caves else NOISY
     keys = plan(viewer_at(direction, altitude, planet), planet, LodSettings(rings=rings))
     meshes = generate(gl, keys, planet)
-    assert len({k.level for k in keys}) > 1
+    assert len({k[0] for k in keys}) > 1
     assert_closed_plan(meshes, planet)
 
 
@@ -119,8 +119,8 @@ def fine_and_coarse_neighbours(planet):
     keys = plan(viewer_at((0.3, 0.2, 1.0), 30.0, planet), planet, LodSettings(rings=2))
     masks = transition_masks(keys)
     for k in sorted(keys):
-        if k.level == 0 and masks[k] & face_bit(0, 0):
-            coarse = ChunkKey(1, (k.x - 1) >> 1, k.y >> 1, k.z >> 1)
+        if k[0] == 0 and masks[k] & face_bit(0, 0):
+            coarse = (1, (k[1] - 1) >> 1, k[2] >> 1, k[3] >> 1)
             yield k, masks[k], coarse
 
 
@@ -132,7 +132,7 @@ def test_coarse_vertices_are_the_coarse_neighbours_and_no_t_junctions(gl):
         fp, cp = fine.planet_positions(), coarse.planet_positions()
         on_face_f = np.abs(fp[:, 0] - face_x) < 1e-9 * NOISY.radius + 1e-7
         on_face_c = np.abs(cp[:, 0] - face_x) < 1e-9 * NOISY.radius + 1e-7
-        lo, hi = fine.origin, fine.origin + fine.key.size * NOISY.voxel_size
+        lo, hi = fine.origin, fine.origin + chunk_size(fine.key) * NOISY.voxel_size
         inside = ((cp[:, 1:] >= lo[1:]) & (cp[:, 1:] <= hi[1:])).all(axis=1)
         shared_c = cp[on_face_c & inside]
         if not len(shared_c):
@@ -145,7 +145,7 @@ def test_coarse_vertices_are_the_coarse_neighbours_and_no_t_junctions(gl):
         assert d_fc.max() < 1e-6 * NOISY.radius and d_cf.max() < 1e-6 * NOISY.radius
         # No T-junctions: the fine lattice's vertices have left the face (secondary positions), except on
         # the face's rim, where they lie on another face of the chunk and on no coarse edge.
-        local = fine.positions / (NOISY.voxel_size * fine.key.step)
+        local = fine.positions / (NOISY.voxel_size * chunk_step(fine.key))
         rim = ((np.abs(local[:, 1:]) < 1e-6) | (np.abs(local[:, 1:] - CELLS) < 1e-6)).any(axis=1)
         assert not (on_face_f & ~coarse_rows & ~rim).any()
         checked += 1
@@ -158,7 +158,7 @@ def test_secondary_positions_give_the_transition_cells_their_own_room(gl):
     fine_key, _, _ = next(fine_and_coarse_neighbours(NOISY))
     plain, = gl.generate([fine_key], NOISY)
     shifted, = gl.generate([fine_key], NOISY, transitions=[face_bit(0, 0)])  # the -x face alone
-    step = NOISY.voxel_size * fine_key.step
+    step = NOISY.voxel_size * chunk_step(fine_key)
     n_regular = shifted.vertex_count - shifted.coarse_vertices
     assert n_regular == plain.vertex_count and shifted.coarse_vertices > 0
     before, after = plain.positions / step, shifted.positions[:n_regular] / step
@@ -191,13 +191,13 @@ def test_gpu_matches_reference_with_transition_cells(gl, planet):
     for g, r in zip(gpu, ref):
         assert (g.transitions, g.coarse_vertices) == (r.transitions, r.coarse_vertices)
         np.testing.assert_array_equal(g.triangles, r.triangles)
-        step = planet.voxel_size * g.key.step
+        step = planet.voxel_size * chunk_step(g.key)
         np.testing.assert_allclose(g.positions / step, r.positions / step, atol=1e-4)
         np.testing.assert_allclose(g.normals, r.normals, atol=1e-3)
 
 
 def test_bad_transition_masks_raise_value_error(gl):
-    key = ChunkKey(0, 0, 0, 4)
+    key = (0, 0, 0, 4)
     for bad in (64, 1 << 24, -1):  # agreement bits without a transition face; beyond the mask
         with pytest.raises(ValueError, match="six face bits"):
             gl.generate([key], NOISY, transitions=[bad])

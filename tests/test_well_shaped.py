@@ -20,7 +20,7 @@ from helpers import (
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from voxel_planets.bake import weld_chunks
-from voxel_planets.core.chunks import FACES, ChunkKey, agree_edge_bit, agree_face_bit, face_axes, face_bit
+from voxel_planets.core.chunks import FACES, agree_edge_bit, agree_face_bit, chunk_step, face_axes, face_bit
 from voxel_planets.core.settings import LodSettings, PlanetSettings
 from voxel_planets.gpu.layout import CELLS
 from voxel_planets.gpu.reference import ReferenceBackend, density_grid
@@ -33,7 +33,7 @@ PLAIN = {planet: replace(planet, well_shaped_triangles=False) for planet in (NOI
 
 def cell_angles(meshes, planet):
     """Every triangle's smallest angle (degrees), measured in cell units."""
-    return np.concatenate([min_angles(m.positions / (planet.voxel_size * m.key.step), m.triangles)
+    return np.concatenate([min_angles(m.positions / (planet.voxel_size * chunk_step(m.key)), m.triangles)
                            for m in meshes if m.triangle_count])
 
 
@@ -66,7 +66,7 @@ def test_crossings_stay_on_their_edges_and_move_along_them_only_a_little(gl):
         np.testing.assert_array_equal(a.triangles, b.triangles)
         if not a.vertex_count:
             continue
-        step = NOISY.voxel_size * a.key.step
+        step = NOISY.voxel_size * chunk_step(a.key)
         pa, pb = a.positions / step, b.positions / step
         off_lattice = np.abs(pa - np.round(pa)) > 1e-4
         assert (off_lattice.sum(axis=1) == 1).all()  # still on one lattice edge each
@@ -146,7 +146,7 @@ def test_agreement_bits_are_the_same_for_every_chunk_that_shares_a_vertex(direct
                 agreeing += 1
                 d = [0, 0, 0]
                 d[a] = 2 * side - 1
-                neighbour = ChunkKey(key.level, key.x + d[0], key.y + d[1], key.z + d[2])
+                neighbour = (key[0], key[1] + d[0], key[2] + d[1], key[3] + d[2])
                 across = [face_bit(b, s) for b in range(3) if b != a for s in (0, 1)]
                 assert neighbour in masks and not mask & face_bit(a, side)
                 assert [bool(masks[neighbour] & f) for f in across] == [bool(mask & f) for f in across]
@@ -159,10 +159,10 @@ def test_agreement_bits_are_the_same_for_every_chunk_that_shares_a_vertex(direct
                     if not mask & agree_edge_bit(e, su, sv):
                         continue
                     for flip_u, flip_v in ((1, 0), (0, 1), (1, 1)):
-                        c = [key.x, key.y, key.z]
+                        c = [key[1], key[2], key[3]]
                         c[u] += (2 * su - 1) * flip_u
                         c[v] += (2 * sv - 1) * flip_v
-                        other = ChunkKey(key.level, *c)
+                        other = (key[0], *c)
                         assert other in masks
                         if masks[other]:  # it sees the same edge from its side
                             assert masks[other] & agree_edge_bit(e, su ^ flip_u, sv ^ flip_v)
@@ -181,7 +181,7 @@ def test_vertices_on_borders_between_parents_move_out_of_the_transition_cells(gl
         meshes = gl.generate(chosen, planet, transitions=[masks[k] for k in chosen])
         count = 0
         for m in meshes:
-            p = m.positions[: m.vertex_count - m.coarse_vertices] / (planet.voxel_size * m.key.step)
+            p = m.positions[: m.vertex_count - m.coarse_vertices] / (planet.voxel_size * chunk_step(m.key))
             on_transition = np.zeros(len(p), dtype=bool)
             on_other = []
             for a, side in FACES:

@@ -22,7 +22,7 @@ from helpers import (
     surface_keys,
     viewer_at,
 )
-from voxel_planets.core.chunks import ChunkKey
+from voxel_planets.core.chunks import chunk_origin, chunk_step
 from voxel_planets.core.edits import Edits, make_edit
 from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings, TerrainLayers
 from voxel_planets.gpu import ChunkWorker, api
@@ -80,7 +80,7 @@ def assert_meshes_agree(a, b, planet):
     for x, y in zip(a, b):
         assert (x.key, x.transitions, x.coarse_vertices) == (y.key, y.transitions, y.coarse_vertices)
         np.testing.assert_array_equal(x.triangles, y.triangles)
-        step = planet.voxel_size * x.key.step
+        step = planet.voxel_size * chunk_step(x.key)
         if x.vertex_count:
             assert np.abs(x.positions - y.positions).max() <= 1e-4 * step
             assert np.abs(x.normals - y.normals).max() <= 1e-3
@@ -130,7 +130,8 @@ def test_edits_in_a_uniform_block_and_in_storage_match_gl_and_the_reference(webg
             make_edit("FLATTEN", up * 298.0 - 4.0, 16.0, 0.6, 2.0, "SPHERE", None),
             make_edit("SUBTRACT", up * 300.0, 5.0, 1.0, 0.0, "CAPSULE", up * 300.0 + np.cross(up, [0, 0, 1]) * 20)]
     planet = replace(NOISY, edits=Edits(np.array(rows)))
-    keys = [k for k in surface_keys(planet, 0) if np.linalg.norm(np.add(k.origin, 8) * 4.0 - up * 300.0) < 70][:16]
+    near = [k for k in surface_keys(planet, 0) if np.linalg.norm(np.add(chunk_origin(k), 8) * 4.0 - up * 300.0) < 70]
+    keys = near[:16]
     assert len(keys) >= 4
     masks = [(i * 37) % 64 for i in range(len(keys))]
     ours = webgpu.generate(keys, planet, transitions=masks)
@@ -155,7 +156,7 @@ def test_edits_in_a_uniform_block_and_in_storage_match_gl_and_the_reference(webg
 @pytest.mark.parametrize("planet", [NOISY, CAVES], ids=["rough", "caves"])
 def test_a_whole_plan_is_closed_and_two_manifold(webgpu, planet):
     keys = plan(viewer_at((0.2, -0.7, 0.5), 30.0, planet), planet, LodSettings(rings=2))
-    assert len({k.level for k in keys}) > 1
+    assert len({k[0] for k in keys}) > 1
     meshes = generate(webgpu, keys, planet)
     assert_closed_plan(meshes, planet)
 
@@ -166,7 +167,7 @@ def test_earth_radius_at_one_metre_voxels_has_no_float32_jitter(webgpu):
                            radius=6_371_000.0, voxel_size=1.0,
                            noise=NoiseSettings(frequency=1 / 2000, amplitude=0.0, min_height=0.0))
     s = 6_371_000.0 / np.sqrt(2) / CELLS
-    keys = [ChunkKey(0, int(s), 0, int(s)), ChunkKey(0, int(s), 0, int(s) - 1), ChunkKey(0, int(s) - 1, 0, int(s))]
+    keys = [(0, int(s), 0, int(s)), (0, int(s), 0, int(s) - 1), (0, int(s) - 1, 0, int(s))]
     meshes = webgpu.generate(keys, earth)
     p = np.concatenate([m.planet_positions() for m in meshes])
     assert len(p) > 100
