@@ -4,9 +4,10 @@ The fallback uses every core: chunks go to a thread pool in groups, and each gro
 numpy evaluations over all its samples (the surface samples, then the apron samples normals read), as
 is the marching cubes of its chunks without transition cells. numpy releases the GIL inside an
 operation, so threads run in parallel only where operations are long: over one chunk's samples two
-threads are slower than one, over a group of GROUP_CHUNKS chunks they gain 1.2-1.7x on two cores
-(docs/performance.md, Chunks). Every sample is a pure function of its lattice point and every cell of
-its corners, so the grouping changes no bit."""
+threads are slower than one, and over groups of 16 chunks they gain about 1.4x on two cores, over
+groups of 32 about 1.6x, what two processes gain there (docs/performance.md, Chunks). Every sample
+is a pure function of its lattice point and every cell of its corners, so the grouping changes no
+bit."""
 
 from __future__ import annotations
 
@@ -34,7 +35,16 @@ _OFFSETS = np.stack(
 _SURFACE = (slice(1, -1),) * 3  # the surface samples 0..16 of a grid, the apron around them
 
 
-GROUP_CHUNKS = 16  # chunks per density evaluation: long enough operations for threads to overlap
+# Chunks per density evaluation: long enough operations for threads to overlap. Groups grow from
+# MIN_GROUP_CHUNKS towards GROUP_CHUNKS while that still leaves a group for every thread: on two
+# cores groups of 32 run 1.1x faster than groups of 16 on one thread and 1.2x on two, since
+# threads on shorter operations trade the GIL more often.
+MIN_GROUP_CHUNKS, GROUP_CHUNKS = 16, 32
+
+
+def group_chunks(chunks: int, threads: int) -> int:
+    """Chunks per group for `chunks` chunks on `threads` threads (see GROUP_CHUNKS)."""
+    return max(MIN_GROUP_CHUNKS, min(GROUP_CHUNKS, -(-chunks // threads)))
 
 
 def cpu_threads() -> int:
@@ -186,7 +196,8 @@ class ReferenceBackend:
         meshes, todo = without_covered(keys, planet, masks)
         edited = touching([keys[i] for i in todo], planet.edits, planet.voxel_size)
         plain = [i for i, e in zip(todo, edited) if not len(e)]
-        groups = [plain[g : g + GROUP_CHUNKS] for g in range(0, len(plain), GROUP_CHUNKS)]
+        size = group_chunks(len(plain), self.threads)
+        groups = [plain[g : g + size] for g in range(0, len(plain), size)]
         groups += [[i] for i, e in zip(todo, edited) if len(e)]  # edits: each chunk with its own records
 
         def run(group: list[int]) -> list[tuple[int, ChunkMesh]]:

@@ -424,6 +424,17 @@ def test_the_generator_thread_and_its_threads_run_at_a_lower_priority():
     assert all(n >= GENERATOR_NICE for n in by_role["llvmpipe"])
 
 
+@pytest.mark.parametrize("chunks, threads, size", [(64, 2, 32), (128, 2, 32), (64, 8, 16), (40, 2, 20), (7, 2, 16),
+                                                   (1000, 1, 32)])
+def test_cpu_fallback_groups_are_long_and_leave_every_thread_a_group(chunks, threads, size):
+    from voxel_planets.gpu.reference import GROUP_CHUNKS, MIN_GROUP_CHUNKS, group_chunks
+
+    assert group_chunks(chunks, threads) == size
+    assert MIN_GROUP_CHUNKS <= size <= GROUP_CHUNKS
+    groups = -(-chunks // size)
+    assert groups >= min(threads, -(-chunks // MIN_GROUP_CHUNKS))  # no thread idle that a group could keep busy
+
+
 def test_cpu_fallback_on_every_core_makes_the_bytes_one_thread_makes():
     from helpers import CAVES, generate, viewer_at
     from voxel_planets.core.settings import LodSettings
