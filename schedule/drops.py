@@ -6,12 +6,38 @@ mode on the benchmark machine); an arrival here costs a few array and dict opera
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterable
 
 import numpy as np
 
 from ..core.chunks import ChunkKey, key_array
 from ..lod import overlap_index_pairs, overlap_pairs
+
+# A timed caller (a live tick) builds the index only where its estimated cost ends before the
+# deadline, and at the latest on this many calls after the plan began: the leftovers stay shown a few
+# ticks longer meanwhile, which opens no hole, and a switch is shown complete only once they go.
+MAX_BUILD_WAITS = 4
+
+
+class BuildCost:
+    """Seconds a DropIndex build takes, from its leftover and pending chunks: a running fit of the
+    builds so far (as scene_writer's WriteCost fits region writes)."""
+
+    def __init__(self, seconds_per_chunk: float = 4e-6, fixed_s: float = 5e-4) -> None:
+        self.per_chunk, self.fixed_s = seconds_per_chunk, fixed_s  # a slow machine's, until measured
+
+    def estimate(self, chunks: int) -> float:
+        return self.fixed_s + self.per_chunk * chunks
+
+    def observe(self, chunks: int, seconds: float) -> None:
+        if chunks >= 200:  # small builds are all fixed cost, noise for the rate
+            rate = max(0.0, seconds - self.fixed_s) / chunks
+            # Quick to learn a slower rate (an overrun costs a tick), slow to trust a faster one.
+            self.per_chunk += (0.5 if rate > self.per_chunk else 0.1) * (rate - self.per_chunk)
+
+
+build_cost = BuildCost()
 
 
 class DropIndex:
@@ -27,7 +53,7 @@ class DropIndex:
 
     def invalidate(self) -> None:
         self.built = False
-        self.waited = False  # whether a timed caller has put the build off once (PlanetStream.drop_ready)
+        self.waits = 0  # the calls of timed callers that put the build off (PlanetStream.drop_ready)
         self._old: list[ChunkKey] = []  # the leftovers
         self._old_index: dict[ChunkKey, int] = {}
         self._waiting = np.zeros(0, dtype=np.int64)  # per leftover: pending chunks overlapping it
@@ -37,7 +63,21 @@ class DropIndex:
         self._held = np.zeros(0, dtype=np.int64)
         self._free: set[ChunkKey] = set()  # leftovers nothing pending overlaps: may go now
 
+    def fits(self, chunks: int, deadline: float | None) -> bool:
+        """Whether a timed caller builds now: never on its first call after the plan began (that one
+        has spent much of its time on the plan), then once the estimate of building for `chunks`
+        leftover and pending chunks ends before `deadline`, or at the latest on the MAX_BUILD_WAITS-th
+        call. Counts the calls it puts off."""
+        if deadline is None:
+            return True
+        waited = self.waits
+        if waited >= MAX_BUILD_WAITS or (waited and time.perf_counter() + build_cost.estimate(chunks) <= deadline):
+            return True
+        self.waits += 1
+        return False
+
     def build(self, leftovers: Iterable[ChunkKey], pending: Iterable[ChunkKey]) -> None:
+        t0 = time.perf_counter()
         self.invalidate()
         old, new = list(leftovers), list(pending)
         pairs = overlap_index_pairs(key_array(old), key_array(new))
@@ -55,6 +95,7 @@ class DropIndex:
         self._new_index = {k: n for n, k in enumerate(new)}
         self._free = {old[n] for n in np.nonzero(self._gone)[0].tolist()}
         self.built = True
+        build_cost.observe(len(old) + len(new), time.perf_counter() - t0)
 
     def arrived(self, key: ChunkKey) -> None:
         """`key` is no longer pending (it is in, and shown or empty)."""

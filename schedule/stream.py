@@ -189,17 +189,15 @@ class PlanetStream:
 
     def drop_ready(self, deadline: float | None = None) -> set:
         """Remove leftover chunks whose replacements are all in; returns the regions to rewrite.
-        deadline: with one, the drop index (built once per plan) is built on a later call than the one
-        after the plan began, and not after the deadline (the leftovers stay shown a tick or two
-        longer, which opens no hole)."""
+        deadline: with one, the drop index (built once per plan) is built where it fits before the
+        deadline, from the second call after the plan began (DropIndex.fits)."""
         if len(self.chunks) == len(self.valid):  # valid is a subset of chunks: nothing left over
             return set()
-        if not self.drops.built and deadline is not None and (
-                not self.drops.waited or time.perf_counter() > deadline):
-            self.drops.waited = True  # a tick that began a plan has spent much of its time on it
-            return set()
         if not self.drops.built:  # lod.droppable's rule, kept up to date by arrive()
-            self.drops.build(set(self.chunks) - self.valid, self.pending)
+            leftovers = set(self.chunks) - self.valid
+            if not self.drops.fits(len(leftovers) + len(self.pending), deadline):
+                return set()
+            self.drops.build(leftovers, self.pending)
         gone = [k for k in self.drops.take_free() if k in self.chunks and k not in self.valid]
         return {region_of(k) for k in gone if self._remove(k)}
 

@@ -322,14 +322,15 @@ def test_the_plan_cache_makes_each_value_once_per_plan_object(plans):
 
 # -- PlanetStream.finishing ------------------------------------------------------------------------
 
+def arrive_all(stream, keys):
+    """Every key arrives as an empty chunk mesh."""
+    none = np.zeros((0, 3), np.float32)
+    return stream.arrive([ChunkMesh(k, PLANET.voxel_size, none, none, none.astype(np.uint32)) for k in keys])
+
+
 def test_a_switch_under_way_is_shown_before_the_next_begins_unless_the_settings_changed():
     """Live mode lets the switch under way show complete (generated and written) before a new plan
     replaces it, so a camera that keeps moving while the planet is behind still sees whole plans."""
-    none = np.zeros((0, 3), np.float32)
-
-    def arrive_all(stream, keys):
-        return stream.arrive([ChunkMesh(k, PLANET.voxel_size, none, none, none.astype(np.uint32)) for k in keys])
-
     stream = PlanetStream("units")
     here, near = (0.0, 0.0, 330.0), (2 * EDGE, 0.0, 330.0)
     arrive_all(stream, stream.begin(plan(here, PLANET, LOD), PLANET, here))
@@ -352,3 +353,44 @@ def test_a_switch_under_way_is_shown_before_the_next_begins_unless_the_settings_
     assert not stream.complete and stream.finishing(PLANET, True)  # the old plan's leftovers still show
     stream.drop_ready()  # they go (empty: no region to rewrite)
     assert stream.complete and not stream.finishing(PLANET, True)  # shown: the next plan begins
+
+
+def test_a_timed_tick_builds_the_drop_index_only_where_it_fits_and_within_a_few_ticks():
+    """The index of which leftovers may go is built in a live tick only where its learned cost ends
+    before the tick's deadline; the leftovers stay shown meanwhile, and go at the latest after
+    MAX_BUILD_WAITS ticks however busy they are."""
+    import time
+
+    from voxel_planets.schedule import drops
+
+    def switched():
+        stream = PlanetStream("drops")
+        here, near = (0.0, 0.0, 330.0), (2 * EDGE, 0.0, 330.0)
+        arrive_all(stream, stream.begin(plan(here, PLANET, LOD), PLANET, here))
+        arrive_all(stream, stream.begin(plan(near, PLANET, LOD), PLANET, near))
+        assert not stream.complete  # generated; the old plan's leftovers still show
+        return stream
+
+    past, ahead = time.perf_counter() - 1.0, lambda: time.perf_counter() + 1.0
+    busy = switched()
+    for _ in range(drops.MAX_BUILD_WAITS):
+        busy.drop_ready(past)  # no time left: put off
+        assert not busy.drops.built and not busy.complete
+    busy.drop_ready(past)  # waited long enough: built however busy the tick, and the leftovers go
+    assert busy.drops.built and busy.complete
+    quiet = switched()
+    quiet.drop_ready(ahead())  # the tick that began the plan leaves it to the next
+    assert not quiet.drops.built
+    quiet.drop_ready(ahead())
+    assert quiet.drops.built and quiet.complete
+    untimed = switched()
+    untimed.drop_ready()  # a synchronous refresh builds at once
+    assert untimed.complete
+    # The fit learns a slower rate at once and trusts a faster one slowly.
+    cost = drops.BuildCost(seconds_per_chunk=1e-6, fixed_s=0.0)
+    cost.observe(1000, 0.004)
+    assert cost.per_chunk == pytest.approx(2.5e-6)
+    cost.observe(1000, 0.0)
+    assert cost.per_chunk == pytest.approx(2.25e-6)
+    cost.observe(10, 1.0)  # too small a build to say anything about the rate
+    assert cost.per_chunk == pytest.approx(2.25e-6) and cost.estimate(2000) == pytest.approx(4.5e-3)
