@@ -117,6 +117,10 @@ class DropIndex:
         self._free.update(self._old[n] for n in freed.tolist())
 
     def take_free(self) -> set[ChunkKey]:
-        """The leftovers that may go now (each returned once)."""
+        """The leftovers that may go now (each returned once, unless given back)."""
         free, self._free = self._free, set()
         return free
+
+    def give_back(self, keys: Iterable[ChunkKey]) -> None:
+        """Leftovers take_free returned that were not removed: the next take_free returns them again."""
+        self._free.update(keys)

@@ -22,6 +22,7 @@ from .lookahead import Lookahead
 # A live switch is shown complete before the next plan begins (PlanetStream.finishing), unless it takes
 # longer than this: over twice the slowest switch of the orbit at voxel 64 on a 2-core CPU (1.5 s).
 FINISH_LIMIT_S = 4.0
+REMOVALS_BETWEEN_CHECKS = 64  # leftovers drop_ready removes between looks at the clock
 
 
 @dataclass
@@ -190,7 +191,8 @@ class PlanetStream:
     def drop_ready(self, deadline: float | None = None) -> set:
         """Remove leftover chunks whose replacements are all in; returns the regions to rewrite.
         deadline: with one, the drop index (built once per plan) is built where it fits before the
-        deadline, from the second call after the plan began (DropIndex.fits)."""
+        deadline, from the second call after the plan began (DropIndex.fits), and the leftovers still
+        to remove at the deadline go on a later call (a whole plan's leftovers take milliseconds)."""
         if len(self.chunks) == len(self.valid):  # valid is a subset of chunks: nothing left over
             return set()
         if not self.drops.built:  # lod.droppable's rule, kept up to date by arrive()
@@ -199,7 +201,13 @@ class PlanetStream:
                 return set()
             self.drops.build(leftovers, self.pending)
         gone = [k for k in self.drops.take_free() if k in self.chunks and k not in self.valid]
-        return {region_of(k) for k in gone if self._remove(k)}
+        touched = set()
+        for start in range(0, len(gone), REMOVALS_BETWEEN_CHECKS):
+            if start and deadline is not None and time.perf_counter() > deadline:
+                self.drops.give_back(gone[start:])
+                break
+            touched.update(region_of(k) for k in gone[start : start + REMOVALS_BETWEEN_CHECKS] if self._remove(k))
+        return touched
 
     @property
     def complete(self) -> bool:

@@ -355,13 +355,18 @@ def test_a_switch_under_way_is_shown_before_the_next_begins_unless_the_settings_
     assert stream.complete and not stream.finishing(PLANET, True)  # shown: the next plan begins
 
 
-def test_a_timed_tick_builds_the_drop_index_only_where_it_fits_and_within_a_few_ticks():
+def test_a_timed_tick_builds_the_drop_index_only_where_it_fits_and_within_a_few_ticks(monkeypatch):
     """The index of which leftovers may go is built in a live tick only where its learned cost ends
-    before the tick's deadline; the leftovers stay shown meanwhile, and go at the latest after
-    MAX_BUILD_WAITS ticks however busy they are."""
+    before the tick's deadline; the leftovers stay shown meanwhile, and begin to go at the latest after
+    MAX_BUILD_WAITS ticks however busy they are. A tick past its deadline removes a few and leaves the
+    rest to the next."""
     import time
 
     from voxel_planets.schedule import drops
+    from voxel_planets.schedule import stream as stream_module
+
+    per_check = 8  # removals between looks at the clock: a few, for this small planet's 34 leftovers
+    monkeypatch.setattr(stream_module, "REMOVALS_BETWEEN_CHECKS", per_check)
 
     def switched():
         stream = PlanetStream("drops")
@@ -376,8 +381,15 @@ def test_a_timed_tick_builds_the_drop_index_only_where_it_fits_and_within_a_few_
     for _ in range(drops.MAX_BUILD_WAITS):
         busy.drop_ready(past)  # no time left: put off
         assert not busy.drops.built and not busy.complete
-    busy.drop_ready(past)  # waited long enough: built however busy the tick, and the leftovers go
-    assert busy.drops.built and busy.complete
+    leftovers = len(busy.chunks) - len(busy.valid)
+    assert leftovers > 2 * per_check
+    busy.drop_ready(past)  # waited long enough: built however busy the tick; some leftovers go
+    assert busy.drops.built and len(busy.chunks) - len(busy.valid) == leftovers - per_check
+    calls = 1
+    while not busy.complete:  # the rest on later ticks, as many each as go between looks at the clock
+        busy.drop_ready(past)
+        calls += 1
+    assert calls == -(-leftovers // per_check)
     quiet = switched()
     quiet.drop_ready(ahead())  # the tick that began the plan leaves it to the next
     assert not quiet.drops.built
