@@ -7,6 +7,7 @@ import time
 import bpy
 
 from ..core.regions import merge_pieces, region_label, region_pieces
+from ..schedule.cost_fit import CostFit
 from ..schedule.lookahead import MAX_STAGED
 from .mesh_writer import fill_region_mesh
 from .region_objects import (
@@ -76,21 +77,16 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
     return left
 
 
-class WriteCost:
-    """Main-thread seconds a region write takes, from its triangles: a running fit of the writes so
-    far, so a tick starts a write only when it should end before the tick's deadline."""
+class WriteCost(CostFit):
+    """Main-thread seconds a region write takes, from its triangles (a CostFit), so a tick starts a
+    write only when it should end before the tick's deadline."""
 
     def __init__(self, seconds_per_triangle: float = 4e-7, fixed_s: float = 3e-4) -> None:
-        self.per_triangle, self.fixed_s = seconds_per_triangle, fixed_s  # a slow machine's, until measured
+        super().__init__(seconds_per_triangle, fixed_s, min_units=1000)
 
-    def estimate(self, triangles: int) -> float:
-        return self.fixed_s + self.per_triangle * triangles
-
-    def observe(self, triangles: int, seconds: float) -> None:
-        if triangles >= 1000:  # small writes are all fixed cost, noise for the rate
-            rate = max(0.0, seconds - self.fixed_s) / triangles
-            # Quick to learn a slower rate (an overrun costs a frame), slow to trust a faster one.
-            self.per_triangle += (0.5 if rate > self.per_triangle else 0.1) * (rate - self.per_triangle)
+    @property
+    def per_triangle(self) -> float:
+        return self.per_unit
 
 
 write_cost = WriteCost()

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..core.chunks import ChunkKey, key_array
 from ..lod import overlap_index_pairs, overlap_pairs
+from .cost_fit import CostFit
 
 # A timed caller (a live tick) builds the index only where its estimated cost ends before the
 # deadline, and at the latest on this many calls after the plan began: the leftovers stay shown a few
@@ -20,21 +21,15 @@ from ..lod import overlap_index_pairs, overlap_pairs
 MAX_BUILD_WAITS = 4
 
 
-class BuildCost:
-    """Seconds a DropIndex build takes, from its leftover and pending chunks: a running fit of the
-    builds so far (as scene_writer's WriteCost fits region writes)."""
+class BuildCost(CostFit):
+    """Seconds a DropIndex build takes, from its leftover and pending chunks (a CostFit)."""
 
     def __init__(self, seconds_per_chunk: float = 4e-6, fixed_s: float = 5e-4) -> None:
-        self.per_chunk, self.fixed_s = seconds_per_chunk, fixed_s  # a slow machine's, until measured
+        super().__init__(seconds_per_chunk, fixed_s, min_units=200)
 
-    def estimate(self, chunks: int) -> float:
-        return self.fixed_s + self.per_chunk * chunks
-
-    def observe(self, chunks: int, seconds: float) -> None:
-        if chunks >= 200:  # small builds are all fixed cost, noise for the rate
-            rate = max(0.0, seconds - self.fixed_s) / chunks
-            # Quick to learn a slower rate (an overrun costs a tick), slow to trust a faster one.
-            self.per_chunk += (0.5 if rate > self.per_chunk else 0.1) * (rate - self.per_chunk)
+    @property
+    def per_chunk(self) -> float:
+        return self.per_unit
 
 
 build_cost = BuildCost()
