@@ -116,9 +116,14 @@ def region_pieces(meshes, planet: PlanetSettings, with_edges: bool = False) -> l
     keys = key_array([m.key for m in meshes])  # (level, x, y, z), exact in the planet's range
     size = (np.int64(CHUNK_CELLS) << keys[:, :1])  # voxels per chunk edge
     # A chunk's offset in its region is small and exact; the region origin (as region_origin) carries
-    # the magnitude.
-    shifts = ((keys[:, 1:] & (REGION_SPAN - 1)) * size).astype(np.float64) * planet.voxel_size
-    origins = (((keys[:, 1:] >> REGION_SHIFT) << REGION_SHIFT) * size).astype(np.float64) * planet.voxel_size
+    # the magnitude. Region objects sit at the origin for the planet's voxel size; a chunk still shown
+    # from other settings (another voxel size, until its replacement arrives) was built at its own
+    # size, so its offset adds the difference between the two origins (exactly 0 for the usual chunk).
+    voxels = np.array([m.voxel_size for m in meshes], np.float64)[:, None]
+    lattice = (((keys[:, 1:] >> REGION_SHIFT) << REGION_SHIFT) * size).astype(np.float64)
+    shifts = ((keys[:, 1:] & (REGION_SPAN - 1)) * size).astype(np.float64) * voxels
+    shifts += lattice * (voxels - planet.voxel_size)
+    origins = lattice * planet.voxel_size
     positions = np.concatenate([m.positions for m in meshes]) + np.repeat(shifts.astype(np.float32), counts, axis=0)
     normals = np.concatenate([m.normals for m in meshes]).astype(np.float32, copy=False)
     planet_positions = positions + np.repeat(origins, counts, axis=0)  # float64

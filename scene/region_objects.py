@@ -55,13 +55,15 @@ def region_objects(planet_obj) -> dict[str, bpy.types.Object]:
     return {o[REGION_PROP]: o for o in coll.objects if REGION_PROP in o and o.parent == planet_obj}
 
 
-def region_object(planet_obj, collection, region: RegionKey, existing: dict, mesh=None):
-    """The region's object, made (with `mesh`, else a new empty one) where it has none yet."""
+def region_object(planet_obj, collection, region: RegionKey, existing: dict, voxel_size: float, mesh=None):
+    """The region's object, made (with `mesh`, else a new empty one) where it has none yet, placed at
+    the region's origin for `voxel_size`: the voxel size its chunks were built with (the render one
+    during renders), never the panel's viewport value."""
     label = region_label(region)
+    origin = region_origin(region, voxel_size)
     obj = existing.get(label)
     if obj is not None:
         # The label names lattice coordinates; with another voxel size they sit elsewhere.
-        origin = region_origin(region, planet_obj.planet.voxel_size)
         if tuple(obj.location) != tuple(origin):
             obj.location = origin
         return obj
@@ -72,7 +74,7 @@ def region_object(planet_obj, collection, region: RegionKey, existing: dict, mes
     obj = bpy.data.objects.new(name, mesh)
     obj[UID_PROP] = planet_obj.planet.uid
     obj[REGION_PROP] = label
-    obj.location = region_origin(region, planet_obj.planet.voxel_size)
+    obj.location = origin
     obj.parent = planet_obj
     collection.objects.link(obj)
     existing[label] = obj

@@ -56,7 +56,7 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
             left.add(region)
             continue
         written += 1
-        obj = region_object(planet_obj, collection, region, existing, staged.get(region))
+        obj = region_object(planet_obj, collection, region, existing, stream.settings.voxel_size, staged.get(region))
         if region in staged:  # filled ahead by stage_regions: a pointer swap (a new object takes it as is)
             if obj.data != staged[region]:
                 replaced.append(obj.data)
