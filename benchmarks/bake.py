@@ -51,4 +51,3 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
-    blender_session.finish()

@@ -320,4 +320,3 @@ def plot(traces, path: Path, device: str) -> None:
 
 if __name__ == "__main__":
     main()
-    blender_session.finish()

@@ -74,4 +74,3 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
-    blender_session.finish()

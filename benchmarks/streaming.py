@@ -155,4 +155,3 @@ def raw_fill(bpy, mod, meshes, planet) -> float:
 
 if __name__ == "__main__":
     main()
-    blender_session.finish()

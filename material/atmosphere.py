@@ -93,8 +93,7 @@ def _build(mat) -> None:
     nb.feed(mix.inputs[2], diffuse.outputs[0])
     for name, target in ((CYCLES_OUT, "CYCLES"), (EEVEE_OUT, "EEVEE")):
         nb.node("ShaderNodeOutputMaterial", name, target=target)
-    if hasattr(mat, "surface_render_method"):  # EEVEE Next (4.2+): blend the rim over what is behind
-        mat.surface_render_method = "BLENDED"
+    mat.surface_render_method = "BLENDED"  # EEVEE: blend the rim over what is behind
     mat.cycles.volume_step_rate = 4.0  # the air is smooth: coarse steps miss nothing
 
 

@@ -6,6 +6,19 @@ from __future__ import annotations
 
 import math
 
+import bpy
+
+# Materials and worlds always have node trees from Blender 5.0 on (`use_nodes` is deprecated there,
+# to go in 6.0); before, a new one has none until `use_nodes` is set.
+NODES_ALWAYS_ON = bpy.app.version >= (5, 0, 0)
+
+
+def with_nodes(data):
+    """A new Material or World, with its node tree made where Blender does not make one by itself."""
+    if not NODES_ALWAYS_ON and not data.use_nodes:
+        data.use_nodes = True
+    return data
+
 
 def set_if_changed(socket, value) -> None:
     """Set a socket's value only when it differs: every write is a depsgraph update (and a redraw)."""

@@ -21,7 +21,7 @@ import math
 import bpy
 
 from ..scene.region_objects import UID_PROP
-from .node_builder import NodeBuilder, set_if_changed
+from .node_builder import NodeBuilder, set_if_changed, with_nodes
 
 ROLE_PROP = "voxel_planet_material"
 GRADIENTS = {  # (position, RGBA) stops for the built-in looks
@@ -78,8 +78,7 @@ def new_material(planet_obj, role: str, name: str):
     mat = bpy.data.materials.new(f"{planet_obj.name} {name}")
     mat[UID_PROP] = planet_obj.planet.uid  # finds it once the planet is deleted (scene/handlers.py)
     mat[ROLE_PROP] = role
-    if not mat.use_nodes:  # always on from Blender 5.0; needed on 4.2-4.5
-        mat.use_nodes = True
+    with_nodes(mat)
     setattr(planet_obj.planet, POINTERS[role], mat)
     return mat
 

@@ -61,10 +61,7 @@ def draw_planet(layout, obj) -> None:
 
 
 def _progress(layout, fraction: float, text: str) -> None:
-    if hasattr(layout, "progress"):  # Blender 4.0+
-        layout.progress(factor=fraction, type="BAR", text=text)
-    else:
-        layout.label(text=text, icon="TIME")
+    layout.progress(factor=fraction, type="BAR", text=text)
 
 
 def draw_noise(layout, obj) -> None:

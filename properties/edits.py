@@ -49,7 +49,7 @@ def store_edits(props, edits: Edits, strokes: np.ndarray) -> None:
     strokes = strokes[(strokes > 0) & (strokes <= len(edits))]
     for key in (EDITS_KEY, STROKES_KEY, DIGEST_KEY):
         # Deleted first: assigning a buffer to an existing array property keeps its old length and
-        # writes past it (bpy 4.2 to 5.3), which corrupts the heap.
+        # writes past it (bpy 4.5 to 5.3), which corrupts the heap.
         if key in props:
             del props[key]
     if len(edits):

@@ -3,12 +3,8 @@
 
 from __future__ import annotations
 
-import bpy
 import numpy as np
 
-# Blender 4.5 reads a float point attribute "custom_normal" as custom normals ("free" normals): a plain
-# attribute write. Before that, normals_split_custom_set_from_vertices does it, several times slower.
-FREE_NORMALS = bpy.app.version >= (4, 5, 0)
 # Face offsets have no attribute: polygons.foreach_set("loop_start") takes a Python list about 4x faster
 # than an int64 array, so the starts of every triangle mesh up to this many faces are kept as one list
 # and sliced. Beyond it (bakes) an int32 array goes as fast as a fresh list, without the list's
@@ -52,14 +48,10 @@ def fill_mesh(mesh, positions: np.ndarray, normals: np.ndarray, triangles: np.nd
     for name, values in (point_floats or {}).items():
         attr = mesh.attributes.get(name) or mesh.attributes.new(name, "FLOAT", "POINT")
         attr.data.foreach_set("value", np.ascontiguousarray(values, np.float32))
-    normals = np.ascontiguousarray(normals, np.float32)
-    if FREE_NORMALS:
-        attr = mesh.attributes.new("custom_normal", "FLOAT_VECTOR", "POINT")
-        attr.data.foreach_set("vector", normals.ravel())
-        mesh.update()
-    else:
-        mesh.update()
-        mesh.normals_split_custom_set_from_vertices(normals)
+    # Blender (4.5+) reads a float point attribute "custom_normal" as custom ("free") normals.
+    attr = mesh.attributes.new("custom_normal", "FLOAT_VECTOR", "POINT")
+    attr.data.foreach_set("vector", np.ascontiguousarray(normals, np.float32).ravel())
+    mesh.update()
 
 
 def fill_region_mesh(mesh, region) -> None:

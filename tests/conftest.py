@@ -32,22 +32,6 @@ MODULE = f"bl_ext.user_default.{EXTENSION_ID}"
 def pytest_sessionfinish(session, exitstatus):
     if not IN_REAL_BLENDER:
         shutil.rmtree(os.environ["BLENDER_USER_RESOURCES"], ignore_errors=True)
-        session.config.stash[_EXIT_STATUS] = int(exitstatus)
-
-
-_EXIT_STATUS = pytest.StashKey[int]()
-
-
-def pytest_unconfigure(config):
-    """On the bpy module before 5.0, end the process once pytest is done: bpy 4.2's C exit handlers can
-    crash after everything ran (they free Python-defined UI classes once Python has shut down), which
-    would turn a passing run into a failing one. The status is pytest's own."""
-    bpy = sys.modules.get("bpy")
-    if IN_REAL_BLENDER or bpy is None or bpy.app.version >= (5, 0, 0):
-        return
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(config.stash.get(_EXIT_STATUS, 0))
 
 
 @pytest.fixture(scope="session")

@@ -54,8 +54,6 @@ import moderngl
 ctx = moderngl.create_context(standalone=True, backend="egl", require=430)
 print(moderngl.__file__, ctx.version_code, moderngl.__version__, flush=True)
 ctx.release()
-import os
-os._exit(0)  # bpy 4.2's module teardown can crash after a main-thread EGL context: not what this tests
 """
     env = dict(os.environ, PYTHONNOUSERSITE="1")
     env.pop("PYTHONPATH", None)
@@ -86,7 +84,6 @@ cpu = importlib.import_module({installed.__name__!r} + ".gpu.reference").Referen
 counts = [sum(m.triangle_count for m in ms) for ms in (meshes, cpu)]
 print(wgpu.__file__, cffi.__file__, *counts, "|", backend.name, flush=True)
 backend.close()
-os._exit(0)
 """
     env = dict(os.environ, PYTHONNOUSERSITE="1")
     env.pop("PYTHONPATH", None)

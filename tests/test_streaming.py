@@ -112,9 +112,7 @@ def test_fill_mesh_writes_triangles_normals_and_point_attributes(scene, installe
             mesh.attributes["height"].data.foreach_get("value", values)
             assert (values == height).all()
             corner_normals = np.array([n.vector[:] for n in mesh.corner_normals[:30]])
-            # Before 4.5 Blender stores custom normals in 16-bit form, good to about 1e-4.
-            atol = 1e-5 if writer.FREE_NORMALS else 2e-4
-            assert np.allclose(corner_normals, normals[triangles.ravel()[:30]], atol=atol)
+            assert np.allclose(corner_normals, normals[triangles.ravel()[:30]], atol=1e-5)
         finally:
             bpy.data.meshes.remove(mesh)
     assert writer.triangle_loop_starts(4) == [0, 3, 6, 9]
@@ -440,8 +438,6 @@ for o in sorted((o for o in bpy.data.objects if "voxel_planet_uid" in o), key=la
     co = np.zeros(len(o.data.vertices) * 3, np.float32); o.data.vertices.foreach_get("co", co)
     h.update(o.name.encode() + co.tobytes())
 print("DIGEST", h.hexdigest(), len(bpy.data.objects), flush=True)
-import os
-os._exit(0)  # bpy 4.2's C exit handlers can crash after the work is done (tools/blender_session.finish)
 """
 
 

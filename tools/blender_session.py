@@ -1,5 +1,6 @@
 """Start the bpy module with a throwaway user directory and the extension installed from its zip,
-exactly as Blender's "Install from Disk" does. Used by the demo and the Blender-side benchmarks."""
+exactly as Blender's "Install from Disk" does. Used by the demo and the Blender-side benchmarks; a script
+that used it ends normally, as any Python script does."""
 
 from __future__ import annotations
 
@@ -34,15 +35,3 @@ def start(user_dir: Path, build: bool = True):
     if not all(addon_utils.check(MODULE)):
         raise SystemExit(f"the extension did not install/enable from {linux}")
     return sys.modules[MODULE], linux
-
-
-def finish() -> None:
-    """End a script that ran on the bpy module. bpy 4.2 can crash in its C exit handlers after all the
-    work is done (they free Python-defined UI classes once Python has shut down), which would turn a
-    finished run into a failed one; there the process ends here instead."""
-    import bpy
-
-    sys.stdout.flush()
-    sys.stderr.flush()
-    if bpy.app.version < (5, 0, 0):
-        os._exit(0)

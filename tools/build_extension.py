@@ -1,7 +1,7 @@
 """Build and validate one extension zip per platform with Blender's own extension tool.
 
 1. Download the bundled wheels (moderngl, glcontext, xatlas; wgpu with cffi and pycparser) from PyPI
-   for every platform and for cp311 (Blender 4.2-5.0) and cp313 (Blender 5.1+) into wheels/ (a cache;
+   for every platform and for cp311 (Blender 4.5-5.0) and cp313 (Blender 5.1+) into wheels/ (a cache;
    never committed).
 2. Stage the extension into out/stage/voxel_planets with a manifest whose `wheels` and `platforms`
    list what was downloaded (the committed manifest stays as written).

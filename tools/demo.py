@@ -74,6 +74,3 @@ def setup_scene(scene) -> None:
 
 if __name__ == "__main__":
     main()
-    from tools import blender_session  # main() put the repository on the path
-
-    blender_session.finish()

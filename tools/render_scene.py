@@ -35,7 +35,7 @@ def plain_world(scene, color) -> None:
     import bpy
 
     world = bpy.data.worlds.new("Space")
-    if not world.use_nodes:
+    if bpy.app.version < (5, 0, 0):  # always on from 5.0, where use_nodes is deprecated
         world.use_nodes = True
     world.node_tree.nodes["Background"].inputs["Color"].default_value = color
     scene.world = world

@@ -106,6 +106,3 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
-    from tools import blender_session  # main() put the repository on the path
-
-    blender_session.finish()

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Set up a fresh clone: Debian's Mesa EGL and Vulkan (lavapipe, for the wgpu backend) libraries (when
 # missing) and the two test environments:
-#   .venv      Python 3.11, bpy 4.2 (the oldest Blender the manifest claims) and the dev tools
+#   .venv      Python 3.11, bpy 4.5 LTS (the oldest Blender the manifest claims) and the dev tools
 #   .venv-5.3  Python 3.13, bpy 5.3 (the newest Blender release)
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The test command: set up (idempotent), lint, then the whole suite on each Blender the project
-# supports: bpy 4.2 (.venv) and bpy 5.3 (.venv-5.3). Extra arguments go to pytest,
+# supports: bpy 4.5 LTS (.venv) and bpy 5.3 (.venv-5.3). Extra arguments go to pytest,
 # e.g. tools/test.sh -k lod
 set -euo pipefail
 cd "$(dirname "$0")/.."
