@@ -5,6 +5,7 @@ from bpy.props import BoolProperty, FloatProperty
 
 from ..core.settings import PlanetSettings
 from ..scene.framing import frame_camera, frame_view
+from ..scene.lighting import add_sun, has_sun, space_world
 from ..scene.refresh import refresh_planet
 
 
@@ -22,6 +23,12 @@ class PLANET_OT_add(bpy.types.Operator):
     frame_camera: BoolProperty(
         name="Frame Camera", description="Move the scene camera back and widen its clip range when it is "
         "inside the planet or cannot see all of it (off: leave the camera alone)", default=True)
+    add_sun: BoolProperty(
+        name="Add Sun", description="When the scene has no sun light, add one named for the planet, lighting "
+        "it at an angle to the camera so its relief casts shadows", default=True)
+    space_world: BoolProperty(
+        name="Space Background", description="When the scene's world is Blender's untouched factory grey "
+        "(or there is none), make it dark space; a world the artist set up is left alone", default=True)
 
     @classmethod
     def poll(cls, context):
@@ -53,6 +60,7 @@ class PLANET_OT_add(bpy.types.Operator):
         obj.select_set(True)
         context.view_layer.objects.active = obj
         self._frame(context, obj, planet.outer_radius)
+        self._light(context, obj)
         if self.generate:
             if not bpy.app.background and context.window is not None and not self.options.is_repeat:
                 # The first build in the background, with progress and Esc (the Refresh operator).
@@ -77,6 +85,20 @@ class PLANET_OT_add(bpy.types.Operator):
             aspect = (render.resolution_x * render.pixel_aspect_x) / max(1, render.resolution_y * render.pixel_aspect_y)
             if frame_camera(camera, centre, radius, aspect):
                 context.view_layer.update()
+
+
+    def _light(self, context, obj) -> None:
+        """A first picture that reads as the README's: sunlit against space, unless the artist lit it."""
+        scene = context.scene
+        if self.add_sun and not has_sun(scene):
+            camera = scene.camera
+            eye = camera.matrix_world.translation if camera is not None else obj.matrix_world.translation
+            space = getattr(context, "space_data", None)
+            if space is not None and space.type == "VIEW_3D" and space.region_3d is not None and camera is None:
+                eye = space.region_3d.view_matrix.inverted().translation
+            add_sun(scene, context.collection, obj, eye)
+        if self.space_world:
+            space_world(scene)
 
 
 def menu_func(self, context):

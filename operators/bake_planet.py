@@ -9,7 +9,15 @@ from ..lod import plan as pure_plan
 from ..lod import transition_masks
 from ..material.shells import shell_objects
 from ..scene import handlers
-from ..scene.bake_writer import bake_base_colour, baked_collection, baked_material, write_baked, write_baked_shells
+from ..scene.bake_writer import (
+    bake_base_colour,
+    baked_collection,
+    baked_material,
+    conversion_name,
+    remove_conversion,
+    write_baked,
+    write_baked_shells,
+)
 from ..scene.planets import active_planet, has_planet
 from ..scene.region_objects import chunk_collection
 from ..scene.viewer import viewer_position
@@ -46,6 +54,10 @@ class PLANET_OT_bake(bpy.types.Operator):
     bake_image: BoolProperty(name="Bake Color to Image", description="With UVs: Cycles-bake the base color "
                              "into a packed image, for game engines", default=False)
     image_size: IntProperty(name="Image Size", default=1024, min=64, max=16384)
+    replace_previous: BoolProperty(
+        name="Replace Previous Conversion", description="Delete the planet's previous conversion (its "
+        "objects, meshes and materials) and put this one in its place; off: keep both, under distinct names",
+        default=False)
 
     @classmethod
     def poll(cls, context):
@@ -70,6 +82,8 @@ class PLANET_OT_bake(bpy.types.Operator):
                 row.prop(self, name)
         if self.source != "UNIFORM":
             layout.prop(self, "split_levels")
+        if active_planet(context).planet.converted_collection is not None:
+            layout.prop(self, "replace_previous")
         layout.prop(self, "uvs")
         if self.uvs:
             layout.prop(self, "bake_image")
@@ -226,11 +240,18 @@ class PLANET_OT_bake(bpy.types.Operator):
         obj, planet = self._obj, self._planet
         count = welders.groups
         self._welders = None
-        collection = baked_collection(obj)
-        material = baked_material(obj)
+        previous = obj.planet.converted_collection
+        kept = None
+        if previous is not None and self.replace_previous:
+            remove_conversion(previous)  # the artist asked: their earlier copy goes, this one takes its name
+        elif previous is not None:
+            kept = previous.name
+        prefix = conversion_name(obj)
+        collection = baked_collection(obj, prefix)
+        material = baked_material(obj, prefix)
         triangles = 0
         for level, welded in welders.finish():  # welded one at a time, each let go once written
-            name = f"{obj.name} Mesh" if level is None else f"{obj.name} Mesh L{level}"
+            name = prefix if level is None else f"{prefix} L{level}"
             baked = write_baked(obj, collection, name, welded, planet, self.uvs, material)
             if self.uvs and self.bake_image:
                 bake_base_colour(context, baked, self.image_size)
@@ -243,5 +264,8 @@ class PLANET_OT_bake(bpy.types.Operator):
             chunks.hide_viewport = chunks.hide_render = True
         for shell in shell_objects(obj.planet):
             shell.hide_viewport = shell.hide_render = True
-        self.report({"INFO"}, f"Converted {len(keys)} chunks into {count} meshes, {triangles:,} triangles")
+        message = f"Converted {len(keys)} chunks into {count} meshes, {triangles:,} triangles, in {prefix}"
+        if kept is not None:
+            message += f"; the previous conversion {kept} is kept beside it ('Replace Previous Conversion' replaces it)"
+        self.report({"INFO"}, message)
         return {"FINISHED"}

@@ -1,16 +1,24 @@
 import bpy
+from bpy.props import EnumProperty
 
 from ..material.shells import shell_objects
+from ..scene.bake_writer import hide_conversion
 from ..scene.planets import active_planet, has_planet
 
 
 class PLANET_OT_restore(bpy.types.Operator):
-    """Bring the live planet back after a conversion to mesh: its chunks show and render again. The
-    converted meshes stay as they are"""
+    """Bring the live planet back after a conversion to mesh: its chunks show and render again, and the
+    converted meshes are hidden (not deleted), so one planet shows"""
 
     bl_idname = "planet.restore"
     bl_label = "Restore Live Planet"
     bl_options = {"REGISTER", "UNDO"}
+
+    hide_converted: EnumProperty(
+        name="Converted Mesh", description="How the converted meshes are put away (they stay in the file)",
+        items=[("HIDE", "Hide", "Disable the converted collection in viewports and renders"),
+               ("EXCLUDE", "Exclude", "Exclude the converted collection from the view layers")],
+        default="HIDE")
 
     @classmethod
     def poll(cls, context):
@@ -27,4 +35,9 @@ class PLANET_OT_restore(bpy.types.Operator):
             if data is not None:
                 data.hide_viewport = data.hide_render = False
         props.converted = False
+        converted = props.converted_collection
+        if converted is not None:
+            hide_conversion(converted, self.hide_converted)
+            how = "excluded from the view layers" if self.hide_converted == "EXCLUDE" else "hidden"
+            self.report({"INFO"}, f"{converted.name} {how}; delete it if you no longer need it")
         return {"FINISHED"}

@@ -15,13 +15,79 @@ from .mesh_writer import fill_mesh
 BAKED_PROP = "voxel_planet_baked"
 
 
-def baked_collection(planet_obj):
-    name = f"{planet_obj.name} Mesh"
+def conversion_name(planet_obj) -> str:
+    """The name of a new conversion's collection (and the prefix of everything in it): "<planet> Mesh",
+    or "<planet> Mesh 2", 3, ... while an earlier conversion keeps the name, so copies never mix."""
+    base = f"{planet_obj.name} Mesh"
+    name, n = base, 1
+    while name in bpy.data.collections or name in bpy.data.objects:
+        n += 1
+        name = f"{base} {n}"
+    return name
+
+
+def baked_collection(planet_obj, name: str):
     coll = bpy.data.collections.new(name)
     coll[BAKED_PROP] = planet_obj.planet.uid
     (planet_obj.users_collection or (bpy.context.scene.collection,))[0].children.link(coll)
     planet_obj.planet.converted_collection = coll
     return coll
+
+
+def _layer_collections(layer, coll):
+    """The view layer's layer collections of `coll` (a collection can be linked in several places)."""
+    if layer.collection == coll:
+        yield layer
+    for child in layer.children:
+        yield from _layer_collections(child, coll)
+
+
+def hide_conversion(coll, how: str) -> None:
+    """Hide a conversion's collection, so only one planet shows: "HIDE" disables it in viewports and
+    renders, "EXCLUDE" excludes it from every view layer (Blender's own two ways; the outliner undoes
+    either)."""
+    if how == "EXCLUDE":
+        for scene in bpy.data.scenes:
+            for view_layer in scene.view_layers:
+                for layer in _layer_collections(view_layer.layer_collection, coll):
+                    layer.exclude = True
+    else:
+        coll.hide_viewport = coll.hide_render = True
+
+
+def show_conversion(coll) -> None:
+    """Undo hide_conversion, whichever way it hid."""
+    coll.hide_viewport = coll.hide_render = False
+    for scene in bpy.data.scenes:
+        for view_layer in scene.view_layers:
+            for layer in _layer_collections(view_layer.layer_collection, coll):
+                layer.exclude = False
+
+
+def conversion_hidden(coll) -> bool:
+    """Whether a conversion shows in no render (hidden, or excluded from the scene's view layers)."""
+    if coll.hide_render:
+        return True
+    layers = [layer for scene in bpy.data.scenes for view_layer in scene.view_layers
+              for layer in _layer_collections(view_layer.layer_collection, coll)]
+    return bool(layers) and all(layer.exclude for layer in layers)
+
+
+def remove_conversion(coll) -> None:
+    """Remove a conversion the artist asked to replace: its objects, and the meshes, materials and
+    baked images only it used (its own copies), then the collection. Nothing else is touched."""
+    objects = list(coll.all_objects)
+    meshes = {o.data for o in objects if o.type == "MESH" and o.data is not None and o.data.users <= 1}
+    materials = {m for me in meshes for m in me.materials if m is not None}
+    images = {n.image for m in materials if m.node_tree is not None for n in m.node_tree.nodes
+              if n.type == "TEX_IMAGE" and n.image is not None}
+    bpy.data.batch_remove(objects + list(meshes) + list(coll.children_recursive) + [coll])
+    unused = [m for m in materials if m.users == 0]
+    if unused:
+        bpy.data.batch_remove(unused)
+    unused = [i for i in images if i.users == 0]
+    if unused:
+        bpy.data.batch_remove(unused)
 
 
 def standalone_copy(data, name: str):
@@ -42,11 +108,11 @@ def standalone_copy(data, name: str):
     return copy
 
 
-def baked_material(planet_obj):
+def baked_material(planet_obj, prefix: str):
     """The bake's own copy of the planet's surface material (made once per bake)."""
     from ..material import surface as material
 
-    return standalone_copy(material.surface_material(planet_obj), f"{planet_obj.name} Mesh Surface")
+    return standalone_copy(material.surface_material(planet_obj), f"{prefix} Surface")
 
 
 def write_baked_shells(planet_obj, collection) -> list:
@@ -55,13 +121,14 @@ def write_baked_shells(planet_obj, collection) -> list:
     from ..material.shells import shell_objects
 
     copies = []
+    prefix = collection.name
     for shell in shell_objects(planet_obj.planet):
         label = shell.name.removeprefix(planet_obj.name).strip() or "Shell"
-        mesh = standalone_copy(shell.data, f"{planet_obj.name} Mesh {label}")
+        mesh = standalone_copy(shell.data, f"{prefix} {label}")
         mesh.materials.clear()
         for mat in shell.data.materials:
-            mesh.materials.append(standalone_copy(mat, f"{planet_obj.name} Mesh {label}") if mat else None)
-        obj = bpy.data.objects.new(f"{planet_obj.name} Mesh {label}", mesh)
+            mesh.materials.append(standalone_copy(mat, f"{prefix} {label}") if mat else None)
+        obj = bpy.data.objects.new(f"{prefix} {label}", mesh)
         obj.matrix_world = shell.matrix_world.copy()
         collection.objects.link(obj)
         copies.append(obj)

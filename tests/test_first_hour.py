@@ -61,6 +61,68 @@ def test_add_can_leave_the_camera_alone(factory_scene, installed, bpy_session):
     assert factory_scene.camera.matrix_world == before
 
 
+def render_luminance(bpy, scene, tmp_path, size=96):
+    """The camera's picture as display-space luminance (rows top first), small and quick."""
+    scene.render.engine = "CYCLES"
+    scene.cycles.samples, scene.cycles.use_denoising = 4, False
+    scene.render.film_transparent = False
+    scene.render.resolution_x, scene.render.resolution_y, scene.render.resolution_percentage = size, size * 9 // 16, 100
+    scene.render.image_settings.file_format, scene.render.image_settings.color_mode = "PNG", "RGB"
+    scene.render.filepath = str(tmp_path / "first.png")
+    bpy.ops.render.render(write_still=True)
+    image = bpy.data.images.load(str(tmp_path / "first.png"))
+    pixels = np.array(image.pixels[:]).reshape(size * 9 // 16, size, 4)[::-1]
+    bpy.data.images.remove(image)
+    return pixels[..., :3] @ np.array([0.2126, 0.7152, 0.0722])
+
+
+def suns(scene):
+    return [o for o in scene.objects if o.type == "LIGHT" and o.data.type == "SUN"]
+
+
+@pytest.mark.render
+def test_add_lights_the_factory_scene_against_space(factory_scene, installed, bpy_session, tmp_path):
+    """The first picture after Add reads as the README's: sunlit ground against black space, not a
+    murky globe lit by the factory grey (the factory point light ends up inside the planet)."""
+    bpy = bpy_session
+    scene = factory_scene
+    assert bpy.ops.planet.add(radius=600.0) == {"FINISHED"}
+    obj = bpy.context.active_object
+    (sun,) = suns(scene)
+    assert sun.name == f"{obj.name} Sun"
+    from mathutils import Vector
+
+    light_travel = sun.matrix_world.to_quaternion() @ Vector((0.0, 0.0, -1.0))
+    to_camera = (scene.camera.matrix_world.translation - obj.matrix_world.translation).normalized()
+    assert 0.1 < -light_travel.dot(to_camera) < 0.6  # from the camera's side, at an angle: a terminator shows
+    assert len(bpy.data.worlds) == 1 and scene.world.name == "World"  # edited in place: no unused world
+    lum = render_luminance(bpy, scene, tmp_path)
+    corners = np.concatenate([lum[:4, :4].ravel(), lum[:4, -4:].ravel(), lum[-4:, :4].ravel(), lum[-4:, -4:].ravel()])
+    assert corners.mean() < 0.02  # space
+    assert np.percentile(lum, 90) > 0.35  # the sunlit side is bright (about 0.23 under the grey world)
+
+
+def test_add_leaves_a_scene_the_artist_lit_alone(factory_scene, installed, bpy_session):
+    bpy = bpy_session
+    scene = factory_scene
+    artist_sun = bpy.data.objects.new("Key", bpy.data.lights.new("Key", "SUN"))
+    scene.collection.objects.link(artist_sun)
+    background = scene.world.node_tree.nodes["Background"]
+    background.inputs["Color"].default_value = (0.2, 0.3, 0.5, 1.0)
+    assert bpy.ops.planet.add(radius=600.0, generate=False) == {"FINISHED"}
+    assert suns(scene) == [artist_sun]
+    assert tuple(background.inputs["Color"].default_value) == pytest.approx((0.2, 0.3, 0.5, 1.0))
+
+
+def test_add_can_leave_the_light_and_the_world_alone(factory_scene, installed, bpy_session):
+    bpy = bpy_session
+    scene = factory_scene
+    grey = tuple(scene.world.node_tree.nodes["Background"].inputs["Color"].default_value)
+    assert bpy.ops.planet.add(radius=600.0, generate=False, add_sun=False, space_world=False) == {"FINISHED"}
+    assert not suns(scene)
+    assert tuple(scene.world.node_tree.nodes["Background"].inputs["Color"].default_value) == grey
+
+
 def test_the_empty_follows_the_radius(factory_scene, installed, bpy_session):
     obj = small_planet(bpy_session)
     obj.planet.radius = 450.0
@@ -142,16 +204,79 @@ def test_a_conversion_to_mesh_stands_alone(factory_scene, installed, bpy_session
     assert not orphan_meshes(bpy)
 
 
-def test_restore_brings_the_live_planet_back(factory_scene, installed, bpy_session):
+def renders(scene, o) -> bool:
+    """Whether a render of the scene's first view layer includes the object: neither it nor every
+    collection path to it is disabled for renders or excluded."""
+    def paths(layer, ok):
+        ok = ok and not layer.exclude and not layer.collection.hide_render
+        if o.name in layer.collection.objects:
+            yield ok
+        for child in layer.children:
+            yield from paths(child, ok)
+
+    return not o.hide_render and any(paths(scene.view_layers[0].layer_collection, True))
+
+
+def shown_planets(bpy, scene, obj) -> dict[str, list]:
+    """What renders of the planet, by where it comes from: its live chunks and shells ("live"), and
+    each conversion's meshes, by collection name."""
+    props = obj.planet
+    live = [o for o in bpy.data.objects if o.type == "MESH" and renders(scene, o)
+            and (o.get("voxel_planet_uid") == props.uid or o in (props.ocean_object, props.atmosphere_object,
+                                                                  props.clouds_object))]
+    conversions = {c.name: [o for o in c.objects if renders(scene, o)] for c in bpy.data.collections
+                   if c.get("voxel_planet_baked") == props.uid}
+    return {name: objs for name, objs in {"live": live, **conversions}.items() if objs}
+
+
+@pytest.mark.parametrize("hide", ["HIDE", "EXCLUDE"])
+def test_restore_brings_the_live_planet_back_and_hides_the_copy(factory_scene, installed, bpy_session, hide):
+    bpy = bpy_session
+    obj = small_planet(bpy, ocean=True)
+    bpy.ops.planet.refresh()
+    bpy.ops.planet.bake(source="SHOWN")
+    coll = obj.planet.converted_collection
+    assert set(shown_planets(bpy, factory_scene, obj)) == {coll.name}  # one planet: the mesh
+    assert bpy.ops.planet.restore(hide_converted=hide) == {"FINISHED"}
+    assert not obj.planet.converted and not obj.planet.chunk_collection.hide_render
+    assert bpy.ops.planet.refresh.poll()
+    shown = shown_planets(bpy, factory_scene, obj)
+    assert set(shown) == {"live"} and shown["live"]  # one planet: the live one, its sea once
+    baked = [o for o in bpy.data.objects if o.get("voxel_planet_baked") == obj.planet.uid]
+    assert baked and all(o.name in bpy.data.objects for o in baked)  # the artist's mesh stays, hidden
+    assert obj.planet.converted_collection == coll and coll.name in bpy.data.collections
+
+    # Converting again keeps the hidden copy, under its own name, and shows only the new one.
+    assert bpy.ops.planet.bake(source="SHOWN") == {"FINISHED"}
+    second = obj.planet.converted_collection
+    assert second != coll and second.name == f"{coll.name} 2" and coll.name in bpy.data.collections
+    assert set(shown_planets(bpy, factory_scene, obj)) == {second.name}
+    assert all(o.name.startswith(second.name) for o in second.objects)
+
+    # Asked to, a conversion replaces the previous one, leaving nothing of it behind.
+    bpy.ops.planet.restore(hide_converted=hide)
+    kinds = ("objects", "meshes", "materials", "collections")
+    counts = {kind: len(getattr(bpy.data, kind)) for kind in kinds}
+    second_name = second.name
+    assert bpy.ops.planet.bake(source="SHOWN", replace_previous=True) == {"FINISHED"}
+    third = obj.planet.converted_collection
+    assert third.name == second_name and set(shown_planets(bpy, factory_scene, obj)) == {third.name}
+    assert {kind: len(getattr(bpy.data, kind)) for kind in kinds} == counts  # the old copy went whole
+    assert coll.name in bpy.data.collections  # the first copy was not asked about: it stays
+    assert not orphan_meshes(bpy)
+    assert not [m for m in bpy.data.materials if m.users == 0 and m.name.startswith(obj.name)]
+
+
+def test_restore_says_where_the_copy_went(factory_scene, installed, bpy_session):
     bpy = bpy_session
     obj = small_planet(bpy)
     bpy.ops.planet.refresh()
     bpy.ops.planet.bake(source="SHOWN")
-    assert obj.planet.chunk_collection.hide_render
-    assert bpy.ops.planet.restore() == {"FINISHED"}
-    assert not obj.planet.converted and not obj.planet.chunk_collection.hide_render
-    assert bpy.ops.planet.refresh.poll()
-    assert [o for o in bpy.data.objects if o.get("voxel_planet_baked") == obj.planet.uid]  # the mesh stays
+    restore = ext(installed, "operators.restore_planet").PLANET_OT_restore
+    reports = []
+    op = type("Op", (), {"hide_converted": "HIDE", "report": lambda self, kind, text: reports.append(text)})()
+    assert restore.execute(op, bpy.context) == {"FINISHED"}
+    assert reports == [f"{obj.name} Mesh hidden; delete it if you no longer need it"]
 
 
 def test_ramp_edits_survive_ocean_and_setting_edits(factory_scene, installed, bpy_session):
