@@ -179,7 +179,8 @@ def ext(installed, name):
 
 
 def make_planet(bpy, location=(0, 0, 0), **settings):
-    bpy.ops.planet.add(radius=settings.pop("radius", 300.0), generate=False)
+    # The tests that render light their own scenes (test_planet_look): no sun of the add's own.
+    bpy.ops.planet.add(radius=settings.pop("radius", 300.0), generate=False, add_sun=False, space_world=False)
     obj = bpy.context.active_object
     obj.location = location
     props = obj.planet

@@ -33,7 +33,7 @@ def render_preset(name: str, path: Path, size: int = 128, samples: int = 4):
 
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = bpy.context.scene
-    bpy.ops.planet.add(generate=False, frame_camera=False)
+    bpy.ops.planet.add(generate=False, frame_camera=False, add_sun=False, space_world=False)
     planet = bpy.context.active_object
     bpy.ops.script.execute_preset(filepath=str(preset_file(name)), menu_idname="PLANET_MT_presets")
     radius = planet.planet.radius

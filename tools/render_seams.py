@@ -45,7 +45,7 @@ def render_seam(path: Path, transition_cells: bool, width: int = 192, samples: i
 
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = bpy.context.scene
-    bpy.ops.planet.add(radius=RADIUS, generate=False, frame_camera=False)
+    bpy.ops.planet.add(radius=RADIUS, generate=False, frame_camera=False, add_sun=False, space_world=False)
     planet = bpy.context.active_object
     props = planet.planet
     props.voxel_size, props.amplitude, props.frequency, props.octaves = VOXEL, AMPLITUDE, 1 / 90, 5
