@@ -18,9 +18,9 @@ import numpy as np
 
 from ..core.chunks import chunk_step
 from ..core.rows import unique_rows
+from ..gpu.edge_clamp import T_MIN
 from ..gpu.layout import CELLS, SAMPLES
 from ..gpu.mesh import ChunkMesh
-from ..gpu.reference_mc import T_MIN
 
 
 @dataclass

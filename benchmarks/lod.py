@@ -18,7 +18,8 @@ from tools import repo_package  # noqa: E402
 
 repo_package.load()
 
-from voxel_planets.core.settings import CHUNK_CELLS, LodSettings, NoiseSettings, PlanetSettings, TerrainLayers  # noqa: E402
+from voxel_planets.core.chunks import CHUNK_CELLS  # noqa: E402
+from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings, TerrainLayers  # noqa: E402
 from voxel_planets.lod import Planner, diff, droppable, plan  # noqa: E402
 
 # Plain fBm, as the tables in docs/performance.md were measured (the default planet has more layers on).

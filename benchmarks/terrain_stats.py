@@ -28,8 +28,8 @@ if "voxel_planets" not in sys.modules:  # run as a script, or imported before th
 
     repo_package.load()
 from voxel_planets.core.attributes import surface_height_slope  # noqa: E402
-from voxel_planets.core.chunks import ChunkKey  # noqa: E402
-from voxel_planets.core.settings import CHUNK_CELLS, PlanetSettings  # noqa: E402
+from voxel_planets.core.chunks import CHUNK_CELLS, ChunkKey  # noqa: E402
+from voxel_planets.core.settings import PlanetSettings  # noqa: E402
 from voxel_planets.gpu.noise_params import noise_params  # noqa: E402
 from voxel_planets.gpu.reference_density import density  # noqa: E402
 

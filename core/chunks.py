@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from itertools import chain
 
 import numpy as np
 
-from .settings import CHUNK_CELLS
+CHUNK_CELLS = 16  # marching-cubes cells per chunk edge, at every level
 
 # A chunk key: (level, x, y, z), a cube of CHUNK_CELLS**3 cells, each 2**level voxels wide, covering
 # voxel lattice coordinates [x*s, (x+1)*s) on each axis, where s = CHUNK_CELLS << level. The fields are
@@ -85,3 +86,13 @@ def agree_face_bit(axis: int, side: int) -> int:
 def agree_edge_bit(axis: int, side_u: int, side_v: int) -> int:
     """The bit for the chunk edge along `axis` on the sides (side_u, side_v) of face_axes(axis)."""
     return 1 << (AGREE_EDGE_SHIFT + 4 * axis + side_u + 2 * side_v)
+
+
+def chunk_boxes(keys: Sequence[ChunkKey], voxel_size: float) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) float64 [m, 3]: the planet-space box of each chunk's samples, its one-sample apron included."""
+    arr = key_array(keys)
+    step = np.left_shift(1, arr[:, 0]).astype(np.float64)
+    origin = arr[:, 1:].astype(np.float64) * (CHUNK_CELLS * step)[:, None]
+    lo = (origin - step[:, None]) * voxel_size
+    hi = (origin + (CHUNK_CELLS + 1) * step[:, None]) * voxel_size
+    return lo, hi

@@ -29,6 +29,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .chunks import chunk_boxes
+
 if TYPE_CHECKING:
     from .chunks import ChunkKey
 
@@ -178,18 +180,6 @@ def edit_bounds(rows: np.ndarray, voxel_size: float) -> tuple[np.ndarray, np.nda
     reach = reach + fades(rows, voxel_size)[1] + 1e-6 * (1.0 + np.abs(centre).max(axis=1))  # rounding
     lo = np.minimum(centre, end) - reach[:, None]
     hi = np.maximum(centre, end) + reach[:, None]
-    return lo, hi
-
-
-def chunk_boxes(keys: Sequence[ChunkKey], voxel_size: float) -> tuple[np.ndarray, np.ndarray]:
-    """(lo, hi) float64 [m, 3]: the planet-space box of each chunk's samples, its one-sample apron included."""
-    from .chunks import key_array  # here, not at the top: settings.py imports this module, chunks.py it
-    from .settings import CHUNK_CELLS
-    arr = key_array(keys)
-    step = np.left_shift(1, arr[:, 0]).astype(np.float64)
-    origin = arr[:, 1:].astype(np.float64) * (CHUNK_CELLS * step)[:, None]
-    lo = (origin - step[:, None]) * voxel_size
-    hi = (origin + (CHUNK_CELLS + 1) * step[:, None]) * voxel_size
     return lo, hi
 
 

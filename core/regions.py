@@ -12,9 +12,9 @@ from typing import NamedTuple
 import numpy as np
 
 from .attributes import surface_height_slope
-from .chunks import ChunkKey, chunk_origin_array, key_array
+from .chunks import CHUNK_CELLS, ChunkKey, chunk_origin_array, key_array
 from .mesh_edges import triangle_edges
-from .settings import CHUNK_CELLS, PlanetSettings
+from .settings import PlanetSettings
 
 REGION_SHIFT = 2
 REGION_SPAN = 1 << REGION_SHIFT  # chunks per region edge

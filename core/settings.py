@@ -11,7 +11,6 @@ from dataclasses import dataclass, field, fields, replace
 
 from .edits import NO_EDITS, Edits
 
-CHUNK_CELLS = 16  # marching-cubes cells per chunk edge, at every level
 MAX_OCTAVES = 16
 # Voxel lattice coordinates run through int32 on the GPU; keep the planet (plus margin) well inside it.
 MAX_LATTICE_EXTENT = 2**30

@@ -1,6 +1,6 @@
 """Sizes of one chunk's sample grid and mesh buffers, shared by both backends."""
 
-from ..core.settings import CHUNK_CELLS
+from ..core.chunks import CHUNK_CELLS
 
 CELLS = CHUNK_CELLS  # 16 cells per edge
 SAMPLES = CELLS + 1  # 17 samples per edge carry the surface

@@ -31,6 +31,7 @@ from ..core.chunks import (
     face_bit,
 )
 from . import transvoxel_tables as tv
+from .edge_clamp import edge_clamp  # the same clamp as the regular vertices
 from .layout import CELLS, SAMPLES
 
 TRANSITION_WIDTH = np.float32(0.5)  # of a fine cell: the slab the transition cells get (a fraction, per Lengyel)
@@ -183,7 +184,6 @@ def transition_mesh(d: np.ndarray, grad: np.ndarray, vertex_of_edge: np.ndarray,
     d: the chunk's 17**3 surface samples [z, y, x]; grad: their central-difference gradients;
     vertex_of_edge: regular vertex index per (sample, axis), as in reference_mc.py.
     """
-    from .reference_mc import edge_clamp  # the same clamp as the regular vertices
 
     t_min, t_max = edge_clamp(well_shaped)
 

@@ -12,6 +12,7 @@ from ..core.chunks import AGREE_EDGE_SHIFT, AGREE_FACE_SHIFT, TRANSITION_FACE_BI
 from ..core.edits import ADD, BOX, CAPSULE, FLATTEN, SPHERE, SUBTRACT
 from . import mc_tables as mc
 from . import transvoxel_tables as tv
+from .edge_clamp import T_MAX, T_MIN, WELL_SHAPED_T_MAX, WELL_SHAPED_T_MIN
 from .layout import APRON_POINTS, CELLS, GRID, GRID_POINTS, GRID_ROWS, ROWS, SAMPLE_COUNT, SAMPLES
 from .noise_params import (
     CAVE,
@@ -34,7 +35,6 @@ from .noise_params import (
     SEEDS,
     WARP,
 )
-from .reference_mc import T_MAX, T_MIN, WELL_SHAPED_T_MAX, WELL_SHAPED_T_MIN
 from .reference_transvoxel import COARSE, COARSE_SLOTS, TRANSITION_WIDTH
 
 # Work-group size of the passes whose size the shaders fix (prefix sums over a work group, indirect

@@ -13,7 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..core.settings import CHUNK_CELLS
+from ..core.chunks import CHUNK_CELLS
 
 _EMPTY = np.zeros(0, dtype=np.int64)
 

@@ -10,8 +10,9 @@ import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
+from ..core.chunks import CHUNK_CELLS
 from ..core.regions import REGION_SPAN
-from ..core.settings import CHUNK_CELLS, LodSettings, PlanetSettings
+from ..core.settings import LodSettings, PlanetSettings
 
 # Coarser levels need a half-width of at least 3 chunks: the child cube (half-width h/2 in parent chunks)
 # sits up to one chunk off-centre after snapping (two with the wide step, see snap_step), and must keep a

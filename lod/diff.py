@@ -12,8 +12,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..core.chunks import ChunkKey, key_array
-from ..core.settings import CHUNK_CELLS, PlanetSettings
+from ..core.chunks import CHUNK_CELLS, ChunkKey, key_array
+from ..core.settings import PlanetSettings
 
 
 class Diff(NamedTuple):

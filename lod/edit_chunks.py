@@ -14,8 +14,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..core.chunks import CHUNK_CELLS
 from ..core.edits import ADD, COLUMN, EDIT_COLUMNS, SUBTRACT, Edits, lattice_boxes, shape_reaches
-from ..core.settings import CHUNK_CELLS
 
 _EMPTY = np.zeros((0, 3), dtype=np.int64)
 

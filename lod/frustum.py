@@ -11,7 +11,7 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
-from ..core.settings import CHUNK_CELLS
+from ..core.chunks import CHUNK_CELLS
 
 # Keep a chunk whose positive vertex is outside by less than this fraction of the plane's magnitudes.
 _PLANE_MARGIN = 1e-9

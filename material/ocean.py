@@ -9,7 +9,6 @@ from . import shells
 from .node_builder import NodeBuilder, set_if_changed
 from .surface import new_material
 
-OCEAN_PROP = shells.SHELL_PROP  # older name of the shell tag, kept for the modules that read it
 WATER_BSDF, CLARITY = "Water", "Water Clarity"
 DEFAULT_CLARITY = 0.7  # how much of the sea floor shows from straight above
 

@@ -10,15 +10,12 @@ from __future__ import annotations
 import bmesh
 import bpy
 
-# The tag on every shell. Its name is older than the atmosphere and clouds: saved files carry it.
-SHELL_PROP = "voxel_planet_ocean"
-SHELLS = ("ocean_object", "atmosphere_object", "clouds_object")  # PlanetProperties pointers
-ROLE_PROP = "voxel_planet_shell"  # which pointer a shell belongs to (files from before it hold only oceans)
+from ..core.ownership import SHELL_POINTERS, SHELL_PROP, SHELL_ROLE_PROP
 
 
 def shell_objects(props) -> list:
     """The planet's shells that exist."""
-    return [obj for obj in (getattr(props, pointer) for pointer in SHELLS) if obj is not None]
+    return [obj for obj in (getattr(props, pointer) for pointer in SHELL_POINTERS) if obj is not None]
 
 
 def ensure_shell(planet_obj, pointer: str, label: str, material, radius: float):
@@ -36,7 +33,7 @@ def ensure_shell(planet_obj, pointer: str, label: str, material, radius: float):
         bm.free()
         obj = bpy.data.objects.new(name, mesh)
         obj[SHELL_PROP] = props.uid  # finds it once the planet is deleted (scene/handlers.py)
-        obj[ROLE_PROP] = pointer
+        obj[SHELL_ROLE_PROP] = pointer
         setattr(props, pointer, obj)
         obj.parent = planet_obj
         (planet_obj.users_collection or (bpy.context.scene.collection,))[0].objects.link(obj)
@@ -57,12 +54,3 @@ def remove_shell(planet_obj, pointer: str) -> None:
     if mesh is not None and mesh.users == 0:
         bpy.data.meshes.remove(mesh)
 
-
-def update_shells(planet_obj) -> None:
-    """Bring every shell, and the values the surface derives, in step with the planet's settings."""
-    from . import atmosphere, clouds, ocean, surface
-
-    ocean.update_ocean(planet_obj)
-    atmosphere.update_atmosphere(planet_obj)
-    clouds.update_clouds(planet_obj)
-    surface.sync_surface(planet_obj)

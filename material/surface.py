@@ -20,10 +20,9 @@ import math
 
 import bpy
 
-from ..scene.region_objects import UID_PROP
+from ..core.ownership import MATERIAL_POINTERS, MATERIAL_ROLE_PROP, UID_PROP
 from .node_builder import NodeBuilder, set_if_changed, with_nodes
 
-ROLE_PROP = "voxel_planet_material"
 GRADIENTS = {  # (position, RGBA) stops for the built-in looks
     "EARTH": ((0.0, (0.55, 0.50, 0.34, 1)), (0.05, (0.10, 0.26, 0.05, 1)), (0.40, (0.24, 0.26, 0.10, 1)),
               (0.70, (0.30, 0.25, 0.21, 1)), (0.95, (0.92, 0.92, 0.95, 1))),
@@ -68,18 +67,14 @@ SEA_LEVEL, WATER = "Sea Level", "Water"
 SNOW_MASK, LATITUDE = "Snow Mask", "Latitude"  # named outputs that benchmarks and compositors read
 
 
-# The planet property that points at each material role.
-POINTERS = {"surface": "surface_material", "ocean": "ocean_material", "atmosphere": "atmosphere_material",
-            "clouds": "clouds_material"}
-
 
 def new_material(planet_obj, role: str, name: str):
     """A material the planet owns in `role`, tagged so it is found once the planet is deleted."""
     mat = bpy.data.materials.new(f"{planet_obj.name} {name}")
     mat[UID_PROP] = planet_obj.planet.uid  # finds it once the planet is deleted (scene/handlers.py)
-    mat[ROLE_PROP] = role
+    mat[MATERIAL_ROLE_PROP] = role
     with_nodes(mat)
-    setattr(planet_obj.planet, POINTERS[role], mat)
+    setattr(planet_obj.planet, MATERIAL_POINTERS[role], mat)
     return mat
 
 

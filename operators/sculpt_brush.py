@@ -9,8 +9,8 @@ import math
 
 import bpy
 
+from ..core.ownership import REGION_PROP
 from ..scene.planets import active_planet, has_live_planet, planet_of
-from ..scene.region_objects import REGION_PROP
 from ..scene.sculpt import Stroke, planet_length, planet_point
 
 CIRCLE_SEGMENTS = 48

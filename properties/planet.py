@@ -59,16 +59,16 @@ def _gradient_changed(self, context):
 
 def _ocean_changed(self, context):
     # The ocean (and the shore and sea tint the surface derives): the artist's ramp stays as it is.
-    from ..material import shells
+    from ..material.look import update_look
 
-    shells.update_shells(self.id_data)
+    update_look(self.id_data)
 
 
 def _shells_changed(self, context):
     # The ocean, atmosphere and clouds (and what the surface derives from them); never the terrain.
-    from ..material import shells
+    from ..material.look import update_look
 
-    shells.update_shells(self.id_data)
+    update_look(self.id_data)
 
 
 def _radius_changed(self, context):
@@ -78,11 +78,15 @@ def _radius_changed(self, context):
     _settings_changed(self, context)
 
 
-def _settings_changed(self, context):
-    # Live planets re-plan when their settings change; the streamer compares settings hashes.
-    from ..scene import live
+# Who hears of a setting that regenerates the planet: the scene's live timer (scene/handlers.py adds
+# it), which re-plans live planets and regenerates the others once the edits pause. The properties sit
+# below the scene and call it only through this list.
+SETTINGS_LISTENERS: list = []
 
-    live.settings_changed(self.id_data)
+
+def _settings_changed(self, context):
+    for listener in SETTINGS_LISTENERS:
+        listener(self.id_data)
 
 
 def _size_of(frequency: str, name: str, description: str, soft_min: float, soft_max: float):

@@ -10,9 +10,8 @@ import bpy
 import numpy as np
 
 from ..core.attributes import surface_height_slope
+from ..core.ownership import BAKED_PROP, MATERIAL_ROLE_PROP, SHELL_PROP, SHELL_ROLE_PROP, UID_PROP
 from .mesh_writer import fill_mesh
-
-BAKED_PROP = "voxel_planet_baked"
 
 
 def conversion_name(planet_obj) -> str:
@@ -92,13 +91,9 @@ def remove_conversion(coll) -> None:
 
 def standalone_copy(data, name: str):
     """A copy of a planet's material or mesh that no planet operation finds: the planet's tags go."""
-    from ..material import shells
-    from ..material.surface import ROLE_PROP
-    from .region_objects import UID_PROP
-
     copy = data.copy()
     copy.name = name
-    for tag in (UID_PROP, ROLE_PROP, shells.SHELL_PROP, shells.ROLE_PROP):
+    for tag in (UID_PROP, MATERIAL_ROLE_PROP, SHELL_PROP, SHELL_ROLE_PROP):
         if tag in copy:
             del copy[tag]
     if isinstance(copy, bpy.types.Material) and copy.node_tree is not None:

@@ -8,14 +8,15 @@ import contextlib
 import bpy
 from bpy.app.handlers import persistent
 
+from ..core.ownership import MATERIAL_POINTERS, SHELL_POINTERS, SHELL_PROP, UID_PROP
 from ..gpu.api import cancel_all_jobs
-from ..material.ocean import OCEAN_PROP
 from ..material.surface import upgrade_surface
+from ..properties.planet import SETTINGS_LISTENERS
 from ..schedule.stream import all_streams, existing_stream, forget, forget_all
 from . import live
 from .planets import is_planet
 from .refresh import refresh_planet
-from .region_objects import UID_PROP, adopt_tagged_data, remove_planet_data, remove_staged_meshes
+from .region_objects import adopt_tagged_data, remove_planet_data, remove_staged_meshes
 
 _animation_render = False  # an animation render is running: frame_change_post builds each frame
 _suspended = 0  # > 0 while an operator steps through frames only to read the camera
@@ -156,7 +157,7 @@ def _give_duplicates_their_own_uid() -> None:
         keep = next((p for p in planets if p in owners), min(planets, key=lambda p: p.name))
         for planet in planets:
             if planet is not keep:
-                copied = [o for o in planet.children if o.get(UID_PROP) == uid or o.get(OCEAN_PROP) == uid]
+                copied = [o for o in planet.children if o.get(UID_PROP) == uid or o.get(SHELL_PROP) == uid]
                 if copied:
                     bpy.data.batch_remove(copied)
                 _own_copy(planet.planet, uuid.uuid4().hex)
@@ -166,14 +167,11 @@ def _own_copy(props, uid: str) -> None:
     """A duplicated planet's settings point at the original's data: it gets its own chunk collection
     and shells (made at its next refresh) and copies of the materials, so the artist's edits carry over
     and deleting either planet leaves the other's look intact."""
-    from ..material.shells import SHELLS
-    from ..material.surface import POINTERS
-
     props.uid = uid
     props.chunk_collection = None
-    for pointer in SHELLS:
+    for pointer in SHELL_POINTERS:
         setattr(props, pointer, None)
-    for pointer in POINTERS.values():
+    for pointer in MATERIAL_POINTERS.values():
         mat = getattr(props, pointer)
         if mat is not None:
             copy = mat.copy()
@@ -191,7 +189,7 @@ def _remove_chunks_of_deleted_planets() -> None:
     planets = {o.planet.uid for o in bpy.data.objects if is_planet(o)}
     orphaned = {o[UID_PROP] for o in bpy.data.objects if UID_PROP in o and o[UID_PROP] not in planets}
     orphaned |= {c[UID_PROP] for c in bpy.data.collections if UID_PROP in c and c[UID_PROP] not in planets}
-    orphaned |= {o[OCEAN_PROP] for o in bpy.data.objects if OCEAN_PROP in o and o[OCEAN_PROP] not in planets}
+    orphaned |= {o[SHELL_PROP] for o in bpy.data.objects if SHELL_PROP in o and o[SHELL_PROP] not in planets}
     for uid in orphaned:
         remove_planet_data(uid)
         forget(uid)
@@ -215,6 +213,7 @@ HANDLERS = (
 def register_handlers() -> None:
     for name, fn in HANDLERS:
         getattr(bpy.app.handlers, name).append(fn)
+    SETTINGS_LISTENERS.append(live.settings_changed)
 
 
 def unregister_handlers() -> None:
@@ -222,4 +221,6 @@ def unregister_handlers() -> None:
         handlers = getattr(bpy.app.handlers, name)
         while fn in handlers:
             handlers.remove(fn)
+    while live.settings_changed in SETTINGS_LISTENERS:
+        SETTINGS_LISTENERS.remove(live.settings_changed)
     live.stop_timer()

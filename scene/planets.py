@@ -22,9 +22,8 @@ def planet_of(obj):
 
 
 def _made_by(obj, planet) -> bool:
-    from ..material.shells import SHELL_PROP, shell_objects
-    from .bake_writer import BAKED_PROP
-    from .region_objects import REGION_PROP
+    from ..core.ownership import BAKED_PROP, REGION_PROP, SHELL_PROP
+    from ..material.shells import shell_objects
 
     props = planet.planet
     return (REGION_PROP in obj or obj in shell_objects(props) or obj.get(SHELL_PROP) == props.uid

@@ -6,11 +6,17 @@ from __future__ import annotations
 
 import bpy
 
+from ..core.ownership import (
+    MATERIAL_POINTERS,
+    MATERIAL_ROLE_PROP,
+    REGION_PROP,
+    SHELL_POINTERS,
+    SHELL_PROP,
+    SHELL_ROLE_PROP,
+    STAGED_PROP,
+    UID_PROP,
+)
 from ..core.regions import RegionKey, region_label, region_origin
-
-UID_PROP = "voxel_planet_uid"
-REGION_PROP = "voxel_planet_region"
-STAGED_PROP = "voxel_planet_staged"  # a mesh filled ahead for a region, not shown yet (scene_writer.py)
 
 
 def chunk_collection(planet_obj, create: bool = True):
@@ -30,20 +36,18 @@ def chunk_collection(planet_obj, create: bool = True):
 
 def adopt_tagged_data(planet_obj) -> None:
     """Point a planet from a file that predates the pointers at the data tagged with its uid."""
-    from ..material import shells
-    from ..material.surface import POINTERS, ROLE_PROP
-
     props = planet_obj.planet
     if props.chunk_collection is None:
         props.chunk_collection = next((c for c in bpy.data.collections if c.get(UID_PROP) == props.uid), None)
-    for pointer in shells.SHELLS:
+    for pointer in SHELL_POINTERS:
         if getattr(props, pointer) is None:
-            found = (o for o in bpy.data.objects if o.get(shells.SHELL_PROP) == props.uid
-                     and o.get(shells.ROLE_PROP, "ocean_object") == pointer)
+            found = (o for o in bpy.data.objects if o.get(SHELL_PROP) == props.uid
+                     and o.get(SHELL_ROLE_PROP, "ocean_object") == pointer)
             setattr(props, pointer, next(found, None))
-    for role, pointer in POINTERS.items():
+    for role, pointer in MATERIAL_POINTERS.items():
         if getattr(props, pointer) is None:
-            found = (m for m in bpy.data.materials if m.get(UID_PROP) == props.uid and m.get(ROLE_PROP) == role)
+            found = (m for m in bpy.data.materials if m.get(UID_PROP) == props.uid
+                     and m.get(MATERIAL_ROLE_PROP) == role)
             setattr(props, pointer, next(found, None))
 
 
@@ -113,15 +117,13 @@ def remove_planet_chunks(planet_obj) -> int:
 def remove_planet_data(uid: str) -> None:
     """Everything a deleted planet left behind: chunks, its ocean, its materials. Nothing points at
     them any more (the planet is gone), so they are found by the uid tag they were made with."""
-    from ..material.ocean import OCEAN_PROP
-
     objects = [o for o in bpy.data.objects if o.get(UID_PROP) == uid and REGION_PROP in o]
     remove_objects(objects)
     stray = [m for m in bpy.data.meshes if m.get(UID_PROP) == uid and (m.users == 0 or m.get(STAGED_PROP))]
     colls = [c for c in bpy.data.collections if c.get(UID_PROP) == uid]
     if stray or colls:
         bpy.data.batch_remove(stray + colls)
-    oceans = [o for o in bpy.data.objects if o.get(OCEAN_PROP) == uid]
+    oceans = [o for o in bpy.data.objects if o.get(SHELL_PROP) == uid]
     meshes = [o.data for o in oceans if o.data is not None and o.data.users <= 1]
     materials = [m for m in bpy.data.materials if m.get(UID_PROP) == uid]
     if oceans or meshes or materials:

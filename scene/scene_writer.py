@@ -6,13 +6,12 @@ import time
 
 import bpy
 
+from ..core.ownership import STAGED_PROP, UID_PROP
 from ..core.regions import merge_pieces, region_label, region_pieces
 from ..schedule.cost_fit import CostFit
 from ..schedule.lookahead import MAX_STAGED
 from .mesh_writer import fill_region_mesh
 from .region_objects import (
-    STAGED_PROP,
-    UID_PROP,
     chunk_collection,
     region_object,
     region_objects,
@@ -26,9 +25,9 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
     a write would have ended after the deadline (a perf_counter time)."""
     if not touched and not stream.rewrite_all:
         return set()
-    from ..material import shells
+    from ..material.look import update_look
 
-    shells.update_shells(planet_obj)  # follows radius edits, which rebuild (touch) every region
+    update_look(planet_obj)  # follows radius edits, which rebuild (touch) every region
     existing = region_objects(planet_obj)
     wanted = stream.by_region
     regions = set(touched)

@@ -15,8 +15,8 @@ import pytest
 from helpers import PLAIN_LAYERS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from voxel_planets.core.chunks import key_array
-from voxel_planets.core.settings import CHUNK_CELLS, LodSettings, NoiseSettings, PlanetSettings
+from voxel_planets.core.chunks import CHUNK_CELLS, key_array
+from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings
 from voxel_planets.lod import (
     Planner,
     centre_position,

@@ -116,7 +116,7 @@ def fly_on_until_staged(bpy, installed, obj, stream, first: int) -> None:
 
 def test_a_moving_camera_gets_the_same_geometry_served_ahead(scene, installed, bpy_session, tmp_path):
     bpy = bpy_session
-    staged_prop = ext(installed, "scene.region_objects").STAGED_PROP
+    staged_prop = ext(installed, "core.ownership").STAGED_PROP
     max_hold = ext(installed, "schedule.lookahead").MAX_HOLD_FRAMES
     frames = 6 + 2 * max_hold  # long enough for switches held back to come
     _, _, plain, none_ahead = fly(bpy, installed, lookahead=False, frames=frames)
@@ -223,7 +223,7 @@ def test_switches_close_together_become_one(scene, installed, bpy_session):
 @pytest.mark.parametrize("how", ["clear", "delete"])
 def test_staged_meshes_go_with_the_planet(scene, installed, bpy_session, how):
     bpy = bpy_session
-    staged_prop = ext(installed, "scene.region_objects").STAGED_PROP
+    staged_prop = ext(installed, "core.ownership").STAGED_PROP
     obj, stream, _, _ = fly(bpy, installed, lookahead=True, frames=10)
     fly_on_until_staged(bpy, installed, obj, stream, 11)
     assert [m for m in bpy.data.meshes if m.get(staged_prop)] and stream.lookahead._jobs
@@ -241,7 +241,7 @@ def test_staged_meshes_go_with_the_planet(scene, installed, bpy_session, how):
 
 def test_a_camera_that_stops_drops_what_was_staged(scene, installed, bpy_session):
     bpy = bpy_session
-    staged_prop = ext(installed, "scene.region_objects").STAGED_PROP
+    staged_prop = ext(installed, "core.ownership").STAGED_PROP
     refresh = ext(installed, "scene.refresh")
     obj, stream, _, _ = fly(bpy, installed, lookahead=True, frames=10)
     fly_on_until_staged(bpy, installed, obj, stream, 11)

@@ -10,9 +10,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 from helpers import PLAIN_LAYERS
-from voxel_planets.core.chunks import ChunkKey
+from voxel_planets.core.chunks import CHUNK_CELLS, ChunkKey
 from voxel_planets.core.regions import group_by_region, region_of
-from voxel_planets.core.settings import CHUNK_CELLS, LodSettings, NoiseSettings, PlanetSettings
+from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings
 from voxel_planets.gpu.mesh import ChunkMesh
 from voxel_planets.lod import nearest_first, plan, snap_step, transition_masks
 from voxel_planets.schedule.lookahead import (

@@ -22,9 +22,10 @@ from hypothesis import strategies as st
 from voxel_planets.bake import weld_chunks
 from voxel_planets.core.chunks import FACES, agree_edge_bit, agree_face_bit, chunk_step, face_axes, face_bit
 from voxel_planets.core.settings import LodSettings, PlanetSettings
+from voxel_planets.gpu.edge_clamp import WELL_SHAPED_T_MIN
 from voxel_planets.gpu.layout import CELLS
 from voxel_planets.gpu.reference import ReferenceBackend, density_grid
-from voxel_planets.gpu.reference_mc import WELL_SHAPED_T_MIN, chunk_mesh_arrays
+from voxel_planets.gpu.reference_mc import chunk_mesh_arrays
 from voxel_planets.lod import plan, transition_masks
 
 directions = st.tuples(*[st.floats(-1, 1) for _ in range(3)]).filter(lambda d: np.linalg.norm(d) > 0.2)
