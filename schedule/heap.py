@@ -8,10 +8,15 @@ seconds, and freeze what survives (gc.freeze, which Python's documentation gives
 collection"): later full passes scan only what was made since. Each settle unfreezes first, so garbage
 cycles among objects frozen by the last one are still freed, by the next long build a minute or more
 later. Objects freed by reference counting (all of ours) are freed as soon as they go, frozen or not.
+
+Whatever is frozen is unfrozen when Python exits: the interpreter's last collection never looks at
+frozen objects, and the bpy module (4.5) shuts Blender down only once its own objects are freed;
+without that, Blender's exit waits for ever on its audio thread.
 """
 
 from __future__ import annotations
 
+import atexit
 import gc
 import time
 
@@ -40,6 +45,8 @@ def settle() -> float:
     t0 = time.perf_counter()
     gc.unfreeze()
     gc.collect()
+    if _last_settle is None:
+        atexit.register(gc.unfreeze)  # see the module's docstring
     gc.freeze()
     _last_settle = time.perf_counter()
     return _last_settle - t0
