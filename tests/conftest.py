@@ -29,6 +29,24 @@ EXTENSION_ID = "voxel_planets"
 MODULE = f"bl_ext.user_default.{EXTENSION_ID}"
 
 
+# Fixtures that put Blender in the test: a test that uses none of them (nor the `blender` mark, for one
+# that starts Blender in a process of its own) is pure, and gives the same result on every Blender.
+BLENDER_FIXTURES = {"bpy_session", "installed", "scene", "factory_scene", "zips"}
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark the pure tests `pure`; with VOXEL_PLANETS_SKIP_PURE set (tools/test.sh, on its second
+    Blender) leave them out, since the first Blender's run has run them."""
+    pure = [item for item in items
+            if not BLENDER_FIXTURES & set(getattr(item, "fixturenames", ())) and not item.get_closest_marker("blender")]
+    for item in pure:
+        item.add_marker(pytest.mark.pure)
+    if os.environ.get("VOXEL_PLANETS_SKIP_PURE") and not IN_REAL_BLENDER:
+        keep = set(map(id, pure))
+        config.hook.pytest_deselected(items=pure)
+        items[:] = [item for item in items if id(item) not in keep]
+
+
 def pytest_sessionfinish(session, exitstatus):
     if not IN_REAL_BLENDER:
         shutil.rmtree(os.environ["BLENDER_USER_RESOURCES"], ignore_errors=True)
@@ -52,8 +70,14 @@ def bpy_session():
 
 @pytest.fixture(scope="session")
 def zips():
-    from tools.build_extension import build
+    """The extension's zips: those tools/test.sh built for the whole run (VOXEL_PLANETS_ZIPS_BUILT), else
+    built now, offline."""
+    from tools.build_extension import DIST, build
 
+    if os.environ.get("VOXEL_PLANETS_ZIPS_BUILT"):
+        built = sorted(DIST.glob("voxel_planets-*.zip"), key=lambda z: "linux_x64" not in z.name)
+        assert built, f"VOXEL_PLANETS_ZIPS_BUILT is set but {DIST} holds no zip"
+        return built
     return build(offline=True)
 
 

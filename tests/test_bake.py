@@ -106,7 +106,7 @@ def test_camera_path_bake_covers_every_frame_without_overlaps(scene, installed, 
     assert bpy.context.scene.frame_current == 1
     # Baked as one mesh, the camera path's tiling of several levels is one closed surface.
     assert bpy.ops.planet.bake(source="CAMERA_PATH", frame_start=1, frame_end=11, frame_step=5) == {"FINISHED"}
-    joined = next(o for o in baked_objects(bpy, obj) if o.name.endswith("Mesh") or o.name.endswith("Mesh.001"))
+    joined = next(o for o in baked_objects(bpy, obj) if o.name == obj.planet.converted_collection.name)
     _, counts = edges_of(mesh_arrays(joined)[1])
     assert (counts == 2).all()
 
@@ -140,6 +140,7 @@ def test_uv_unwrap_packs_charts_without_overlap(scene, installed, bpy_session):
     assert hits.max() <= 1 and (hits > 0).mean() > 0.2
 
 
+@pytest.mark.render
 def test_baked_planet_renders_and_round_trips_through_gltf(scene, installed, bpy_session, tmp_path):
     bpy = bpy_session
     obj = make_planet(bpy)
@@ -187,6 +188,7 @@ def test_bake_is_undone_cleanly(scene, installed, bpy_session):
     assert not chunks.hide_render and not orphan_meshes(bpy)
 
 
+@pytest.mark.render
 def test_base_colour_bakes_into_an_image_through_the_uvs(scene, installed, bpy_session):
     bpy = bpy_session
     obj = make_planet(bpy, radius=120.0, voxel_size=6.0, amplitude=15.0)

@@ -43,6 +43,7 @@ def test_installed_extension_registers_operators_and_panels(installed, bpy_sessi
 
 @pytest.mark.skipif("bpy" in sys.modules and bool(getattr(sys.modules["bpy"].app, "binary_path", "")),
                     reason="needs a plain Python with the bpy module to start a fresh process")
+@pytest.mark.subprocess
 def test_bundled_moderngl_creates_an_egl_context(installed):
     """In a fresh process with nothing but bpy and the installed extension, moderngl comes from the
     extension's bundled wheel and gives an EGL context with compute shaders."""
@@ -67,6 +68,7 @@ ctx.release()
 
 @pytest.mark.skipif("bpy" in sys.modules and bool(getattr(sys.modules["bpy"].app, "binary_path", "")),
                     reason="needs a plain Python with the bpy module to start a fresh process")
+@pytest.mark.subprocess
 def test_bundled_wgpu_finds_an_adapter_and_runs_a_compute_pass(installed):
     """In a fresh process with bpy and the installed extension, wgpu (and cffi, pycparser) come from the
     extension's bundled wheels, find a WebGPU adapter (lavapipe's Vulkan here) and run the backend: the

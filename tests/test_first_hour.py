@@ -37,6 +37,7 @@ def small_planet(bpy, **settings):
     return obj
 
 
+@pytest.mark.render
 def test_add_in_the_factory_scene_frames_the_camera_and_shows_the_planet(factory_scene, installed, bpy_session,
                                                                            tmp_path):
     bpy = bpy_session
@@ -174,6 +175,7 @@ def test_a_chunk_shows_the_planet_panels_and_runs_its_operators(factory_scene, i
     assert not bpy.ops.planet.refresh.poll()  # and the poll says why (poll_message_set)
 
 
+@pytest.mark.render
 def test_a_conversion_to_mesh_stands_alone(factory_scene, installed, bpy_session, tmp_path):
     bpy = bpy_session
     obj = small_planet(bpy, ocean=True)
@@ -354,6 +356,7 @@ def test_a_user_preset_keeps_the_hand_edited_look(factory_scene, installed, bpy_
     assert obj.planet.rock_slope_start == pytest.approx(0.3)
 
 
+@pytest.mark.render
 def test_renders_use_the_render_detail_and_the_viewport_its_own(factory_scene, installed, bpy_session, tmp_path):
     bpy = bpy_session
     stream_mod = ext(installed, "schedule.stream")
@@ -368,6 +371,7 @@ def test_renders_use_the_render_detail_and_the_viewport_its_own(factory_scene, i
     assert stream_mod.existing_stream(obj.planet.uid).settings.voxel_size == 8.0
 
 
+@pytest.mark.slow
 def test_the_preferences_choose_the_generator(factory_scene, installed, bpy_session):
     bpy = bpy_session
     api = ext(installed, "gpu.api")

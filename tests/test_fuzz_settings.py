@@ -6,6 +6,7 @@ is left behind."""
 import time
 
 import numpy as np
+import pytest
 from helpers import chunk_objects, ext, mesh_digest, orphan_meshes
 
 ROUNDS = 30
@@ -31,6 +32,7 @@ def test_every_numeric_setting_has_a_soft_range_a_drag_stays_useful_in(factory_s
     assert len(labels) == len(set(labels)), sorted(n for n in labels if labels.count(n) > 1)
 
 
+@pytest.mark.slow
 def test_random_settings_never_break_the_planet(factory_scene, installed, bpy_session):
     bpy = bpy_session
     refresh = ext(installed, "scene.refresh")

@@ -102,6 +102,7 @@ def test_marching_cubes_matches_scikit_image():
         assert abs(ours / theirs - 1) < tolerance
 
 
+@pytest.mark.subprocess
 def test_output_is_deterministic_in_and_across_processes(gl):
     keys = surface_keys(NOISY, 0, 30)
     first = digest(gl.generate(keys, NOISY))
@@ -409,6 +410,7 @@ with ChunkWorker("gpu") as worker:
 """
 
 
+@pytest.mark.subprocess
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="per-thread nice values are Linux's")
 def test_the_generator_thread_and_its_threads_run_at_a_lower_priority():
     """In a fresh process, as in Blender, where the generator makes the only GL context: its thread and

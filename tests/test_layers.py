@@ -6,6 +6,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parent.parent
 BLENDER_MODULES = {"bpy", "bmesh", "mathutils", "addon_utils", "bl_math", "gpu_extras"}
 # Each pure layer and the layers it may import; anything else is glue and may import every layer.
@@ -190,6 +192,7 @@ def test_every_layer_states_its_rule():
         assert "**Rule:**" in readme.read_text(), f"{layer}/README.md states no import rule"
 
 
+@pytest.mark.subprocess
 def test_pure_layers_import_with_blender_absent():
     code = (
         "import sys; sys.modules.update(bpy=None, bmesh=None, mathutils=None);"

@@ -57,6 +57,7 @@ def test_shipped_presets_are_installed_for_the_preset_menu(installed, bpy_sessio
         assert preset_file(name).is_file()
 
 
+@pytest.mark.render
 def test_each_preset_renders_a_distinct_look_from_its_own_gradient(preset_renders):
     means = {name: pixels.mean(axis=0) for name, (pixels, _, _) in preset_renders.items()}
     for name, (pixels, _, _) in preset_renders.items():

@@ -252,6 +252,7 @@ def test_a_camera_that_stops_drops_what_was_staged(scene, installed, bpy_session
     assert not orphan_meshes(bpy)
 
 
+@pytest.mark.slow
 def test_a_job_still_running_when_the_camera_jumps_or_the_settings_change(scene, installed, bpy_session):
     """The last look-ahead job runs on after its refresh: whatever comes next (a switch, a one-off
     refresh after a jump, new settings) takes it in first, and nothing stale reaches the screen."""
@@ -287,6 +288,7 @@ def test_a_job_still_running_when_the_camera_jumps_or_the_settings_change(scene,
     assert region_digests(bpy, plain_obj) == edited
 
 
+@pytest.mark.slow
 def test_a_frame_out_of_time_queues_its_job_behind_the_running_one(scene, installed, bpy_session, monkeypatch):
     """A frame never waits for the look-ahead past its deadline: the job runs on, the frame's own job
     queues behind it (never more than MAX_JOBS in flight, so the generator never idles between them),

@@ -12,6 +12,8 @@ from conftest import IN_REAL_BLENDER, ROOT
 FRAMES = 6
 
 
+@pytest.mark.subprocess
+@pytest.mark.blender
 @pytest.mark.skipif(IN_REAL_BLENDER, reason="starts the benchmark with this Python, which needs the bpy module")
 def test_a_short_orbit_prints_its_rows_and_writes_its_files(tmp_path):
     out = tmp_path / "orbit"

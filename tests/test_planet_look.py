@@ -95,6 +95,7 @@ def limb_regions(scene, cam, obj, planet):
     return annulus, hit & (closest < 0.3 * planet.radius)
 
 
+@pytest.mark.render
 def test_the_air_glows_blue_at_the_limb(scene, installed, bpy_session, tmp_path):
     bpy = bpy_session
     obj, cam = look_planet(bpy, clouds=False, atmosphere_thickness=0.1)  # thick enough for 128 pixels
@@ -114,6 +115,7 @@ def test_the_air_glows_blue_at_the_limb(scene, installed, bpy_session, tmp_path)
     assert gain > on[centre].mean(axis=0)[2] - off[centre].mean(axis=0)[2]
 
 
+@pytest.mark.render
 def test_cloud_cover_follows_the_coverage_and_clouds_cast_shadows(scene, installed, bpy_session, tmp_path):
     bpy = bpy_session
     obj, cam = look_planet(bpy, atmosphere=False, cloud_scale=12.0)  # small systems: a fair sample in one view
@@ -142,6 +144,7 @@ def test_cloud_cover_follows_the_coverage_and_clouds_cast_shadows(scene, install
     assert shaded[ground].mean() < 0.85 * clear[ground].mean()
 
 
+@pytest.mark.render
 def test_biomes_put_snow_at_the_poles_and_not_on_equatorial_lowlands(scene, installed, bpy_session, tmp_path):
     bpy = bpy_session
     obj, cam = look_planet(bpy, clouds=False, atmosphere=False, continent_threshold=-0.3)  # mostly land
@@ -162,6 +165,7 @@ def test_biomes_put_snow_at_the_poles_and_not_on_equatorial_lowlands(scene, inst
     assert shares["pole"] >= 0.8 and shares["equator"] <= 0.02, shares
 
 
+@pytest.mark.render
 def test_the_sea_is_blue_and_deepens_darker(scene, installed, bpy_session, tmp_path):
     bpy = bpy_session
     obj, cam = look_planet(bpy, clouds=False, atmosphere=False)
@@ -182,6 +186,7 @@ def test_the_sea_is_blue_and_deepens_darker(scene, installed, bpy_session, tmp_p
     assert picture[sea][shallow].sum(axis=1).mean() > picture[sea][deep].sum(axis=1).mean()
 
 
+@pytest.mark.render
 def test_the_bump_adds_detail_finer_than_the_voxels(scene, installed, bpy_session, tmp_path):
     bpy = bpy_session
     obj, cam = look_planet(bpy, clouds=False, atmosphere=False, ocean=False)

@@ -254,6 +254,7 @@ print(h.hexdigest())
 """
 
 
+@pytest.mark.subprocess
 def test_two_processes_make_the_same_bytes_for_the_same_edits():
     script = TWO_PROCESS_SCRIPT.replace("ROOT", repr(str(ROOT)))
     out = [subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True).stdout.split()[-1]

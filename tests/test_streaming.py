@@ -159,6 +159,7 @@ def test_moving_rotating_scaling_the_empty_moves_its_chunks(scene, installed, bp
     assert 2 * 300 - 1 <= np.linalg.norm(co - centre) <= 2 * 345
 
 
+@pytest.mark.slow
 def test_two_planets_in_one_scene_keep_their_own_chunks(scene, installed, bpy_session):
     bpy = bpy_session
     a = make_planet(bpy, location=(0, 0, 0))
@@ -308,6 +309,7 @@ def test_live_streaming_follows_the_camera_without_holes(scene, installed, bpy_s
     assert ext(installed, "scene.live").status_line(obj).startswith("0 chunks pending")
 
 
+@pytest.mark.slow
 def test_live_mode_makes_what_a_moving_camera_heads_for_ahead(scene, installed, bpy_session):
     """Live mode looks ahead as the frame loop does: while the camera moves steadily, the chunks of the
     plans it heads for are made in the ticks before each switch and the regions they change are filled,
@@ -455,6 +457,7 @@ def animated_scene(bpy, path):
     return obj
 
 
+@pytest.mark.subprocess
 def test_two_processes_build_identical_geometry_for_a_frame(scene, installed, bpy_session, tmp_path):
     bpy = bpy_session
     path = tmp_path / "animated.blend"
@@ -475,6 +478,7 @@ def _same_user_env():
     return dict(os.environ)
 
 
+@pytest.mark.render
 def test_animation_render_gets_per_frame_lod(scene, installed, bpy_session, tmp_path):
     bpy = bpy_session
     obj = animated_scene(bpy, tmp_path / "animated.blend")

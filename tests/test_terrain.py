@@ -182,6 +182,7 @@ def test_continents_make_ocean_floors_and_terraces_make_steps():
 @pytest.mark.parametrize("layers", [ALL, {"caves": True}, {"continents": True, "warp": True}, {"craters": True},
                                     {"craters": True, "crater_depth": 0.5, "crater_rim": 1.0},
                                     {"erosion": True, "ridges": True, "terraces": True}])
+@pytest.mark.slow
 def test_band_culling_keeps_every_chunk_with_surface(layers):
     planet = with_layers(**layers)
     size = 16 * planet.voxel_size
@@ -257,6 +258,7 @@ def test_erosion_keeps_the_fbm_in_its_range():
     np.testing.assert_array_equal(elevation(idle), elevation(replace(HILLS, layers=replace(LAYERS, ridges=True))))
 
 
+@pytest.mark.slow
 def test_craters_make_bowls_below_their_rims():
     """The surface with and without craters along many directions: their difference stays within the
     bounds, has bowls nearly as deep as the largest craters allow, the deepest one ringed by a raised

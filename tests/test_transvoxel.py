@@ -74,6 +74,7 @@ def test_the_shipped_triangle_tables_are_what_the_derivations_make():
 
 # -- masks --------------------------------------------------------------------------------------
 
+@pytest.mark.slow
 @settings(max_examples=25, deadline=None)
 @given(direction=directions, altitude=st.floats(-30, 600), rings=st.integers(1, 3))
 def test_masks_mark_exactly_the_faces_that_touch_a_coarser_chunk(direction, altitude, rings):
@@ -96,6 +97,7 @@ def test_masks_mark_exactly_the_faces_that_touch_a_coarser_chunk(direction, alti
 
 # -- the whole planet ---------------------------------------------------------------------------
 
+@pytest.mark.slow
 @settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(direction=directions, altitude=st.floats(-20, 400), rings=st.integers(1, 3), caves=st.booleans())
 def test_whole_plan_is_closed_and_two_manifold(gl, direction, altitude, rings, caves):
@@ -245,6 +247,7 @@ def test_streamer_rebuilds_a_chunk_when_a_neighbours_level_changes(gl):
 
 # -- in Blender -----------------------------------------------------------------------------------
 
+@pytest.mark.render
 def test_render_across_a_lod_boundary_shows_no_background_through_the_surface(installed, tmp_path):
     import sys
 

@@ -44,6 +44,7 @@ def chunks_without_transitions(planet, count=24):
     return [k for k in keys if not masks[k]][:count]
 
 
+@pytest.mark.slow
 @settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(direction=directions, altitude=st.floats(-20, 300), rings=st.integers(1, 3), caves=st.booleans())
 def test_plans_have_no_slivers_and_stay_closed(gl, direction, altitude, rings, caves):
