@@ -9,8 +9,48 @@ from __future__ import annotations
 
 import bmesh
 import bpy
+import numpy as np
 
 from ..core.ownership import SHELL_POINTERS, SHELL_PROP, SHELL_ROLE_PROP
+
+SPHERE_SEGMENTS, SPHERE_RINGS = 192, 96  # smooth at the limb from orbit, where the air and clouds glow
+_unit_sphere: tuple | None = None  # (vertex positions, corner vertices, face starts) of the unit sphere
+
+
+def _sphere_arrays() -> tuple:
+    """The unit UV sphere's arrays, made with bmesh once per session: bmesh takes about a second for
+    this sphere, and every new planet wears three."""
+    global _unit_sphere
+    if _unit_sphere is None:
+        bm = bmesh.new()
+        bmesh.ops.create_uvsphere(bm, u_segments=SPHERE_SEGMENTS, v_segments=SPHERE_RINGS, radius=1.0)
+        mesh = bpy.data.meshes.new("unit sphere")
+        bm.to_mesh(mesh)
+        bm.free()
+        positions = np.zeros(len(mesh.vertices) * 3, np.float32)
+        corners = np.zeros(len(mesh.loops), np.int32)
+        starts = np.zeros(len(mesh.polygons), np.int32)
+        mesh.vertices.foreach_get("co", positions)
+        mesh.loops.foreach_get("vertex_index", corners)
+        mesh.polygons.foreach_get("loop_start", starts)
+        bpy.data.meshes.remove(mesh)
+        _unit_sphere = (positions, corners, starts)
+    return _unit_sphere
+
+
+def sphere_mesh(name: str):
+    """A new smooth-shaded unit UV sphere mesh."""
+    positions, corners, starts = _sphere_arrays()
+    mesh = bpy.data.meshes.new(name)
+    mesh.vertices.add(len(positions) // 3)
+    mesh.loops.add(len(corners))
+    mesh.polygons.add(len(starts))
+    mesh.vertices.foreach_set("co", positions)
+    mesh.loops.foreach_set("vertex_index", corners)
+    mesh.polygons.foreach_set("loop_start", starts)
+    mesh.update()  # derives the edges
+    mesh.shade_smooth()
+    return mesh
 
 
 def shell_objects(props) -> list:
@@ -24,13 +64,7 @@ def ensure_shell(planet_obj, pointer: str, label: str, material, radius: float):
     obj = getattr(props, pointer)
     if obj is None:
         name = f"{planet_obj.name} {label}"
-        mesh = bpy.data.meshes.new(name)
-        bm = bmesh.new()
-        bmesh.ops.create_uvsphere(bm, u_segments=192, v_segments=96, radius=1.0)
-        for face in bm.faces:
-            face.smooth = True
-        bm.to_mesh(mesh)
-        bm.free()
+        mesh = sphere_mesh(name)
         obj = bpy.data.objects.new(name, mesh)
         obj[SHELL_PROP] = props.uid  # finds it once the planet is deleted (scene/handlers.py)
         obj[SHELL_ROLE_PROP] = pointer
