@@ -46,7 +46,7 @@ def run(bpy, ext, voxel: float, rings: int, ticks: int, budget_s: float | None =
         for tick in range(1, ticks + 1):
             if tick == turn + 1:
                 back = {"latencies": len(latencies), "ticks": len(tick_ms),
-                        "recalled": stream.lookahead.store.recalled}
+                        "recalled": stream.store.recalled}
             camera_at(cam, tick if tick <= turn else 2 * turn - tick)
             bpy.context.view_layer.update()
             t0 = time.perf_counter()
@@ -68,7 +68,7 @@ def run(bpy, ext, voxel: float, rings: int, ticks: int, budget_s: float | None =
         back = {"switches": len(way_back), "latency_avg_ms": statistics.fmean(way_back) if way_back else 0.0,
                 "latency_max_ms": max(way_back, default=0.0), "tick_avg_ms": statistics.fmean(back_ticks),
                 "tick_max_ms": max(back_ticks),
-                "recalled": stream.lookahead.store.recalled - back["recalled"]}  # meshes shown on the way out
+                "recalled": stream.store.recalled - back["recalled"]}  # meshes shown on the way out
     return {"voxel_size": voxel, "rings": rings, "ticks": ticks, "scrub": scrub, "back": back,
             "switches": len(latencies),
             "latency_avg_ms": statistics.fmean(latencies) if latencies else 0.0,

@@ -103,11 +103,13 @@ def main() -> None:
         plot(saved["frame_ms"], OUT / "orbit.png", saved["device"])
         return
     ext, _ = blender_session.start(ROOT / "out" / "orbit-user")
+    import importlib
+
     import bpy
 
-    modules = {name: sys.modules[f"{ext.__name__}.{name}"] for name in ("scene.refresh", "scene.live",
-                                                                           "schedule.stream", "gpu.api",
-                                                                           "gpu.worker", "lod")}
+    modules = {name: importlib.import_module(f"{ext.__name__}.{name}")
+               for name in ("scene.refresh", "scene.frame_loop", "scene.live", "schedule.stream", "gpu.api",
+                            "gpu.worker", "lod")}
     default_rings = bpy.types.Object.bl_rna.properties["planet"].fixed_type.properties["rings"].default
     rows, traces, frame_parts = [], {}, {}
     for voxel in args.voxels:
@@ -139,7 +141,7 @@ def main() -> None:
 def run_orbit(bpy, modules, obj, cam, frames: int, lookahead: bool) -> dict:
     """The synchronous orbit: per frame its time and what it spent it on (a worst frame can be told
     apart afterwards), and the totals over the orbit."""
-    refresh, stream_mod = modules["scene.refresh"], modules["schedule.stream"]
+    refresh, frame_loop, stream_mod = modules["scene.refresh"], modules["scene.frame_loop"], modules["schedule.stream"]
     scene, p = bpy.context.scene, obj.planet
     out = {"frame_ms": [], "parts": [], "chunks": [], "triangles": [], "objects": [],
            "built": 0, "prefetched": 0, "recalled": 0, "held": 0}
@@ -150,7 +152,7 @@ def run_orbit(bpy, modules, obj, cam, frames: int, lookahead: bool) -> dict:
         bpy.context.view_layer.update()
         shown, collected = stream_mod.existing_stream(p.uid).plan, len(pauses)
         t0 = time.perf_counter()
-        report = refresh.refresh_planet(obj, scene, lookahead=lookahead)
+        report = (frame_loop.refresh_frame if lookahead else refresh.refresh_planet)(obj, scene)
         ms = (time.perf_counter() - t0) * 1e3
         out["frame_ms"].append(ms)
         generate_ms, write_ms = report.generate_s * 1e3, report.write_s * 1e3

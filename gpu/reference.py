@@ -36,9 +36,9 @@ _SURFACE = (slice(1, -1),) * 3  # the surface samples 0..16 of a grid, the apron
 
 
 # Chunks per density evaluation: long enough operations for threads to overlap. Groups grow from
-# MIN_GROUP_CHUNKS towards GROUP_CHUNKS while that still leaves a group for every thread: on two
-# cores groups of 32 run 1.1x faster than groups of 16 on one thread and 1.2x on two, since
-# threads on shorter operations trade the GIL more often.
+# MIN_GROUP_CHUNKS towards GROUP_CHUNKS while that still leaves a group for every thread: longer
+# groups run faster (docs/performance.md, CPU fallback groups), since threads on shorter operations
+# trade the GIL more often.
 MIN_GROUP_CHUNKS, GROUP_CHUNKS = 16, 32
 
 

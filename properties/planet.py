@@ -74,8 +74,7 @@ def _shells_changed(self, context):
 def _radius_changed(self, context):
     # The Empty's sphere shows the planet's size in the viewport.
     self.id_data.empty_display_size = self.radius
-    _shells_changed(self, context)  # the sea, air and clouds follow at once; the terrain regenerates
-    _settings_changed(self, context)
+    _settings_changed(self, context)  # the sea, air and clouds follow at once; the terrain regenerates
 
 
 # Who hears of a setting that regenerates the planet: the scene's live timer (scene/handlers.py adds
@@ -85,6 +84,11 @@ SETTINGS_LISTENERS: list = []
 
 
 def _settings_changed(self, context):
+    # The look first (the shells follow the radius, the sea level the relief's reach), then whoever
+    # regenerates the terrain.
+    from ..material.look import update_look
+
+    update_look(self.id_data)
     for listener in SETTINGS_LISTENERS:
         listener(self.id_data)
 

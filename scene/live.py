@@ -23,15 +23,14 @@ from .scene_writer import stage_regions, write_regions
 from .viewer import live_viewer, viewer_position
 
 TICK_INTERVAL_S = 0.05
-# One 60 Hz frame of main-thread time per tick of 50 ms: region writes are what a moving camera waits
-# for (benchmarks/live.py), and the interface keeps two thirds of the main thread.
+# One 60 Hz frame of main-thread time per tick: region writes are what a moving camera waits for
+# (benchmarks/live.py), and the interface keeps two thirds of the main thread.
 TICK_BUDGET_S = 0.016
 # A live tick forecasts the plans ahead, or finds the regions they change, only with this much of its
 # budget left (either costs several milliseconds for a new plan).
 LOOKAHEAD_MIN_S = 0.008
 # A slider drag sends an edit per step: regenerate once it has paused this long.
 AUTO_REFRESH_DELAY_S = 0.3
-_edited: dict[str, float] = {}  # planet uid -> perf_counter time of its last settings edit (not live)
 
 
 def live_planets(scene) -> list:
@@ -45,32 +44,34 @@ def settings_changed(planet_obj, immediate: bool = False) -> None:
     if planet_obj is None or planet_obj.planet.converted:
         return
     if not planet_obj.planet.live:
-        _edited[planet_obj.planet.uid] = time.perf_counter() - (AUTO_REFRESH_DELAY_S if immediate else 0.0)
+        stream_for(planet_obj.planet.uid).edited_at = time.perf_counter() - (AUTO_REFRESH_DELAY_S if immediate else 0.0)
     ensure_timer()
-
-
-def edit_shown(uid: str) -> None:
-    """A synchronous refresh brought the planet up to date: no auto refresh is due for it."""
-    _edited.pop(uid, None)
 
 
 def updating(planet_obj) -> bool:
     """Whether the timer is bringing the planet up to date after an edit."""
-    return planet_obj.planet.uid in _edited
+    stream = existing_stream(planet_obj.planet.uid)
+    return stream is not None and stream.edited_at is not None
+
+
+def _edited_at(planet_obj) -> float | None:
+    stream = existing_stream(planet_obj.planet.uid)
+    return None if stream is None else stream.edited_at
 
 
 def _auto_planets(scene, now: float) -> list:
     """Planets of the scene edited while not live whose edits have paused."""
     return [o for o in scene.objects if is_planet(o) and not o.planet.live and not o.planet.converted
-            and now - _edited.get(o.planet.uid, now + 1.0) >= AUTO_REFRESH_DELAY_S]
+            and (edited := _edited_at(o)) is not None and now - edited >= AUTO_REFRESH_DELAY_S]
 
 
 def _finish_auto(planets) -> None:
     """Forget the edits of auto-refreshed planets that are complete (or cannot be: bad settings)."""
     for obj in planets:
         stream = existing_stream(obj.planet.uid)
-        if stream is None or stream.error or (stream.complete and not stream.touched and stream.job_id is None):
-            _edited.pop(obj.planet.uid, None)
+        if stream is not None and (stream.error or (stream.complete and not stream.touched
+                                                    and stream.job_id is None)):
+            stream.edited_at = None
 
 
 def ensure_timer() -> None:
@@ -100,7 +101,7 @@ def step(scene, window_manager, budget_s: float = TICK_BUDGET_S) -> bool:
     auto = _auto_planets(scene, now)
     planets = live_planets(scene) + auto
     if not planets:
-        return bool(_edited) and any(is_planet(o) and o.planet.uid in _edited for o in scene.objects)
+        return any(is_planet(o) and _edited_at(o) is not None for o in scene.objects)
     worker = shared_worker()
     with worker.main_thread_busy():  # the generator's Python steps wait for the tick's end
         return _step(scene, window_manager, worker, planets, auto, deadline)
@@ -161,7 +162,7 @@ def _plan(obj, scene, window_manager, worker, follow_viewport: bool = True) -> t
     stream.error = None
     viewer = live_viewer(obj, scene, window_manager) if follow_viewport else viewer_position(obj, scene)
     plan = stream.planner.update(viewer, planet, lod)
-    motion = stream.lookahead.step(viewer)
+    motion = stream.motion.step(viewer)
     return viewer, motion, planet, lod, _switch(stream, worker, plan, planet, viewer, lod)
 
 
@@ -175,7 +176,7 @@ def _switch(stream, worker, plan, planet, viewer, lod) -> bool:
     if stream.job_id is not None:
         worker.cancel(stream.job_id)
     todo = stream.begin(plan, planet, viewer, lod.transition_cells)
-    store = stream.lookahead.store
+    store = stream.store
     store.reset_for(planet)
     ready, todo = store.take(todo, stream.transitions)
     stream.made_ahead += len(ready)

@@ -1,14 +1,15 @@
-"""Bulk mesh writes through the attribute API (about 2.6x faster than foreach_set on vertices/loops,
-10x faster than from_pydata). No validate(): the generator's topology is correct by construction."""
+"""Bulk mesh writes through the attribute API (much faster than foreach_set on vertices and loops, and
+than from_pydata: docs/performance.md). No validate(): the generator's topology is correct by
+construction."""
 
 from __future__ import annotations
 
 import numpy as np
 
-# Face offsets have no attribute: polygons.foreach_set("loop_start") takes a Python list about 4x faster
-# than an int64 array, so the starts of every triangle mesh up to this many faces are kept as one list
-# and sliced. Beyond it (bakes) an int32 array goes as fast as a fresh list, without the list's
-# 40 bytes a face (a 6 M-triangle bake's peak memory grew by 240 MB for it).
+# Face offsets have no attribute: polygons.foreach_set("loop_start") takes a Python list faster than
+# an int64 array, so the starts of every triangle mesh up to this many faces are kept as one list and
+# sliced. Beyond it (bakes) an int32 array goes as fast as a fresh list, without the list's 40 bytes a
+# face, which a bake of millions of triangles would hold at its peak (docs/performance.md).
 CACHED_FACES = 1 << 18
 _loop_starts: list[int] = []
 

@@ -1,5 +1,7 @@
-"""Synchronous refresh: plan, generate and write until the planet matches the viewer. The headless
-entry point (timers never fire in background mode) and what render handlers call before a frame."""
+"""Synchronous refresh, a straight pipeline: settings -> plan -> what the stream already has ->
+generate the rest -> write the regions, until the planet matches the viewer. The headless entry point
+(timers never fire in background mode) and what render handlers call before a frame. The frame loop
+(frame_loop.py) and live mode (live.py) wrap the same steps with the look-ahead."""
 
 from __future__ import annotations
 
@@ -10,17 +12,11 @@ from ..gpu.api import shared_worker
 from ..lod import plan as pure_plan
 from ..lod import transition_masks
 from ..schedule import heap
-from ..schedule.lookahead import PrefetchStore
 from ..schedule.stream import stream_for
-from .scene_writer import stage_regions, write_regions
+from .scene_writer import write_regions
 from .viewer import viewer_position
 
 BATCH_FOR_PROGRESS = 64
-LOOKAHEAD_FILL_UNTIL_S = 0.020  # the look-ahead fills no more regions this long after a refresh began
-LOOKAHEAD_WAIT_UNTIL_S = 0.020  # nor waits for the last refresh's job past this (Lookahead.prefetch)
-# A switch waits this long at most for the look-ahead job that completes it; then it is held a frame,
-# since the switch's own writes still follow (Lookahead.hold).
-LOOKAHEAD_SWITCH_WAIT_S = 0.010
 
 
 @dataclass
@@ -46,37 +42,41 @@ class RefreshReport:
 
 
 def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False, depsgraph=None,
-                   lookahead: bool = False, prepared=None, render: bool = False) -> RefreshReport:
-    """Bring one planet's chunks up to date for the scene camera, completely.
+                   prepared=None, render: bool = False) -> RefreshReport:
+    """Bring one planet's chunks up to date for the scene camera, completely: settings, plan, what the
+    stream has, generate the rest, write the regions.
 
     deterministic: plan from the camera alone (no hysteresis, which depends on earlier frames), so two
     processes rendering the same frame build the same geometry. Raises ValueError on bad settings
     before touching anything. depsgraph: where to read the camera from (see viewer_position).
-    lookahead: when the camera moved since the last refresh, generate the chunks (and fill the region
-    meshes) of the plans it is heading for, each frame its share of the work up to each switch, and
-    hold a switch back a few frames while that is not ready (see lookahead.py); never when
-    deterministic. For frame loops (a script driving a camera along a path): it spreads a switch's
-    work over the frames before it, so no frame pays for a whole switch. Off by default, since a held
-    switch would leave a one-off refresh (the Refresh button after a camera move) a plan behind the
-    camera.
     prepared: meshes made ahead for this refresh (a BackgroundBuild's), used before generating.
     render: with the planet's render detail (render voxel size and rings), as renders are.
+    A frame loop that looks ahead wraps the same steps (frame_loop.refresh_frame).
     """
     t0 = time.perf_counter()
     planet, lod = planet_obj.planet.to_settings(render=render)
     stream = stream_for(planet_obj.planet.uid)
     viewer = viewer_position(planet_obj, scene, depsgraph)
+    plan = pure_plan(viewer, planet, lod) if deterministic else stream.planner.update(viewer, planet, lod)
+    report, _ = show_plan(planet_obj, stream, plan, planet, lod, viewer, t0, progress, prepared)
+    stream.store.gather(shared_worker())  # a refresh leaves no look-ahead job running behind it
+    report.seconds = time.perf_counter() - t0
+    return report
+
+
+def show_plan(planet_obj, stream, plan, planet, lod, viewer, t0: float, progress=None, prepared=None):
+    """Show `plan` for `planet`: the chunks the stream has (shown, made ahead, shown before, or
+    `prepared`), the rest generated, the regions they change written. Returns (the report, the
+    viewer's motion since the last refresh)."""
     worker = shared_worker()
-    plan, held = _choose_plan(stream, viewer, planet, lod, worker, t0, deterministic, lookahead)
     if stream.job_id is not None:
         worker.cancel(stream.job_id)  # a live job for an older plan
         stream.job_id = None
-    shown_before = stream.plan
     todo = stream.begin(plan, planet, viewer, lod.transition_cells)
-    velocity = stream.lookahead.step(viewer)
-    recalled = stream.lookahead.store.recalled
-    ready, todo = _take_prepared(stream, worker, planet, todo, prepared)
-    recalled = stream.lookahead.store.recalled - recalled
+    motion = stream.motion.step(viewer)
+    recalled = stream.store.recalled
+    ready, todo = stream.take_made(todo, worker, prepared)
+    recalled = stream.store.recalled - recalled
     touched = stream.arrive(ready)
     t1 = time.perf_counter()
     touched |= _generate(stream, worker, planet, todo, progress)
@@ -84,46 +84,11 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     if touched or stream.rewrite_all or stream.objects is None:
         write_regions(planet_obj, stream, touched)  # counts the region objects (stream.objects)
     t3 = time.perf_counter()
-    if lookahead and not deterministic:
-        _look_ahead(planet_obj, stream, worker, viewer, velocity, planet, lod, t0,
-                    switched=stream.plan is not shown_before)
-    else:
-        stream.lookahead.gather(worker)  # a refresh that does not look ahead leaves no job running behind it
     stream.error = None
-    from .live import edit_shown
-
-    edit_shown(planet_obj.planet.uid)
-    return RefreshReport(len(todo) + len(ready), len(stream.chunks), stream.triangles,
-                         stream.objects, time.perf_counter() - t0, worker.backend_name,
-                         t2 - t1, t3 - t2, len(ready) - recalled, held, recalled)
-
-
-def _choose_plan(stream, viewer, planet, lod, worker, t0: float, deterministic: bool, lookahead: bool):
-    """(the plan to show this frame, whether the look-ahead held a switch back)."""
-    if deterministic:
-        return pure_plan(viewer, planet, lod), False
-    if lookahead and stream.lookahead.hold(stream, viewer, planet, lod, worker, t0 + LOOKAHEAD_SWITCH_WAIT_S):
-        return stream.planner.plan, True  # the switch waits (a frame or a few) for what the look-ahead prepares
-    return stream.planner.update(viewer, planet, lod), False
-
-
-def _take_prepared(stream, worker, planet, todo, prepared=None):
-    """(meshes made ahead for the chunks to build: `prepared`, then the look-ahead's; the chunks still
-    to generate)."""
-    ahead = stream.lookahead
-    ahead.store.reset_for(planet)
-    ready = []
-    if prepared:
-        made = PrefetchStore(capacity=len(prepared))
-        made.put(prepared)
-        ready, todo = made.take(todo, stream.transitions)
-    more, todo = ahead.store.take(todo, stream.transitions)
-    ready += more
-    if todo and ahead.making(todo, stream.transitions):
-        ahead.gather(worker)  # the last look-ahead job holds some of them
-        more, todo = ahead.store.take(todo, stream.transitions)
-        ready += more
-    return ready, todo
+    stream.edited_at = None  # what an edit changed is shown: no auto refresh is due
+    report = RefreshReport(len(todo) + len(ready), len(stream.chunks), stream.triangles, stream.objects,
+                           t3 - t0, worker.backend_name, t2 - t1, t3 - t2, len(ready) - recalled, False, recalled)
+    return report, motion
 
 
 def _generate(stream, worker, planet, todo, progress) -> set:
@@ -139,20 +104,6 @@ def _generate(stream, worker, planet, todo, progress) -> set:
     if todo:
         heap.after_build(time.perf_counter() - t1)  # a long one: the cycle collector's full pass now
     return touched
-
-
-def _look_ahead(planet_obj, stream, worker, viewer, velocity, planet, lod, t0: float, switched: bool) -> None:
-    """This frame's share of the work for the plans the camera is heading for.
-
-    The region fills go first, from the chunks at hand, while the generator still makes the last
-    refresh's job, so frames whose jobs run long still fill regions; then this frame's job, which runs
-    on into the next refresh. A frame that switched plans has paid for the switch and fills nothing."""
-    ahead = stream.lookahead
-    ahead.since_switch = 0 if switched else ahead.since_switch + 1
-    ahead.forecast(stream, viewer, velocity, planet, lod, since_switch=ahead.since_switch)
-    if not switched:
-        stage_regions(planet_obj, stream, t0 + LOOKAHEAD_FILL_UNTIL_S)
-    ahead.prefetch(stream, worker, planet, t0 + LOOKAHEAD_WAIT_UNTIL_S)
 
 
 class BackgroundBuild:

@@ -25,9 +25,12 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
     a write would have ended after the deadline (a perf_counter time)."""
     if not touched and not stream.rewrite_all:
         return set()
-    from ..material.look import update_look
+    if stream.objects is None:
+        # A planet this session shows for the first time (new, loaded, duplicated): its shells may be
+        # missing. Later, the properties' update callbacks keep the look in step where it changes.
+        from ..material.look import update_look
 
-    update_look(planet_obj)  # follows radius edits, which rebuild (touch) every region
+        update_look(planet_obj)
     existing = region_objects(planet_obj)
     wanted = stream.by_region
     regions = set(touched)
@@ -89,8 +92,8 @@ class WriteCost(CostFit):
 
 
 write_cost = WriteCost()
-# A call's first write may end this long after the deadline: a tick of 16 ms spent mostly on a new
-# plan still shows a region (and ends within 20 ms), while one that would end later waits a tick.
+# A call's first write may end this long after the deadline: a tick spent mostly on a new plan still
+# shows a region (and ends soon after its budget), while one that would end later waits a tick.
 FIRST_WRITE_GRACE_S = 0.004
 
 
@@ -181,11 +184,11 @@ def _pieces(stream, meshes) -> list:
     """Region pieces for meshes shown now (the stream's) or still in the look-ahead store."""
     shown = [m.key for m in meshes if stream.chunks.get(m.key) is m]
     have = dict(zip(shown, stream.pieces_of(shown)))
-    staged = stream.lookahead.pieces
+    staged = stream.store.pieces
     new = [m for m in meshes if m.key not in have and (m.key not in staged or staged[m.key].source is not m)]
     made = dict(zip((m.key for m in new), region_pieces(new, stream.settings)))
     out = [have.get(m.key) or made.get(m.key) or staged[m.key] for m in meshes]
-    stream.lookahead.keep_pieces(made.values())  # bounded as the store is
+    stream.store.keep_pieces(made.values())  # bounded as the store is
     return out
 
 

@@ -43,14 +43,13 @@ def change_edits(planet_obj, edits: Edits, strokes, scene=None, show: bool = Tru
 
 
 def show_edits(planet_obj, scene=None) -> None:
-    from . import live
-
     if scene is not None:
         from .refresh import refresh_planet
 
-        refresh_planet(planet_obj, scene)
-        live.edit_shown(planet_obj.planet.uid)
+        refresh_planet(planet_obj, scene)  # shows the edit: no auto refresh is due for it
     else:
+        from . import live
+
         live.settings_changed(planet_obj, immediate=True)
 
 

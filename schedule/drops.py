@@ -1,7 +1,7 @@
 """Which leftover chunks may go now, kept up to date as chunks arrive: lod.droppable's answer by the same
 rule (an old chunk goes once no chunk still pending overlaps it), without asking it of the whole plan on
-every tick. Asking costs a pass over every pending and leftover chunk (14 ms a tick at voxel 64 in live
-mode on the benchmark machine); an arrival here costs a few array and dict operations.
+every tick. Asking costs a pass over every pending and leftover chunk, a large share of a live tick
+at small voxel sizes (docs/performance.md); an arrival here costs a few array and dict operations.
 """
 
 from __future__ import annotations

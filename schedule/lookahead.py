@@ -7,48 +7,47 @@ times the others. The forecast extrapolates the viewer's last steps (extrapolate
 which plans it would switch to (lod.Planner.forecast), merges switches that come close together
 (merge_close_switches), and fills a store of chunk meshes for the next two, nearest first: each frame
 its share of the work up to each switch (work_lists, frame_quota), as one job that runs on into the next
-frame's planning (Lookahead.prefetch, Lookahead.gather). scene_writer.stage_regions fills the region
+frame's planning (Lookahead.prefetch, MeshStore.gather). scene_writer.stage_regions fills the region
 meshes those plans change the same way (Lookahead.next_regions), so a switch frame only swaps meshes
 in; a switch whose work is not ready may be held back a few frames (hold_decision). Generation is
 deterministic, so a chunk taken from the store is the very mesh the switch frame would have made; a
 wrong forecast only costs the wasted work.
 
 The module-level functions are the decisions, with explicit inputs and outputs; Lookahead keeps what
-lasts from frame to frame (the store, the jobs in flight, the last viewer and step, the forecast of
-this frame, counters) and memoises what is derived from plans (PlanCache).
+lasts from frame to frame (this frame's forecast and work lists, holds, counters) and memoises what is
+derived from plans (PlanCache). What it fills belongs to the planet's stream: the mesh store and its
+jobs in flight (store.py), the viewer's motion (motion.py), the plans' transition masks; a refresh
+takes from them without looking ahead.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections import OrderedDict
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
-from itertools import islice
-from operator import is_
+from collections.abc import Sequence
 
-import numpy as np
-
-from ..core.chunks import ChunkKey, key_array
-from ..core.edits import stale_keys
-from ..core.regions import REGION_SHIFT, RegionKey, group_by_region, pieces_with_triangles, region_of
-from ..core.rows import unique_rows
+from ..core.chunks import ChunkKey
+from ..core.regions import RegionKey, group_by_region, pieces_with_triangles
 from ..core.settings import LodSettings, PlanetSettings
 from ..gpu.mesh import ChunkMesh
-from ..lod import chunk_edge, nearest_first, replan_margin, snap_centre, transition_masks
+from ..lod import chunk_edge, replan_margin, snap_centre
+from .motion import Viewer, ViewerMotion
+from .store import Item, MeshStore, PlanCache, plan_masks
+from .work_lists import (
+    Switch,
+    changing_regions,
+    frame_quota,
+    frames_to,
+    plan_items,
+    rebuilt,
+    region_meshes,
+    regions_between,
+    work_lists,
+)
 
 HORIZON_STEPS = 48  # viewer steps (frames) forecast ahead
 MAX_PLANS = 2  # future plans prefetched at once
 MAX_STEP_CHUNKS = 4.0  # a step longer than this many level-0 chunks is a jump, not motion: no forecast
-STORE_CHUNKS = 4096  # meshes the store keeps (and region pieces with them)
-# Meshes shown before (dropped, or replaced for new transition faces) that the store keeps for the
-# viewer coming back: a scrubbed timeline, or the coarse chunk ahead of a camera shown again behind
-# it. Oldest first out, past either bound (about 60 MB of meshes at the triangle bound).
-RECENT_CHUNKS = 8192
-RECENT_TRIANGLES = 2_000_000
-MAX_QUOTA = 40  # chunks one frame makes at most, however close a forecast switch: the switch may not
-# come, and one that is not ready waits a few frames instead (hold_decision)
 MAX_STAGED = 6  # regions one frame fills at most, for the same reason
 MAX_JOBS = 2  # prefetch jobs in flight at most: one running, one queued behind it for when it ends
 # A switch may wait for its chunks and regions while the viewer is less than GRACE_CHUNKS level-0
@@ -65,10 +64,6 @@ MAX_HOLD_FRAMES = 12
 # than MAX_HOLD_FRAMES because merged switches are the biggest, and a longer reach makes more of them.
 MERGE_FRAMES = 8
 
-Viewer = tuple[float, float, float]
-Item = tuple[ChunkKey, int]  # a chunk to make: its key and its transition mask
-EMPTY = -1  # the mask an empty mesh is kept under among the recent ones: it serves every mask
-Switch = tuple[int, frozenset[ChunkKey]]  # a forecast switch: (the viewer step that makes it, its plan)
 
 
 # -- the forecast --------------------------------------------------------------------------------------
@@ -131,86 +126,6 @@ def merge_close_switches(switches: Sequence[Switch], viewers: Sequence[Viewer], 
     return kept, tuple(merged)
 
 
-# -- each frame's work ---------------------------------------------------------------------------------
-
-def region_by_region(keys: Sequence[ChunkKey]) -> list[ChunkKey]:
-    """The keys grouped by region, regions in the order of their first key, keys in order within each.
-
-    Made in this order, the chunks complete one region after another, and stage_regions fills each
-    region as soon as it is complete, a few every frame. Made nearest first across regions, nearly
-    every region would wait for its last chunk until the last frames before the switch. In numpy: a
-    forecast plan has a thousand keys and more, and live mode forecasts every tick."""
-    keys = list(keys)
-    if len(keys) < 2:
-        return keys
-    arr = key_array(keys)
-    arr[:, 1:] >>= REGION_SHIFT  # each key's region
-    first, inverse = unique_rows(arr)
-    place = np.empty(len(first), dtype=np.int64)
-    place[np.argsort(first)] = np.arange(len(first))  # regions in the order of their first key
-    return [keys[i] for i in np.argsort(place[inverse], kind="stable").tolist()]
-
-
-def rebuilt(plan: frozenset[ChunkKey], valid, chunks: dict[ChunkKey, ChunkMesh],
-            masks: dict[ChunkKey, int]) -> tuple[ChunkKey, ...]:
-    """Chunks shown now (valid, with their meshes in `chunks`) that the plan keeps but with other
-    transition faces, so its switch rebuilds them; in key order. Empty meshes are not rebuilt."""
-    return tuple(sorted(k for k in plan & valid if chunks[k].transitions != masks[k] and len(chunks[k].positions)))
-
-
-def plan_items(plan: frozenset[ChunkKey], shown: frozenset[ChunkKey], viewer: Sequence[float],
-               planet: PlanetSettings, masks: dict[ChunkKey, int], rebuilt_keys: Sequence[ChunkKey]) -> list[Item]:
-    """Everything the switch from the shown plan to `plan` makes, as (key, mask): the chunks it adds,
-    nearest to the viewer where it switches first, and the chunks it rebuilds (rebuilt_keys), grouped
-    region by region (each rebuilt chunk joins its region's group)."""
-    keys = nearest_first(plan - shown, viewer, planet)
-    return [(k, masks[k]) for k in region_by_region(keys + tuple(rebuilt_keys))]
-
-
-def work_lists(lists: Sequence[Sequence[Item]], store: PrefetchStore, flying, valid=frozenset(),
-               chunks: dict[ChunkKey, ChunkMesh] | None = None) -> list[list[Item]]:
-    """Per forecast plan, what of its list (plan_items) is still to make, in order: neither in the
-    store nor in a job in flight (flying), nor in an earlier plan's list. Lists made before the plan
-    shown now switched in pass that plan's valid keys and shown meshes (valid, chunks): what is shown
-    since with the same faces, or empty, is left out too."""
-    seen: set = set()
-    empty, stored = store.empty, store.meshes
-    orders = []
-    for items in lists:
-        order = []
-        for item in items:
-            if item in seen or item[0] in empty or item in stored or item in flying:
-                continue
-            seen.add(item)
-            if item[0] in valid:
-                mesh = chunks[item[0]]
-                if mesh.transitions == item[1] or not mesh.vertex_count:
-                    continue
-            if store.recall(item):  # shown before: in the store again, nothing to make
-                continue
-            order.append(item)
-        orders.append(order)
-    return orders
-
-
-def frames_to(index: int) -> int:
-    """Frames, this one included, to have a forecast switch ready in: up to the switch (index: the
-    viewer step that makes it). The grace a switch may be held for is kept for bursts the forecast did
-    not see coming."""
-    return max(1, index)
-
-
-def frame_quota(switches: Sequence[Switch], orders: Sequence[Sequence[Item]]) -> int:
-    """How many chunks this frame makes (orders: per forecast plan, what it still needs beyond the
-    earlier plans, as work_lists gives it): enough for every plan to be ready by its switch if each
-    frame up to it makes as many, so the work spreads evenly; at most MAX_QUOTA."""
-    quota = cumulative = 0
-    for (index, _), order in zip(switches, orders):
-        cumulative += len(order)
-        quota = max(quota, -(-cumulative // frames_to(index)))
-    return min(quota, MAX_QUOTA)
-
-
 # -- holding a switch ----------------------------------------------------------------------------------
 
 def hold_decision(merged: bool, next_plan: bool, ready: bool, viewer: Sequence[float], last_viewer,
@@ -236,230 +151,19 @@ def is_one_of(plans, plan) -> bool:
     return any(p is plan for p in plans)
 
 
-# -- the regions a switch changes ----------------------------------------------------------------------
-
-def changing_regions(plan: frozenset[ChunkKey], shown: frozenset[ChunkKey], rebuilt_keys, chunks,
-                     valid) -> list[RegionKey]:
-    """Regions whose content the switch from the shown plan to `plan` may change: those of chunks it
-    adds, drops or rebuilds with other transition faces (rebuilt_keys), or of leftovers still shown
-    (in `chunks`, not `valid`); in order."""
-    keys = (plan - shown) | (shown - plan) | set(rebuilt_keys)
-    keys |= set(chunks) - valid
-    return sorted({region_of(k) for k in keys})
-
-
-def regions_between(before: frozenset[ChunkKey], masks_before: dict[ChunkKey, int], plan: frozenset[ChunkKey],
-                    masks: dict[ChunkKey, int]) -> list[RegionKey]:
-    """Regions whose content may differ between two plans: of chunks only one has, or both with other
-    transition faces; in order."""
-    keys = set(plan - before) | (before - plan)
-    keys.update(k for k in plan & before if masks[k] != masks_before[k])
-    return sorted({region_of(k) for k in keys})
-
-
-def region_meshes(keys: Sequence[ChunkKey], masks: dict[ChunkKey, int], store: PrefetchStore, chunks, valid,
-                  before=None, masks_before=None) -> tuple[list[ChunkMesh] | None, Item | None]:
-    """The meshes with triangles a region shows once a plan (with these masks; keys: its keys in the
-    region, in key order) is shown, from the shown chunks (chunks, valid) and the store: (meshes, None),
-    or (None, the first (key, mask) still to make). With `before` (the next forecast plan, and its masks),
-    for the plan after it: a key `before` has shows what `before` will show with that key, where the
-    faces agree, and the other keys come from the store."""
-    empty, stored = store.empty, store.meshes
-    meshes = []
-    for key in keys:
-        mask, mesh = masks[key], None
-        if before is not None and key in before:
-            mesh = _next_mesh(key, masks_before[key], store, chunks, valid)
-            if mesh is not None and mesh.vertex_count and mesh.transitions != mask:
-                mesh = None
-        elif before is None and key in valid:
-            mesh = chunks[key]
-            if mesh.vertex_count and mesh.transitions != mask:
-                mesh = None
-        if mesh is None:
-            mesh = empty.get(key) or stored.get((key, mask))
-            if mesh is None:
-                return None, (key, mask)
-        if mesh.triangle_count:
-            meshes.append(mesh)
-    return meshes, None
-
-
-def _next_mesh(key: ChunkKey, mask: int, store: PrefetchStore, chunks, valid) -> ChunkMesh | None:
-    """The mesh a chunk of the next plan will show with `mask`: shown now if alike, else stored."""
-    if key in valid:
-        mesh = chunks[key]
-        if not mesh.vertex_count or mesh.transitions == mask:
-            return mesh
-    return store.empty.get(key) or store.meshes.get((key, mask))
-
-
 # -- state ---------------------------------------------------------------------------------------------
-
-class PrefetchStore:
-    """Chunk meshes generated ahead of need, by (key, transition mask), for one planet's settings.
-
-    An empty chunk is stored once for every mask: transition cells read only its own samples, so it
-    is empty whatever its faces."""
-
-    def __init__(self, capacity: int = STORE_CHUNKS, recent_chunks: int = RECENT_CHUNKS,
-                 recent_triangles: int = RECENT_TRIANGLES) -> None:
-        self.capacity = capacity
-        self.settings: PlanetSettings | None = None
-        self.meshes: dict[tuple[ChunkKey, int], ChunkMesh] = {}
-        self.empty: dict[ChunkKey, ChunkMesh] = {}
-        # Meshes shown before (see PlanetStream._remove), by (key, mask) (an
-        # empty one by (key, EMPTY)), oldest first: recall() puts them back in the store when a plan
-        # needs them again, and take() finds them, so nothing is made twice while they last.
-        # (an OrderedDict: a dict's first item is found past the holes its removed ones left, so taking
-        # the oldest out one at a time from a full dict costs more the more were taken)
-        self.recent: OrderedDict[Item, ChunkMesh] = OrderedDict()
-        self.recent_pieces: dict[Item, object] = {}  # their region pieces, where made
-        # ChunkKey -> RegionPiece of a stored mesh (made with its job, for staging, or kept with a
-        # recent mesh and handed back with it); Lookahead.pieces is this dict
-        self.pieces: dict = {}
-        self.recent_chunks, self.recent_triangles = recent_chunks, recent_triangles
-        self._recent_triangles = 0
-        self.recalled = 0  # meshes found among the recent ones, for tests and benchmarks
-
-    def reset_for(self, planet: PlanetSettings) -> None:
-        if planet != self.settings:
-            if self.settings is not None and planet.base == self.settings.base:  # new edits: drop what they reach
-                keys = {k for k, _ in self.meshes} | set(self.empty) | {m.key for m in self.recent.values()}
-                stale = stale_keys(keys, self.settings.edits, planet.edits, planet.voxel_size)
-                self.meshes = {km: m for km, m in self.meshes.items() if km[0] not in stale}
-                self.empty = {k: m for k, m in self.empty.items() if k not in stale}
-                self.recent = OrderedDict((item, m) for item, m in self.recent.items() if m.key not in stale)
-                self.recent_pieces = {km: p for km, p in self.recent_pieces.items() if km in self.recent}
-                self._recent_triangles = sum(m.triangle_count for m in self.recent.values())
-            else:
-                self.meshes.clear()
-                self.empty.clear()
-                self.recent.clear()
-                self.recent_pieces.clear()
-                self._recent_triangles = 0
-            self.settings = planet
-
-    def remember(self, meshes: Sequence[ChunkMesh], planet: PlanetSettings, pieces=None) -> None:
-        """Keep meshes made with `planet` that are shown no more, for a plan that needs them again
-        (only while they are the store's settings), with their region pieces where given (one per
-        mesh, or None), so a mesh shown again needs none made."""
-        if planet != self.settings:
-            return
-        recent, recent_pieces = self.recent, self.recent_pieces
-        for mesh, piece in zip(meshes, pieces or [None] * len(meshes)):
-            item = (mesh.key, mesh.transitions if mesh.vertex_count else EMPTY)
-            old = recent.pop(item, None)
-            if old is not None:
-                self._recent_triangles -= old.triangle_count
-            recent[item] = mesh
-            self._recent_triangles += mesh.triangle_count
-            if piece is not None and piece.source is mesh:
-                recent_pieces[item] = piece
-            else:
-                recent_pieces.pop(item, None)
-        while recent and (len(recent) > self.recent_chunks or self._recent_triangles > self.recent_triangles):
-            item, oldest = recent.popitem(last=False)
-            self._recent_triangles -= oldest.triangle_count
-            recent_pieces.pop(item, None)
-
-    def _recent_mesh(self, key: ChunkKey, mask: int) -> ChunkMesh | None:
-        """A recent mesh for (key, mask), taken out of the recent ones (its piece back among the
-        pieces); None without one."""
-        item = (key, mask) if (key, mask) in self.recent else (key, EMPTY)
-        mesh = self.recent.pop(item, None)
-        if mesh is not None:
-            self._recent_triangles -= mesh.triangle_count
-            self.recalled += 1
-            piece = self.recent_pieces.pop(item, None)
-            if piece is not None:
-                self.pieces[key] = piece
-        return mesh
-
-    def recall(self, item: Item) -> bool:
-        """Put a recent mesh for (key, mask) back among the stored ones; whether there was one."""
-        mesh = self._recent_mesh(*item) if self.recent else None
-        if mesh is not None:
-            self.put([mesh])
-        return mesh is not None
-
-    def has(self, key: ChunkKey, mask: int) -> bool:
-        return key in self.empty or (key, mask) in self.meshes
-
-    def has_all(self, items) -> bool:
-        """Whether every (key, mask) of `items` is stored."""
-        empty, stored = self.empty, self.meshes
-        return all(item[0] in empty or item in stored for item in items)
-
-    def put(self, meshes: Sequence[ChunkMesh]) -> None:
-        for mesh in meshes:
-            if mesh.vertex_count:
-                self.meshes[(mesh.key, mesh.transitions)] = mesh
-            else:
-                self.empty[mesh.key] = mesh
-        for store in (self.meshes, self.empty):
-            while len(store) > self.capacity:  # oldest first: dicts keep insertion order
-                del store[next(iter(store))]
-
-    def take(self, keys: Sequence[ChunkKey], masks: dict[ChunkKey, int]) -> tuple[list[ChunkMesh], list[ChunkKey]]:
-        """(stored or recent meshes for keys with their masks, the keys still to generate), order kept."""
-        found, missing = [], []
-        recent = self.recent
-        for key in keys:
-            mesh = self.empty.pop(key, None) or self.meshes.pop((key, masks[key]), None)
-            if mesh is None and recent:
-                mesh = self._recent_mesh(key, masks[key])
-            (missing if mesh is None else found).append(key if mesh is None else mesh)
-        return found, missing
-
-    def keep_only(self, wanted: set[Item]) -> None:
-        """Forget what no forecast plan needs any more (the viewer turned, or passed them)."""
-        keys = {k for k, _ in wanted}
-        self.meshes = {km: m for km, m in self.meshes.items() if km in wanted}
-        self.empty = {k: m for k, m in self.empty.items() if k in keys}
-
-
-class PlanCache:
-    """Values derived from plans, each made once while its plans stand.
-
-    Plans are big immutable sets, so an entry is found by `what` and the plans' ids and checked by
-    identity: equality would compare whole sets, and an id is reused once its object is gone (an entry
-    keeps its plans alive, so its own ids stay theirs). A moving viewer asks about a few plans at a
-    time, so the cache is cleared whole once it holds more than `size` entries."""
-
-    def __init__(self, size: int) -> None:
-        self.size = size
-        self.entries: dict = {}
-
-    def get(self, what, plans: tuple, make: Callable[[], object]):
-        key = (what, *map(id, plans))
-        entry = self.entries.get(key)
-        if entry is None or not all(map(is_, entry[0], plans)):
-            if len(self.entries) > self.size:
-                self.entries.clear()
-            entry = self.entries[key] = (plans, make())
-        return entry[1]
-
-
-@dataclass(frozen=True)
-class _Job:
-    """A prefetch job in flight: where it was submitted, for which settings, and its (key, mask) items."""
-
-    worker: object
-    job_id: int
-    planet: PlanetSettings
-    items: frozenset
-
 
 class Lookahead:
     """One planet's look-ahead: the viewer's last position and step, this frame's forecast and work,
     the store and the jobs in flight that fill it, and counters for tests and benchmarks."""
 
-    def __init__(self) -> None:
-        self.store = PrefetchStore()
-        self.pieces = self.store.pieces  # ChunkKey -> RegionPiece of a stored mesh (see PrefetchStore)
-        self.last_viewer: Viewer | None = None
-        self.last_step: Viewer | None = None
+    def __init__(self, store: MeshStore | None = None, masks: PlanCache | None = None,
+                 motion: ViewerMotion | None = None) -> None:
+        # The stream's store and transition-mask cache (schedule/store.py), which the look-ahead fills
+        # and reads; a look-ahead of its own (tests) makes its own.
+        self.store = store if store is not None else MeshStore()
+        self.pieces = self.store.pieces  # ChunkKey -> RegionPiece of a stored mesh (see MeshStore)
+        self.motion = motion if motion is not None else ViewerMotion()  # the viewer's last position and step
         # Frames since the shown plan last switched (refresh keeps count). The first forecast, like the
         # frame after a switch, makes only the next plan's lists.
         self.since_switch = 1
@@ -473,12 +177,10 @@ class Lookahead:
         self.holds = 0  # frames held in all
         self.merges = 0  # switches merged into the next
         self.unstaged = 0  # regions the next switch still needs filled (stage_regions counts them)
-        # The prefetch jobs in flight, oldest first (at most MAX_JOBS), and all their (key, mask) items:
-        # they run on while the frame ends and the next one plans (see prefetch).
-        self._jobs: list[_Job] = []
-        self._flying: frozenset = frozenset()
-        self._flying_next = False  # whether they make any chunk the next forecast plan needs
-        self._masks = PlanCache(8)  # per plan and transition_cells: its transition masks
+        # Whether the jobs in flight (the store's, which prefetch submits) make any chunk the next
+        # forecast plan needs, as of the last job this look-ahead submitted or took in.
+        self._flying_next_noted = False
+        self._masks = masks if masks is not None else PlanCache(8)  # per plan and transition_cells
         self._derived = PlanCache(16)  # per plan and shown plan: rebuilt chunks, changing regions
         self._groups = PlanCache(4)  # per plan: its keys by region
         self._lists: dict = {}  # id(plan) -> (plan, plan_items, the state they were made for)
@@ -487,16 +189,12 @@ class Lookahead:
     # -- forecast ----------------------------------------------------------------------------------
 
     def step(self, viewer: Sequence[float]) -> tuple | None:
-        """Record the viewer; returns (its last step, the change of step) for the forecast, or None
-        on the first call."""
-        viewer = tuple(float(v) for v in viewer)
-        last, self.last_viewer = self.last_viewer, viewer
-        if last is None:
-            return None
-        step = tuple(v - w for v, w in zip(viewer, last))
-        previous, self.last_step = self.last_step, step
-        turn = (0.0, 0.0, 0.0) if previous is None else tuple(a - b for a, b in zip(step, previous))
-        return step, turn
+        """See ViewerMotion.step (the stream records its viewer so; a look-ahead of its own too)."""
+        return self.motion.step(viewer)
+
+    @property
+    def last_viewer(self) -> Viewer | None:
+        return self.motion.last_viewer
 
     def forecast(self, stream, viewer: Sequence[float], motion, planet: PlanetSettings, lod: LodSettings,
                  since_switch: int = 2, deadline: float | None = None) -> None:
@@ -669,7 +367,7 @@ class Lookahead:
     def masks_for(self, plan: frozenset[ChunkKey], cells: bool) -> dict[ChunkKey, int]:
         """The plan's transition masks (all 0 without transition cells), computed once per plan object:
         the stream asks again for the plan a forecast already needed. Read-only."""
-        return self._masks.get(cells, (plan,), lambda: transition_masks(plan) if cells else dict.fromkeys(plan, 0))
+        return plan_masks(self._masks, plan, cells)
 
     def _rebuilt(self, stream, plan: frozenset[ChunkKey], masks: dict[ChunkKey, int]) -> tuple[ChunkKey, ...]:
         """rebuilt() for the shown chunks, once while `plan` and the shown plan stand."""
@@ -689,55 +387,38 @@ class Lookahead:
         job is big); with MAX_JOBS in flight it submits nothing. Only the quota: making more in frames
         that have time costs more than it saves (small batches, and chunks for plans that may not
         come). prepare: the jobs' prepare function (live mode's makes the pieces' edges too)."""
-        if not self.gather(worker, deadline) and len(self._jobs) >= MAX_JOBS:
+        store = self.store
+        done = store.gather(worker, deadline)
+        self._note_flying()
+        if not done and len(store.jobs) >= MAX_JOBS:
             return  # the generator is behind: nothing more until it catches up
-        batch = [item for order in self._orders for item in order
-                 if not self.store.has(*item) and item not in self._flying]
+        flying = store.flying
+        batch = [item for order in self._orders for item in order if not store.has(*item) and item not in flying]
         batch = batch[: max(0, self._quota)]
         self._quota -= len(batch)
         if batch:
-            job = worker.submit([k for k, _ in batch], planet, transitions=[m for _, m in batch], collect=True,
-                                prepare=prepare)
-            self._jobs.append(_Job(worker, job, planet, frozenset(batch)))
+            store.submit(worker, batch, planet, prepare)
             self._note_flying()
-
-    def abandon(self) -> None:
-        """Drop the prefetch jobs in flight unseen (the planet's stream is going away)."""
-        for job in self._jobs:
-            job.worker.discard(job.job_id)
-        self._jobs = []
-        self._note_flying()
-
-    def making(self, keys, masks: dict[ChunkKey, int]) -> bool:
-        """Whether a prefetch job in flight makes any of these keys (with these masks)."""
-        flying = self._flying
-        return bool(flying) and any((k, masks[k]) in flying for k in keys)
 
     def gather(self, worker, until: float | None = None) -> bool:
-        """Wait for the prefetch jobs in flight, oldest first, and keep their meshes in the store
-        (unless the planet's settings changed meanwhile). With `until` (a perf_counter time), wait no
-        longer than that: returns False when a job is still running then (it runs on), else True."""
-        while self._jobs:
-            job = self._jobs[0]
-            if until is not None and job.worker is worker and not worker.wait(job.job_id, until):
-                return False
-            del self._jobs[0]
-            if job.worker is worker:  # else the generator was restarted, and the job is gone with it
-                meshes, pieces = worker.collect_prepared(job.job_id)
-                if job.planet == self.store.settings:
-                    self.store.put(meshes)
-                    self.keep_pieces(pieces)
-            self._note_flying()
-        return True
+        """The store's jobs in flight taken in (MeshStore.gather), as this look-ahead notes them."""
+        done = self.store.gather(worker, until)
+        self._note_flying()
+        return done
 
-    def keep_pieces(self, pieces) -> None:
-        """Keep region pieces of stored meshes (by their mesh's key), bounded as the store is: oldest
-        first, whether or not staging ever asks for them."""
-        self.pieces.update((piece.source.key, piece) for piece in pieces)
-        for key in list(islice(self.pieces, max(0, len(self.pieces) - self.store.capacity))):
-            del self.pieces[key]
+    @property
+    def _jobs(self) -> list:
+        return self.store.jobs
+
+    @property
+    def _flying(self) -> frozenset:
+        return self.store.flying
+
+    @property
+    def _flying_next(self) -> bool:
+        """Whether the jobs in flight make a chunk the next plan needs (none once they are all in,
+        whoever took them in)."""
+        return self._flying_next_noted and bool(self.store.jobs)
 
     def _note_flying(self) -> None:
-        """_flying and _flying_next, from the jobs in flight."""
-        self._flying = frozenset().union(*(job.items for job in self._jobs))
-        self._flying_next = bool(self._orders) and not self._flying.isdisjoint(self._orders[0])
+        self._flying_next_noted = bool(self._orders) and not self.store.flying.isdisjoint(self._orders[0])

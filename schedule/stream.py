@@ -18,6 +18,8 @@ from ..gpu.mesh import ChunkMesh
 from ..lod import Planner, diff
 from .drops import DropIndex
 from .lookahead import Lookahead
+from .motion import ViewerMotion
+from .store import MeshStore, PlanCache, plan_masks
 
 # A live switch is shown complete before the next plan begins (PlanetStream.finishing), unless it takes
 # longer than this: over twice the slowest switch of the orbit at voxel 64 on a 2-core CPU (1.5 s).
@@ -45,7 +47,11 @@ class PlanetStream:
     by_region: dict = field(default_factory=dict)  # RegionKey -> set of shown keys with triangles
     triangles: int = 0  # total over shown chunks, kept up to date
     pieces: dict = field(default_factory=dict)  # ChunkKey -> RegionPiece of the shown mesh, made on first write
-    lookahead: Lookahead = field(default_factory=Lookahead)  # chunks generated for the plans ahead
+    # Meshes not shown now that a plan may take (made ahead, or shown before), and the plans' masks.
+    store: MeshStore = field(default_factory=MeshStore)
+    plan_masks: PlanCache = field(default_factory=lambda: PlanCache(8))
+    motion: ViewerMotion = field(default_factory=ViewerMotion)  # the viewer's last position and step
+    lookahead: Lookahead = field(init=False)  # forecasts the plans ahead and fills the store for them
     staged: dict = field(default_factory=dict)  # (RegionKey, id(plan)) -> (mesh name, meshes, plan): filled ahead
     swapped: int = 0  # region writes that swapped in a staged mesh, for tests and benchmarks
     made_ahead: int = 0  # chunks live switches took from the look-ahead's store, for tests and benchmarks
@@ -56,6 +62,16 @@ class PlanetStream:
     drops: DropIndex = field(default_factory=DropIndex)  # which leftover chunks may go, as chunks arrive
     began_at: float = 0.0  # perf_counter() when the current plan began (finishing)
     writes_waited: bool = False  # the last timed region write call wrote none: the next one must
+    # perf_counter() of the last settings edit not shown yet (a planet not live: the live timer
+    # regenerates it once the edits pause); None once a refresh or the timer has shown it
+    edited_at: float | None = None
+
+    def __post_init__(self) -> None:
+        self.lookahead = Lookahead(self.store, self.plan_masks, self.motion)
+
+    def masks_for(self, plan: frozenset[ChunkKey], transition_cells: bool) -> dict[ChunkKey, int]:
+        """The plan's transition masks, made once per plan object (shared with the look-ahead)."""
+        return plan_masks(self.plan_masks, plan, transition_cells)
 
     def begin(self, plan: frozenset[ChunkKey], planet: PlanetSettings, viewer,
               transition_cells: bool = True) -> list[ChunkKey]:
@@ -81,7 +97,7 @@ class PlanetStream:
                 self.pieces.clear()  # their region frames and attributes follow the settings
             self.settings = planet
         if (plan, transition_cells) != self.transitions_of:  # the masks depend on the plan alone
-            self.transitions = self.lookahead.masks_for(plan, transition_cells)  # shared, read-only
+            self.transitions = self.masks_for(plan, transition_cells)  # shared, read-only
             self.transitions_of = (plan, transition_cells)
         # An empty chunk stays empty whatever its faces: transition cells only read its own samples.
         self.valid = {k for k in self.valid & plan
@@ -129,6 +145,24 @@ class PlanetStream:
         """The transition masks to generate `keys` with, for the current plan."""
         return [self.transitions[k] for k in keys]
 
+    def take_made(self, todo: list[ChunkKey], worker, prepared=None) -> tuple[list[ChunkMesh], list[ChunkKey]]:
+        """(meshes made before for the chunks to build: `prepared` (a background build's), then the
+        store's, those of its jobs in flight included; the chunks still to generate)."""
+        store = self.store
+        store.reset_for(self.settings)
+        ready = []
+        if prepared:
+            made = MeshStore(capacity=len(prepared))
+            made.put(prepared)
+            ready, todo = made.take(todo, self.transitions)
+        more, todo = store.take(todo, self.transitions)
+        ready += more
+        if todo and store.making(todo, self.transitions):
+            store.gather(worker)  # the last look-ahead job holds some of them
+            more, todo = store.take(todo, self.transitions)
+            ready += more
+        return ready, todo
+
     def arrive(self, meshes: list[ChunkMesh], pieces: Iterable[RegionPiece] = ()) -> set:
         """Record generated chunks of the current job; returns the regions to rewrite. pieces: region
         pieces made of some of the meshes already (on the generator thread: pieces_with_triangles)."""
@@ -160,7 +194,7 @@ class PlanetStream:
             mesh = self.chunks[key]
             if (piece := self.pieces.get(key)) is not None and piece.source is mesh:
                 continue
-            piece = self.lookahead.pieces.pop(key, None)  # made when its region was staged
+            piece = self.store.pieces.pop(key, None)  # made when its region was staged
             if piece is not None and piece.source is mesh:
                 self.pieces[key] = piece
             else:
@@ -177,7 +211,7 @@ class PlanetStream:
             return False
         if key in self.current:
             self.current.discard(key)
-            self.lookahead.store.remember((old,), self.settings, (piece,))
+            self.store.remember((old,), self.settings, (piece,))
         self.changes += 1
         self.triangles -= old.triangle_count
         region = region_of(key)
@@ -231,12 +265,12 @@ def existing_stream(uid: str) -> PlanetStream | None:
 def forget(uid: str) -> None:
     stream = _streams.pop(uid, None)
     if stream is not None:
-        stream.lookahead.abandon()  # its job's meshes would wait in the worker for ever
+        stream.store.abandon()  # its job's meshes would wait in the worker for ever
 
 
 def forget_all() -> None:
     for stream in _streams.values():
-        stream.lookahead.abandon()
+        stream.store.abandon()
     _streams.clear()
 
 

@@ -4,7 +4,6 @@ Blender scene (made through the installed extension's operators, as an artist ma
 from __future__ import annotations
 
 import hashlib
-import sys
 
 import numpy as np
 from voxel_planets.core.settings import NoiseSettings, PlanetSettings, TerrainLayers
@@ -175,7 +174,10 @@ def tall_planet(settings=None, voxel_size: float = 8.0):
 
 # -- the installed extension in Blender -------------------------------------------------------------
 def ext(installed, name):
-    return sys.modules[f"{installed.__name__}.{name}"]
+    """A module of the installed extension (imported if nothing imported it yet)."""
+    import importlib
+
+    return importlib.import_module(f"{installed.__name__}.{name}")
 
 
 def make_planet(bpy, location=(0, 0, 0), **settings):

@@ -57,10 +57,10 @@ def test_chunks_are_made_region_by_region(installed):
     """The look-ahead's work lists group chunks by region (so regions complete one after another and
     can be filled while the rest are made): each region's keys together, regions in the order of their
     first key, keys in their order within a region, nothing lost or added."""
-    la, regions = ext(installed, "schedule.lookahead"), ext(installed, "core.regions")
+    work, regions = ext(installed, "schedule.work_lists"), ext(installed, "core.regions")
     keys = [(0, 0, 0, 0), (0, 5, 0, 0), (1, 1, 1, 0), (0, 9, 9, 0), (0, 1, 1, 0),
             (0, 6, 2, 0), (1, 0, 0, 0), (0, 2, 3, 1)]
-    out = la.region_by_region(keys)
+    out = work.region_by_region(keys)
     assert sorted(out) == sorted(keys)
     of = [regions.region_of(k) for k in out]
     order = list(dict.fromkeys(regions.region_of(k) for k in keys))
@@ -85,18 +85,18 @@ def region_digests(bpy, obj) -> dict:
 
 
 def fly(bpy, installed, lookahead: bool, frames: int = 14, step=(30.0, 0.0)):
-    refresh = ext(installed, "scene.refresh")
+    refresh, frame_loop = ext(installed, "scene.refresh"), ext(installed, "scene.frame_loop")
     stream_mod = ext(installed, "schedule.stream")
     bpy.ops.wm.read_homefile(use_empty=True)
     obj = make_planet(bpy, rings=2)
     cam = make_camera(bpy, (0, 0, 330))
     scene = bpy.context.scene
-    refresh.refresh_planet(obj, scene, lookahead=lookahead)
+    (frame_loop.refresh_frame if lookahead else refresh.refresh_planet)(obj, scene)
     shown, prefetched = [], 0
     for frame in range(1, frames + 1):
         cam.location = (step[0] * frame, step[1] * frame, 330.0)
         bpy.context.view_layer.update()
-        report = refresh.refresh_planet(obj, scene, lookahead=lookahead)
+        report = (frame_loop.refresh_frame if lookahead else refresh.refresh_planet)(obj, scene)
         prefetched += report.prefetched
         shown.append(region_digests(bpy, obj))
         assert not orphan_meshes(bpy)
@@ -105,13 +105,13 @@ def fly(bpy, installed, lookahead: bool, frames: int = 14, step=(30.0, 0.0)):
 
 def fly_on_until_staged(bpy, installed, obj, stream, first: int) -> None:
     """Keep flying: a switch frame, or one right after, stages nothing."""
-    refresh, cam = ext(installed, "scene.refresh"), bpy.context.scene.camera
+    frame_loop, cam = ext(installed, "scene.frame_loop"), bpy.context.scene.camera
     for frame in range(first, first + 8):
         if stream.staged:
             return
         cam.location = (30.0 * frame, 0.0, 330.0)
         bpy.context.view_layer.update()
-        refresh.refresh_planet(obj, bpy.context.scene, lookahead=True)
+        frame_loop.refresh_frame(obj, bpy.context.scene)
 
 
 def test_a_moving_camera_gets_the_same_geometry_served_ahead(scene, installed, bpy_session, tmp_path):
@@ -149,16 +149,16 @@ def out_and_back(bpy, installed, made: list, keep_recent: bool) -> dict:
     """Fly out 12 frames and back, then stand. What the way back made again (made: the generator's
     jobs as (keys, transitions), appended to by the caller's hook) of the (key, transition mask)
     meshes shown before, what it switched in, and the regions shown at the start and at the end."""
-    refresh = ext(installed, "scene.refresh")
+    frame_loop = ext(installed, "scene.frame_loop")
     stream_mod = ext(installed, "schedule.stream")
     bpy.ops.wm.read_homefile(use_empty=True)
     obj = make_planet(bpy, rings=2)
     cam = make_camera(bpy, (0, 0, 330))
     scene = bpy.context.scene
-    refresh.refresh_planet(obj, scene, lookahead=True)
+    frame_loop.refresh_frame(obj, scene)
     stream = stream_mod.existing_stream(obj.planet.uid)
     if not keep_recent:
-        stream.lookahead.store.recent_chunks = 0
+        stream.store.recent_chunks = 0
     start = region_digests(bpy, obj)
     shown = {(k, m.transitions) for k, m in stream.chunks.items()}
     path = [30.0 * f for f in range(1, 13)]
@@ -168,13 +168,13 @@ def out_and_back(bpy, installed, made: list, keep_recent: bool) -> dict:
         for x in xs:
             cam.location = (x, 0.0, 330.0)
             bpy.context.view_layer.update()
-            report = refresh.refresh_planet(obj, scene, lookahead=True)
+            report = frame_loop.refresh_frame(obj, scene)
             switched, taken = switched + report.built, taken + report.prefetched + report.recalled
             shown |= {(k, m.transitions) for k, m in stream.chunks.items()}
     assert not orphan_meshes(bpy)
     again = [item for keys, masks in made for item in zip(keys, masks) if item in shown_before]
     return {"again": len(again), "switched": switched, "taken": taken,
-            "recalled": stream.lookahead.store.recalled, "start": start, "end": region_digests(bpy, obj)}
+            "recalled": stream.store.recalled, "start": start, "end": region_digests(bpy, obj)}
 
 
 def test_a_camera_coming_back_is_shown_what_was_made_on_the_way_out(scene, installed, bpy_session, monkeypatch):
@@ -242,12 +242,12 @@ def test_staged_meshes_go_with_the_planet(scene, installed, bpy_session, how):
 def test_a_camera_that_stops_drops_what_was_staged(scene, installed, bpy_session):
     bpy = bpy_session
     staged_prop = ext(installed, "core.ownership").STAGED_PROP
-    refresh = ext(installed, "scene.refresh")
+    frame_loop = ext(installed, "scene.frame_loop")
     obj, stream, _, _ = fly(bpy, installed, lookahead=True, frames=10)
     fly_on_until_staged(bpy, installed, obj, stream, 11)
     assert stream.staged
     for _ in range(2):  # the camera stands still: no forecast, so nothing staged would be swapped in
-        refresh.refresh_planet(obj, bpy.context.scene, lookahead=True)
+        frame_loop.refresh_frame(obj, bpy.context.scene)
     assert not stream.staged and not [m for m in bpy.data.meshes if m.get(staged_prop)]
     assert not orphan_meshes(bpy)
 
@@ -257,7 +257,7 @@ def test_a_job_still_running_when_the_camera_jumps_or_the_settings_change(scene,
     """The last look-ahead job runs on after its refresh: whatever comes next (a switch, a one-off
     refresh after a jump, new settings) takes it in first, and nothing stale reaches the screen."""
     bpy = bpy_session
-    refresh = ext(installed, "scene.refresh")
+    refresh, frame_loop = ext(installed, "scene.refresh"), ext(installed, "scene.frame_loop")
     obj, stream, _, _ = fly(bpy, installed, lookahead=True, frames=6)
     assert stream.lookahead._jobs  # made during the last frame, not waited for
     far = (-180.0, 60.0, 280.0)  # past the hysteresis: both runs plan afresh for it
@@ -274,13 +274,13 @@ def test_a_job_still_running_when_the_camera_jumps_or_the_settings_change(scene,
 
     obj, stream, _, _ = fly(bpy, installed, lookahead=True, frames=6)
     assert stream.lookahead._jobs
-    old_meshes = list(stream.lookahead.store.meshes.values())
+    old_meshes = list(stream.store.meshes.values())
     obj.planet.amplitude = 25.0  # every chunk changes: the job's meshes are for the old terrain
-    refresh.refresh_planet(obj, bpy.context.scene, lookahead=True)
+    frame_loop.refresh_frame(obj, bpy.context.scene)
     edited = region_digests(bpy, obj)
     planet, _ = obj.planet.to_settings()
-    assert stream.lookahead.store.settings == planet
-    kept = list(stream.lookahead.store.meshes.values()) + list(stream.chunks.values())
+    assert stream.store.settings == planet
+    kept = list(stream.store.meshes.values()) + list(stream.chunks.values())
     assert old_meshes and not any(a is b for a in old_meshes for b in kept)  # old terrain neither shown nor kept
     plain_obj, _, _, _ = fly(bpy, installed, lookahead=False, frames=6)
     plain_obj.planet.amplitude = 25.0
@@ -294,8 +294,8 @@ def test_a_frame_out_of_time_queues_its_job_behind_the_running_one(scene, instal
     queues behind it (never more than MAX_JOBS in flight, so the generator never idles between them),
     and what is shown is still only what the plain run shows, switches served from the jobs' chunks."""
     bpy = bpy_session
-    la, refresh = ext(installed, "schedule.lookahead"), ext(installed, "scene.refresh")
-    monkeypatch.setattr(refresh, "LOOKAHEAD_WAIT_UNTIL_S", -1.0)  # every deadline already past
+    la, frame_loop = ext(installed, "schedule.lookahead"), ext(installed, "scene.frame_loop")
+    monkeypatch.setattr(frame_loop, "LOOKAHEAD_WAIT_UNTIL_S", -1.0)  # every deadline already past
     in_flight = []
     prefetch = la.Lookahead.prefetch
 
@@ -344,20 +344,19 @@ def test_the_pieces_made_with_jobs_are_kept_no_longer_than_the_store_keeps_meshe
     meshes they are bounded, oldest dropped first, whether or not staging ever asks for them."""
     from types import SimpleNamespace
 
-    la, settings = ext(installed, "schedule.lookahead"), ext(installed, "core.settings")
+    store_mod, settings = ext(installed, "schedule.store"), ext(installed, "core.settings")
     planet = tall_planet(settings, voxel_size=8.0)
-    ahead = la.Lookahead()
-    ahead.store = la.PrefetchStore(capacity=4)
-    ahead.store.reset_for(planet)
+    store = store_mod.MeshStore(capacity=4)
+    store.reset_for(planet)
 
     class Worker:
         def collect_prepared(self, job_id):
             return [], [SimpleNamespace(source=SimpleNamespace(key=k)) for k in range(3 * job_id, 3 * job_id + 3)]
 
     worker = Worker()
-    ahead._jobs = [la._Job(worker, job_id, planet, frozenset()) for job_id in range(3)]
-    assert ahead.gather(worker) and not ahead._jobs
-    assert list(ahead.pieces) == [5, 6, 7, 8]  # the newest 4 of the 9 made
+    store.jobs = [store_mod.StoreJob(worker, job_id, planet, frozenset()) for job_id in range(3)]
+    assert store.gather(worker) and not store.jobs
+    assert list(store.pieces) == [5, 6, 7, 8]  # the newest 4 of the 9 made
     other = tall_planet(settings, voxel_size=4.0)
-    ahead._jobs = [la._Job(worker, 7, other, frozenset())]  # made for settings since changed
-    assert ahead.gather(worker) and list(ahead.pieces) == [5, 6, 7, 8]
+    store.jobs = [store_mod.StoreJob(worker, 7, other, frozenset())]  # made for settings since changed
+    assert store.gather(worker) and list(store.pieces) == [5, 6, 7, 8]

@@ -18,24 +18,25 @@ from voxel_planets.lod import nearest_first, plan, snap_step, transition_masks
 from voxel_planets.schedule.lookahead import (
     GRACE_CHUNKS,
     HORIZON_STEPS,
-    MAX_QUOTA,
     MAX_STEP_CHUNKS,
     MERGE_FRAMES,
     Lookahead,
-    PlanCache,
-    PrefetchStore,
     extrapolate,
-    frame_quota,
-    frames_to,
     hold_decision,
     hold_limit,
     inside,
     merge_close_switches,
+)
+from voxel_planets.schedule.store import MeshStore, PlanCache
+from voxel_planets.schedule.stream import FINISH_LIMIT_S, PlanetStream
+from voxel_planets.schedule.work_lists import (
+    MAX_QUOTA,
+    frame_quota,
+    frames_to,
     plan_items,
     region_by_region,
     work_lists,
 )
-from voxel_planets.schedule.stream import FINISH_LIMIT_S, PlanetStream
 
 PLANET = PlanetSettings(layers=PLAIN_LAYERS, radius=300.0, voxel_size=8.0,
                         noise=NoiseSettings(frequency=1 / 2000, amplitude=600.0, min_height=0.0))
@@ -213,7 +214,7 @@ def test_a_plan_lists_its_new_chunks_then_its_rebuilt_ones_region_by_region(plan
 def test_the_work_lists_leave_out_what_is_made_or_listed_before(plans):
     first, second = (plan_items(p, plans[0], (0.0, 0.0, 330.0), PLANET, dict.fromkeys(p, 0), ())
                      for p in plans[1:3])
-    store = PrefetchStore()
+    store = MeshStore()
     store.reset_for(PLANET)
     stored, flying = first[0], first[1]
     store.meshes[stored] = object()
@@ -236,7 +237,7 @@ def test_the_store_keeps_meshes_shown_before_for_a_plan_that_needs_them_again(pl
     work lists leave them out, so nothing is made twice while they last; oldest out first past either
     bound, and none kept across a change of settings."""
     a, b, c, d, e = ((0, x, 0, 2) for x in range(5))
-    store = PrefetchStore(recent_chunks=3, recent_triangles=100)
+    store = MeshStore(recent_chunks=3, recent_triangles=100)
     store.reset_for(PLANET)
     other = PlanetSettings(layers=PLAIN_LAYERS, radius=310.0, voxel_size=8.0)
     store.remember([_mesh(e, 10)], other)  # made with other settings: not kept
