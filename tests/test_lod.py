@@ -1,219 +1,45 @@
-"""Ring LOD planner: tiling exactness, 2:1 balance, band culling, hysteresis, diff and hole-free drops.
-
-Reference checks are brute force in exact integer / rational arithmetic, independent of the planner's
-column-wise numpy enumeration.
-"""
+"""Ring LOD planner: tiling exactness, 2:1 balance, band culling, frustum culling and hysteresis. Plan
+diffs and hole-free drops are in test_lod_drops.py, the strategies and brute-force references in
+lod_cases.py."""
 
 from __future__ import annotations
 
 import math
 import time
-from fractions import Fraction
 
 import numpy as np
 import pytest
 from helpers import PLAIN_LAYERS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from voxel_planets.core.chunks import CHUNK_CELLS, key_array
-from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings
+from lod_cases import (
+    EARTH,
+    SETTINGS,
+    _noise,
+    assert_balanced,
+    assert_no_overlap,
+    band_points,
+    by_level,
+    clipped_region,
+    covering_counts,
+    cube_region,
+    cubes_for,
+    inside_cube,
+    lattice_radii,
+    meets_band,
+    planets,
+    scenes,
+)
+from voxel_planets.core.chunks import CHUNK_CELLS
+from voxel_planets.core.settings import LodSettings, PlanetSettings
 from voxel_planets.lod import (
     Planner,
     centre_position,
-    diff,
-    droppable,
-    level_cubes,
-    nearest_first,
-    overlap_index_pairs,
-    overlap_pairs,
-    overlapping,
     plan,
     plan_at,
-    replacements,
     snap_centre,
     snap_step,
 )
-from voxel_planets.schedule.drops import DropIndex
-
-
-def _noise(amplitude: float) -> NoiseSettings:
-    """Smooth fBm from the sea level up (no plains): the bounds these tests check reach the top."""
-    return NoiseSettings(frequency=1 / 2000, min_height=0.0, amplitude=amplitude)
-
-
-SETTINGS = settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-EARTH = PlanetSettings(layers=PLAIN_LAYERS, radius=6_371_000.0, voxel_size=1.0, noise=_noise(8000.0))
-
-
-# ---------------------------------------------------------------- strategies
-
-
-@st.composite
-def planets(draw, max_cells: float = 1500.0):
-    """Small planets: at most max_cells voxels of radius, so brute force stays cheap."""
-    voxel = draw(st.sampled_from([0.25, 0.5, 1.0, 1.5, 2.0, 8.0]))
-    radius = draw(st.floats(8.0 * voxel, max_cells * voxel))
-    amplitude = draw(st.floats(0.0, radius * 0.6))
-    return PlanetSettings(layers=PLAIN_LAYERS, radius=radius, voxel_size=voxel, noise=_noise(amplitude))
-
-
-lods = st.builds(
-    LodSettings,
-    rings=st.one_of(st.integers(1, 4), st.integers(5, 9)),  # 6 and more: cubes move 4 chunks at a time
-    max_levels=st.one_of(st.just(24), st.integers(1, 8)),
-    hysteresis=st.floats(0.0, 0.49),
-)
-
-
-@st.composite
-def viewers(draw, planet: PlanetSettings):
-    """Viewers inside, on, just above and far outside the planet (up to 200 outer radii)."""
-    d = np.array(draw(st.tuples(*[st.floats(-1.0, 1.0)] * 3)))
-    norm = float(np.linalg.norm(d))
-    d = d / norm if norm > 1e-3 else np.array([0.0, 0.0, 1.0])
-    where = draw(st.sampled_from(["centre", "inside", "band", "above", "far"]))
-    r_in, r_out = planet.inner_radius, planet.outer_radius
-    if where == "centre":
-        dist = 0.0
-    elif where == "inside":
-        dist = draw(st.floats(0.0, r_in))
-    elif where == "band":
-        dist = draw(st.floats(r_in, r_out))
-    elif where == "above":
-        dist = draw(st.floats(r_out, 3.0 * r_out))
-    else:
-        dist = draw(st.floats(3.0 * r_out, 200.0 * r_out))
-    p = d * dist
-    if draw(st.booleans()):  # exactly on chunk borders / vertices: the snapping's tie cases
-        half = CHUNK_CELLS * planet.voxel_size / 2.0
-        p = np.round(p / half) * half
-    return tuple(float(v) for v in p)
-
-
-@st.composite
-def scenes(draw):
-    planet = draw(planets())
-    return planet, draw(lods), draw(viewers(planet))
-
-
-# ---------------------------------------------------------------- helpers
-
-
-def lattice_radii(planet: PlanetSettings, slack: float = 0.0) -> tuple[Fraction, Fraction]:
-    """Exact inner and outer radius in voxels, optionally widened by a relative slack."""
-    v = Fraction(planet.voxel_size)
-    return (
-        Fraction(planet.inner_radius) / v * (1 - Fraction(slack)),
-        Fraction(planet.outer_radius) / v * (1 + Fraction(slack)),
-    )
-
-
-def box_distances2(key) -> tuple[int, int]:
-    """Exact squared min and max distance from the centre to a chunk's closed AABB (voxels)."""
-    level, *c = key
-    s = CHUNK_CELLS << level
-    near = far = 0
-    for ci in c:
-        lo, hi = ci * s, (ci + 1) * s
-        near += max(lo, -hi, 0) ** 2
-        far += max(abs(lo), abs(hi)) ** 2
-    return near, far
-
-
-def meets_band(key, r_in: Fraction, r_out: Fraction) -> bool:
-    near, far = box_distances2(key)
-    return near <= r_out * r_out and far >= r_in * r_in
-
-
-def cube_region(cubes, level: int):
-    """All chunks of `level` in its cube minus the finer cube: the un-culled tiling, level by level."""
-    cube = cubes[level]
-    if level == 0:
-        hole = (cube.lo, cube.lo)
-    else:
-        hole = cubes[level - 1].in_parent()
-    (x0, y0, z0), (x1, y1, z1) = cube.lo, cube.hi
-    (hx0, hy0, hz0), (hx1, hy1, hz1) = hole
-    for x in range(x0, x1):
-        for y in range(y0, y1):
-            in_xy = hx0 <= x < hx1 and hy0 <= y < hy1
-            for z in range(z0, z1):
-                if not (in_xy and hz0 <= z < hz1):
-                    yield (level, x, y, z)
-
-
-def clipped_region(cubes, level: int, r_out: Fraction):
-    """cube_region restricted to chunks whose every axis interval meets [-r_out, r_out]: the others lie
-    wholly outside the outer sphere's bounding cube, which the brute force may skip."""
-    s = CHUNK_CELLS << level
-    for k in cube_region(cubes, level):
-        if all(ci * s <= r_out and (ci + 1) * s >= -r_out for ci in k[1:]):
-            yield k
-
-
-def ancestors(key, max_level: int):
-    level, x, y, z = key
-    for lv in range(level + 1, max_level + 1):
-        d = lv - level
-        yield (lv, x >> d, y >> d, z >> d)
-
-
-def assert_no_overlap(keys) -> None:
-    """Aligned octree cells overlap iff one contains the other."""
-    top = max(k[0] for k in keys)
-    for k in keys:
-        for a in ancestors(k, top):
-            assert a not in keys, f"{k} overlaps {a}"
-
-
-def assert_balanced(keys) -> None:
-    """For every face of every chunk, no chunk two or more levels coarser lies across it.
-
-    If a chunk B two levels coarser than A touched a face of A, B would contain A's same-level face
-    neighbour cell; the converse (a much finer chunk across A's face) is the same check from its side.
-    """
-    top = max(k[0] for k in keys)
-    for level, x, y, z in keys:
-        for dx, dy, dz in ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)):
-            n = (level, x + dx, y + dy, z + dz)
-            for a in ancestors(n, top):
-                if a[0] >= level + 2:
-                    assert a not in keys, f"{(level, x, y, z)} touches {a}"
-
-
-def band_points(planet: PlanetSettings, n: int, seed: int) -> np.ndarray:
-    """n random points of the band inner_radius <= |p| <= outer_radius, in voxels."""
-    rng = np.random.default_rng(seed)
-    d = rng.normal(size=(n, 3))
-    d /= np.linalg.norm(d, axis=1)[:, None]
-    r = rng.uniform(planet.inner_radius, planet.outer_radius, size=n)
-    return d * r[:, None] / planet.voxel_size
-
-
-def covering_counts(keys, points: np.ndarray, max_level: int) -> np.ndarray:
-    """How many chunks contain each point (half-open chunks, so boundary points count once)."""
-    counts = np.zeros(len(points), dtype=np.int64)
-    for level in range(max_level + 1):
-        cells = np.floor(points / float(CHUNK_CELLS << level)).astype(np.int64).tolist()
-        counts += [(level, *c) in keys for c in cells]
-    return counts
-
-
-def inside_cube(points: np.ndarray, cube) -> np.ndarray:
-    s = float(CHUNK_CELLS << cube.level)
-    return np.all((points >= np.array(cube.lo) * s) & (points < np.array(cube.hi) * s), axis=1)
-
-
-def cubes_for(viewer, planet, lod):
-    return level_cubes(snap_centre(viewer, planet, lod.rings), planet, lod)
-
-
-def by_level(keys) -> dict[int, set]:
-    out: dict[int, set] = {}
-    for k in keys:
-        out.setdefault(k[0], set()).add(k)
-    return out
-
 
 # ---------------------------------------------------------------- the cubes
 
@@ -570,178 +396,3 @@ def test_planner_reapplies_a_changed_frustum():
     b = planner.update(viewer, planet, lod, right)
     assert b == plan(viewer, planet, lod, right) != a
     assert planner.anchor == viewer
-
-
-# ---------------------------------------------------------------- diff and hole-free drops
-
-
-def boxes(keys) -> tuple[np.ndarray, np.ndarray]:
-    """Lattice AABBs (lo, hi) of keys as int64 arrays (small planets only)."""
-    arr = np.array([tuple(k) for k in keys], dtype=np.int64).reshape(-1, 4)
-    size = np.int64(CHUNK_CELLS) << arr[:, 0]
-    lo = arr[:, 1:] * size[:, None]
-    return lo, lo + size[:, None]
-
-
-def overlap_matrix(a, b) -> np.ndarray:
-    """Brute force: [i, j] is whether chunk a[i] and chunk b[j] share volume."""
-    alo, ahi = boxes(a)
-    blo, bhi = boxes(b)
-    return np.all((alo[:, None, :] < bhi[None, :, :]) & (blo[None, :, :] < ahi[:, None, :]), axis=2)
-
-
-@st.composite
-def plan_pairs(draw):
-    """A plan and its successor after a small move, a teleport or a settings change."""
-    planet, lod, viewer = draw(scenes())
-    edge = CHUNK_CELLS * planet.voxel_size
-    kind = draw(st.sampled_from(["move", "teleport", "rings"]))
-    lod2 = lod
-    if kind == "move":
-        step = draw(st.tuples(*[st.floats(-4, 4)] * 3))
-        viewer2 = tuple(v + s * edge for v, s in zip(viewer, step))
-    elif kind == "teleport":
-        viewer2 = draw(viewers(planet))
-    else:
-        viewer2 = viewer
-        lod2 = LodSettings(rings=draw(st.integers(1, 4)), max_levels=lod.max_levels)
-    return planet, plan(viewer, planet, lod), plan(viewer2, planet, lod2), viewer2
-
-
-@SETTINGS
-@given(plan_pairs())
-def test_diff_applies_and_is_nearest_first(pair):
-    planet, prev, nxt, viewer = pair
-    to_build, to_drop = diff(prev, nxt, viewer, planet)
-    assert (prev - to_drop) | set(to_build) == nxt
-    assert len(set(to_build)) == len(to_build) and not set(to_build) & prev
-    assert to_drop == prev - nxt
-    u = np.array(viewer) / planet.voxel_size
-
-    def dist(k):
-        lo, hi = (b[0].astype(float) for b in boxes([k]))
-        return float(np.linalg.norm(np.maximum(np.maximum(lo - u, u - hi), 0.0)))
-
-    d = [dist(k) for k in to_build]
-    assert all(a <= b * (1 + 1e-12) + 1e-9 for a, b in zip(d, d[1:]))
-    assert nearest_first(reversed(to_build), viewer, planet) == to_build  # order is input-independent
-
-
-@SETTINGS
-@given(plan_pairs(), st.randoms(use_true_random=False))
-def test_streaming_with_droppable_never_opens_a_hole(pair, rnd):
-    planet, prev, nxt, viewer = pair
-    to_build, to_drop = diff(prev, nxt, viewer, planet)
-    top = max((k[0] for k in prev | nxt), default=0)
-    points = band_points(planet, 200, seed=len(prev))
-    # Points where both plans have a chunk must stay covered throughout (elsewhere a cap or a teleport
-    # legitimately changes what is covered).
-    was_covered = (covering_counts(prev, points, top) > 0) & (covering_counts(nxt, points, top) > 0)
-    nxt_list = sorted(nxt)
-    # Replacement maps agree with brute-force geometric overlap.
-    mapping = overlapping(to_drop, to_build)
-    some = sorted(to_drop)[:40]
-    if some and nxt_list:
-        brute = overlap_matrix(some, nxt_list)
-        for k, row in zip(some, brute):
-            expected = frozenset(n for n, hit in zip(nxt_list, row) if hit)
-            assert replacements(k, nxt) == expected == mapping[k]
-    order = list(to_build)
-    rnd.shuffle(order)  # the streamer may finish builds in any order
-    ready = set(prev & nxt)
-    displayed = set(prev)
-    remaining = set(to_drop)
-    batch = max(1, len(order) // 8)
-    for i in range(0, len(order) + 1, batch):
-        ready.update(order[i : i + batch])
-        displayed.update(order[i : i + batch])
-        gone = droppable(remaining, ready, nxt)
-        assert gone <= remaining
-        if gone and nxt_list:  # everything of the next plan overlapping a removed chunk is built
-            hits = overlap_matrix(sorted(gone), nxt_list).any(axis=0)
-            assert all(n in ready for n, hit in zip(nxt_list, hits) if hit)
-        remaining -= gone
-        displayed -= gone
-        assert (covering_counts(displayed, points, top)[was_covered] > 0).all()
-    assert not remaining and displayed == nxt
-
-
-@SETTINGS
-@given(plan_pairs(), st.randoms(use_true_random=False))
-def test_drop_index_answers_as_droppable_while_chunks_arrive(pair, rnd):
-    """The stream's incremental DropIndex frees exactly the leftovers droppable() frees, arrival by
-    arrival, with some kept chunks rebuilt (leftovers that are pending themselves, as after a transition
-    change)."""
-    planet, prev, nxt, viewer = pair
-    to_build, to_drop = diff(prev, nxt, viewer, planet)
-    kept = sorted(prev & nxt)
-    rebuilt = set(rnd.sample(kept, len(kept) // 3))
-    pending = set(to_build) | rebuilt
-    leftovers = set(to_drop) | rebuilt
-    index = DropIndex()
-    index.build(leftovers, pending)
-    order = sorted(pending)
-    rnd.shuffle(order)
-    shown = set(leftovers)
-    for key in [None, *order]:
-        if key is not None:
-            pending.discard(key)
-            shown.discard(key)  # arrived: valid now, no longer a leftover
-            index.arrived(key)
-        freed = index.take_free()
-        assert freed == droppable(shown, nxt - pending, nxt)
-        shown -= freed
-    assert not shown
-
-
-@SETTINGS
-@given(plan_pairs())
-def test_vectorised_overlap_pairs_are_the_pairs_found_one_at_a_time(pair):
-    _, prev, nxt, _ = pair
-    old, new = sorted(prev), sorted(nxt)
-    i, j = overlap_index_pairs(key_array(old), key_array(new))
-    assert len(i) == len(set(zip(i.tolist(), j.tolist())))  # each pair once
-    assert sorted((old[a], new[b]) for a, b in zip(i.tolist(), j.tolist())) == sorted(
-        (o, n) for o, n in overlap_pairs(set(old), set(new)))
-
-
-def test_drop_index_beyond_the_packed_range_frees_as_droppable():
-    """Chunk coordinates too large for the vectorised codes take the one-at-a-time path."""
-    far = 1 << 21
-    coarse = (1, far, 0, 0)
-    fine = [(0, 2 * far + x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]
-    assert overlap_index_pairs(key_array([coarse]), key_array(fine)) is None
-    index = DropIndex()
-    index.build({coarse, fine[0]}, fine)  # fine[0] is rebuilt: its own leftover
-    assert index.take_free() == set()
-    for key in fine[:-1]:
-        index.arrived(key)
-        assert index.take_free() == set()
-    index.arrived(fine[-1])
-    assert index.take_free() == {coarse}
-
-
-def test_droppable_waits_for_all_finer_replacements():
-    coarse = (1, 0, 0, 0)
-    fine = [(0, x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]
-    nxt = frozenset(fine[:5])  # three children culled: no surface there
-    assert replacements(coarse, nxt) == nxt
-    assert droppable({coarse}, set(fine[:4]), nxt) == frozenset()
-    assert droppable({coarse}, set(fine[:5]), nxt) == {coarse}
-    # Finer old chunks replaced by one coarser chunk wait for it, then all go at once.
-    assert droppable(set(fine), set(), {coarse}) == frozenset()
-    assert droppable(set(fine), {coarse}, {coarse}) == set(fine)
-    # A chunk nothing replaces (e.g. now outside the frustum) goes at once.
-    assert droppable({(0, 9, 9, 9)}, set(), nxt) == {(0, 9, 9, 9)}
-    # A key present on both sides overlaps itself (a stale copy is never dropped before it is ready).
-    assert overlapping({coarse}, {coarse}) == {coarse: frozenset({coarse})}
-    assert droppable({coarse}, set(), {coarse}) == frozenset()
-
-
-@SETTINGS
-@given(st.lists(st.tuples(st.integers(0, 30), *[st.integers(-(2**40), 2**40)] * 3), max_size=40))
-def test_key_array_holds_the_keys_exactly(rows):
-    keys = [tuple(row) for row in rows]
-    arr = key_array(iter(keys))  # any iterable, as a plan's frozenset
-    assert arr.dtype == np.int64 and arr.shape == (len(keys), 4)
-    assert arr.tolist() == [list(k) for k in keys]
