@@ -16,25 +16,31 @@ come back. Every method must run on the thread that created the context (gpu/wor
 
 from __future__ import annotations
 
-import hashlib
-import os
 import time
 from collections import OrderedDict
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 
 from ..core.chunks import ChunkKey, chunk_origin, chunk_step
-from ..core.edits import Edits, touching
+from ..core.edits import touching
 from ..core.settings import PlanetSettings
-from . import mc_tables as mc
 from . import native_gl
-from . import transvoxel_tables as tv
+from .batch_output import META_HEADER, BatchStats, split_meshes
+from .block_packing import (
+    EDIT_RECORD_INTS,
+    edit_digest,
+    pack_edit_records,
+    pack_tables,
+    pack_transition_tables,
+    packed_params,
+)
+from .density_cache import DENSITY_CACHE_CHUNKS, DensityCache
+from .dispatch import Dispatch
+from .gl_context import GlUnavailable, create_context, runs_on_cpu
 from .layout import FLOATS_PER_VERTEX, GRID, GRID_POINTS, GRID_ROWS, ROWS, SAMPLE_COUNT, SAMPLES
 from .mesh import ChunkMesh
-from .noise_params import PARAMS_BLOCK, SHELL_SKIP_STEPS, NoiseParams, noise_params
+from .noise_params import SHELL_SKIP_STEPS, noise_params
 from .reference import check_transitions, without_covered
 from .reference_transvoxel import COARSE_SLOTS
 from .shader_constants import (
@@ -58,14 +64,8 @@ LOCAL_SIZE = 64
 # fits WebGPU's 16 KB of work-group memory). A GPU needs many groups in flight: one z layer a group.
 CPU_SLICE_ROWS = 9 * SAMPLES
 GPU_SLICE_ROWS = SAMPLES
-CPU_DEVICE_NAMES = ("llvmpipe", "softpipe", "lavapipe", "swiftshader", "microsoft basic render")
-META_HEADER = 48  # totals, vertex_dispatch, cell_dispatch (meta.glsl)
 INITIAL_VERTICES_PER_CHUNK = 1024
 INITIAL_TRIANGLES_PER_CHUNK = 2048
-# Recently generated chunks whose density grids are kept on the GPU (27 KB each, 112 MB in all): about
-# twice the default plan, since its coarse chunks stay for long and are rebuilt as finer cubes pass.
-DENSITY_CACHE_CHUNKS = 4096
-DENSITY_CACHE_PAGE = 256  # slots per cache buffer (7 MB)
 INITIAL_TRANSITION_VERTICES_PER_CHUNK = 64
 INITIAL_TRANSITION_TRIANGLES_PER_CHUNK = 192
 # Scratch memory one chunk needs on the GPU besides its output: densities, edge map, cell offsets,
@@ -73,144 +73,11 @@ INITIAL_TRANSITION_TRIANGLES_PER_CHUNK = 192
 SCRATCH_BYTES_PER_CHUNK = 4 * (GRID_POINTS + GRID_ROWS + 2 * SAMPLE_COUNT + 4 * ROWS + COARSE_SLOTS) + 68
 
 
-class GlUnavailable(RuntimeError):
-    """EGL or GL 4.3 compute is missing; the message is the one-line reason for the panel."""
-
-
-def create_context():
-    """A standalone headless context with compute shaders, or GlUnavailable saying why not.
-
-    EGL first (Linux, including NVIDIA's headless drivers); elsewhere the platform's own standalone
-    context (WGL on Windows; macOS stops at OpenGL 4.1 and so ends in the CPU fallback).
-    """
-    import sys
-
-    try:
-        import moderngl
-    except ImportError as exc:  # the wheel for this platform is missing
-        raise GlUnavailable(f"moderngl not available ({exc})") from exc
-    attempts = [{"backend": "egl"}] + ([] if sys.platform.startswith("linux") else [{}])
-    llvmpipe_threads()
-    reason = ""
-    for options in attempts:
-        try:
-            return moderngl.create_context(standalone=True, require=430, **options)
-        except Exception as exc:  # noqa: BLE001 - any driver failure means "try the next, then the CPU"
-            text = str(exc).strip()
-            reason = reason or (text.splitlines()[0] if text else type(exc).__name__)
-    raise GlUnavailable(f"no OpenGL 4.3 compute ({reason})")
-
-
-def llvmpipe_threads() -> None:
-    """Give Mesa's llvmpipe (the CPU driver, where no GPU is) twice as many threads as cores, unless
-    the user chose (LP_NUM_THREADS, read when the first context is made; other drivers ignore it). Its
-    threads share the cores with Blender's main thread, which fills meshes meanwhile: with one thread a
-    core they lose that race, and a dispatch waits for its slowest thread (docs/performance.md)."""
-    os.environ.setdefault("LP_NUM_THREADS", str(min(32, 2 * (os.cpu_count() or 1))))
-
-
-def runs_on_cpu(info: dict) -> bool:
-    """Whether a context's device is a CPU driver (Mesa's llvmpipe and the like), from its info."""
-    return bool(info.get("CPU_DEVICE")) or any(n in str(info.get("GL_RENDERER", "")).lower() for n in CPU_DEVICE_NAMES)
-
-
-def _packed_params(planet: PlanetSettings) -> bytes:
-    """The Params block for a planet (every batch needs it twice). The edits are not in it: a new edit
-    list packs nothing again, and keeps the planet's settings id (and so its cached grids)."""
-    return _packed_base_params(planet.base)
-
-
-@lru_cache(maxsize=16)
-def _packed_base_params(base: PlanetSettings) -> bytes:
-    return _pack_params(noise_params(base))
-
-
-EDIT_RECORD_INTS = 40  # one Edit of edits.glsl (std140 and std430 alike): two ivec4, eight vec4
-
-
-@lru_cache(maxsize=4)
-def _pack_edit_records(edits: Edits, voxel_size: float) -> np.ndarray:
-    """Every edit as an Edit struct of edits.glsl: uint32 [n, EDIT_RECORD_INTS], from edits.records()
-    (the float32 values both backends apply). A batch uploads the rows its chunks touch."""
-    rec = edits.records(voxel_size)
-    n = len(edits)
-    out = np.zeros((n, EDIT_RECORD_INTS), dtype="<u4")
-    ints, floats = out.view("<i4"), out.view("<f4")
-    limit = 2**31 - 1
-    ints[:, 0:3] = np.clip(rec["anchor"], -limit, limit)  # beyond: never touches a chunk the GPU addresses
-    ints[:, 3] = rec["op"]
-    ints[:, 4] = rec["shape"]
-    frame = rec["frame"]
-    for start, xyz, w in ((8, rec["offset"], "radius"), (12, rec["end"], "inv_len2"), (16, frame[:, 0], "strength"),
-                          (20, frame[:, 1], "blend"), (24, frame[:, 2], "inv_blend")):
-        floats[:, start:start + 3] = xyz
-        floats[:, start + 3] = rec[w]
-    floats[:, 28] = rec["fade_start"]
-    floats[:, 29] = rec["fade_end"]
-    floats[:, 30] = rec["inv_fade"]
-    floats[:, 32:35] = rec["box_lo"]
-    floats[:, 36:39] = rec["box_hi"]
-    out.flags.writeable = False
-    return out
-
-
-def _edit_digest(edits: Edits, indices: np.ndarray) -> bytes:
-    """What a chunk's density depends on besides the terrain: the rows of the edits that touch it, in
-    order (b"" for none, so an untouched chunk keeps the key it had before any edit)."""
-    if not len(indices):
-        return b""
-    return hashlib.blake2b(edits.array[indices].tobytes(), digest_size=16).digest()
-
-
-_STD140_SCALARS = {"double": "<f8", "float": "<f4", "int": "<i4", "uint": "<u4"}
-
-
-def _pack_params(p: NoiseParams) -> bytes:
-    """The Params uniform block (noise_params.PARAMS_BLOCK), laid out as std140 does: a scalar at a
-    multiple of its size, an array from a 16-byte boundary with each element in a 16-byte slot."""
-    out = bytearray()
-    for kind, name, length in PARAMS_BLOCK:
-        value = getattr(p, name) if hasattr(p, name) else p.layer[name]
-        dtype = np.dtype(_STD140_SCALARS[kind])
-        align = 16 if length else dtype.itemsize
-        out += bytes(-len(out) % align)
-        if length:
-            slots = np.zeros((length, 16 // dtype.itemsize), dtype=dtype)
-            slots[:, 0] = value
-            out += slots.tobytes()
-        else:
-            out += np.array(value, dtype=dtype).tobytes()
-    return bytes(out)
-
-
-def _pack_tables() -> bytes:
-    """The Tables uniform block of mc_tables.glsl: the triangle table as bytes (edge + 1), the counts."""
-    return (mc.TRI_TABLE.astype(np.int64) + 1).astype(np.uint8).tobytes() + mc.TRI_COUNT.astype("<i4").tobytes()
-
-
-def _pack_transition_tables() -> bytes:
-    return tv.TRANSITION_TABLE.astype("<i4").tobytes() + tv.TRANSITION_COUNT.astype("<i4").tobytes()
-
-
-@dataclass
-class BatchStats:
-    chunks: int = 0
-    gpu_s: float = 0.0  # dispatch until the first read returned (includes the GPU work)
-    readback_s: float = 0.0  # reading the compacted output
-    total_s: float = 0.0
-    reruns: int = 0  # emit passes run again after an output overflow
-    density_s: float = 0.0  # density pass alone (only measured with profile=True: it adds a sync)
-    mesh_s: float = 0.0  # marching-cubes passes alone, from finished densities to readback (profile=True)
-    vertices: int = 0
-    triangles: int = 0
-    cached: int = 0  # chunks whose density came from the cache
-
-
 def _no_wait() -> None:
     pass
 
 
-class GlBackend:
+class GlBackend(DensityCache, Dispatch):
     def __init__(self, ctx=None, vertices_per_chunk=INITIAL_VERTICES_PER_CHUNK,
                  triangles_per_chunk=INITIAL_TRIANGLES_PER_CHUNK, density_cache_chunks=DENSITY_CACHE_CHUNKS,
                  shell_skip_steps: int | None = SHELL_SKIP_STEPS, slice_rows: int | None = None):
@@ -245,8 +112,8 @@ class GlBackend:
                     self._release_all()
                     self.ctx.release()
                     raise
-            self._tables = self.ctx.buffer(_pack_tables())
-            self._transition_tables = self.ctx.buffer(_pack_transition_tables())
+            self._tables = self.ctx.buffer(pack_tables())
+            self._transition_tables = self.ctx.buffer(pack_transition_tables())
             self._params = self.ctx.buffer(reserve=4096)
         self._vertices_per_chunk = vertices_per_chunk
         self._triangles_per_chunk = triangles_per_chunk
@@ -336,9 +203,9 @@ class GlBackend:
         self.take_turn()
         t0 = time.perf_counter()
         with self.ctx:  # current for this call only: several backends may share a thread in tests
-            settings = self._settings_ids.setdefault(_packed_params(planet), len(self._settings_ids))
+            settings = self._settings_ids.setdefault(packed_params(planet), len(self._settings_ids))
             touched = touching(keys, planet.edits, planet.voxel_size)
-            cache_keys = [(settings, k, _edit_digest(planet.edits, t)) for k, t in zip(keys, touched)]
+            cache_keys = [(settings, k, edit_digest(planet.edits, t)) for k, t in zip(keys, touched)]
             # Chunks without a cached density first: the density pass runs over those alone.
             order = sorted(range(len(keys)), key=lambda i: cache_keys[i] in self._cached)
             keys_in, masks_in = [keys[i] for i in order], [masks[i] for i in order]
@@ -359,38 +226,6 @@ class GlBackend:
             for i, mesh in zip(order, meshes_in):
                 meshes[i] = mesh
             return meshes
-
-    def _cache_page(self, slot: int):
-        """The cache buffer holding `slot`, and the slot's byte offset in it. Pages are allocated as the
-        cache fills: one 112 MB allocation would hold the GIL for tens of milliseconds."""
-        page, index = divmod(slot, DENSITY_CACHE_PAGE)
-        name = f"density_cache_{page}"
-        if name not in self._buffers:
-            self._buffers[name] = self.ctx.buffer(reserve=DENSITY_CACHE_PAGE * GRID_POINTS * 4)
-        return self._buffers[name], index * GRID_POINTS * 4
-
-    def _exchange_cache(self, keys: Sequence[tuple[int, ChunkKey, bytes]], missing: int) -> None:
-        """Copy cached grids into the batch after its first `missing` chunks, then keep the new ones."""
-        size = GRID_POINTS * 4
-        density = self._buffers["density"]
-        for i, key in enumerate(keys[missing:], start=missing):
-            cache, offset = self._cache_page(self._cached[key])
-            self.ctx.copy_buffer(density, cache, size, read_offset=offset, write_offset=i * size)
-            self._cached.move_to_end(key)
-        if missing:
-            self._barrier()  # the density pass has written the grids about to be copied
-        for i, key in enumerate(keys[:missing]):
-            if key in self._cached:  # the same key twice in one batch
-                continue
-            if not self._cache_capacity:
-                break
-            if len(self._cached) < self._cache_capacity:
-                slot = len(self._cached)
-            else:
-                _, slot = self._cached.popitem(last=False)
-            self._cached[key] = slot
-            cache, offset = self._cache_page(slot)
-            self.ctx.copy_buffer(cache, density, size, read_offset=i * size, write_offset=offset)
 
     def density_grids(self, keys: Sequence[ChunkKey], planet: PlanetSettings) -> np.ndarray:
         """The density and apron passes alone, read back as float32 [chunk, z, y, x] grids (tests, benchmarks)."""
@@ -424,7 +259,7 @@ class GlBackend:
         ones the density pass computes."""
         n = len(keys)
         params = noise_params(planet.base)
-        self._params.write(_packed_params(planet))
+        self._params.write(packed_params(planet))
         self._layer_flags = params.flags
         self._well_shaped = int(planet.well_shaped_triangles)
         info = np.array([(*chunk_origin(k), chunk_step(k)) for k in keys], dtype=np.int64)
@@ -461,7 +296,7 @@ class GlBackend:
             self._batch_edits = 0
             return
         indices = np.concatenate(list(touched))
-        packed = _pack_edit_records(planet.edits, planet.voxel_size)
+        packed = pack_edit_records(planet.edits, planet.voxel_size)
         if len(touched) > MAX_EDIT_CHUNKS:
             raise ValueError(f"a batch of {len(touched)} chunks is more than the {MAX_EDIT_CHUNKS} edits allow")
         ranges = np.zeros((MAX_EDIT_CHUNKS, 4), dtype="<i4")
@@ -504,7 +339,7 @@ class GlBackend:
         output = self._read_output(totals, any(masks))
         t2 = time.perf_counter()
         self.take_turn()
-        meshes = _split_meshes(keys, masks, planet, output, header, transition_header)
+        meshes = split_meshes(keys, masks, planet, output, header, transition_header)
         stats.gpu_s, stats.readback_s, stats.total_s = t1 - t0, t2 - t1, time.perf_counter() - t0
         stats.vertices, stats.triangles = totals[0], totals[1]
         self.last = stats
@@ -596,54 +431,6 @@ class GlBackend:
                 tvdata[: total_tv * FLOATS_PER_VERTEX].reshape(-1, FLOATS_PER_VERTEX),
                 tidata.view("<u4")[: total_tt * 3].reshape(-1, 3))
 
-    def _run(self, program, x: int, y: int = 1, z: int = 1) -> None:
-        if self.native is not None:
-            self.native.run(program, x, y, z)
-        else:
-            program.run(x, y, z)
-
-    def _run_indirect(self, program, buffer, offset: int) -> None:
-        if self.native is not None:
-            self.native.run_indirect(program, buffer, offset)
-        else:
-            program.run_indirect(buffer, offset=offset)
-
-    def _barrier(self) -> None:
-        if self.native is not None:
-            self.native.barrier()
-        else:
-            self.ctx.memory_barrier()
-
-    def _finish(self) -> None:
-        if self.native is not None:
-            self.native.finish()
-
     def _buffer_items(self, name: str, item_bytes: int) -> int:
         buf = self._buffers.get(name)
         return buf.size // item_bytes if buf is not None else 0
-
-    @staticmethod
-    def _set(program, **uniforms) -> None:
-        for name, value in uniforms.items():
-            if name in program:
-                program[name].value = value
-
-
-def _split_meshes(keys, masks, planet: PlanetSettings, output, header, transition_header) -> list[ChunkMesh]:
-    """The batch's output cut into one ChunkMesh per chunk, by the per-chunk counts and offsets."""
-    vdata, idata, items, tvdata, tidata = output
-    n = len(keys)
-    per_chunk = header[META_HEADER // 4 :].reshape(n, 2, 4).astype(np.int64)
-    per_chunk_transition = transition_header[4:].reshape(n, 2, 4).astype(np.int64)
-    meshes = []
-    for key, mask, ((nv, nt, _, _), (v0, f0, _, _)), ((ntv, ntt, _, _), (tv0, tf0, _, _)) in zip(
-            keys, masks, per_chunk, per_chunk_transition):
-        block = vdata[v0 : v0 + nv]
-        triangles = idata[f0 : f0 + nt]
-        edges = items[v0 : v0 + nv].copy() if mask else None
-        if mask:
-            block = np.concatenate([block, tvdata[tv0 : tv0 + ntv]])
-            triangles = np.concatenate([triangles, tidata[tf0 : tf0 + ntt]])
-        meshes.append(ChunkMesh(key, planet.voxel_size, block[:, :3], block[:, 3:], triangles, mask,
-                                int(ntv) if mask else 0, edges))
-    return meshes

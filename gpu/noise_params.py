@@ -111,7 +111,7 @@ def split_double(value: float) -> np.ndarray:
 
 
 # The Params uniform block, field by field: (GLSL type, name, array length or None). Both the std140
-# packer (gl_backend.pack_params) and the block params.glsl declares (params_block_glsl) come from this
+# packer (block_packing.pack_params) and the block params.glsl declares (params_block_glsl) come from this
 # table, so a field added here reaches both in step. Names are NoiseParams attributes or layer keys.
 PARAMS_BLOCK = (
     ("double", "voxel_size", None),

@@ -230,12 +230,12 @@ def test_an_edit_recomputes_only_its_chunks_and_the_rest_come_from_the_cache(sma
 
 
 def test_a_new_edit_list_packs_no_new_params():
-    from voxel_planets.gpu.gl_backend import _packed_base_params, _packed_params
+    from voxel_planets.gpu.block_packing import packed_base_params, packed_params
 
-    _packed_params(PLANET)
-    hits = _packed_base_params.cache_info().hits
-    assert _packed_params(EDITED) is _packed_params(PLANET)
-    assert _packed_base_params.cache_info().hits == hits + 2
+    packed_params(PLANET)
+    hits = packed_base_params.cache_info().hits
+    assert packed_params(EDITED) is packed_params(PLANET)
+    assert packed_base_params.cache_info().hits == hits + 2
 
 
 # -- closed surfaces --------------------------------------------------------------------------------

@@ -7,7 +7,7 @@ import re
 import numpy as np
 from helpers import NOISY
 from voxel_planets.gpu import noise_params as np_params
-from voxel_planets.gpu.gl_backend import _pack_params
+from voxel_planets.gpu.block_packing import pack_params
 from voxel_planets.gpu.shader_constants import STORAGE_BINDINGS, UNIFORM_BINDINGS, shader_constants
 from voxel_planets.gpu.shader_source import SHADER_DIR, ShaderSource
 
@@ -84,7 +84,7 @@ def test_the_params_block_and_its_packing_come_from_one_table():
         assert [(k, n, None if not ln else int(str(constants.get(ln, ln)).rstrip("u")))
                 for k, n, ln in members] == expected
     # Every field is packed where std140 puts it: the block's size is what the table's layout adds up to.
-    packed = _pack_params(np_params.noise_params(NOISY))
+    packed = pack_params(np_params.noise_params(NOISY))
     size = 0
     for kind, _, length in table:
         item = 8 if kind == "double" else 4
