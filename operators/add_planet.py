@@ -60,7 +60,7 @@ class PLANET_OT_add(bpy.types.Operator):
         obj.select_set(True)
         context.view_layer.objects.active = obj
         self._frame(context, obj, planet.outer_radius)
-        self._light(context, obj)
+        self._light(context, obj, planet.outer_radius * max(obj.matrix_world.to_scale()))
         if self.generate:
             if not bpy.app.background and context.window is not None and not self.options.is_repeat:
                 # The first build in the background, with progress and Esc (the Refresh operator).
@@ -86,8 +86,7 @@ class PLANET_OT_add(bpy.types.Operator):
             if frame_camera(camera, centre, radius, aspect):
                 context.view_layer.update()
 
-
-    def _light(self, context, obj) -> None:
+    def _light(self, context, obj, radius: float) -> None:
         """A first picture that reads as the README's: sunlit against space, unless the artist lit it."""
         scene = context.scene
         if self.add_sun and not has_sun(scene):
@@ -96,7 +95,7 @@ class PLANET_OT_add(bpy.types.Operator):
             space = getattr(context, "space_data", None)
             if space is not None and space.type == "VIEW_3D" and space.region_3d is not None and camera is None:
                 eye = space.region_3d.view_matrix.inverted().translation
-            add_sun(scene, context.collection, obj, eye)
+            add_sun(context.collection, obj, eye, radius)
         if self.space_world:
             space_world(scene)
 

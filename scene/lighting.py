@@ -38,13 +38,18 @@ def sun_rotation(eye: Vector, centre: Vector) -> Matrix:
     return (-light).to_track_quat("-Z", "Y").to_matrix()
 
 
-def add_sun(scene, collection, planet_obj, eye: Vector):
-    """A sun named for the planet, lighting it at a pleasant angle to the view from `eye`."""
+def add_sun(collection, planet_obj, eye: Vector, radius: float):
+    """A sun named for the planet, lighting it at a pleasant angle to the view from `eye`. A sun's
+    place does not light anything; it stands a radius beyond the planet on the lit side, where the
+    artist finds it in the viewport."""
     light = bpy.data.lights.new(f"{planet_obj.name} Sun", "SUN")
     light.energy = SUN_STRENGTH
     light.angle = math.radians(0.53)  # the real sun's disc: crisp shadows
     sun = bpy.data.objects.new(f"{planet_obj.name} Sun", light)
-    sun.rotation_euler = sun_rotation(eye, planet_obj.matrix_world.translation).to_euler()
+    rotation = sun_rotation(eye, planet_obj.matrix_world.translation)
+    sun.rotation_euler = rotation.to_euler()
+    toward_sun = rotation @ Vector((0.0, 0.0, 1.0))  # a sun shines along its -Z
+    sun.location = planet_obj.matrix_world.translation + toward_sun * 2.0 * radius
     collection.objects.link(sun)
     return sun
 

@@ -40,6 +40,10 @@ def test_add_lights_the_factory_scene_against_space(factory_scene, installed, bp
     light_travel = sun.matrix_world.to_quaternion() @ Vector((0.0, 0.0, -1.0))
     to_camera = (scene.camera.matrix_world.translation - obj.matrix_world.translation).normalized()
     assert 0.1 < -light_travel.dot(to_camera) < 0.6  # from the camera's side, at an angle: a terminator shows
+    to_sun = sun.matrix_world.translation - obj.matrix_world.translation
+    planet, _ = obj.planet.to_settings()
+    # It stands where it shines from, beyond the planet, where the artist finds it.
+    assert to_sun.length > planet.outer_radius and to_sun.normalized().dot(-light_travel) > 0.99
     assert len(bpy.data.worlds) == 1 and scene.world.name == "World"  # edited in place: no unused world
     lum = render_luminance(bpy, scene, tmp_path)
     corners = np.concatenate([lum[:4, :4].ravel(), lum[:4, -4:].ravel(), lum[-4:, :4].ravel(), lum[-4:, -4:].ravel()])
