@@ -161,6 +161,7 @@ def draw_lod(layout, obj) -> None:
     col.prop(obj.planet, "rings", text="Rings Viewport")
     col.prop(obj.planet, "render_rings", text="Render")
     col.prop(obj.planet, "max_levels")
+    layout.operator("planet.fly_in_camera", icon="CAMERA_DATA")
 
 
 def draw_advanced(layout, obj) -> None:

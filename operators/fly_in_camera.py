@@ -1,0 +1,122 @@
+import bpy
+import numpy as np
+from bpy.props import BoolProperty, FloatProperty, IntProperty
+from mathutils import Matrix, Vector
+
+from ..core.chunks import chunk_origin_array
+from ..core.fly_in import column_keys, fly_in_path, highest_hit
+from ..gpu.api import generate_chunks
+from ..scene.planets import active_planet, has_planet
+
+
+class PLANET_OT_fly_in_camera(bpy.types.Operator):
+    """Key the scene camera falling from orbit to a few metres above the ground at the 3D cursor over
+    the frame range, its height falling geometrically, ending with a view toward the horizon"""
+
+    bl_idname = "planet.fly_in_camera"
+    bl_label = "Add Fly-in Camera"
+    bl_options = {"REGISTER", "UNDO"}
+
+    frame_start: IntProperty(name="Start", description="First frame of the fall (the scene's start unless set)",
+                             default=1, min=0)
+    frame_end: IntProperty(name="End", description="Frame at which the camera reaches its end height (the "
+                           "scene's end unless set)", default=250, min=1)
+    start_altitude: FloatProperty(name="Start Altitude", description="Height above the ground at the first "
+                                  "frame, in planet radii", default=2.0, min=1e-3, soft_max=10.0)
+    end_height: FloatProperty(name="End Height", description="Height above the ground at the last frame",
+                              default=2.0, min=1e-3, soft_max=1000.0, unit="LENGTH")
+    end_pitch: FloatProperty(name="Final Pitch", description="The view at the last frame, above the horizontal "
+                             "(negative: below it)", default=-0.0873, min=-1.5, max=1.0, subtype="ANGLE")
+    new_camera: BoolProperty(name="New Camera", description="Key a new camera (made the scene's) instead of the "
+                             "scene camera", default=False)
+
+    @classmethod
+    def poll(cls, context):
+        return has_planet(cls, context)
+
+    def execute(self, context):
+        obj = active_planet(context)
+        # The scene's frame range unless the caller (or the redo panel) set one.
+        if not self.properties.is_property_set("frame_start"):
+            self.frame_start = context.scene.frame_start
+        if not self.properties.is_property_set("frame_end"):
+            self.frame_end = context.scene.frame_end
+        if self.frame_end <= self.frame_start:
+            self.report({"ERROR"}, "'End' must come after 'Start'")
+            return {"CANCELLED"}
+        try:
+            planet, _ = obj.planet.to_settings(render=True)  # the frames render at the render detail
+        except ValueError as exc:
+            self.report({"ERROR"}, f"Invalid planet settings: {exc}")
+            return {"CANCELLED"}
+        to_planet = obj.matrix_world.inverted()
+        scale = max(obj.matrix_world.to_scale())
+        scene = context.scene
+        up = self._target(to_planet, scene, planet.radius)
+        ground = self._ground(up, planet)
+        if ground is None:
+            self.report({"ERROR"}, "No ground under the 3D cursor: place it on the planet's surface")
+            return {"CANCELLED"}
+        start, end = self.start_altitude * planet.radius, self.end_height / scale
+        if start <= end:
+            self.report({"ERROR"}, "'Start Altitude' must be above 'End Height'")
+            return {"CANCELLED"}
+        camera = scene.camera
+        ahead = None
+        if camera is not None:  # face where the camera faced, across the fall
+            ahead = to_planet.to_3x3() @ (camera.matrix_world.to_quaternion() @ Vector((0.0, 0.0, -1.0)))
+        if self.new_camera or camera is None or camera.type != "CAMERA":
+            camera = bpy.data.objects.new("Fly-in Camera", bpy.data.cameras.new("Fly-in Camera"))
+            context.collection.objects.link(camera)
+            scene.camera = camera
+        path = fly_in_path(up, ground, start, end, self.end_pitch, self.frame_end - self.frame_start + 1, ahead)
+        self._key(camera, obj, path, up)
+        camera.data.clip_start = min(camera.data.clip_start, 0.25 * self.end_height)
+        camera.data.clip_end = max(camera.data.clip_end, 4.0 * (start + planet.outer_radius) * scale)
+        self.report({"INFO"}, f"Keyed {camera.name} over frames {self.frame_start}-{self.frame_end}: "
+                              f"{start * scale:,.0f} m down to {self.end_height:g} m above the ground")
+        return {"FINISHED"}
+
+    @staticmethod
+    def _target(to_planet, scene, radius: float) -> np.ndarray:
+        """The direction from the planet's centre to the 3D cursor (or, with the cursor at the centre,
+        to the scene camera; else up)."""
+        for point in (scene.cursor.location, scene.camera.matrix_world.translation if scene.camera else None):
+            if point is not None:
+                local = np.array(to_planet @ point, np.float64)
+                if np.linalg.norm(local) > 1e-3 * radius:
+                    return local / np.linalg.norm(local)
+        return np.array((0.0, 0.0, 1.0))
+
+    @staticmethod
+    def _ground(up: np.ndarray, planet) -> float | None:
+        """The ground's distance from the centre along `up`, on the finest chunks' meshes there."""
+        keys = column_keys(up, planet.inner_radius, planet.outer_radius, planet.voxel_size)
+        meshes = [m for m in generate_chunks(keys, planet) if m.triangle_count]
+        if not meshes:
+            return None
+        positions = np.concatenate([m.positions.astype(np.float64) + chunk_origin_array(m.key) * planet.voxel_size
+                                    for m in meshes])
+        counts = np.cumsum([0] + [m.vertex_count for m in meshes[:-1]])
+        triangles = np.concatenate([m.triangles.astype(np.int64) + c for m, c in zip(meshes, counts)])
+        return highest_hit(up, positions, triangles)
+
+    def _key(self, camera, planet_obj, path, up: np.ndarray) -> None:
+        """Key the camera's place and rotation at every frame of the path (planet space to world). The
+        camera's right stays across the fall's heading, so the view tilts without rolling."""
+        world = planet_obj.matrix_world
+        turn = world.to_3x3()
+        world_up = (turn @ Vector(up)).normalized()
+        last = (turn @ Vector(path[-1][1])).normalized()
+        right = last.cross(world_up).normalized()  # every frame's forward lies in one plane with `up`
+        camera.rotation_mode = "QUATERNION"  # no Euler flips where the view turns past straight down
+        previous = None
+        for frame, (location, forward) in enumerate(path, start=self.frame_start):
+            f = (turn @ Vector(forward)).normalized()
+            rotation = Matrix((right, right.cross(f), -f)).transposed().to_quaternion()
+            if previous is not None:
+                rotation.make_compatible(previous)
+            previous = rotation
+            camera.matrix_world = Matrix.LocRotScale(world @ Vector(location), rotation, camera.matrix_world.to_scale())
+            camera.keyframe_insert("location", frame=frame)
+            camera.keyframe_insert("rotation_quaternion", frame=frame)
