@@ -18,7 +18,7 @@ _unit_sphere: tuple | None = None  # (vertex positions, corner vertices, face st
 
 
 def _sphere_arrays() -> tuple:
-    """The unit UV sphere's arrays, made with bmesh once per session: bmesh takes about a second for
+    """The unit UV sphere's arrays, made with bmesh once per process: bmesh takes about a second for
     this sphere, and every new planet wears three."""
     global _unit_sphere
     if _unit_sphere is None:

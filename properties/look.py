@@ -23,15 +23,9 @@ def _gradient_changed(self, context):
         surface.set_gradient(surface.surface_material(self.id_data), surface.GRADIENTS[self.gradient])
 
 
-def _ocean_changed(self, context):
-    # The ocean (and the shore and sea tint the surface derives): the artist's ramp stays as it is.
-    from ..material.look import update_look
-
-    update_look(self.id_data)
-
-
-def _shells_changed(self, context):
-    # The ocean, atmosphere and clouds (and what the surface derives from them); never the terrain.
+def _look_changed(self, context):
+    # The ocean, atmosphere and clouds, and what the surface derives from them (the shore, the sea
+    # tint); never the terrain, nor the artist's ramp.
     from ..material.look import update_look
 
     update_look(self.id_data)
@@ -121,15 +115,15 @@ class PlanetLookProperties:
     rock_slope_start: _slope_property(0, "Rock From Slope", "Steepness where bare rock starts to show")
     rock_slope_full: _slope_property(1, "All Rock At", "Steepness from which the ground is all rock")
     ocean: BoolProperty(name="Ocean", description="A water sphere at sea level", default=True,
-                        update=_ocean_changed)
+                        update=_look_changed)
     ocean_level: FloatProperty(name="Sea Level", description="Ocean surface above the planet radius (just "
                                "above it by default, so flat lowlands are under water, not level with it)",
-                               default=2.0, soft_min=-200.0, soft_max=200.0, unit="LENGTH", update=_ocean_changed)
+                               default=2.0, soft_min=-200.0, soft_max=200.0, unit="LENGTH", update=_look_changed)
     ocean_color: bpy.props.FloatVectorProperty(name="Water Color", description="Color of the water",
                                                subtype="COLOR", size=4, min=0.0, max=1.0,
-                                               default=(0.02, 0.10, 0.22, 1.0), update=_ocean_changed)
+                                               default=(0.02, 0.10, 0.22, 1.0), update=_look_changed)
     ocean_emission: FloatProperty(name="Water Glow", description="Emission strength of the ocean (lava seas)",
-                                  default=0.0, min=0.0, soft_min=0.0, soft_max=20.0, update=_ocean_changed)
+                                  default=0.0, min=0.0, soft_min=0.0, soft_max=20.0, update=_look_changed)
 
     surface_style: EnumProperty(
         name="Surface", description="How the ground is colored",
@@ -163,36 +157,36 @@ class PlanetLookProperties:
         unit="LENGTH")
 
     atmosphere: BoolProperty(name="Atmosphere", description="A shell of air that scatters blue light: a "
-                             "glowing limb, and a bluer disc", default=True, update=_shells_changed)
+                             "glowing limb, and a bluer disc", default=True, update=_look_changed)
     atmosphere_style: EnumProperty(
         name="Style", description="How the air is drawn",
         items=[("AUTO", "Automatic", "Volume scattering in Cycles, a rim in EEVEE"),
                ("VOLUME", "Volume", "Volume scattering in every engine"),
                ("RIM", "Rim", "A lit rim in every engine (fastest)")],
-        default="AUTO", update=_shells_changed)
+        default="AUTO", update=_look_changed)
     atmosphere_thickness: FloatProperty(
         name="Thickness", description="Height of the air above sea level, as a share of the radius",
-        default=AIR["thickness"], min=1e-3, max=1.0, soft_max=0.2, subtype="FACTOR", update=_shells_changed)
+        default=AIR["thickness"], min=1e-3, max=1.0, soft_max=0.2, subtype="FACTOR", update=_look_changed)
     atmosphere_density: FloatProperty(
         name="Density", description="How much light the air scatters (the same look at any radius)",
-        default=AIR["density"], min=0.0, soft_max=5.0, update=_shells_changed)
+        default=AIR["density"], min=0.0, soft_max=5.0, update=_look_changed)
     atmosphere_falloff: FloatProperty(
         name="Falloff", description="Scale height as a share of the thickness: smaller keeps the air "
-        "closer to the ground", default=AIR["falloff"], min=0.01, max=2.0, update=_shells_changed)
+        "closer to the ground", default=AIR["falloff"], min=0.01, max=2.0, update=_look_changed)
     atmosphere_color: bpy.props.FloatVectorProperty(
         name="Air Color", description="Scattering per color: Rayleigh's λ⁻⁴ by default (blue scatters most)",
-        subtype="COLOR", size=4, min=0.0, max=1.0, default=RAYLEIGH_COLOR, update=_shells_changed)
+        subtype="COLOR", size=4, min=0.0, max=1.0, default=RAYLEIGH_COLOR, update=_look_changed)
     clouds: BoolProperty(name="Clouds", description="A shell of clouds from seeded noise, casting shadows",
-                         default=True, update=_shells_changed)
+                         default=True, update=_look_changed)
     cloud_coverage: FloatProperty(name="Coverage", description="Share of the sky that is cloud",
                                   default=CLOUDS["coverage"], min=0.0, max=1.0, subtype="FACTOR",
-                                  update=_shells_changed)
+                                  update=_look_changed)
     cloud_height: FloatProperty(name="Height", description="Height of the clouds above the highest terrain, "
                                 "as a share of the radius", default=CLOUDS["height"], min=0.0, soft_max=0.05,
-                                precision=4, update=_shells_changed)
+                                precision=4, update=_look_changed)
     cloud_scale: FloatProperty(name="Scale", description="Number of cloud systems across the planet",
-                               default=CLOUDS["scale"], min=0.1, soft_max=20.0, update=_shells_changed)
+                               default=CLOUDS["scale"], min=0.1, soft_max=20.0, update=_look_changed)
     cloud_seed: IntProperty(name="Cloud Seed", description="Seed of the cloud pattern", default=0, min=0,
-                            soft_max=9999, update=_shells_changed)
+                            soft_max=9999, update=_look_changed)
     cloud_opacity: FloatProperty(name="Opacity", description="How much light a cloud stops", default=CLOUDS["opacity"],
-                                 min=0.0, max=1.0, subtype="FACTOR", update=_shells_changed)
+                                 min=0.0, max=1.0, subtype="FACTOR", update=_look_changed)

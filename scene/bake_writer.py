@@ -54,24 +54,6 @@ def hide_conversion(coll, how: str) -> None:
         coll.hide_viewport = coll.hide_render = True
 
 
-def show_conversion(coll) -> None:
-    """Undo hide_conversion, whichever way it hid."""
-    coll.hide_viewport = coll.hide_render = False
-    for scene in bpy.data.scenes:
-        for view_layer in scene.view_layers:
-            for layer in _layer_collections(view_layer.layer_collection, coll):
-                layer.exclude = False
-
-
-def conversion_hidden(coll) -> bool:
-    """Whether a conversion shows in no render (hidden, or excluded from the scene's view layers)."""
-    if coll.hide_render:
-        return True
-    layers = [layer for scene in bpy.data.scenes for view_layer in scene.view_layers
-              for layer in _layer_collections(view_layer.layer_collection, coll)]
-    return bool(layers) and all(layer.exclude for layer in layers)
-
-
 def remove_conversion(coll) -> None:
     """Remove a conversion the artist asked to replace: its objects, and the meshes, materials and
     baked images only it used (its own copies), then the collection. Nothing else is touched."""

@@ -26,8 +26,8 @@ def write_regions(planet_obj, stream, touched: set, deadline: float | None = Non
     if not touched and not stream.rewrite_all:
         return set()
     if stream.objects is None:
-        # A planet this session shows for the first time (new, loaded, duplicated): its shells may be
-        # missing. Later, the properties' update callbacks keep the look in step where it changes.
+        # A stream's first write (a new, loaded or duplicated planet): its shells may be missing. Later,
+        # the properties' update callbacks keep the look in step where it changes.
         from ..material.look import update_look
 
         update_look(planet_obj)
