@@ -201,9 +201,8 @@ def generator_floor(modules, obj, frames: int) -> dict:
             items = [item for item in items if item[0] not in empty and item not in made]
             made.update(items)
             t0 = time.perf_counter()
-            job = worker.submit([k for k, _ in items], planet, transitions=[mask for _, mask in items],
-                                collect=True)
-            meshes = worker.collect(job)
+            job = worker.submit([k for k, _ in items], planet, transitions=[mask for _, mask in items])
+            meshes = job.collect()
             if index:
                 seconds += time.perf_counter() - t0
                 chunks += len(items)

@@ -1,5 +1,5 @@
 """The density grids of recent chunks, kept on the GPU: a chunk rebuilt for new transition faces, or
-shown again, skips its density pass. A mixin of the pass pipeline (gl_backend.GlBackend, which the
+shown again, skips its density pass. A mixin of the pass pipeline (compute_passes.ComputePasses, which the
 WebGPU backend shares), whose context and buffers it uses."""
 
 from __future__ import annotations

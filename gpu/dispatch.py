@@ -1,6 +1,6 @@
 """How the pass pipeline calls its context: dispatches, barriers and the final sync through native_gl
 where it is loaded (its ctypes calls release the GIL while llvmpipe computes inside them), else
-through the context's own calls (moderngl's, or the WebGPU context's). A mixin of gl_backend.GlBackend,
+through the context's own calls (moderngl's, or the WebGPU context's). A mixin of compute_passes.ComputePasses,
 which sets `ctx` and `native`."""
 
 from __future__ import annotations

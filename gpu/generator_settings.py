@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .gl_backend import INITIAL_TRIANGLES_PER_CHUNK, INITIAL_VERTICES_PER_CHUNK, SCRATCH_BYTES_PER_CHUNK
+from .compute_passes import INITIAL_TRIANGLES_PER_CHUNK, INITIAL_VERTICES_PER_CHUNK, SCRATCH_BYTES_PER_CHUNK
 from .layout import FLOATS_PER_VERTEX
 
 BYTES_PER_CHUNK = (

@@ -43,11 +43,11 @@ GROUP_SIZE = 64
 
 # The density pass's edit variants (the EDITS define; 0: no edit code): the batch's edit records in a
 # uniform block (llvmpipe loads a storage buffer lane by lane, see params.glsl) of MAX_UNIFORM_EDITS
-# records (a define from gl_backend.py: what the driver's block size holds), or in a storage buffer when
+# records (a define from compute_passes.py: what the driver's block size holds), or in a storage buffer when
 # the batch's chunks touch more.
 EDITS_UNIFORM, EDITS_STORAGE = 1, 2
 
-# Uniform-block and storage-buffer binding points, by the buffer's name in gl_backend.py.
+# Uniform-block and storage-buffer binding points, by the buffer's name in compute_passes.py.
 UNIFORM_BINDINGS = {"params": 0, "tables": 1, "edit_block": 2, "edit_chunks": 3}
 # Chunks a batch may hold (GeneratorSettings.batch_chunks at most): each has one ivec4 in the EditChunks
 # uniform block, 16 KB, what every GL 4.3 driver allows. A span of grid offsets (-1..GRID-2) packs into

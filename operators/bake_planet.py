@@ -19,8 +19,8 @@ from ..scene.bake_writer import (
     write_baked_shells,
 )
 from ..scene.planets import active_planet, has_planet
+from ..scene.refresh import viewer_position
 from ..scene.region_objects import chunk_collection
-from ..scene.viewer import viewer_position
 from ..schedule.stream import existing_stream
 from . import modal_work
 
@@ -120,7 +120,7 @@ class PLANET_OT_bake(bpy.types.Operator):
             keys = self._fixed_keys(obj, planet)
         self._submit(keys)
         try:
-            for meshes in self._worker.batches(self._job):  # each batch welds while the next generates
+            for meshes in self._job.batches():  # each batch welds while the next generates
                 self._welders.add(meshes)
         except RuntimeError as exc:
             self.report({"ERROR"}, f"Conversion failed, nothing was made: {exc}")
@@ -181,9 +181,7 @@ class PLANET_OT_bake(bpy.types.Operator):
         self._keys = sorted(keys)
         masks = transition_masks(self._keys)  # mixed levels join through transition cells, without cracks
         self._welders = LevelWelders(self.split_levels)
-        self._worker = shared_worker()
-        self._job = self._worker.submit(self._keys, self._planet, transitions=[masks[k] for k in self._keys],
-                                        collect=True)
+        self._job = shared_worker().submit(self._keys, self._planet, transitions=[masks[k] for k in self._keys])
 
     def modal(self, context, event):
         if event.type == "ESC":
@@ -203,7 +201,7 @@ class PLANET_OT_bake(bpy.types.Operator):
                 self._submit(refine_union(self._plans, self._planet))
             return {"PASS_THROUGH"}
         try:
-            meshes, done = self._worker.take(self._job)
+            meshes, done = self._job.take()
         except RuntimeError as exc:
             self._job = None
             self._stop(context)
@@ -228,7 +226,7 @@ class PLANET_OT_bake(bpy.types.Operator):
 
     def _stop(self, context) -> None:
         if self._job is not None:
-            self._worker.discard(self._job)
+            self._job.cancel()
             self._job = None
         if self.source == "CAMERA_PATH" and self._todo_frames:
             self._restore_frame(context)

@@ -1,6 +1,5 @@
 import bpy
 
-from ..gpu.api import shared_worker
 from ..scene.planets import active_planet, has_planet
 from ..scene.region_objects import remove_planet_chunks
 from ..schedule.stream import existing_stream, forget
@@ -21,8 +20,8 @@ class PLANET_OT_clear(bpy.types.Operator):
         obj = active_planet(context)
         obj.planet.live = False
         stream = existing_stream(obj.planet.uid)
-        if stream is not None and stream.job_id is not None:
-            shared_worker().cancel(stream.job_id)
+        if stream is not None and stream.job is not None:
+            stream.job.cancel()
         removed = remove_planet_chunks(obj)
         forget(obj.planet.uid)
         self.report({"INFO"}, f"Removed {removed} chunk objects")

@@ -10,9 +10,8 @@ import time
 
 from ..gpu.api import shared_worker
 from ..schedule.stream import stream_for
-from .refresh import RefreshReport, show_plan
-from .scene_writer import stage_regions
-from .viewer import viewer_position
+from .refresh import RefreshReport, show_plan, viewer_position
+from .region_staging import stage_regions
 
 LOOKAHEAD_FILL_UNTIL_S = 0.020  # the look-ahead fills no more regions this long after a frame began
 LOOKAHEAD_WAIT_UNTIL_S = 0.020  # nor waits for the last frame's job past this (Lookahead.prefetch)

@@ -10,6 +10,7 @@ from bpy.app.handlers import persistent
 
 from ..core.ownership import MATERIAL_POINTERS, SHELL_POINTERS, SHELL_PROP, UID_PROP
 from ..gpu.api import cancel_all_jobs
+from ..material.look import update_look
 from ..material.surface import upgrade_surface
 from ..properties.planet import SETTINGS_LISTENERS
 from ..schedule.stream import all_streams, existing_stream, forget, forget_all
@@ -113,6 +114,7 @@ def on_load_post(*args):
         if is_planet(obj):
             adopt_tagged_data(obj)
             upgrade_surface(obj)
+            update_look(obj)  # shells a file saved without (or an older version made) come back
 
 
 @persistent
@@ -161,6 +163,7 @@ def _give_duplicates_their_own_uid() -> None:
                 if copied:
                     bpy.data.batch_remove(copied)
                 _own_copy(planet.planet, uuid.uuid4().hex)
+                update_look(planet)  # its own shells, now
 
 
 def _own_copy(props, uid: str) -> None:
@@ -185,6 +188,9 @@ def _remove_chunks_of_deleted_planets() -> None:
     if count == _object_count:
         return
     _give_duplicates_their_own_uid()
+    for obj in bpy.data.objects:
+        if is_planet(obj) and obj.planet.surface_material is None:
+            update_look(obj)  # appended, or made by a script: the look the regions are written with
     _object_count = count = len(bpy.data.objects)
     planets = {o.planet.uid for o in bpy.data.objects if is_planet(o)}
     orphaned = {o[UID_PROP] for o in bpy.data.objects if UID_PROP in o and o[UID_PROP] not in planets}

@@ -17,10 +17,11 @@ import bpy
 
 from ..core.regions import pieces_with_edges
 from ..gpu.api import shared_worker
-from ..schedule.stream import existing_stream, stream_for
+from ..schedule.stream import all_streams, existing_stream, stream_for
 from .planets import is_planet
-from .scene_writer import stage_regions, write_regions
-from .viewer import live_viewer, viewer_position
+from .refresh import to_planet, viewer_position
+from .region_staging import stage_regions
+from .write_budget import write_regions_within
 
 TICK_INTERVAL_S = 0.05
 # One 60 Hz frame of main-thread time per tick: region writes are what a moving camera waits for
@@ -70,7 +71,7 @@ def _finish_auto(planets) -> None:
     for obj in planets:
         stream = existing_stream(obj.planet.uid)
         if stream is not None and (stream.error or (stream.complete and not stream.touched
-                                                    and stream.job_id is None)):
+                                                    and stream.job is None)):
             stream.edited_at = None
 
 
@@ -109,14 +110,14 @@ def step(scene, window_manager, budget_s: float = TICK_BUDGET_S) -> bool:
 
 def _step(scene, window_manager, worker, planets, auto, deadline: float) -> bool:
     shown_before = _shown_state(planets)
-    _route_results(worker)  # first: what came in for the current plan is not generated again
+    _route_results()  # first: what came in for the current plan is not generated again
     planned = {obj.planet.uid: _plan(obj, scene, window_manager, worker, follow_viewport=obj.planet.live)
                for obj in planets}
     for obj in planets:
         stream = stream_for(obj.planet.uid)
         stream.touched |= stream.drop_ready(deadline)
         if stream.touched or stream.rewrite_all:
-            stream.touched = write_regions(obj, stream, stream.touched, deadline)
+            stream.touched = write_regions_within(obj, stream, stream.touched, deadline)
         if obj.planet.live and planned[obj.planet.uid] is not None:  # what the tick has left: the plans ahead
             _look_ahead(obj, stream, worker, *planned[obj.planet.uid], deadline)
     _finish_auto(auto)
@@ -125,19 +126,20 @@ def _step(scene, window_manager, worker, planets, auto, deadline: float) -> bool
     return True
 
 
-def _route_results(worker) -> None:
-    """Hand finished batches to their planets' streams. Before re-planning: a new plan cancels the
-    running job, and the worker drops the finished batches of a cancelled job that nobody took yet."""
-    for result in worker.poll():
-        stream = existing_stream(result.tag[0]) if isinstance(result.tag, tuple) else None
-        if stream is None or result.tag != stream.tag:
-            continue  # an old plan or old settings
-        if result.error:
-            stream.error = result.error.strip().splitlines()[-1]
-        else:
-            stream.touched |= stream.arrive(result.meshes, result.prepared)
-        if result.done:
-            stream.job_id = None
+def _route_results() -> None:
+    """Hand each planet's live job's finished batches to its stream. Before re-planning: what came in
+    for the current plan is not generated again (a new plan cancels the job and drops its handle)."""
+    for stream in all_streams():
+        job = stream.job
+        if job is None:
+            continue
+        for result in job.poll():
+            if result.error:
+                stream.error = result.error.strip().splitlines()[-1]
+            elif not job.cancelled:
+                stream.touched |= stream.arrive(result.meshes, result.prepared)
+        if job.finished():
+            stream.job = None
 
 
 def _shown_state(planets) -> tuple:
@@ -146,7 +148,7 @@ def _shown_state(planets) -> tuple:
     for obj in planets:
         stream = existing_stream(obj.planet.uid)
         out.append(None if stream is None else (len(stream.pending), stream.triangles, stream.error,
-                                                stream.job_id is None, updating(obj)))
+                                                stream.job is None, updating(obj)))
     return tuple(out)
 
 
@@ -173,8 +175,8 @@ def _switch(stream, worker, plan, planet, viewer, lod) -> bool:
         return False
     if stream.finishing(planet, lod.transition_cells):
         return False  # the switch under way shows first (PlanetStream.finishing); a later tick begins the new plan
-    if stream.job_id is not None:
-        worker.cancel(stream.job_id)
+    if stream.job is not None:
+        stream.job.cancel()
     todo = stream.begin(plan, planet, viewer, lod.transition_cells)
     store = stream.store
     store.reset_for(planet)
@@ -182,10 +184,10 @@ def _switch(stream, worker, plan, planet, viewer, lod) -> bool:
     stream.made_ahead += len(ready)
     stream.touched |= stream.arrive(ready)
     if todo:
-        stream.job_id = worker.submit(todo, planet, tag=stream.tag, transitions=stream.transitions_for(todo),
+        stream.job = worker.submit(todo, planet, tag=stream.tag, transitions=stream.transitions_for(todo),
                                       prepare=pieces_with_edges)  # off the main thread
     else:
-        stream.job_id = None
+        stream.job = None
     return True
 
 
@@ -271,3 +273,22 @@ def _redraw_panels(window_manager) -> None:
         for area in window.screen.areas:
             if area.type in {"VIEW_3D", "PROPERTIES"}:
                 area.tag_redraw()
+
+
+def viewport_position(planet_obj, window_manager) -> tuple[float, float, float] | None:
+    """The active 3D viewport's eye in planet space, or None without a viewport (background mode).
+    Orbiting the viewport changes no scene data, so live mode polls this every tick."""
+    for window in getattr(window_manager, "windows", ()):
+        for area in window.screen.areas:
+            if area.type == "VIEW_3D":
+                region_3d = area.spaces.active.region_3d
+                return to_planet(planet_obj, region_3d.view_matrix.inverted().translation)
+    return None
+
+
+def live_viewer(planet_obj, scene, window_manager) -> tuple[float, float, float]:
+    if planet_obj.planet.viewer == "VIEWPORT":
+        eye = viewport_position(planet_obj, window_manager)
+        if eye is not None:
+            return eye
+    return viewer_position(planet_obj, scene)

@@ -1,5 +1,6 @@
-"""Synchronous refresh, a straight pipeline: settings -> plan -> what the stream already has ->
-generate the rest -> write the regions, until the planet matches the viewer. The headless entry point
+"""Synchronous refresh, a straight pipeline: settings and the viewer (the scene camera, in planet
+space) -> plan -> what the stream already has -> generate the rest -> write the regions, until the
+planet matches the viewer. The headless entry point
 (timers never fire in background mode) and what render handlers call before a frame. The frame loop
 (frame_loop.py) and live mode (live.py) wrap the same steps with the look-ahead."""
 
@@ -14,7 +15,6 @@ from ..lod import transition_masks
 from ..schedule import heap
 from ..schedule.stream import stream_for
 from .scene_writer import write_regions
-from .viewer import viewer_position
 
 BATCH_FOR_PROGRESS = 64
 
@@ -64,14 +64,37 @@ def refresh_planet(planet_obj, scene, progress=None, deterministic: bool = False
     return report
 
 
+def viewer_position(planet_obj, scene, depsgraph=None) -> tuple[float, float, float]:
+    """The scene camera in planet space; with no camera, a point three radii above the north pole, so
+    the coarse levels show the whole planet.
+
+    depsgraph: read the camera and planet as that depsgraph evaluated them. During an animation
+    render only the render depsgraph has them at the frame being rendered; the original objects
+    still hold the viewport's frame.
+    """
+    camera = scene.camera
+    if camera is None:
+        return (0.0, 0.0, 3.0 * float(planet_obj.planet.radius))
+    if depsgraph is not None:
+        camera = camera.evaluated_get(depsgraph)
+        planet_obj = planet_obj.evaluated_get(depsgraph)
+    return to_planet(planet_obj, camera.matrix_world.translation)
+
+
+def to_planet(planet_obj, world_point) -> tuple[float, float, float]:
+    """A world-space point in the planet's own space (the planet Empty's local frame)."""
+    local = planet_obj.matrix_world.inverted() @ world_point
+    return (float(local.x), float(local.y), float(local.z))
+
+
 def show_plan(planet_obj, stream, plan, planet, lod, viewer, t0: float, progress=None, prepared=None):
     """Show `plan` for `planet`: the chunks the stream has (shown, made ahead, shown before, or
     `prepared`), the rest generated, the regions they change written. Returns (the report, the
     viewer's motion since the last refresh)."""
     worker = shared_worker()
-    if stream.job_id is not None:
-        worker.cancel(stream.job_id)  # a live job for an older plan
-        stream.job_id = None
+    if stream.job is not None:
+        stream.job.cancel()  # a live job for an older plan
+        stream.job = None
     todo = stream.begin(plan, planet, viewer, lod.transition_cells)
     motion = stream.motion.step(viewer)
     recalled = stream.store.recalled
@@ -100,7 +123,7 @@ def _generate(stream, worker, planet, todo, progress) -> set:
         touched |= stream.arrive(worker.generate(batch, planet, transitions=stream.transitions_for(batch)))
         if progress:
             progress(min(start + BATCH_FOR_PROGRESS, len(todo)) / max(len(todo), 1))
-    touched |= stream.drop_ready()
+    touched |= stream.drop_leftovers()  # the whole plan is in: no leftover is needed any more
     if todo:
         heap.after_build(time.perf_counter() - t1)  # a long one: the cycle collector's full pass now
     return touched
@@ -122,22 +145,22 @@ class BackgroundBuild:
         self.keys = sorted(k for k in plan if k not in shown or _rebuild(shown[k], masks[k]))
         self.worker = shared_worker()
         self._meshes = None
-        self.job_id = self.worker.submit(self.keys, planet, transitions=[masks[k] for k in self.keys],
-                                         collect=True) if self.keys else None
+        self.job = self.worker.submit(self.keys, planet,
+                                      transitions=[masks[k] for k in self.keys]) if self.keys else None
 
     @property
     def fraction(self) -> float:
-        if self.job_id is None:
+        if self.job is None:
             return 1.0
-        return self.worker.chunks_done(self.job_id) / len(self.keys)
+        return self.job.chunks_done() / len(self.keys)
 
     def finished(self) -> bool:
-        return self.job_id is None or self.worker.finished(self.job_id)
+        return self.job is None or self.job.finished()
 
     def meshes(self) -> list:
         """All the meshes, once finished (collected from the generator once, then kept)."""
         if self._meshes is None:
-            self._meshes = [] if self.job_id is None else self.worker.collect(self.job_id)
+            self._meshes = [] if self.job is None else self.job.collect()
         return self._meshes
 
     def meshes_for(self, planet_obj) -> list:
@@ -151,9 +174,9 @@ class BackgroundBuild:
         return meshes if current == self.planet else []
 
     def cancel(self) -> None:
-        if self.job_id is not None and self._meshes is None:
-            self.worker.discard(self.job_id)
-        self.job_id = None
+        if self.job is not None and self._meshes is None:
+            self.job.cancel()
+        self.job = None
 
 
 def _rebuild(mesh, mask: int) -> bool:

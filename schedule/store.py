@@ -29,11 +29,11 @@ EMPTY = -1  # the mask an empty mesh is kept under among the recent ones: it ser
 
 @dataclass(frozen=True)
 class StoreJob:
-    """A job in flight that fills the store: where it was submitted, for which settings, and its
-    (key, mask) items."""
+    """A job in flight that fills the store: the worker it was submitted to, its handle, for which
+    settings, and its (key, mask) items."""
 
     worker: object
-    job_id: int
+    handle: object  # a gpu.jobs.JobHandle
     planet: PlanetSettings
     items: frozenset
 
@@ -162,8 +162,7 @@ class MeshStore:
 
     def submit(self, worker, items: Sequence[Item], planet: PlanetSettings, prepare) -> None:
         """Make these (key, mask) items on the generator, into the store (see gather)."""
-        job = worker.submit([k for k, _ in items], planet, transitions=[m for _, m in items], collect=True,
-                            prepare=prepare)
+        job = worker.submit([k for k, _ in items], planet, transitions=[m for _, m in items], prepare=prepare)
         self.jobs.append(StoreJob(worker, job, planet, frozenset(items)))
         self.flying = self.flying | self.jobs[-1].items
 
@@ -173,11 +172,11 @@ class MeshStore:
         than that: returns False when a job is still running then (it runs on), else True."""
         while self.jobs:
             job = self.jobs[0]
-            if until is not None and job.worker is worker and not worker.wait(job.job_id, until):
+            if until is not None and job.worker is worker and not job.handle.wait(until):
                 return False
             del self.jobs[0]
             if job.worker is worker:  # else the generator was restarted, and the job is gone with it
-                meshes, pieces = worker.collect_prepared(job.job_id)
+                meshes, pieces = job.handle.collect_prepared()
                 if job.planet == self.settings:
                     self.put(meshes)
                     self.keep_pieces(pieces)
@@ -192,7 +191,7 @@ class MeshStore:
     def abandon(self) -> None:
         """Drop the jobs in flight unseen (the planet's stream is going away)."""
         for job in self.jobs:
-            job.worker.discard(job.job_id)
+            job.handle.cancel()
         self.jobs = []
         self.flying = frozenset()
 

@@ -40,7 +40,7 @@ class PlanetStream:
     current: set[ChunkKey] = field(default_factory=set)  # shown and made with `settings` (any plan's)
     pending: set[ChunkKey] = field(default_factory=set)  # in the plan, still being generated
     tag: object = None  # identifies the current job; results with another tag are stale
-    job_id: int | None = None
+    job: object = None  # the live job for the current plan (a gpu.jobs.JobHandle)
     rewrite_all: bool = True  # the scene's region objects may not match `chunks` (new state, undo, load)
     error: str | None = None  # why the last update failed (shown in the panel)
     touched: set = field(default_factory=set)  # regions still to rewrite (live mode spreads writes)
@@ -60,6 +60,7 @@ class PlanetStream:
     staged_for: tuple = ()  # (forecast plan, shown plan, changes) the staged meshes were checked against
     edited: int = 0  # shown chunks made stale by edits (a new stamp, an undo), for tests and benchmarks
     drops: DropIndex = field(default_factory=DropIndex)  # which leftover chunks may go, as chunks arrive
+    arrivals: list = field(default_factory=list)  # keys arrived since drop_ready last told the index
     began_at: float = 0.0  # perf_counter() when the current plan began (finishing)
     writes_waited: bool = False  # the last timed region write call wrote none: the next one must
     # perf_counter() of the last settings edit not shown yet (a planet not live: the live timer
@@ -106,6 +107,7 @@ class PlanetStream:
         step = diff(frozenset(self.valid), plan, viewer, planet)
         self.pending = set(step.to_build)
         self.drops.invalidate()  # other leftovers, other pending chunks
+        self.arrivals.clear()
         self.tag = self.tag_for(planet, plan, transition_cells)
         self.began_at = time.perf_counter()
         return list(step.to_build)
@@ -171,7 +173,7 @@ class PlanetStream:
             if mesh.key not in self.pending:
                 continue  # from an older job with the same tag: already counted
             self.pending.discard(mesh.key)
-            self.drops.arrived(mesh.key)
+            self.arrivals.append(mesh.key)
             shown_before = self._remove(mesh.key)
             self.chunks[mesh.key] = mesh
             self.changes += 1
@@ -228,12 +230,17 @@ class PlanetStream:
         deadline, from the second call after the plan began (DropIndex.fits), and the leftovers still
         to remove at the deadline go on a later call (a whole plan's leftovers take milliseconds)."""
         if len(self.chunks) == len(self.valid):  # valid is a subset of chunks: nothing left over
+            self.arrivals.clear()
             return set()
-        if not self.drops.built:  # lod.droppable's rule, kept up to date by arrive()
+        if not self.drops.built:  # lod.droppable's rule, then kept up to date with the arrivals
             leftovers = set(self.chunks) - self.valid
             if not self.drops.fits(len(leftovers) + len(self.pending), deadline):
                 return set()
             self.drops.build(leftovers, self.pending)
+            self.arrivals.clear()  # the build counted only what is still pending
+        for key in self.arrivals:
+            self.drops.arrived(key)
+        self.arrivals.clear()
         gone = [k for k in self.drops.take_free() if k in self.chunks and k not in self.valid]
         touched = set()
         for start in range(0, len(gone), REMOVALS_BETWEEN_CHECKS):
@@ -242,6 +249,13 @@ class PlanetStream:
                 break
             touched.update(region_of(k) for k in gone[start : start + REMOVALS_BETWEEN_CHECKS] if self._remove(k))
         return touched
+
+    def drop_leftovers(self) -> set:
+        """Once the whole plan is in (nothing pending): remove every leftover, what drop_ready would
+        free one by one as chunks arrive; returns the regions to rewrite."""
+        gone = [k for k in self.chunks if k not in self.valid] if not self.pending else []
+        self.arrivals.clear()
+        return {region_of(k) for k in gone if self._remove(k)}
 
     @property
     def complete(self) -> bool:
@@ -265,6 +279,8 @@ def existing_stream(uid: str) -> PlanetStream | None:
 def forget(uid: str) -> None:
     stream = _streams.pop(uid, None)
     if stream is not None:
+        if stream.job is not None:
+            stream.job.cancel()
         stream.store.abandon()  # its job's meshes would wait in the worker for ever
 
 

@@ -11,7 +11,8 @@ from voxel_planets.bake import weld_chunks
 from voxel_planets.core.chunks import chunk_origin, chunk_step
 from voxel_planets.core.edits import NO_EDITS, Edits, chunk_boxes, make_edit, stale_keys, touching
 from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings, TerrainLayers
-from voxel_planets.gpu.gl_backend import GPU_SLICE_ROWS, GlBackend
+from voxel_planets.gpu.compute_passes import GPU_SLICE_ROWS
+from voxel_planets.gpu.gl_backend import GlBackend
 from voxel_planets.gpu.layout import GRID, ROWS
 from voxel_planets.gpu.noise_params import SHELL_SKIP_STEPS
 from voxel_planets.gpu.reference import ReferenceBackend, density_grid

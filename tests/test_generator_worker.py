@@ -1,6 +1,7 @@
-"""The generator thread (ChunkWorker): starting and stopping, batches, cancelling, the CPU fallback when
-OpenGL is missing, a failing job, polling, collecting, taking and waiting, the prepare step, a busy
-main thread, and its threads' lower priority."""
+"""The generator thread (ChunkWorker) and the handle of each job it runs (JobHandle): starting and
+stopping, batches, cancelling, the CPU fallback when OpenGL is missing, a failing job, polling,
+collecting, taking and waiting, the prepare step, a busy main thread, and its threads' lower
+priority."""
 import os
 import subprocess
 import sys
@@ -27,18 +28,24 @@ def test_worker_start_stop_twenty_times_leaves_no_threads():
     assert {t.ident for t in threading.enumerate()} <= before
 
 
-def test_worker_batches_arrive_separately_and_cancelled_jobs_are_dropped():
+def poll_until_done(job) -> list:
+    results = []
+    while not (results and results[-1].done):
+        results.extend(job.poll())
+        threading.Event().wait(0.01)
+    return results
+
+
+def test_worker_batches_arrive_separately_and_cancelled_jobs_stop():
     keys = surface_keys(NOISY, 0, 24)
     with ChunkWorker("gpu", GeneratorSettings(batch_chunks=8)) as worker:
         stale = worker.submit(keys, NOISY, tag="old")
-        worker.cancel(stale)
+        stale.cancel()
         fresh = worker.submit(keys, NOISY, tag="new")
-        results = []
-        while not (results and results[-1].done):
-            results.extend(worker.poll())
-            threading.Event().wait(0.01)
-        assert {r.job_id for r in results} == {fresh} and {r.tag for r in results} == {"new"}
+        results = poll_until_done(fresh)
+        assert {r.job_id for r in results} == {fresh.job_id} and {r.tag for r in results} == {"new"}
         assert len(results) == 3 and sum(len(r.meshes) for r in results) == len(keys)
+        assert stale.finished() and stale.chunks_done() < len(keys)  # stopped at a batch boundary
 
 
 def test_cpu_fallback_reports_why_and_computes_the_same(monkeypatch):
@@ -72,90 +79,83 @@ def test_worker_survives_a_failing_job():
         assert worker.running and worker.generate(surface_keys(NOISY, 2), NOISY)
 
 
-def test_synchronous_generate_keeps_other_jobs_results_for_poll():
+def test_each_job_reads_only_its_own_batches():
+    """A synchronous generate, a live job polled each tick and a look-ahead job collected a frame
+    later run side by side: each handle gets its own chunks, all of them, in order."""
     keys = surface_keys(NOISY, 1)
     with ChunkWorker("gpu", GeneratorSettings(batch_chunks=8)) as worker:
-        live_job = worker.submit(keys, NOISY, tag="live planet")
-        assert len(worker.generate(keys[:3], NOISY)) == 3  # reads past the live job's batches
-        results = []
-        while not any(r.done for r in results):
-            results.extend(r for r in worker.poll() if r.job_id == live_job)
-            threading.Event().wait(0.01)
-        assert sum(len(r.meshes) for r in results) == len(keys)
+        ahead = worker.submit(keys[:20], NOISY)  # a look-ahead job, taken a frame later
+        live = worker.submit(keys, NOISY, tag="live planet")
+        assert [m.key for m in worker.generate(keys[:3], NOISY)] == keys[:3]
+        results = poll_until_done(live)
+        assert [m.key for r in results for m in r.meshes] == keys
+        assert ahead.finished()  # it ran before the live job
+        assert [m.key for m in ahead.collect()] == keys[:20]
+        dropped = worker.submit(keys[:20], NOISY)  # nobody will collect it
+        dropped.cancel()
+        assert len(worker.generate(keys[:3], NOISY)) == 3  # the worker goes on past it
+        assert dropped.finished() and dropped.chunks_done() < 20
 
 
-def test_poll_leaves_the_results_of_jobs_submitted_for_collect():
-    keys = surface_keys(NOISY, 1)
-    with ChunkWorker("gpu", GeneratorSettings(batch_chunks=8)) as worker:
-        owned = worker.submit(keys[:20], NOISY, collect=True)  # a look-ahead job, taken a frame later
-        live_job = worker.submit(keys[:5], NOISY, tag="live planet")
-        results = []
-        while not any(r.done for r in results):
-            results.extend(worker.poll())
-            threading.Event().wait(0.01)
-        assert {r.job_id for r in results} == {live_job}  # the owned job's three batches stayed behind
-        assert worker.finished(owned)  # it ran before the live job
-        meshes = worker.collect(owned)
-        assert [m.key for m in meshes] == keys[:20]
-        dropped = worker.submit(keys[:20], NOISY, collect=True)  # nobody will collect it
-        worker.discard(dropped)
-        assert len(worker.generate(keys[:3], NOISY)) == 3  # reads past whatever it left
-        worker.poll()
-        assert dropped not in worker._owned and not worker._held and dropped not in worker._cancelled
-
-
-def test_finished_says_when_a_collected_job_is_done():
+def test_finished_and_chunks_done_follow_a_job():
     keys = surface_keys(NOISY, 0, 160)  # 20 batches: never done the moment it is queued
     with ChunkWorker("gpu", GeneratorSettings(batch_chunks=8)) as worker:
-        job = worker.submit(keys, NOISY, collect=True)
-        assert not worker.finished(job)
-        while not worker.finished(job):
+        job = worker.submit(keys, NOISY)
+        assert not job.finished()
+        seen = [job.chunks_done()]
+        while not job.finished():
             threading.Event().wait(0.005)
-        assert len(worker.collect(job)) == len(keys)
+            seen.append(job.chunks_done())
+        assert seen == sorted(seen) and seen[-1] == len(keys) and seen[-1] % 8 == 0
+        assert len(job.collect()) == len(keys)
 
 
-def test_a_collected_job_can_be_taken_batch_by_batch():
+def test_a_job_can_be_taken_batch_by_batch():
     """take() hands over each batch as it is made (a bake welds one while the next generates): every
-    chunk once, in order; leaving batches() early drops the rest; a failed job raises there."""
+    chunk once, in order; leaving batches() early cancels the rest; a failed job raises there."""
     keys = surface_keys(NOISY, 0, 40)
     with ChunkWorker("gpu", GeneratorSettings(batch_chunks=8)) as worker:
-        job = worker.submit(keys, NOISY, collect=True)
-        ready, done = worker.take(job)  # no wait: what is ready now, perhaps nothing
-        rest = [] if done else [m for batch in worker.batches(job) for m in batch]
-        taken = [m.key for m in ready + rest]
-        assert taken == keys and job not in worker._owned
-        job = worker.submit(keys, NOISY, collect=True)
-        first = next(iter(worker.batches(job)))  # the generator closes: the job is dropped
-        assert 0 < len(first) < len(keys) and job not in worker._owned
-        assert [m.key for m in worker.generate(keys[:3], NOISY)] == keys[:3]  # it reads past the rest
-        worker.poll()
-        assert not worker._held and job not in worker._cancelled
-        failing = worker.submit([(0, 2**28, 0, 0)], NOISY, collect=True)  # past the int32 lattice
+        job = worker.submit(keys, NOISY)
+        ready, done = job.take()  # no wait: what is ready now, perhaps nothing
+        rest = [] if done else [m for batch in job.batches() for m in batch]
+        assert [m.key for m in ready + rest] == keys and job.finished()
+        job = worker.submit(keys, NOISY)
+        first = next(iter(job.batches()))  # the generator closes: the job is cancelled
+        assert 0 < len(first) < len(keys) and job.cancelled
+        assert [m.key for m in worker.generate(keys[:3], NOISY)] == keys[:3]  # the worker goes on
+        failing = worker.submit([(0, 2**28, 0, 0)], NOISY)  # past the int32 lattice
         with pytest.raises(RuntimeError, match="int32 lattice"):
-            list(worker.batches(failing))
-        assert failing not in worker._owned and worker.generate(keys[:2], NOISY)
+            list(failing.batches())
+        assert worker.generate(keys[:2], NOISY)
 
 
 def test_wait_gives_up_at_its_deadline_and_keeps_the_job():
     """A frame with no time left waits no longer than its deadline, and the job runs on: a later wait
-    (or collect) gets every mesh, a live job's results meanwhile still reach poll()."""
+    (or collect) gets every mesh, a live job's results meanwhile still reach its poll()."""
     keys = surface_keys(NOISY, 0, 160)  # 20 batches: far longer than the 2 ms deadline
     with ChunkWorker("gpu", GeneratorSettings(batch_chunks=8)) as worker:
-        job = worker.submit(keys, NOISY, collect=True)
-        live_job = worker.submit(keys[:3], NOISY, tag="live planet")
+        job = worker.submit(keys, NOISY)
+        live = worker.submit(keys[:3], NOISY, tag="live planet")
         t0 = time.perf_counter()
-        assert not worker.wait(job, t0 + 0.002)
+        assert not job.wait(t0 + 0.002)
         waited = time.perf_counter() - t0
-        assert worker.wait(job, time.perf_counter() + 600)
+        assert job.wait(time.perf_counter() + 600)
         assert waited < 0.5 * (time.perf_counter() - t0)  # gave up long before the job was done
-        assert worker.wait(job, time.perf_counter() - 1)  # finished: true at once, whatever the deadline
-        meshes = worker.collect(job)
-        assert [m.key for m in meshes] == keys
-        results = []
-        while not any(r.done for r in results):
-            results.extend(worker.poll())
-            threading.Event().wait(0.01)
-        assert {r.job_id for r in results} == {live_job}
+        assert job.wait(time.perf_counter() - 1)  # finished: true at once, whatever the deadline
+        assert [m.key for m in job.collect()] == keys
+        assert [m.key for r in poll_until_done(live) for m in r.meshes] == keys[:3]
+
+
+def test_cancel_all_finishes_every_handle():
+    """A file load cancels every job: the queued ones finish at once, the running one after its batch,
+    so nothing waits on them for ever."""
+    keys = surface_keys(NOISY, 0, 160)
+    with ChunkWorker("gpu", GeneratorSettings(batch_chunks=8)) as worker:
+        jobs = [worker.submit(keys, NOISY) for _ in range(3)]
+        worker.cancel_all()
+        assert all(job.wait(time.perf_counter() + 60) for job in jobs)
+        assert sum(job.chunks_done() for job in jobs) < len(keys)
+        assert worker.generate(keys[:2], NOISY)
 
 
 def test_a_job_prepares_its_meshes_on_the_generator_thread():
@@ -172,12 +172,11 @@ def test_a_job_prepares_its_meshes_on_the_generator_thread():
         raise ValueError("no pieces today")
 
     with ChunkWorker("gpu", GeneratorSettings(batch_chunks=8)) as worker:
-        job = worker.submit(keys, NOISY, collect=True, prepare=prepare)
-        meshes, prepared = worker.collect_prepared(job)
+        meshes, prepared = worker.submit(keys, NOISY, prepare=prepare).collect_prepared()
         assert prepared == [(m.key, m.triangle_count, NOISY.voxel_size) for m in meshes]
         assert [m.key for m in meshes] == keys and threads and threading.get_ident() not in threads
         with pytest.raises(RuntimeError, match="no pieces today"):
-            worker.collect(worker.submit(keys[:3], NOISY, collect=True, prepare=broken))
+            worker.submit(keys[:3], NOISY, prepare=broken).collect()
         assert len(worker.generate(keys[:3], NOISY)) == 3
 
 
@@ -193,12 +192,8 @@ def test_the_generator_waits_for_a_busy_main_thread_then_makes_the_same_meshes(m
         with worker.main_thread_busy():
             job = worker.submit(keys, NOISY, tag="live", prepare=lambda meshes, planet: [len(meshes)])
             threading.Event().wait(0.5)
-            assert worker.poll() == []  # waiting at its first Python step
-        results = []
-        while not any(r.done for r in results):
-            results.extend(worker.poll())
-            threading.Event().wait(0.01)
-        assert {r.job_id for r in results} == {job}
+            assert job.poll() == []  # waiting at its first Python step
+        results = poll_until_done(job)
         assert digest([m for r in results for m in r.meshes]) == digest(expected)
         assert [n for r in results for n in r.prepared] == [4, 4, 4]
 

@@ -10,7 +10,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 from lod_cases import SETTINGS, band_points, covering_counts, scenes, viewers
 from voxel_planets.core.chunks import CHUNK_CELLS, key_array
+from voxel_planets.core.regions import region_of
 from voxel_planets.core.settings import LodSettings
+from voxel_planets.gpu.mesh import ChunkMesh
 from voxel_planets.lod import (
     diff,
     droppable,
@@ -22,6 +24,7 @@ from voxel_planets.lod import (
     replacements,
 )
 from voxel_planets.schedule.drops import DropIndex
+from voxel_planets.schedule.stream import PlanetStream
 
 # ---------------------------------------------------------------- diff and hole-free drops
 
@@ -143,6 +146,39 @@ def test_drop_index_answers_as_droppable_while_chunks_arrive(pair, rnd):
         assert freed == droppable(shown, nxt - pending, nxt)
         shown -= freed
     assert not shown
+
+
+def _filled(key, voxel_size) -> ChunkMesh:
+    """A chunk mesh with one triangle, so its region changes when it comes or goes."""
+    v = np.eye(3, dtype=np.float32)
+    return ChunkMesh(key, voxel_size, v, v, np.arange(3, dtype=np.uint32).reshape(1, 3))
+
+
+@SETTINGS
+@given(plan_pairs(), st.randoms(use_true_random=False))
+def test_a_stream_drops_as_droppable_in_batches_and_all_leftovers_once_complete(pair, rnd):
+    """A live stream told of arrivals in batches (drop_ready after each) never keeps a leftover that
+    droppable() frees nor drops one it does not; once the whole plan is in, the one-shot refresh's
+    drop_leftovers leaves the same chunks and rewrites the same regions as drop_ready."""
+    planet, prev, nxt, viewer = pair
+    live, once = PlanetStream("live"), PlanetStream("once")
+    for stream in (live, once):
+        todo = stream.begin(prev, planet, viewer, False)
+        stream.arrive([_filled(k, planet.voxel_size) for k in todo])
+        stream.drop_leftovers()
+        todo = stream.begin(nxt, planet, viewer, False)
+    order = list(todo)
+    rnd.shuffle(order)
+    cut = sorted(rnd.sample(range(len(order) + 1), min(3, len(order) + 1)))
+    for a, b in zip([0, *cut], [*cut, len(order)]):
+        live.arrive([_filled(k, planet.voxel_size) for k in order[a:b]])
+        live.drop_ready()
+        leftovers = set(live.chunks) - live.valid
+        assert not droppable(leftovers, live.valid, nxt)  # whatever may go went
+    once.arrive([_filled(k, planet.voxel_size) for k in order])
+    touched = once.drop_leftovers()
+    assert set(once.chunks) == set(live.chunks) == set(nxt)
+    assert touched == {region_of(k) for k in prev - nxt}
 
 
 @SETTINGS

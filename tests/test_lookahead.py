@@ -226,7 +226,8 @@ def test_staged_meshes_go_with_the_planet(scene, installed, bpy_session, how):
     staged_prop = ext(installed, "core.ownership").STAGED_PROP
     obj, stream, _, _ = fly(bpy, installed, lookahead=True, frames=10)
     fly_on_until_staged(bpy, installed, obj, stream, 11)
-    assert [m for m in bpy.data.meshes if m.get(staged_prop)] and stream.lookahead._jobs
+    jobs = list(stream.store.jobs)
+    assert [m for m in bpy.data.meshes if m.get(staged_prop)] and jobs
     if how == "clear":
         bpy.context.view_layer.objects.active = obj
         assert bpy.ops.planet.clear() == {"FINISHED"}
@@ -234,9 +235,7 @@ def test_staged_meshes_go_with_the_planet(scene, installed, bpy_session, how):
         bpy.data.objects.remove(obj)
         bpy.context.view_layer.update()
     assert not [m for m in bpy.data.meshes if m.get(staged_prop)] and not orphan_meshes(bpy)
-    worker = ext(installed, "gpu.api").shared_worker()
-    worker.poll()
-    assert not worker._owned  # the look-ahead job in flight went with the planet's stream
+    assert all(job.handle.cancelled for job in jobs)  # the look-ahead jobs in flight went with the stream
 
 
 def test_a_camera_that_stops_drops_what_was_staged(scene, installed, bpy_session):
@@ -306,14 +305,14 @@ def test_a_frame_out_of_time_queues_its_job_behind_the_running_one(scene, instal
     monkeypatch.setattr(la.Lookahead, "prefetch", counted)
     # Whether a job is still running when the next frame looks depends on the machine's load: two of
     # every three looks are answered "still running", so a job always runs on into a later frame.
-    worker_cls = ext(installed, "gpu.worker").ChunkWorker
-    wait, looks = worker_cls.wait, [0]
+    handle_cls = ext(installed, "gpu.jobs").JobHandle
+    wait, looks = handle_cls.wait, [0]
 
-    def busy(self, job_id, until):
+    def busy(self, until):
         looks[0] += 1
-        return False if looks[0] % 3 else wait(self, job_id, until)
+        return False if looks[0] % 3 else wait(self, until)
 
-    monkeypatch.setattr(worker_cls, "wait", busy)
+    monkeypatch.setattr(handle_cls, "wait", busy)
     _, _, plain, _ = fly(bpy, installed, lookahead=False, frames=24)
     obj, stream, ahead, prefetched = fly(bpy, installed, lookahead=True, frames=24)
     assert in_flight and max(in_flight) == la.MAX_JOBS  # a job queued behind one still running
@@ -349,14 +348,18 @@ def test_the_pieces_made_with_jobs_are_kept_no_longer_than_the_store_keeps_meshe
     store = store_mod.MeshStore(capacity=4)
     store.reset_for(planet)
 
-    class Worker:
-        def collect_prepared(self, job_id):
-            return [], [SimpleNamespace(source=SimpleNamespace(key=k)) for k in range(3 * job_id, 3 * job_id + 3)]
+    class Handle:
+        def __init__(self, job_id):
+            self.job_id = job_id
 
-    worker = Worker()
-    store.jobs = [store_mod.StoreJob(worker, job_id, planet, frozenset()) for job_id in range(3)]
+        def collect_prepared(self):
+            first = 3 * self.job_id
+            return [], [SimpleNamespace(source=SimpleNamespace(key=k)) for k in range(first, first + 3)]
+
+    worker = object()
+    store.jobs = [store_mod.StoreJob(worker, Handle(job_id), planet, frozenset()) for job_id in range(3)]
     assert store.gather(worker) and not store.jobs
     assert list(store.pieces) == [5, 6, 7, 8]  # the newest 4 of the 9 made
     other = tall_planet(settings, voxel_size=4.0)
-    store.jobs = [store_mod.StoreJob(worker, 7, other, frozenset())]  # made for settings since changed
+    store.jobs = [store_mod.StoreJob(worker, Handle(7), other, frozenset())]  # made for settings since changed
     assert store.gather(worker) and list(store.pieces) == [5, 6, 7, 8]

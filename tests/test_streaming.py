@@ -229,7 +229,7 @@ def test_clear_removes_chunks_and_data(scene, installed, bpy_session):
 def test_timed_region_writes_start_only_where_they_fit(installed, bpy_session, monkeypatch):
     """A live tick's first region write goes where its learned cost ends it within a grace of the
     deadline (else the next tick's goes whatever the time); a further one only where it fits."""
-    writer = ext(installed, "scene.scene_writer")
+    writer = ext(installed, "scene.write_budget")
     cost = writer.WriteCost(seconds_per_triangle=1e-6, fixed_s=0.0)
     cost.observe(10_000, 0.02)  # slower than thought: learned quickly
     assert cost.per_triangle == pytest.approx(1.5e-6)
@@ -240,7 +240,11 @@ def test_timed_region_writes_start_only_where_they_fit(installed, bpy_session, m
 
     monkeypatch.setattr(writer, "write_cost", writer.WriteCost(seconds_per_triangle=1e-6, fixed_s=0.0))
     stream = SimpleNamespace(chunks={"a": SimpleNamespace(triangle_count=5_000)}, writes_waited=False)
-    wait, now = writer._wait_for_next_call, time.perf_counter()
+    now = time.perf_counter()
+
+    def wait(stream, keys, written, deadline):
+        return writer.WriteBudget(deadline).waits(stream, keys, written)
+
     assert not wait(stream, ["a"], 0, now + 1.0)  # the first, in time
     assert wait(stream, ["a"], 0, now - 1.0)  # the first, past the deadline: next tick
     grace = writer.FIRST_WRITE_GRACE_S  # 5 ms estimated, ending within the grace or after it

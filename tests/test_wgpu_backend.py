@@ -26,7 +26,7 @@ from voxel_planets.core.chunks import chunk_origin, chunk_step
 from voxel_planets.core.edits import Edits, make_edit
 from voxel_planets.core.settings import LodSettings, NoiseSettings, PlanetSettings, TerrainLayers
 from voxel_planets.gpu import ChunkWorker, api
-from voxel_planets.gpu.gl_backend import GPU_SLICE_ROWS
+from voxel_planets.gpu.compute_passes import GPU_SLICE_ROWS
 from voxel_planets.gpu.gl_context import runs_on_cpu
 from voxel_planets.gpu.layout import CELLS
 from voxel_planets.gpu.naga_source import naga_glsl
