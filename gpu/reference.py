@@ -4,8 +4,8 @@ The fallback uses every core: chunks go to a thread pool in groups, and each gro
 numpy evaluations over all its samples (the surface samples, then the apron samples normals read), as
 is the marching cubes of its chunks without transition cells. numpy releases the GIL inside an
 operation, so threads run in parallel only where operations are long: over one chunk's samples two
-threads are slower than one, and over groups of 16 chunks they gain about 1.4x on two cores, over
-groups of 32 about 1.6x, what two processes gain there (docs/performance.md, Chunks). Every sample
+threads are slower than one, over groups of chunks they gain about what two processes gain
+(docs/performance.md, Chunks, has the figures by group size). Every sample
 is a pure function of its lattice point and every cell of its corners, so the grouping changes no
 bit."""
 
@@ -181,6 +181,8 @@ def check_transitions(keys: Sequence[ChunkKey], transitions: Sequence[int] | Non
 
 
 class ReferenceBackend:
+    # Meshes that agree bit for bit share disk cache entries (chunk_cache.py): this backend's and OpenGL's.
+    cache_family = "exact"
     def __init__(self, threads: int | None = None) -> None:
         """threads: how many chunk groups run at once (None: every core)."""
         self.threads = cpu_threads() if threads is None else threads
