@@ -16,7 +16,7 @@ _shared: dict[tuple, ChunkWorker] = {}
 _shared_lock = threading.Lock()
 # What shared_worker() gives when asked for no backend or settings in particular (the add-on's
 # preferences set these; VOXEL_PLANETS_BACKEND, read by the worker, overrides the backend).
-_defaults: dict = {"backend": "auto", "generator": GeneratorSettings()}
+_defaults: dict = {"backend": "auto", "generator": GeneratorSettings(), "cache": None}
 
 
 def configure(backend: str = "auto", generator: GeneratorSettings | None = None) -> None:
@@ -31,6 +31,20 @@ def configure(backend: str = "auto", generator: GeneratorSettings | None = None)
         stop_shared_workers()
 
 
+def configure_cache(cache) -> None:
+    """Where every shared worker, running or started later, reads and keeps chunk meshes on disk (a
+    chunk_cache.ChunkCache; None: nowhere, always generate)."""
+    _defaults["cache"] = cache
+    with _shared_lock:
+        for worker in _shared.values():
+            worker.cache = cache
+
+
+def shared_cache():
+    """The disk cache the shared workers use, or None."""
+    return _defaults["cache"]
+
+
 def shared_worker(backend: str | None = None, generator: GeneratorSettings | None = None) -> ChunkWorker:
     """A process-wide worker per (backend, generator settings), started on first use; without
     arguments, the configured ones."""
@@ -40,6 +54,7 @@ def shared_worker(backend: str | None = None, generator: GeneratorSettings | Non
         worker = _shared.get((backend, generator))
         if worker is None or not worker.running:
             worker = ChunkWorker(backend, generator).start()
+            worker.cache = _defaults["cache"]
             _shared[(backend, generator)] = worker
         return worker
 

@@ -10,6 +10,8 @@ __all__ = ["GlBackend", "GlUnavailable"]
 
 
 class GlBackend(ComputePasses):
+    cache_family = "exact"  # its meshes equal the numpy reference's bit for bit
+
     def __init__(self, **options):
         super().__init__(create_context(), **options)
         self.name = f"OpenGL, {self.name}"  # the panel: "GPU: OpenGL, ..."

@@ -11,6 +11,8 @@ from .wgpu_context import WgpuContext
 
 
 class WgpuBackend(ComputePasses):
+    cache_family = "wgpu"  # equal to the others' only to float rounding: its own disk cache entries
+
     def __init__(self, power_preference: str = "high-performance", f64: bool = True, **options):
         ctx = WgpuContext(power_preference, f64)
         try:

@@ -73,6 +73,10 @@ class ChunkWorker:
         self._gl_options = gl_options or {}
         self._jobs: queue.Queue = queue.Queue()
         self._running: Job | None = None  # the job the generator thread works on now
+        # Meshes made before, on disk (chunk_cache.ChunkCache), read before generating and written after;
+        # the Blender glue sets it from the preferences and the scene. None: always generate.
+        self.cache = None
+        self.cache_family = "exact"
         self._ids = itertools.count(1)
         self._ready = threading.Event()
         self._main_idle = threading.Event()  # cleared while the main thread works a timed tick
@@ -204,6 +208,7 @@ class ChunkWorker:
             self._ready.set()
             return
         self.backend_name = backend.name
+        self.cache_family = getattr(backend, "cache_family", "exact")
         if hasattr(backend, "take_turn"):
             backend.take_turn = self._take_turn
         self._ready.set()
@@ -229,8 +234,7 @@ class ChunkWorker:
             t0 = time.perf_counter()
             try:
                 masks = job.transitions[start : start + step] if job.transitions else None
-                meshes = backend.generate(job.keys[start : start + step], job.planet, batch_chunks=step,
-                                          transitions=masks)
+                meshes = self._make(backend, job.keys[start : start + step], job.planet, step, masks)
                 if job.prepare is not None:
                     self._take_turn()
                 prepared = job.prepare(meshes, job.planet) if job.prepare is not None else []
@@ -240,3 +244,20 @@ class ChunkWorker:
             self.last_stats = getattr(backend, "last", None)
             done = start + step >= len(job.keys)
             handle.put(BatchResult(job.job_id, handle.tag, meshes, done, None, time.perf_counter() - t0, prepared))
+
+    def _make(self, backend, keys, planet, step: int, masks) -> list[ChunkMesh]:
+        """The batch's meshes in order: those the disk cache has, the rest generated (and kept there)."""
+        cache = self.cache
+        if cache is None:
+            return backend.generate(keys, planet, batch_chunks=step, transitions=masks)
+        masks = list(masks) if masks is not None else [0] * len(keys)
+        family = self.cache_family
+        meshes = cache.read(planet, keys, masks, family)
+        missing = [i for i, mesh in enumerate(meshes) if mesh is None]
+        if missing:
+            made = backend.generate([keys[i] for i in missing], planet, batch_chunks=step,
+                                    transitions=[masks[i] for i in missing])
+            cache.write(planet, made, family)
+            for i, mesh in zip(missing, made):
+                meshes[i] = mesh
+        return meshes

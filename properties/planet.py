@@ -293,11 +293,24 @@ def labelled(message: str) -> str:
     return re.sub(r"\b(planet|noise|layers|lod)\.(\w+)", label, message)
 
 
+def _scene_cache_changed(self, context):
+    from .preferences import CACHE_LISTENERS
+
+    for listener in CACHE_LISTENERS:
+        listener(self)
+
+
 def register_properties() -> None:
     bpy.types.Object.planet = bpy.props.PointerProperty(type=PlanetProperties)
     bpy.types.Scene.planet_brush = bpy.props.PointerProperty(type=PlanetBrushSettings)
+    bpy.types.Scene.planet_cache_folder = bpy.props.StringProperty(
+        name="Cache Folder", description="This scene's chunk cache folder, over the preferences' (on a "
+        "render farm, a folder on its shared storage, such as //planet_cache beside the .blend). Empty: "
+        "the preferences' folder", subtype="DIR_PATH", default="", options={"PATH_SUPPORTS_BLEND_RELATIVE"},
+        update=_scene_cache_changed)
 
 
 def unregister_properties() -> None:
+    del bpy.types.Scene.planet_cache_folder
     del bpy.types.Scene.planet_brush
     del bpy.types.Object.planet

@@ -9,12 +9,14 @@ import bpy
 from bpy.app.handlers import persistent
 
 from ..core.ownership import MATERIAL_POINTERS, SHELL_POINTERS, SHELL_PROP, UID_PROP
-from ..gpu.api import cancel_all_jobs
+from ..gpu.api import cancel_all_jobs, shared_cache
 from ..material.look import update_look
 from ..material.surface import upgrade_surface
 from ..properties.planet import SETTINGS_LISTENERS
+from ..properties.preferences import CACHE_LISTENERS
 from ..schedule.stream import all_streams, existing_stream, forget, forget_all
 from . import live
+from .disk_cache import apply_disk_cache
 from .planets import is_planet
 from .refresh import refresh_planet
 from .region_objects import adopt_tagged_data, remove_planet_data, remove_staged_meshes
@@ -32,10 +34,19 @@ def _planets(scene) -> list:
 def _complete_for_frame(scene, depsgraph) -> None:
     """Build every planet of the scene for this frame's camera, deterministically."""
     for obj in _planets(scene):
+        cache = shared_cache()
+        hits, misses = (cache.hits, cache.misses) if cache is not None else (0, 0)
         try:
-            refresh_planet(obj, scene, deterministic=True, depsgraph=depsgraph, render=True)
+            report = refresh_planet(obj, scene, deterministic=True, depsgraph=depsgraph, render=True)
         except ValueError as exc:
             print(f"Voxel Planets: {obj.name} not generated: {exc}")
+            continue
+        if bpy.app.background:  # a render job's log (a farm task's): what each frame built, and from where
+            line = f"Voxel Planets: {obj.name}, frame {scene.frame_current}: {report.message()}"
+            if cache is not None:
+                line += (f"; disk cache: {cache.hits - hits} read, {cache.misses - misses} generated"
+                         + (f" ({cache.problem})" if cache.problem else ""))
+            print(line)
 
 
 @persistent
@@ -69,6 +80,7 @@ def suspended():
 def on_render_pre(scene, *args):
     # Still renders (F12, -f N) fire no frame change of their own; animation frames are built by
     # on_frame_change instead, since render_pre comes before the frame is evaluated.
+    apply_disk_cache(scene)  # the scene rendered may keep its chunks elsewhere (a farm's shared folder)
     if not _animation_render:
         _complete_for_frame(scene, bpy.context.evaluated_depsgraph_get())
 
@@ -109,6 +121,7 @@ def on_load_post(*args):
     cancel_all_jobs()
     _remove_staged_meshes()
     forget_all()
+    apply_disk_cache()  # the file's scene may name its own cache folder
     _object_count = -1
     for obj in bpy.data.objects:
         if is_planet(obj):
@@ -220,6 +233,8 @@ def register_handlers() -> None:
     for name, fn in HANDLERS:
         getattr(bpy.app.handlers, name).append(fn)
     SETTINGS_LISTENERS.append(live.settings_changed)
+    CACHE_LISTENERS.append(apply_disk_cache)
+    apply_disk_cache()
 
 
 def unregister_handlers() -> None:
@@ -229,4 +244,6 @@ def unregister_handlers() -> None:
             handlers.remove(fn)
     while live.settings_changed in SETTINGS_LISTENERS:
         SETTINGS_LISTENERS.remove(live.settings_changed)
+    while apply_disk_cache in CACHE_LISTENERS:
+        CACHE_LISTENERS.remove(apply_disk_cache)
     live.stop_timer()

@@ -94,6 +94,9 @@ def installed(bpy_session, zips):
     assert result == {"FINISHED"}
     loaded_default, loaded_state = addon_utils.check(module)
     assert loaded_default and loaded_state, f"{module} was not enabled by the install (refused?)"
+    # The disk cache off unless a test turns it on (test_disk_cache.py): chunks an earlier test made
+    # would change what a test measures of generation.
+    bpy.context.preferences.addons[module].preferences.use_disk_cache = False
     return sys.modules[module]
 
 

@@ -13,8 +13,10 @@ ROOT = Path(__file__).resolve().parent.parent
 MODULE = "bl_ext.user_default.voxel_planets"
 
 
-def start(user_dir: Path, build: bool = True):
-    """Returns the installed extension's module. Must run before anything imports bpy."""
+def start(user_dir: Path, build: bool = True, disk_cache: bool = False):
+    """Returns the installed extension's module. Must run before anything imports bpy.
+    disk_cache: keep the extension's disk cache of chunks on (an artist's default); off, what a
+    benchmark of generation needs (every chunk it asks for is made)."""
     if "bpy" in sys.modules:
         raise RuntimeError("bpy is already imported: Blender has read its user paths")
     shutil.rmtree(user_dir, ignore_errors=True)
@@ -34,4 +36,5 @@ def start(user_dir: Path, build: bool = True):
     bpy.ops.extensions.package_install_files(filepath=str(linux), repo="user_default", enable_on_install=True)
     if not all(addon_utils.check(MODULE)):
         raise SystemExit(f"the extension did not install/enable from {linux}")
+    bpy.context.preferences.addons[MODULE].preferences.use_disk_cache = disk_cache
     return sys.modules[MODULE], linux

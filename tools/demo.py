@@ -27,7 +27,7 @@ def main() -> None:
     from tools import blender_session
 
     t0 = time.perf_counter()
-    _, linux = blender_session.start(USER_DIR)
+    _, linux = blender_session.start(USER_DIR, disk_cache=True)
     print(f"built and installed {linux.name} in {time.perf_counter() - t0:.1f} s")
     import bpy
 
