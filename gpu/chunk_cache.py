@@ -20,6 +20,7 @@ import struct
 import threading
 import time
 import uuid
+import zlib
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -30,17 +31,20 @@ from ..core.edits import Edits
 from ..core.settings import PlanetSettings
 from .mesh import ChunkMesh
 
-FORMAT = 1  # of the file layout below; a change makes every older entry a miss
+FORMAT = 2  # of the file layout below; a change makes every older entry a miss
 MAGIC = b"VPCM"
 # magic, format, entry digest (16 bytes), key (4 x int64), voxel size, transitions, coarse vertices,
 # vertex count, triangle count, regular edge count (-1: none)
 HEADER = struct.Struct("<4sI16s4qdIIIIi")
-CHECKSUM_BYTES = 16  # blake2b of everything before it
+CHECKSUM_BYTES = 4  # CRC-32 of everything before it: catches a torn or damaged file, at memory speed
 SUFFIX = ".chunk"
 DEFAULT_CAP_BYTES = 2 << 30
 EVICT_TO = 0.9  # of the cap, once over it: eviction runs now and then, not at every write
 RESCAN_WRITES = 512  # writes between re-reading the folder's size (other processes write to it too)
 STALE_TEMP_S = 3600.0  # a half-written file this old belongs to a process that died: removed by trim
+# A hit marks its entry used (its mtime: eviction goes oldest first) only where the mark is older than
+# this: least recently used to within minutes, without a write to the folder for every chunk read.
+TOUCH_AFTER_S = 600.0
 
 
 def _source_digest() -> str:
@@ -86,57 +90,74 @@ class ChunkCache:
         self._lock = threading.Lock()
         self._size: int | None = None  # bytes in the folder, as last scanned plus what this process wrote
         self._writes_since_scan = 0
-        self._planet_tokens: dict[int, tuple[PlanetSettings, bytes]] = {}
+        self._root = str(self.folder)
+        self._planet_hashes: dict[int, tuple[PlanetSettings, object]] = {}
 
     # -- names ---------------------------------------------------------------------------------------
     def entry_digest(self, planet: PlanetSettings, key: ChunkKey, mask: int, family: str) -> bytes:
-        h = hashlib.blake2b(self._planet_token(planet), digest_size=16)
-        h.update(f"|{family}|{tuple(int(k) for k in key)}|{int(mask)}".encode())
+        h = self._planet_hash(planet).copy()
+        h.update(f"|{family}|{key[0]},{key[1]},{key[2]},{key[3]}|{mask}".encode())
         return h.digest()
 
-    def _planet_token(self, planet: PlanetSettings) -> bytes:
-        cached = self._planet_tokens.get(id(planet))
+    def _planet_hash(self, planet: PlanetSettings):
+        """The digest state after the generator's version and the planet's settings, made once per
+        settings object (the rest of a name is a few bytes more)."""
+        cached = self._planet_hashes.get(id(planet))
         if cached is None or cached[0] is not planet:
-            cached = (planet, f"{GENERATOR_VERSION}|{settings_token(planet)}".encode())
-            if len(self._planet_tokens) > 64:
-                self._planet_tokens.clear()
-            self._planet_tokens[id(planet)] = cached
+            token = f"{GENERATOR_VERSION}|{settings_token(planet)}".encode()
+            cached = (planet, hashlib.blake2b(token, digest_size=16))
+            if len(self._planet_hashes) > 64:
+                self._planet_hashes.clear()
+            self._planet_hashes[id(planet)] = cached
         return cached[1]
 
     def path_for(self, digest: bytes) -> Path:
+        return Path(self._path(digest))
+
+    def _path(self, digest: bytes) -> str:
         name = digest.hex()
-        return self.folder / name[:2] / (name + SUFFIX)
+        return f"{self._root}/{name[:2]}/{name}{SUFFIX}"
 
     # -- reading -------------------------------------------------------------------------------------
     def read(self, planet: PlanetSettings, keys: Sequence[ChunkKey], masks: Sequence[int],
              family: str) -> list[ChunkMesh | None]:
         """The cached mesh of each key (with its mask), or None where there is none to trust."""
         out = []
+        now = time.time()
         for key, mask in zip(keys, masks):
             digest = self.entry_digest(planet, key, mask, family)
-            mesh = self._read_one(self.path_for(digest), digest, key, mask, planet.voxel_size)
-            out.append(mesh)
+            out.append(self._read_one(self._path(digest), digest, key, mask, planet.voxel_size, now))
         found = sum(m is not None for m in out)
         with self._lock:
             self.hits += found
             self.misses += len(out) - found
         return out
 
-    def _read_one(self, path: Path, digest: bytes, key, mask: int, voxel_size: float) -> ChunkMesh | None:
+    def _read_one(self, path: str, digest: bytes, key, mask: int, voxel_size: float,
+                  now: float) -> ChunkMesh | None:
         try:
-            data = bytearray(path.read_bytes())
+            fd = os.open(path, os.O_RDONLY)
         except OSError:  # not there (the usual miss), or unreadable: generate it
             return None
-        mesh = decode(data, digest, key, mask, voxel_size)
+        try:
+            st = os.fstat(fd)
+            data = bytearray(st.st_size)
+            got = os.readv(fd, [data])
+        except OSError:
+            return None
+        finally:
+            os.close(fd)
+        mesh = decode(data, digest, key, mask, voxel_size) if got == len(data) else None
         if mesh is None:
             with self._lock:
                 self.damaged += 1
             _remove(path)  # rewritten once generated
             return None
-        try:
-            os.utime(path)  # recently used: evicted last
-        except OSError:
-            pass
+        if now - st.st_mtime > TOUCH_AFTER_S:
+            try:
+                os.utime(path)  # used again: evicted after the others
+            except OSError:
+                pass
         return mesh
 
     # -- writing -------------------------------------------------------------------------------------
@@ -149,7 +170,7 @@ class ChunkCache:
         try:
             for mesh in meshes:
                 digest = self.entry_digest(planet, mesh.key, mesh.transitions, family)
-                written += _write_atomic(self.path_for(digest), encode(mesh, digest))
+                written += _write_atomic(Path(self._path(digest)), encode(mesh, digest))
         except OSError as exc:
             self.problem = f"Chunk cache not written ({self.folder}): {exc.strerror or exc}; generating instead"
         with self._lock:
@@ -228,8 +249,7 @@ def entry_ok(path) -> bool:
     vertices, triangles, edges = rest[7:10]
     expected = HEADER.size + 4 * (6 * vertices + 3 * triangles + max(edges, 0)) + CHECKSUM_BYTES
     return (magic == MAGIC and fmt == FORMAT and stored.hex() == Path(path).stem and len(data) == expected
-            and hashlib.blake2b(data[:-CHECKSUM_BYTES], digest_size=CHECKSUM_BYTES).digest()
-            == data[-CHECKSUM_BYTES:])
+            and _checksum(memoryview(data)[:-CHECKSUM_BYTES]) == data[-CHECKSUM_BYTES:])
 
 
 def encode(mesh: ChunkMesh, digest: bytes) -> bytes:
@@ -243,37 +263,32 @@ def encode(mesh: ChunkMesh, digest: bytes) -> bytes:
     if edges is not None:
         parts.append(np.ascontiguousarray(edges, dtype="<u4").tobytes())
     body = b"".join(parts)
-    return body + hashlib.blake2b(body, digest_size=CHECKSUM_BYTES).digest()
+    return body + _checksum(body)
 
 
 def decode(data: bytearray, digest: bytes, key, mask: int, voxel_size: float) -> ChunkMesh | None:
-    """The mesh in `data`, or None unless it is a whole entry of this format for exactly this chunk."""
+    """The mesh in `data`, or None unless it is a whole entry of this format for exactly this chunk.
+    Its arrays are views of `data`."""
     if len(data) < HEADER.size + CHECKSUM_BYTES:
         return None
-    magic, fmt, stored, *rest = HEADER.unpack_from(data)
-    k, (size, transitions, coarse, vertices, triangles, edges) = tuple(rest[:4]), rest[4:]
-    expected = HEADER.size + 4 * (6 * vertices + 3 * triangles + max(edges, 0)) + CHECKSUM_BYTES
-    if (magic != MAGIC or fmt != FORMAT or stored != digest or len(data) != expected
-            or k != tuple(int(v) for v in key) or transitions != mask or size != voxel_size):
+    magic, fmt, stored, k0, k1, k2, k3, size, transitions, coarse, vertices, triangles, edges = \
+        HEADER.unpack_from(data)
+    if (magic != MAGIC or fmt != FORMAT or stored != digest
+            or len(data) != HEADER.size + 4 * (6 * vertices + 3 * triangles + max(edges, 0)) + CHECKSUM_BYTES
+            or (k0, k1, k2, k3) != tuple(key) or transitions != mask or size != voxel_size):
         return None
-    body = memoryview(data)[: -CHECKSUM_BYTES]
-    if hashlib.blake2b(body, digest_size=CHECKSUM_BYTES).digest() != bytes(data[-CHECKSUM_BYTES:]):
+    if _checksum(memoryview(data)[:-CHECKSUM_BYTES]) != data[-CHECKSUM_BYTES:]:
         return None
     at = HEADER.size
+    floats = np.frombuffer(data, np.float32, 6 * vertices, at).reshape(2, vertices, 3)  # positions, normals
+    at += 24 * vertices
+    tris = np.frombuffer(data, np.uint32, 3 * triangles, at).reshape(triangles, 3)
+    regular = np.frombuffer(data, np.uint32, edges, at + 12 * triangles) if edges >= 0 else None
+    return ChunkMesh((k0, k1, k2, k3), voxel_size, floats[0], floats[1], tris, transitions, coarse, regular)
 
-    def take(dtype, count, shape):
-        nonlocal at
-        arr = np.frombuffer(data, dtype=dtype, count=count, offset=at).reshape(shape)
-        at += 4 * count
-        return arr
 
-    positions = take("<f4", 3 * vertices, (vertices, 3))
-    normals = take("<f4", 3 * vertices, (vertices, 3))
-    tris = take("<u4", 3 * triangles, (triangles, 3))
-    regular = take("<u4", edges, (edges,)) if edges >= 0 else None
-    return ChunkMesh(tuple(k), voxel_size, positions.astype(np.float32, copy=False),
-                     normals.astype(np.float32, copy=False), tris.astype(np.uint32, copy=False),
-                     transitions, coarse, None if regular is None else regular.astype(np.uint32, copy=False))
+def _checksum(body) -> bytes:
+    return zlib.crc32(body).to_bytes(4, "little")
 
 
 def _write_atomic(path: Path, data: bytes) -> int:
@@ -291,7 +306,7 @@ def _write_atomic(path: Path, data: bytes) -> int:
     return len(data)
 
 
-def _remove(path: Path) -> bool:
+def _remove(path) -> bool:
     try:
         os.remove(path)
         return True

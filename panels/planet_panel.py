@@ -169,6 +169,7 @@ def draw_advanced(layout, obj) -> None:
     col.prop(obj.planet, "transition_cells")
     col.prop(obj.planet, "well_shaped_triangles")
     col.prop(obj.planet, "hysteresis")
+    layout.prop(bpy.context.scene, "planet_cache_folder", text="Scene Cache Folder")
 
 
 def draw_edits(layout, obj) -> None:

@@ -17,15 +17,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import ext, make_planet
+from helpers import ext
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
-from tools import flamenco  # noqa: E402
+from tools import farm_scene, flamenco  # noqa: E402
 
 pytestmark = [pytest.mark.subprocess, pytest.mark.slow, pytest.mark.render]
-FRAMES = 12
-SIZE = (64, 36)
+FRAMES = farm_scene.FRAMES
 
 
 @pytest.fixture(scope="module")
@@ -40,35 +39,15 @@ def binaries():
 
 @pytest.fixture(scope="module")
 def fly_in(installed, bpy_session, zips, tmp_path_factory):
-    """The farm's shared storage with planet.blend (a sculpted planet, a fly-in camera, a cache folder
-    beside the file), and the single-process render of each frame without a cache: {frame: pixels}."""
+    """The farm's shared storage with planet.blend (tools/farm_scene.py), and the single-process
+    render of each frame without a cache: {frame: pixels}."""
     bpy = bpy_session
     root = tmp_path_factory.mktemp("farm")
-    shared = root / "shared"
-    shared.mkdir()
-    bpy.ops.wm.read_homefile(use_factory_startup=True)
-    for obj in list(bpy.context.scene.objects):
-        bpy.data.objects.remove(obj)
-    obj = make_planet(bpy, voxel_size=8.0, rings=2)
-    bpy.context.view_layer.objects.active = obj
-    assert bpy.ops.planet.stamp(source="POINT", location=(0.0, 0.0, 300.0), radius=30.0) == {"FINISHED"}
-    assert bpy.ops.planet.stamp(source="POINT", location=(120.0, 0.0, 280.0), radius=24.0,
-                                mode="SUBTRACT") == {"FINISHED"}
-    bpy.context.scene.cursor.location = (0.0, 0.0, 330.0)
-    scene = bpy.context.scene
-    scene.frame_start, scene.frame_end = 1, FRAMES
-    assert bpy.ops.planet.fly_in_camera(new_camera=True, start_altitude=1.5, end_height=20.0) == {"FINISHED"}
-    scene.render.engine = "CYCLES"
-    scene.cycles.samples, scene.cycles.use_denoising, scene.cycles.seed = 4, False, 0
-    scene.render.resolution_x, scene.render.resolution_y = SIZE
-    scene.render.resolution_percentage = 100
-    scene.render.image_settings.file_format = "PNG"
-    scene.planet_cache_folder = "//planet_cache"
-    blend = shared / "planet.blend"
-    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    blend = root / "shared" / "planet.blend"
+    blend.parent.mkdir()
+    farm_scene.save_fly_in(bpy, blend)
     assert ext(installed, "gpu.api").shared_cache() is None  # the reference: no cache at all
-    scene = bpy.context.scene
-    scene.render.filepath = str(root / "reference" / "######")
+    bpy.context.scene.render.filepath = str(root / "reference" / "######")
     bpy.ops.render.render(animation=True)
     reference = {f: pixels(bpy, root / "reference" / f"{f:06d}.png") for f in range(1, FRAMES + 1)}
     linux = next(z for z in zips if "linux_x64" in z.name)
@@ -81,13 +60,6 @@ def pixels(bpy, path: Path) -> np.ndarray:
         return np.array(image.pixels[:], dtype=np.float32)
     finally:
         bpy.data.images.remove(image)
-
-
-def render_settings(blend: Path, out: Path, chunk: int) -> dict:
-    """A job's settings as the Blender add-on would submit them (what its `eval`s give)."""
-    return {"frames": f"1-{FRAMES}", "chunk_size": chunk, "render_output_root": str(out.parent),
-            "add_path_components": 0, "render_output_path": str(out / "######"), "blendfile": str(blend),
-            "format": "PNG", "image_file_extension": ".png", "has_previews": False, "scene": "Scene"}
 
 
 def frames_equal(bpy, out: Path, reference: dict) -> list[int]:
@@ -122,7 +94,7 @@ def test_a_farm_renders_the_fly_in_as_one_machine_does(binaries, fly_in, bpy_ses
 
         # Flamenco's own job type, on a cold cache: a frame a task (its default), over both Workers.
         out = root / "stock"
-        job = farm.submit("simple-blender-render", "fly-in stock", render_settings(blend, out, 1))
+        job = farm.submit("simple-blender-render", "fly-in stock", farm_scene.render_settings(blend, out, 1))
         farm.wait_for_job(job)
         assert frames_equal(bpy, out, reference) == []
         counts = cache_counts(farm, job)
@@ -135,7 +107,7 @@ def test_a_farm_renders_the_fly_in_as_one_machine_does(binaries, fly_in, bpy_ses
 
         # Ours: one task fills the cache (nothing left to make), the renders read it all.
         out = root / "ours"
-        settings = {**render_settings(blend, out, 3), "fill_cache": True}
+        settings = {**farm_scene.render_settings(blend, out, 3), "fill_cache": True}
         job = farm.submit("voxel-planets-render", "fly-in ours", settings)
         farm.wait_for_job(job)
         assert frames_equal(bpy, out, reference) == []
@@ -152,7 +124,7 @@ def test_a_farm_renders_the_fly_in_as_one_machine_does(binaries, fly_in, bpy_ses
         data[100] ^= 0x01
         flipped.write_bytes(bytes(data))
         out = root / "interrupted"
-        job = farm.submit("simple-blender-render", "fly-in interrupted", render_settings(blend, out, 4))
+        job = farm.submit("simple-blender-render", "fly-in interrupted", farm_scene.render_settings(blend, out, 4))
         deadline = time.monotonic() + 300
         while not any(t["status"] == "active" and (t.get("worker") or {}).get("name") == "worker-a"
                       for t in farm.tasks(job)):
