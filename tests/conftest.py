@@ -94,10 +94,17 @@ def installed(bpy_session, zips):
     assert result == {"FINISHED"}
     loaded_default, loaded_state = addon_utils.check(module)
     assert loaded_default and loaded_state, f"{module} was not enabled by the install (refused?)"
-    # The disk cache off unless a test turns it on (test_disk_cache.py): chunks an earlier test made
-    # would change what a test measures of generation.
-    bpy.context.preferences.addons[module].preferences.use_disk_cache = False
+    disk_cache_off(bpy, module)
     return sys.modules[module]
+
+
+def disk_cache_off(bpy, module) -> None:
+    """The disk cache off unless a test turns it on (test_disk_cache.py): chunks an earlier test made
+    would change what a test measures of generation. Again for each test: re-enabling the extension
+    (some tests do) gives it fresh preferences, with the cache on."""
+    addon = bpy.context.preferences.addons.get(module)
+    if addon is not None and addon.preferences.use_disk_cache:
+        addon.preferences.use_disk_cache = False
 
 
 @pytest.fixture
@@ -105,6 +112,7 @@ def scene(installed, bpy_session):
     """A fresh, empty scene with the extension still enabled (read_factory_settings would disable it)."""
     bpy = bpy_session
     bpy.ops.wm.read_homefile(use_empty=True)
+    disk_cache_off(bpy, installed.__name__)
     yield bpy.context.scene
 
 
@@ -114,6 +122,7 @@ def factory_scene(installed, bpy_session):
     extension still enabled."""
     bpy = bpy_session
     bpy.ops.wm.read_homefile(use_factory_startup=True)
+    disk_cache_off(bpy, installed.__name__)
     assert hasattr(bpy.ops.planet, "add") and hasattr(bpy.types.Object, "planet")
     yield bpy.context.scene
 

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import disk_cache_off
 from helpers import ext
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -46,6 +47,7 @@ def fly_in(installed, bpy_session, zips, tmp_path_factory):
     blend = root / "shared" / "planet.blend"
     blend.parent.mkdir()
     farm_scene.save_fly_in(bpy, blend)
+    disk_cache_off(bpy, installed.__name__)
     assert ext(installed, "gpu.api").shared_cache() is None  # the reference: no cache at all
     bpy.context.scene.render.filepath = str(root / "reference" / "######")
     bpy.ops.render.render(animation=True)
