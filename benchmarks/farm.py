@@ -130,19 +130,12 @@ def farm_run(bpy, ext, binaries, root: Path, workers: int, reference: dict, linu
                 c[0] += int(read)
                 c[1] += int(made)
             started.setdefault(worker, task.get("index_in_job", 0))
-    identical = all(np.array_equal(pixels(bpy, out / f"{f:06d}.png"), want) for f, want in reference.items())
+    identical = all(np.array_equal(farm_scene.frame_pixels(bpy, out / f"{f:06d}.png"), want)
+                    for f, want in reference.items())
     rates = {w: r / max(r + m, 1) for w, (r, m) in counts.items()}
     second = max(started, key=started.get) if len(started) > 1 else next(iter(started))
     return {"workers": workers, "seconds": seconds, "frames_per_minute": 60 * len(reference) / seconds,
             "identical": identical, "hit_rates": rates, "second_worker_hit_rate": rates[second]}
-
-
-def pixels(bpy, path: Path) -> np.ndarray:
-    image = bpy.data.images.load(str(path))
-    try:
-        return np.array(image.pixels[:], dtype=np.float32)
-    finally:
-        bpy.data.images.remove(image)
 
 
 def main() -> None:
@@ -176,7 +169,7 @@ def main() -> None:
             prefs.use_disk_cache = False  # the reference renders without any cache
             bpy.context.scene.render.filepath = str(root / "reference" / "######")
             bpy.ops.render.render(animation=True)
-            reference = {f: pixels(bpy, root / "reference" / f"{f:06d}.png")
+            reference = {f: farm_scene.frame_pixels(bpy, root / "reference" / f"{f:06d}.png")
                          for f in range(1, farm_scene.FRAMES + 1)}
             runs = [farm_run(bpy, ext, binaries, root, n, reference, linux) for n in (1, 2)]
         finally:

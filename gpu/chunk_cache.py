@@ -85,7 +85,8 @@ class ChunkCache:
             raise ValueError(f"Cache Size must be > 0, got {cap_bytes / 2**30:g} GB")
         self.folder = Path(folder)
         self.cap_bytes = int(cap_bytes)
-        self.problem: str | None = None  # why entries are not written (shown to the artist once)
+        self.problem: str | None = None  # why entries are not written
+        self.problem_shown = False  # whether the interface has told the artist (once is enough)
         self.hits = self.misses = self.writes = self.damaged = 0
         self._lock = threading.Lock()
         self._size: int | None = None  # bytes in the folder, as last scanned plus what this process wrote

@@ -1,5 +1,6 @@
 import bpy
 
+from ..gpu.api import shared_cache
 from ..scene.planets import active_planet, has_live_planet
 from ..scene.refresh import BackgroundBuild, refresh_planet
 from . import modal_work
@@ -38,7 +39,7 @@ class PLANET_OT_refresh(bpy.types.Operator):
             return {"CANCELLED"}
         finally:
             wm.progress_end()
-        self.report({"INFO"} if report.triangles else {"WARNING"}, report.message())
+        self._report(report)
         return {"FINISHED"}
 
     def invoke(self, context, event):
@@ -78,7 +79,7 @@ class PLANET_OT_refresh(bpy.types.Operator):
             self.report({"ERROR"}, f"Refresh failed: {exc}")
             return {"CANCELLED"}
         self._end(context)
-        self.report({"INFO"} if report.triangles else {"WARNING"}, report.message())
+        self._report(report)
         return {"FINISHED"}
 
     def cancel(self, context):
@@ -89,3 +90,12 @@ class PLANET_OT_refresh(bpy.types.Operator):
     def _end(self, context) -> None:
         RUNNING.pop(self._uid, None)
         modal_work.end(self, context)
+
+    def _report(self, report) -> None:
+        """The refresh's summary, and once, the disk cache's trouble where it has one (a full or
+        read-only folder: the planet generates as it would without a cache)."""
+        self.report({"INFO"} if report.triangles else {"WARNING"}, report.message())
+        cache = shared_cache()
+        if cache is not None and cache.problem and not cache.problem_shown:
+            cache.problem_shown = True
+            self.report({"WARNING"}, cache.problem)

@@ -75,3 +75,19 @@ def test_the_scene_folder_beside_the_blend_wins_and_off_means_off(factory_scene,
     prefs.use_disk_cache = False
     assert api.shared_cache() is None
     assert bpy.ops.planet.clear_cache() == {"CANCELLED"}
+
+
+def test_a_folder_that_cannot_be_written_says_so_once_and_the_planet_still_builds(
+        factory_scene, installed, bpy_session, prefs, tmp_path):
+    bpy = bpy_session
+    api = ext(installed, "gpu.api")
+    blocker = tmp_path / "a file"
+    blocker.write_text("")
+    bpy.context.scene.planet_cache_folder = str(blocker / "cache")  # under a file: nothing can be written
+    obj = make_planet(bpy)
+    make_camera(bpy, (0.0, -420.0, 120.0))
+    bpy.context.view_layer.objects.active = obj
+    assert bpy.ops.planet.refresh() == {"FINISHED"} and chunk_objects(bpy, obj)
+    cache = api.shared_cache()
+    assert cache.folder == blocker / "cache" and "generating instead" in cache.problem and cache.problem_shown
+    assert bpy.ops.planet.refresh() == {"FINISHED"}  # the warning is not repeated; the planet stands

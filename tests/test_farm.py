@@ -51,22 +51,15 @@ def fly_in(installed, bpy_session, zips, tmp_path_factory):
     assert ext(installed, "gpu.api").shared_cache() is None  # the reference: no cache at all
     bpy.context.scene.render.filepath = str(root / "reference" / "######")
     bpy.ops.render.render(animation=True)
-    reference = {f: pixels(bpy, root / "reference" / f"{f:06d}.png") for f in range(1, FRAMES + 1)}
+    reference = {f: farm_scene.frame_pixels(bpy, root / "reference" / f"{f:06d}.png") for f in range(1, FRAMES + 1)}
     linux = next(z for z in zips if "linux_x64" in z.name)
     return root, blend, reference, linux
 
 
-def pixels(bpy, path: Path) -> np.ndarray:
-    image = bpy.data.images.load(str(path))
-    try:
-        return np.array(image.pixels[:], dtype=np.float32)
-    finally:
-        bpy.data.images.remove(image)
-
-
 def frames_equal(bpy, out: Path, reference: dict) -> list[int]:
     """The frames whose pixels differ from the reference (none: all equal)."""
-    return [f for f, want in reference.items() if not np.array_equal(pixels(bpy, out / f"{f:06d}.png"), want)]
+    return [f for f, want in reference.items()
+            if not np.array_equal(farm_scene.frame_pixels(bpy, out / f"{f:06d}.png"), want)]
 
 
 def cache_counts(farm: flamenco.Farm, job_id: str) -> dict[str, list[int]]:

@@ -36,6 +36,18 @@ def save_fly_in(bpy, blend: Path, frames: int = FRAMES, size: tuple[int, int] = 
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
 
 
+def frame_pixels(bpy, path: Path):
+    """A rendered frame's decoded pixels (float RGBA, flat): what two renders must agree on (their
+    PNG files differ, by the dates they carry)."""
+    import numpy as np
+
+    image = bpy.data.images.load(str(path))
+    try:
+        return np.array(image.pixels[:], dtype=np.float32)
+    finally:
+        bpy.data.images.remove(image)
+
+
 def render_settings(blend: Path, out: Path, chunk: int, frames: int = FRAMES) -> dict:
     """A render job's settings as Flamenco's Blender add-on would submit them (what its `eval`s give)."""
     return {"frames": f"1-{frames}", "chunk_size": chunk, "render_output_root": str(out.parent),

@@ -84,24 +84,25 @@ function renderOutputPath(job) {
     });
 }
 
-function sceneArgs(settings) {
-    return settings.scene ? ["--scene", settings.scene] : [];
+// Blender on the job's file and scene, with `args` after them.
+function blenderCommand(settings, args, frames) {
+    return author.Command("blender-render", {
+        exe: "{blender}",
+        exeArgs: "{blenderArgs}",
+        argsBefore: [],
+        blendfile: settings.blendfile,
+        args: (settings.scene ? ["--scene", settings.scene] : []).concat(args),
+    }, frames);
 }
 
 function authorFillTask(settings) {
     const frames = `${settings.frames}`.replace(/[^0-9,\- ]/g, "");  // only frame numbers reach Python
     const task = author.Task("fill-chunk-cache", "blender");
-    task.addCommand(author.Command("blender-render", {
-        exe: "{blender}",
-        exeArgs: "{blenderArgs}",
-        argsBefore: [],
-        blendfile: settings.blendfile,
-        args: sceneArgs(settings).concat([
-            "--python-exit-code", "1",
-            "--python-expr",
-            `import bpy; assert bpy.ops.planet.fill_cache(frames='${frames}') == {'FINISHED'}, 'chunk cache not filled'`,
-        ]),
-    }));
+    task.addCommand(blenderCommand(settings, [
+        "--python-exit-code", "1",
+        "--python-expr",
+        `import bpy; assert bpy.ops.planet.fill_cache(frames='${frames}') == {'FINISHED'}, 'chunk cache not filled'`,
+    ]));
     return task;
 }
 
@@ -109,18 +110,12 @@ function authorRenderTasks(settings, renderDir, renderOutput) {
     let renderTasks = [];
     for (let chunk of frameChunker(settings.frames, settings.chunk_size)) {
         const task = author.Task(`render-${chunk}`, "blender");
-        task.addCommand(author.Command("blender-render", {
-            exe: "{blender}",
-            exeArgs: "{blenderArgs}",
-            argsBefore: [],
-            blendfile: settings.blendfile,
-            args: sceneArgs(settings).concat([
-                "--python-expr", py_render_settings.trim().split("\n").join("; "),
-                "--render-output", path.join(renderDir, path.basename(renderOutput)),
-                "--render-format", settings.format,
-                "--render-frame", chunk.replaceAll("-", ".."),
-            ]),
-        }, frameCount(chunk)));
+        task.addCommand(blenderCommand(settings, [
+            "--python-expr", py_render_settings.trim().split("\n").join("; "),
+            "--render-output", path.join(renderDir, path.basename(renderOutput)),
+            "--render-format", settings.format,
+            "--render-frame", chunk.replaceAll("-", ".."),
+        ], frameCount(chunk)));
         renderTasks.push(task);
     }
     return renderTasks;
