@@ -5,7 +5,7 @@ from bpy.props import BoolProperty, FloatProperty
 
 from ..core.settings import PlanetSettings
 from ..scene.framing import frame_camera, frame_view
-from ..scene.lighting import add_sun, has_sun, space_world
+from ..scene.lighting import add_sun, has_sun, sky_light, space_world
 from ..scene.refresh import refresh_planet
 
 
@@ -26,6 +26,10 @@ class PLANET_OT_add(bpy.types.Operator):
     add_sun: BoolProperty(
         name="Add Sun", description="When the scene has no sun light, add one named for the planet, lighting "
         "it at an angle to the camera so its relief casts shadows", default=True)
+    sky_light: BoolProperty(
+        name="Sky Light", description="When the scene's Cycles volume bounces are Blender's default of none, "
+        "let light scatter twice in the air, so the sky seen from the ground is as bright as daylight "
+        "(renders of the air cost a little more)", default=True)
     space_world: BoolProperty(
         name="Space Background", description="When the scene's world is Blender's untouched factory grey "
         "(or there is none), make it dark space; a world the artist set up is left alone", default=True)
@@ -98,6 +102,8 @@ class PLANET_OT_add(bpy.types.Operator):
             add_sun(context.collection, obj, eye, radius)
         if self.space_world:
             space_world(scene)
+        if self.sky_light:
+            sky_light(scene)
 
 
 def menu_func(self, context):

@@ -57,6 +57,9 @@ class PLANET_OT_fly_in_camera(bpy.types.Operator):
         if ground is None:
             self.report({"ERROR"}, "No ground under the 3D cursor: place it on the planet's surface")
             return {"CANCELLED"}
+        at_sea = obj.planet.ocean and ground < planet.radius + obj.planet.ocean_level
+        if at_sea:  # the camera ends above the water, not above the sea floor under it
+            ground = planet.radius + obj.planet.ocean_level
         start, end = self.start_altitude * planet.radius, self.end_height / scale
         if start <= end:
             self.report({"ERROR"}, "'Start Altitude' must be above 'End Height'")
@@ -74,7 +77,8 @@ class PLANET_OT_fly_in_camera(bpy.types.Operator):
         camera.data.clip_start = min(camera.data.clip_start, 0.25 * self.end_height)
         camera.data.clip_end = max(camera.data.clip_end, 4.0 * (start + planet.outer_radius) * scale)
         self.report({"INFO"}, f"Keyed {camera.name} over frames {self.frame_start}-{self.frame_end}: "
-                              f"{start * scale:,.0f} m down to {self.end_height:g} m above the ground")
+                              f"{start * scale:,.0f} m down to {self.end_height:g} m above the "
+                              + ("sea" if at_sea else "ground"))
         return {"FINISHED"}
 
     @staticmethod

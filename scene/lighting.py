@@ -1,5 +1,6 @@
-"""A new planet's first picture: a sun when the scene has none, and a dark space background in place of
-Blender's untouched factory world. Neither touches a scene the artist has lit."""
+"""A new planet's first picture: a sun when the scene has none, a dark space background in place of
+Blender's untouched factory world, and light that scatters more than once in the air. None of it
+touches a scene the artist has set up."""
 
 from __future__ import annotations
 
@@ -18,6 +19,22 @@ SUN_STRENGTH = 4.0  # W/m², Blender's unit for a sun: a bright day (the factory
 SPACE_COLOR = (0.0, 0.0, 0.0, 1.0)
 # The factory startup file's world: one Background node of this grey, strength 1, into the output.
 FACTORY_WORLD_GREY = 0.05087608844041824
+
+
+# Cycles' volume bounces for the sky: with none (Blender's default) the air scatters sunlight once, and
+# the sky from the ground is dusk-dark under a daylight sun; two bring the light scattered again, most
+# of what a real sky adds (a clear sky's multiple scattering is about a third of its light).
+SKY_VOLUME_BOUNCES = 2
+
+
+def sky_light(scene) -> bool:
+    """Let Cycles scatter light more than once in volumes, where the scene has Blender's default of
+    none; returns whether it changed the scene."""
+    cycles = getattr(scene, "cycles", None)
+    if cycles is None or cycles.volume_bounces != 0:
+        return False  # the artist chose a number (or the scene has no Cycles settings)
+    cycles.volume_bounces = SKY_VOLUME_BOUNCES
+    return True
 
 
 def has_sun(scene) -> bool:

@@ -4,6 +4,7 @@ to leave both alone."""
 
 import numpy as np
 import pytest
+from helpers import ext
 
 
 def render_luminance(bpy, scene, tmp_path, size=96):
@@ -70,3 +71,19 @@ def test_add_can_leave_the_light_and_the_world_alone(factory_scene, installed, b
     assert bpy.ops.planet.add(radius=600.0, generate=False, add_sun=False, space_world=False) == {"FINISHED"}
     assert not suns(scene)
     assert tuple(scene.world.node_tree.nodes["Background"].inputs["Color"].default_value) == grey
+
+
+def test_add_lets_the_air_scatter_light_twice_unless_the_scene_says_otherwise(factory_scene, installed, bpy_session):
+    """The factory scene's Cycles volume bounces (none) leave the sky seen from the ground dusk-dark
+    under a daylight sun: Add sets two; a number the artist chose, or Sky Light off, stays."""
+    bpy = bpy_session
+    scene = factory_scene
+    assert scene.cycles.volume_bounces == 0
+    assert bpy.ops.planet.add(radius=600.0, generate=False) == {"FINISHED"}
+    assert scene.cycles.volume_bounces == ext(installed, "scene.lighting").SKY_VOLUME_BOUNCES == 2
+    scene.cycles.volume_bounces = 5
+    assert bpy.ops.planet.add(radius=600.0, generate=False) == {"FINISHED"}
+    assert scene.cycles.volume_bounces == 5
+    scene.cycles.volume_bounces = 0
+    assert bpy.ops.planet.add(radius=600.0, generate=False, sky_light=False) == {"FINISHED"}
+    assert scene.cycles.volume_bounces == 0

@@ -66,6 +66,21 @@ def test_a_fly_in_falls_geometrically_to_the_ground_at_the_cursor(factory_scene,
     assert below == pytest.approx(2.0, abs=0.05), below
 
 
+def test_a_fly_in_over_the_sea_ends_above_the_water(factory_scene, installed, bpy_session):
+    """Where the ground under the cursor is sea floor, the fall ends the end height above the sea's
+    surface: under it the camera would see only water."""
+    bpy = bpy_session
+    from mathutils import Vector
+
+    scene = factory_scene
+    obj = small_planet(bpy, ocean=True, ocean_level=60.0)  # above the highest land: sea everywhere
+    scene.cursor.location = obj.matrix_world @ (Vector((0.2, 0.4, 0.9)).normalized() * obj.planet.radius)
+    scene.frame_start, scene.frame_end = 1, 12
+    assert bpy.ops.planet.fly_in_camera(end_height=3.0) == {"FINISHED"}
+    (last, forward), = keyed(bpy, scene, scene.camera, obj, [12])
+    assert np.linalg.norm(last) == pytest.approx(obj.planet.radius + 60.0 + 3.0, abs=1e-3)
+
+
 def test_a_camera_path_conversion_follows_the_fly_in(factory_scene, installed, bpy_session):
     bpy = bpy_session
     from mathutils import Vector
