@@ -1,0 +1,202 @@
+"""The fall from orbit to the ground, measured: a fly-in made by Add Fly-in Camera on the Ground world
+preset (radius 200 km, voxel 1 m) with Add's own sun, ending 2 m above land where the sun stands
+35 degrees up, rendered (Cycles, small frames) at heights falling geometrically from three radii.
+
+- sky_top_blue_ratio, sky_top_luminance: mean blue ÷ red, and mean display luminance (0-1), of the
+  top fifth of the 2 m frame.
+- aerial_contrast_ratio: luminance spread (standard deviation) of terrain pixels in the farthest
+  third of the 2 m frame's terrain (by distance along the pixel's ray) ÷ the nearest third;
+  aerial_blue_shift: blue ÷ red of the far third minus that of the near third.
+- pop_mean_abs: per height, the frame rendered with its own LOD against the same camera with the
+  next frame's LOD, mean |difference| over land pixels, 0-255 (the worst height is reported). The
+  fly-in has --fly-frames frames (a few seconds of animation); --frames of them, evenly spaced, so
+  at heights falling geometrically, are rendered.
+- frame_build_s_ground: the 2 m frame's LOD build (render detail, from the camera alone), cold: a
+  fresh generator, stream and no disk cache.
+
+Usage: .venv-5.3/bin/python benchmarks/ground.py [--frames 8] [--fly-frames 120] [--size 160] [--samples 16]
+Writes out/ground/frame_*.png and out/ground/fly_in.png (the frames side by side); last line: JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+from tools import blender_session  # noqa: E402
+from tools.look_measures import pixel_rays, render  # noqa: E402
+
+OUT = ROOT / "out" / "ground"
+LUMA = np.array([0.2126, 0.7152, 0.0722])
+SUN_ELEVATION_DEG = 35.0
+
+
+def mod(ext, name):
+    return importlib.import_module(f"{ext.__name__}.{name}")
+
+
+def landing_point(ext, obj, sun):
+    """A point on land (above the sea, on a plain) where the sun stands SUN_ELEVATION_DEG up: tried
+    around the circle of such points until one fits."""
+    from mathutils import Quaternion, Vector
+
+    fly_in = mod(ext, "operators.fly_in_camera").PLANET_OT_fly_in_camera
+    planet, _ = obj.planet.to_settings(render=True)
+    to_sun = (sun.matrix_world.to_3x3() @ Vector((0.0, 0.0, 1.0))).normalized()
+    side = to_sun.orthogonal().normalized()
+    sea = planet.radius + obj.planet.ocean_level
+    el = math.radians(SUN_ELEVATION_DEG)
+    for step in range(36):
+        around = side.copy()
+        around.rotate(Quaternion(to_sun, math.radians(10 * step)))
+        up = (math.sin(el) * to_sun + math.cos(el) * around).normalized()
+        ground = fly_in._ground(np.array(up), planet)
+        if ground is not None and sea + 20.0 < ground < sea + 400.0:
+            return up * planet.radius
+    raise SystemExit("no low land lit at 35 degrees: change the preset's seed")
+
+
+def terrain_depth(scene, cam, uid) -> np.ndarray:
+    """Distance along each pixel's ray to the planet's terrain (inf where the ray meets none)."""
+    import bpy
+    from mathutils import Vector
+
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    origins, dirs = pixel_rays(scene, cam)
+    h, w, _ = dirs.shape
+    out = np.full((h, w), np.inf)
+    for y in range(h):
+        for x in range(w):
+            start, d = Vector(origins[y, x]), Vector(dirs[y, x])
+            travelled = 0.0
+            for _ in range(6):  # through the shells (air, clouds, sea)
+                hit, location, _, _, hit_obj, _ = scene.ray_cast(depsgraph, start, d)
+                if not hit:
+                    break
+                step = (location - start).length
+                travelled += step
+                if hit_obj.get("voxel_planet_uid") == uid:
+                    out[y, x] = travelled
+                    break
+                start = location + d * 1e-2
+                travelled += 1e-2
+    return out
+
+
+def build_for(ext, obj, scene, frame: int) -> float:
+    """Set `frame` without building, then build its LOD as a render would; the seconds it took."""
+    with mod(ext, "scene.handlers").suspended():
+        scene.frame_set(frame)
+    return mod(ext, "scene.refresh").refresh_planet(obj, scene, deterministic=True, render=True).seconds
+
+
+def render_without_rebuild(ext, scene, path, samples):
+    """Render the camera where it is with the chunks shown now (the render_pre build left out)."""
+    import bpy
+
+    handlers = mod(ext, "scene.handlers")
+    bpy.app.handlers.render_pre.remove(handlers.on_render_pre)
+    try:
+        with handlers.suspended():  # a render re-evaluates its frame, which would build for it
+            return render(scene, path, samples, denoise=False)[0]
+    finally:
+        bpy.app.handlers.render_pre.append(handlers.on_render_pre)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=8, help="heights rendered, from three radii down to 2 m")
+    parser.add_argument("--fly-frames", type=int, default=120, help="frames of the fly-in")
+    parser.add_argument("--size", type=int, default=160)
+    parser.add_argument("--samples", type=int, default=16)
+    args = parser.parse_args()
+    ext, _ = blender_session.start(ROOT / "out" / "ground-user")
+    import bpy
+
+    OUT.mkdir(parents=True, exist_ok=True)
+    bpy.ops.wm.read_homefile(use_factory_startup=True)
+    scene = bpy.context.scene
+    for o in [o for o in scene.objects if o.type == "MESH"]:
+        bpy.data.objects.remove(o)  # the factory cube
+    assert bpy.ops.planet.add(generate=False) == {"FINISHED"}
+    obj = bpy.context.active_object
+    preset = mod(ext, "operators.planet_presets").preset_path("Ground world")
+    assert bpy.ops.script.execute_preset(filepath=str(preset), menu_idname="PLANET_MT_presets") == {"FINISHED"}
+    sun = next(o for o in scene.objects if o.type == "LIGHT" and o.data.type == "SUN")
+    scene.cursor.location = obj.matrix_world @ landing_point(ext, obj, sun)
+    scene.frame_start, scene.frame_end = 1, args.fly_frames
+    shown = [round(1 + i * (args.fly_frames - 1) / (args.frames - 1)) for i in range(args.frames)]
+    assert bpy.ops.planet.fly_in_camera(new_camera=True, start_altitude=3.0, end_height=2.0,
+                                        end_pitch=math.radians(2.0)) == {"FINISHED"}
+    cam = scene.camera
+    scene.render.engine = "CYCLES"
+    scene.render.resolution_x, scene.render.resolution_y = args.size, args.size * 9 // 16
+    scene.render.resolution_percentage = 100
+    scene.render.image_settings.file_format = "PNG"
+    api = mod(ext, "gpu.api")
+
+    # The 2 m frame's build, cold.
+    api.stop_shared_workers()
+    api.shared_worker()
+    bpy.context.view_layer.objects.active = obj
+    bpy.ops.planet.clear()
+    build_s = build_for(ext, obj, scene, args.fly_frames)
+    print(f"2 m frame: LOD build {build_s:.2f} s cold", flush=True)
+
+    frames, pops = {}, []
+    for frame in shown:
+        build_for(ext, obj, scene, frame)
+        height = (cam.matrix_world.translation - obj.matrix_world.translation).length - obj.planet.radius
+        own = render_without_rebuild(ext, scene, OUT / f"frame_{frame}.png", args.samples)
+        frames[frame] = own
+        if frame < args.fly_frames:  # the next frame's LOD, seen from this camera
+            build_for(ext, obj, scene, frame + 1)
+            with mod(ext, "scene.handlers").suspended():
+                scene.frame_set(frame)
+            nxt = render_without_rebuild(ext, scene, OUT / f"frame_{frame}_next_lod.png", args.samples)
+            land = np.isfinite(terrain_depth(scene, cam, obj.planet.uid))
+            pop = float(np.abs(own - nxt)[land].mean() * 255) if land.any() else 0.0
+            pops.append({"frame": frame, "height_m": height, "pop_mean_abs": pop})
+            print(f"frame {frame}: {height:,.0f} m up, pop {pop:.2f}", flush=True)
+
+    last = frames[args.fly_frames]
+    top = last[: last.shape[0] // 5]
+    sky_blue = float(top[..., 2].mean() / max(top[..., 0].mean(), 1e-6))
+    sky_lum = float((top @ LUMA).mean())
+    depth = terrain_depth(scene, cam, obj.planet.uid)
+    land = np.isfinite(depth)
+    far_ratio = blue_shift = None
+    if land.sum() >= 9:
+        d = depth[land]
+        near_cut, far_cut = np.quantile(d, [1 / 3, 2 / 3])
+        lum = last @ LUMA
+        near, far = land & (depth <= near_cut), land & (depth >= far_cut)
+        far_ratio = float(lum[far].std() / max(lum[near].std(), 1e-6))
+        bluer = last[..., 2] / np.maximum(last[..., 0], 1e-6)
+        blue_shift = float(bluer[far].mean() - bluer[near].mean())
+    strip = np.concatenate([frames[f] for f in sorted(frames)], axis=1)
+    image = bpy.data.images.new("fly_in", strip.shape[1], strip.shape[0])
+    image.pixels = np.concatenate([strip[::-1], np.ones(strip.shape[:2] + (1,))], axis=2).ravel()
+    image.filepath_raw = str(OUT / "fly_in.png")
+    image.file_format = "PNG"
+    image.save()
+    result = {"device": api.backend_status(), "frames": shown, "size": args.size, "samples": args.samples,
+              "sky_top_blue_ratio": sky_blue, "sky_top_luminance": sky_lum,
+              "aerial_contrast_ratio": far_ratio, "aerial_blue_shift": blue_shift,
+              "pop_mean_abs": max((p["pop_mean_abs"] for p in pops), default=0.0), "pops": pops,
+              "frame_build_s_ground": build_s, "terrain_pixels": int(land.sum())}
+    print(f"2 m frame: sky blue/red {sky_blue:.2f}, luminance {sky_lum:.3f}; aerial contrast {far_ratio}, "
+          f"blue shift {blue_shift}", flush=True)
+    print(json.dumps(result))
+
+
+if __name__ == "__main__":
+    main()
