@@ -27,6 +27,15 @@ OZONE_SHARE = 0.35  # ozone absorption over the air's blue scattering, per unit 
 INNER, INVERSE_FALLOFF, EDGE, NORMALISE, DENSITY, COLOR, OZONE = (
     "Ground", "Inverse Falloff", "Edge Density", "Normalise", "Density", "Air Color", "Ozone")
 CYCLES_OUT, EEVEE_OUT, SCATTER, RIM = "Cycles Output", "EEVEE Output", "Scattering", "Rim"
+HAZE_DENSITY = "Haze Density"
+# Haze (aerosols, dust) keeps closer to the ground than the air: its density is the air's profile to
+# this power, a scale height this many times smaller. Its vertical optical depth is about
+# HAZE_DEPTH_PER_UNIT times the Haze setting (0.3 at 1: a hazy day), whatever the radius.
+HAZE_PROFILE_POWER = 4.0
+HAZE_DEPTH_PER_UNIT = 0.3
+# The haze scatters every color alike and joins the air's scattering in one closure: a second volume
+# closure (a Mie or Henyey-Greenstein lobe for a forward glow) passes Cycles' closure limit where the
+# camera is inside the air, and light is dropped.
 DEFAULTS = {"thickness": 0.045, "density": 1.4, "falloff": 0.3}  # a new planet's air
 RIM_SHARPNESS = 4.0  # power of the rim's edge factor: how close to the limb the rim shows
 
@@ -57,6 +66,11 @@ def atmosphere_material(planet_obj):
     # Per Blender unit: the vertical optical depth stays the same whatever the radius.
     set_if_changed(nodes[DENSITY].outputs[0], props.atmosphere_density / max(props.radius * thickness, 1e-9))
     set_if_changed(nodes[COLOR].outputs[0], tuple(props.atmosphere_color))
+    if HAZE_DENSITY not in nodes:  # made before the haze: the same air, rebuilt with it
+        _build(mat)
+        return atmosphere_material(planet_obj)
+    haze = props.atmosphere_haze * HAZE_DEPTH_PER_UNIT / _haze_depth(falloff)
+    set_if_changed(nodes[HAZE_DENSITY].outputs[0], haze / max(props.radius * thickness, 1e-9))
     _route(mat, props.atmosphere_style)
     return mat
 
@@ -73,9 +87,11 @@ def _build(mat) -> None:
     profile = nb.math("MULTIPLY", nb.math("SUBTRACT", profile, nb.value(EDGE, 0.0)), nb.value(NORMALISE, 1.0))
     density = nb.math("MULTIPLY", nb.math("MAXIMUM", profile, 0.0), nb.value(DENSITY, 1.0))
     color = nb.color(COLOR, RAYLEIGH_COLOR)
-    scatter = nb.node("ShaderNodeVolumeScatter")
-    nb.feed(scatter.inputs["Color"], color)
-    nb.feed(scatter.inputs["Density"], density)
+    haze_profile = nb.math("POWER", nb.math("MAXIMUM", profile, 0.0), HAZE_PROFILE_POWER)
+    haze = nb.math("MULTIPLY", haze_profile, nb.value(HAZE_DENSITY, 0.0))
+    scatter = nb.node("ShaderNodeVolumeScatter")  # per color: the air's λ⁻⁴ share plus the haze, grey
+    nb.feed(scatter.inputs["Color"], nb.vector_math("ADD", nb.vector_math("MULTIPLY", color, density), haze))
+    scatter.inputs["Density"].default_value = 1.0
     ozone = nb.node("ShaderNodeVolumeAbsorption", OZONE)
     ozone.inputs["Color"].default_value = tuple(1.0 - a for a in OZONE_ABSORPTION) + (1.0,)  # what passes
     nb.feed(ozone.inputs["Density"], nb.math("MULTIPLY", density, OZONE_SHARE))
@@ -97,14 +113,24 @@ def _build(mat) -> None:
     mat.cycles.volume_step_rate = 4.0  # the air is smooth: coarse steps miss nothing
 
 
+def _haze_depth(falloff: float, samples: int = 2000) -> float:
+    """The haze profile's integral over the shell's height (0 to 1), for its normalisation, by
+    trapezoids (the profile is the air's, to HAZE_PROFILE_POWER)."""
+    edge = math.exp(-1.0 / falloff)
+    values = [max((math.exp(-i / samples / falloff) - edge) / (1.0 - edge), 0.0) ** HAZE_PROFILE_POWER
+              for i in range(samples + 1)]
+    return (sum(values) - 0.5 * (values[0] + values[-1])) / samples
+
+
 def _route(mat, style: str) -> None:
     """Link each engine's output to the scattering or the rim, by the Style setting."""
     tree = mat.node_tree
     nodes = tree.nodes
+    air = nodes[SCATTER].outputs[0]
     for name, engine in ((CYCLES_OUT, "CYCLES"), (EEVEE_OUT, "EEVEE")):
         out = nodes[name]
         use_volume = style == "VOLUME" or (style == "AUTO" and engine == "CYCLES")
-        want = {"Volume": nodes[SCATTER].outputs[0] if use_volume else None,
+        want = {"Volume": air if use_volume else None,
                 "Surface": None if use_volume else nodes[RIM].outputs[0]}
         for socket, source in want.items():
             links = out.inputs[socket].links

@@ -125,7 +125,7 @@ def draw_atmosphere(layout, obj) -> None:
     col = layout.column(align=True)
     col.active = obj.planet.atmosphere
     for name in ("atmosphere_style", "atmosphere_thickness", "atmosphere_density", "atmosphere_falloff",
-                 "atmosphere_color"):
+                 "atmosphere_haze", "atmosphere_color"):
         col.prop(obj.planet, name)
 
 

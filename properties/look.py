@@ -173,6 +173,10 @@ class PlanetLookProperties:
     atmosphere_falloff: FloatProperty(
         name="Falloff", description="Scale height as a share of the thickness: smaller keeps the air "
         "closer to the ground", default=AIR["falloff"], min=0.01, max=2.0, update=_look_changed)
+    atmosphere_haze: FloatProperty(
+        name="Haze", description="Aerosols and dust near the ground, in Cycles: distant terrain fades toward "
+        "the sky and the sun gets a glow (0: clear air; 1: a hazy day)", default=0.0, min=0.0, soft_max=3.0,
+        update=_look_changed)
     atmosphere_color: bpy.props.FloatVectorProperty(
         name="Air Color", description="Scattering per color: Rayleigh's λ⁻⁴ by default (blue scatters most)",
         subtype="COLOR", size=4, min=0.0, max=1.0, default=RAYLEIGH_COLOR, update=_look_changed)

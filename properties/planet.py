@@ -34,9 +34,9 @@ PRESET_PROPERTIES = (
     "radius", "voxel_size", "render_voxel_size", "seed", "frequency", "amplitude", "octaves", "lacunarity",
     "persistence", "min_height", *LAYER_PROPERTIES, "gradient", "ocean", "ocean_level", "ocean_color",
     "ocean_emission", "atmosphere", "atmosphere_style", "atmosphere_thickness", "atmosphere_density",
-    "atmosphere_falloff", "atmosphere_color", "clouds", "cloud_coverage", "cloud_height", "cloud_scale",
-    "cloud_seed", "cloud_opacity", "rings", "render_rings", "max_levels", "hysteresis", "transition_cells",
-    "well_shaped_triangles", "look",
+    "atmosphere_falloff", "atmosphere_haze", "atmosphere_color", "clouds", "cloud_coverage", "cloud_height",
+    "cloud_scale", "cloud_seed", "cloud_opacity", "rings", "render_rings", "max_levels", "hysteresis",
+    "transition_cells", "well_shaped_triangles", "look",
 )
 
 

@@ -70,9 +70,11 @@ def test_each_preset_renders_a_distinct_look_from_its_own_gradient(preset_render
     # preset turns green where its land shows.
     for name, (pixels, _, _) in preset_renders.items():
         green = preset_renders.green[name]
-        # The greenest twentieth: land (Earth-like's sea and clouds cover most of its disc).
+        # The greenest twentieth: land (Earth-like's sea and clouds cover most of its disc). Light the
+        # air scatters twice (Add's two volume bounces) veils the land a little: Earth-like's shift
+        # is 0.09 with them, 0.1 and more without.
         shift = np.quantile(chroma(green)[:, 1], 0.95) - np.quantile(chroma(pixels)[:, 1], 0.95)
-        assert shift > 0.1, (name, shift)
+        assert shift > 0.08, (name, shift)
 
 
 def test_editing_the_gradient_and_ocean_leaves_meshes_untouched(scene, installed, bpy_session):

@@ -84,6 +84,35 @@ def test_each_engine_gets_its_own_atmosphere(scene, installed, bpy_session):
     assert tree.nodes["Density"].outputs[0].default_value == pytest.approx(density / 2, rel=1e-5)
 
 
+def test_haze_scatters_grey_near_the_ground_with_the_same_depth_at_any_radius(scene, installed, bpy_session):
+    """The air scatters per color (λ⁻⁴) and the haze grey, in one closure; the haze's density per
+    Blender unit gives it a vertical optical depth of HAZE_DEPTH_PER_UNIT per unit of Haze, at any
+    radius. An atmosphere made before the haze is rebuilt with it, its settings kept."""
+    bpy = bpy_session
+    atmosphere = ext(installed, "material.atmosphere")
+    obj, _ = look_planet(bpy)
+    props = obj.planet
+    tree = props.atmosphere_material.node_tree
+    assert props.atmosphere_haze == 0.0 and tree.nodes[atmosphere.HAZE_DENSITY].outputs[0].default_value == 0.0
+    props.atmosphere_haze = 0.5
+    shell = props.radius * props.atmosphere_thickness
+    want = 0.5 * atmosphere.HAZE_DEPTH_PER_UNIT / (atmosphere._haze_depth(props.atmosphere_falloff) * shell)
+    assert tree.nodes[atmosphere.HAZE_DENSITY].outputs[0].default_value == pytest.approx(want, rel=1e-5)
+    h = np.linspace(0.0, 1.0, 20001)  # the profile's integral, numerically: the depth asked for
+    f = props.atmosphere_falloff
+    edge = math.exp(-1.0 / f)
+    profile = np.maximum((np.exp(-h / f) - edge) / (1.0 - edge), 0.0) ** atmosphere.HAZE_PROFILE_POWER
+    depth = 0.5 * (profile[:-1] + profile[1:]).sum() * (h[1] - h[0]) * shell * want  # trapezoids
+    assert depth == pytest.approx(0.5 * atmosphere.HAZE_DEPTH_PER_UNIT, rel=0.02)
+    props.radius *= 2.0
+    assert tree.nodes[atmosphere.HAZE_DENSITY].outputs[0].default_value == pytest.approx(want / 2, rel=1e-5)
+    tree.nodes.remove(tree.nodes[atmosphere.HAZE_DENSITY])  # as an atmosphere made before the haze
+    props.atmosphere_density = 1.2
+    tree = props.atmosphere_material.node_tree
+    assert atmosphere.HAZE_DENSITY in tree.nodes
+    assert tree.nodes[atmosphere.DENSITY].outputs[0].default_value == pytest.approx(1.2 / (2 * shell), rel=1e-5)
+
+
 def limb_regions(scene, cam, obj, planet):
     origins, dirs = measure.pixel_rays(scene, cam)
     _, hit, closest = measure.sphere_hits(origins, dirs, planet.radius)

@@ -37,5 +37,6 @@ planet.atmosphere_style = 'AUTO'
 planet.atmosphere_thickness = 0.03
 planet.atmosphere_density = 0.2
 planet.atmosphere_falloff = 0.3
+planet.atmosphere_haze = 0.0
 planet.atmosphere_color = (0.9, 0.6, 0.45, 1.0)
 planet.clouds = False

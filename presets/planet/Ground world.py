@@ -36,6 +36,7 @@ planet.atmosphere_style = 'AUTO'
 planet.atmosphere_thickness = 0.045
 planet.atmosphere_density = 1.4
 planet.atmosphere_falloff = 0.3
+planet.atmosphere_haze = 0.0
 planet.atmosphere_color = (0.175, 0.41, 1.0, 1.0)
 planet.clouds = True
 planet.cloud_coverage = 0.35

@@ -34,5 +34,6 @@ planet.atmosphere_style = 'AUTO'
 planet.atmosphere_thickness = 0.03
 planet.atmosphere_density = 1.2
 planet.atmosphere_falloff = 0.3
+planet.atmosphere_haze = 0.0
 planet.atmosphere_color = (0.3, 0.55, 1.0, 1.0)
 planet.clouds = False

@@ -32,5 +32,6 @@ planet.atmosphere_style = 'AUTO'
 planet.atmosphere_thickness = 0.025
 planet.atmosphere_density = 0.4
 planet.atmosphere_falloff = 0.4
+planet.atmosphere_haze = 0.0
 planet.atmosphere_color = (1.0, 0.45, 0.25, 1.0)
 planet.clouds = False

@@ -30,3 +30,4 @@ planet.ocean_emission = 0.0
 planet.surface_style = 'GRADIENT'
 planet.atmosphere = False
 planet.clouds = False
+planet.atmosphere_haze = 0.0
