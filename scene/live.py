@@ -133,10 +133,11 @@ def _route_results() -> None:
         job = stream.job
         if job is None:
             continue
+        current = not job.cancelled and job.tag == stream.tag  # else made for an older plan or settings
         for result in job.poll():
             if result.error:
                 stream.error = result.error.strip().splitlines()[-1]
-            elif not job.cancelled:
+            elif current:
                 stream.touched |= stream.arrive(result.meshes, result.prepared)
         if job.finished():
             stream.job = None

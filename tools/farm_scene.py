@@ -17,8 +17,10 @@ def save_fly_in(bpy, blend: Path, frames: int = FRAMES, size: tuple[int, int] = 
         bpy.data.objects.remove(obj)
     assert bpy.ops.planet.add(radius=300.0, generate=False, add_sun=True, space_world=True) == {"FINISHED"}
     obj = bpy.context.active_object
+    # The bare ground: the air's volume would make every frame's render the slow part of each task.
     for name, value in dict(voxel_size=8.0, amplitude=40.0, frequency=1 / 120, octaves=4, rings=2,
-                            min_height=0.2, continents=False, ridges=False, erosion=False).items():
+                            min_height=0.2, continents=False, ridges=False, erosion=False, atmosphere=False,
+                            clouds=False).items():
         setattr(obj.planet, name, value)
     assert bpy.ops.planet.stamp(source="POINT", location=(0.0, 0.0, 300.0), radius=30.0) == {"FINISHED"}
     assert bpy.ops.planet.stamp(source="POINT", location=(120.0, 0.0, 280.0), radius=24.0,
