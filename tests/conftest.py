@@ -36,11 +36,12 @@ BLENDER_FIXTURES = {"bpy_session", "installed", "scene", "factory_scene", "zips"
 
 def pytest_collection_modifyitems(config, items):
     """Mark the pure tests `pure`; with VOXEL_PLANETS_SKIP_PURE set (tools/test.sh, on its second
-    Blender) leave them out, since the first Blender's run has run them."""
+    Blender) leave them out, and the `once` tests too, since the first Blender's run has run them."""
     pure = [item for item in items
             if not BLENDER_FIXTURES & set(getattr(item, "fixturenames", ())) and not item.get_closest_marker("blender")]
     for item in pure:
         item.add_marker(pytest.mark.pure)
+    pure += [item for item in items if item.get_closest_marker("once") and item not in pure]
     if os.environ.get("VOXEL_PLANETS_SKIP_PURE") and not IN_REAL_BLENDER:
         keep = set(map(id, pure))
         config.hook.pytest_deselected(items=pure)

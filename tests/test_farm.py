@@ -24,7 +24,9 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 from tools import farm_scene, flamenco  # noqa: E402
 
-pytestmark = [pytest.mark.subprocess, pytest.mark.slow, pytest.mark.render]
+# What a farm adds (Flamenco's scheduling, the shared cache) is the same on every Blender, and each
+# Blender's frames agreeing across processes is test_streaming's: the newest Blender runs it.
+pytestmark = [pytest.mark.subprocess, pytest.mark.slow, pytest.mark.render, pytest.mark.once]
 FRAMES = farm_scene.FRAMES
 
 
