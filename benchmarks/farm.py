@@ -15,7 +15,6 @@ import argparse
 import importlib
 import json
 import os
-import re
 import shutil
 import sys
 import tempfile
@@ -119,17 +118,10 @@ def farm_run(bpy, ext, binaries, root: Path, workers: int, reference: dict, linu
                           farm_scene.render_settings(blend, out, 1))
         farm.wait_for_job(job, poll_s=0.2)
         seconds = time.perf_counter() - t0
-        counts: dict[str, list[int]] = {}
-        started: dict[str, float] = {}
+        counts = farm_scene.cache_counts(farm, job)
+        started: dict[str, int] = {}  # each Worker's first task: the later one started second
         for task in farm.tasks(job):
-            worker = (task.get("worker") or {}).get("name", "?")
-            text = "".join(p.read_text(errors="replace")
-                           for p in (farm.root / "manager" / "storage").rglob(f"task-{task['id']}.txt"))
-            c = counts.setdefault(worker, [0, 0])
-            for read, made in re.findall(r"disk cache: (\d+) read, (\d+) generated", text):
-                c[0] += int(read)
-                c[1] += int(made)
-            started.setdefault(worker, task.get("index_in_job", 0))
+            started.setdefault((task.get("worker") or {}).get("name", "?"), task.get("index_in_job", 0))
     identical = all(np.array_equal(farm_scene.frame_pixels(bpy, out / f"{f:06d}.png"), want)
                     for f, want in reference.items())
     rates = {w: r / max(r + m, 1) for w, (r, m) in counts.items()}

@@ -248,8 +248,8 @@ def entry_ok(path) -> bool:
         return False
     magic, fmt, stored, *rest = HEADER.unpack_from(data)
     vertices, triangles, edges = rest[7:10]
-    expected = HEADER.size + 4 * (6 * vertices + 3 * triangles + max(edges, 0)) + CHECKSUM_BYTES
-    return (magic == MAGIC and fmt == FORMAT and stored.hex() == Path(path).stem and len(data) == expected
+    return (magic == MAGIC and fmt == FORMAT and stored.hex() == Path(path).stem
+            and len(data) == _entry_bytes(vertices, triangles, edges)
             and _checksum(memoryview(data)[:-CHECKSUM_BYTES]) == data[-CHECKSUM_BYTES:])
 
 
@@ -275,7 +275,7 @@ def decode(data: bytearray, digest: bytes, key, mask: int, voxel_size: float) ->
     magic, fmt, stored, k0, k1, k2, k3, size, transitions, coarse, vertices, triangles, edges = \
         HEADER.unpack_from(data)
     if (magic != MAGIC or fmt != FORMAT or stored != digest
-            or len(data) != HEADER.size + 4 * (6 * vertices + 3 * triangles + max(edges, 0)) + CHECKSUM_BYTES
+            or len(data) != _entry_bytes(vertices, triangles, edges)
             or (k0, k1, k2, k3) != tuple(key) or transitions != mask or size != voxel_size):
         return None
     if _checksum(memoryview(data)[:-CHECKSUM_BYTES]) != data[-CHECKSUM_BYTES:]:
@@ -286,6 +286,11 @@ def decode(data: bytearray, digest: bytes, key, mask: int, voxel_size: float) ->
     tris = np.frombuffer(data, np.uint32, 3 * triangles, at).reshape(triangles, 3)
     regular = np.frombuffer(data, np.uint32, edges, at + 12 * triangles) if edges >= 0 else None
     return ChunkMesh((k0, k1, k2, k3), voxel_size, floats[0], floats[1], tris, transitions, coarse, regular)
+
+
+def _entry_bytes(vertices: int, triangles: int, edges: int) -> int:
+    """The length of a whole entry: header, positions and normals, triangles, regular edges, checksum."""
+    return HEADER.size + 4 * (6 * vertices + 3 * triangles + max(edges, 0)) + CHECKSUM_BYTES
 
 
 def _checksum(body) -> bytes:

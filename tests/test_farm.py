@@ -22,6 +22,8 @@ from helpers import ext
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+from voxel_planets.gpu.chunk_cache import entry_ok  # noqa: E402
+
 from tools import farm_scene, flamenco  # noqa: E402
 
 # What a farm adds (Flamenco's scheduling, the shared cache) is the same on every Blender, and each
@@ -64,20 +66,6 @@ def frames_equal(bpy, out: Path, reference: dict) -> list[int]:
             if not np.array_equal(farm_scene.frame_pixels(bpy, out / f"{f:06d}.png"), want)]
 
 
-def cache_counts(farm: flamenco.Farm, job_id: str) -> dict[str, list[int]]:
-    """Per Worker, [chunks read from the disk cache, generated], from its tasks' logs."""
-    out: dict[str, list[int]] = {}
-    for task in farm.tasks(job_id):
-        log = (farm.root / "manager" / "storage").rglob(f"task-{task['id']}.txt")
-        text = "".join(p.read_text(errors="replace") for p in log)
-        worker = (task.get("worker") or {}).get("name", "?")
-        counts = out.setdefault(worker, [0, 0])
-        for read, made in re.findall(r"disk cache: (\d+) read, (\d+) generated", text):
-            counts[0] += int(read)
-            counts[1] += int(made)
-    return out
-
-
 def test_a_farm_renders_the_fly_in_as_one_machine_does(binaries, fly_in, bpy_session):
     bpy = bpy_session
     root, blend, reference, linux = fly_in
@@ -94,7 +82,7 @@ def test_a_farm_renders_the_fly_in_as_one_machine_does(binaries, fly_in, bpy_ses
         job = farm.submit("simple-blender-render", "fly-in stock", farm_scene.render_settings(blend, out, 1))
         farm.wait_for_job(job)
         assert frames_equal(bpy, out, reference) == []
-        counts = cache_counts(farm, job)
+        counts = farm_scene.cache_counts(farm, job)
         assert len(counts) == 2, counts  # both Workers rendered
         rates = {w: read / max(read + made, 1) for w, (read, made) in counts.items()}
         print(f"farm hit rates, stock job on a cold cache: {rates}")
@@ -110,8 +98,8 @@ def test_a_farm_renders_the_fly_in_as_one_machine_does(binaries, fly_in, bpy_ses
         assert frames_equal(bpy, out, reference) == []
         tasks = farm.tasks(job)
         assert tasks and tasks[0]["name"] == "fill-chunk-cache"
-        assert all(made == 0 for _, made in cache_counts(farm, job).values())  # the second run made nothing
-        fill_log = "".join(p.read_text() for p in (farm.root / "manager" / "storage").rglob("*.txt"))
+        assert all(made == 0 for _, made in farm_scene.cache_counts(farm, job).values())  # the second run made nothing
+        fill_log = farm.task_log(tasks[0]["id"])
         assert re.search(r"Chunk cache filled for 12 frames: [\d,]+ chunks, 0 generated", fill_log)
 
         # Damage two entries and stop a Worker in the middle of a task: the same frames again.
@@ -130,13 +118,8 @@ def test_a_farm_renders_the_fly_in_as_one_machine_does(binaries, fly_in, bpy_ses
         farm.kill_worker("worker-a", signal.SIGTERM)
         farm.wait_for_job(job)
         assert frames_equal(bpy, out, reference) == []
-        assert all(flamenco_entry_ok(p) for p in (truncated, flipped))  # regenerated whole
+        assert all(entry_ok(p) for p in (truncated, flipped))  # regenerated whole
         requeued = [t for t in farm.tasks(job) if (t.get("worker") or {}).get("name") == "worker-b"]
         assert len(requeued) == len(farm.tasks(job))  # worker-b finished worker-a's task too
     shutil.rmtree(root / "farm" / "manager" / "storage", ignore_errors=True)
 
-
-def flamenco_entry_ok(path: Path) -> bool:
-    from voxel_planets.gpu.chunk_cache import entry_ok
-
-    return entry_ok(path)

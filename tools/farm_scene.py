@@ -4,6 +4,7 @@ storage). Made through the installed extension's operators, as an artist makes i
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 FRAMES = 12
@@ -48,6 +49,18 @@ def frame_pixels(bpy, path: Path):
         return np.array(image.pixels[:], dtype=np.float32)
     finally:
         bpy.data.images.remove(image)
+
+
+def cache_counts(farm, job_id: str) -> dict[str, list[int]]:
+    """Per Worker, [chunks read from the disk cache, generated], from the lines its tasks' frames
+    logged ("disk cache: N read, M generated")."""
+    out: dict[str, list[int]] = {}
+    for task in farm.tasks(job_id):
+        counts = out.setdefault((task.get("worker") or {}).get("name", "?"), [0, 0])
+        for read, made in re.findall(r"disk cache: (\d+) read, (\d+) generated", farm.task_log(task["id"])):
+            counts[0] += int(read)
+            counts[1] += int(made)
+    return out
 
 
 def render_settings(blend: Path, out: Path, chunk: int, frames: int = FRAMES) -> dict:

@@ -232,6 +232,11 @@ class Farm:
         self._wait_until(done, timeout_s, f"job {job_id} to be {status}", poll_s)
         return self.job(job_id)
 
+    def task_log(self, task_id: str) -> str:
+        """What a task's Worker sent the Manager of its output (its log in the Manager's storage)."""
+        return "".join(p.read_text(errors="replace")
+                       for p in (self.root / "manager" / "storage").rglob(f"task-{task_id}.txt"))
+
     def logs(self, tail: int = 3000) -> str:
         """The end of every log of this farm, for a failure message."""
         parts = []

@@ -3,8 +3,8 @@ import bpy
 obj = bpy.context.active_object
 planet = (obj if obj.planet.is_planet else obj.parent).planet
 
-# A world for the fall from orbit to the ground: 200 km across its radius (a 1.6 km horizon at 2 m,
-# not the default planet's 180 m), relief in metres, and a one-metre voxel at the camera.
+# A world for the fall from orbit to the ground: a 200 km radius (a 1.8 km horizon at 8 m, where the
+# default planet's is 180 m), relief in metres, and a one-metre voxel at the camera.
 planet.radius = 200000.0
 planet.voxel_size = 1.0
 planet.seed = 3
