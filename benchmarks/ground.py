@@ -1,6 +1,7 @@
 """The fall from orbit to the ground, measured: a fly-in made by Add Fly-in Camera on the Ground world
-preset (radius 200 km, voxel 1 m) with Add's own sun, ending 2 m above land where the sun stands
-35 degrees up, rendered (Cycles, small frames) at heights falling geometrically from three radii.
+preset (radius 200 km, voxel 1 m) with Add's own sun, ending 2 m above low land with a view of far
+high ground (as Toward Relief faces), the sun turned to stand 35 degrees up behind the camera,
+rendered (Cycles, small frames) at heights falling geometrically from three radii.
 
 - sky_top_blue_ratio, sky_top_luminance: mean blue ÷ red, and mean display luminance (0-1), of the
   top fifth of the 2 m frame.
@@ -37,31 +38,53 @@ from tools.look_measures import pixel_rays, render  # noqa: E402
 OUT = ROOT / "out" / "ground"
 LUMA = np.array([0.2126, 0.7152, 0.0722])
 SUN_ELEVATION_DEG = 35.0
+SUN_BEHIND_DEG = 50.0  # the sun's bearing off straight behind the camera
+LANDING_CANDIDATES = 400
+LANDING_LEVEL = 6  # the candidates' ground, on 64-voxel chunks: land or sea, roughly how high
+FAR_ENOUGH_M = 8000.0  # relief this far away or farther is as good as any: then the highest view wins
 
 
 def mod(ext, name):
     return importlib.import_module(f"{ext.__name__}.{name}")
 
 
-def landing_point(ext, obj, sun):
-    """A point on land (above the sea, on a plain) where the sun stands SUN_ELEVATION_DEG up: tried
-    around the circle of such points until one fits."""
-    from mathutils import Quaternion, Vector
-
+def landing_point(ext, obj) -> np.ndarray:
+    """A point on low land (above the sea) with a view of distant high ground: points spread evenly
+    over the sphere, those on low land scanned for relief as Add Fly-in Camera's Toward Relief does,
+    the one whose relief shows farthest away and highest taken (planet space)."""
     fly_in = mod(ext, "operators.fly_in_camera").PLANET_OT_fly_in_camera
     planet, _ = obj.planet.to_settings(render=True)
-    to_sun = (sun.matrix_world.to_3x3() @ Vector((0.0, 0.0, 1.0))).normalized()
-    side = to_sun.orthogonal().normalized()
     sea = planet.radius + obj.planet.ocean_level
+    i = np.arange(LANDING_CANDIDATES) + 0.5
+    z = 1.0 - 2.0 * i / LANDING_CANDIDATES
+    phi = np.pi * (1.0 + 5.0**0.5) * i  # a Fibonacci sphere
+    ups = np.stack([np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z], axis=1)
+    grounds = fly_in._grounds(list(ups), planet, LANDING_LEVEL)
+    best, best_score = None, (-1.0, -1.0)
+    for up, ground in zip(ups, grounds):
+        if ground is None or not sea + 20.0 < ground < sea + 400.0:
+            continue
+        _, distance, angle = fly_in.relief(up, ground, 2.0, planet, sea)
+        score = (min(distance, FAR_ENOUGH_M), angle)
+        if score > best_score:
+            best, best_score = up, score
+    if best is None:
+        raise SystemExit("no low land found: change the preset's seed")
+    return best * planet.radius
+
+
+def light_from_behind(obj, cam, sun) -> None:
+    """Stand the sun SUN_ELEVATION_DEG up at the end of the fall, behind the camera and to its side,
+    so the ground ahead is lit and the sky ahead is the blue opposite the sun."""
+    from mathutils import Matrix, Vector
+
+    up = (cam.matrix_world.translation - obj.matrix_world.translation).normalized()
+    forward = cam.matrix_world.to_quaternion() @ Vector((0.0, 0.0, -1.0))
+    across = (forward - up * forward.dot(up)).normalized()
+    behind = Matrix.Rotation(math.radians(SUN_BEHIND_DEG), 3, up) @ -across
     el = math.radians(SUN_ELEVATION_DEG)
-    for step in range(36):
-        around = side.copy()
-        around.rotate(Quaternion(to_sun, math.radians(10 * step)))
-        up = (math.sin(el) * to_sun + math.cos(el) * around).normalized()
-        ground = fly_in._ground(np.array(up), planet)
-        if ground is not None and sea + 20.0 < ground < sea + 400.0:
-            return up * planet.radius
-    raise SystemExit("no low land lit at 35 degrees: change the preset's seed")
+    to_sun = math.sin(el) * up + math.cos(el) * behind
+    sun.rotation_euler = (-to_sun).to_track_quat("-Z", "Y").to_euler()
 
 
 def terrain_depth(scene, cam, uid) -> np.ndarray:
@@ -98,7 +121,7 @@ def build_for(ext, obj, scene, frame: int) -> float:
     return mod(ext, "scene.refresh").refresh_planet(obj, scene, deterministic=True, render=True).seconds
 
 
-def render_without_rebuild(ext, scene, path, samples):
+def render_without_rebuild(ext, scene, path, samples, denoise=False):
     """Render the camera where it is with the chunks shown now (the render_pre build left out)."""
     import bpy
 
@@ -106,7 +129,7 @@ def render_without_rebuild(ext, scene, path, samples):
     bpy.app.handlers.render_pre.remove(handlers.on_render_pre)
     try:
         with handlers.suspended():  # a render re-evaluates its frame, which would build for it
-            return render(scene, path, samples, denoise=False)[0]
+            return render(scene, path, samples, denoise=denoise)[0]
     finally:
         bpy.app.handlers.render_pre.append(handlers.on_render_pre)
 
@@ -120,6 +143,7 @@ def main() -> None:
     args = parser.parse_args()
     ext, _ = blender_session.start(ROOT / "out" / "ground-user")
     import bpy
+    from mathutils import Vector
 
     OUT.mkdir(parents=True, exist_ok=True)
     bpy.ops.wm.read_homefile(use_factory_startup=True)
@@ -131,12 +155,15 @@ def main() -> None:
     preset = mod(ext, "operators.planet_presets").preset_path("Ground world")
     assert bpy.ops.script.execute_preset(filepath=str(preset), menu_idname="PLANET_MT_presets") == {"FINISHED"}
     sun = next(o for o in scene.objects if o.type == "LIGHT" and o.data.type == "SUN")
-    scene.cursor.location = obj.matrix_world @ landing_point(ext, obj, sun)
+    scene.cursor.location = obj.matrix_world @ Vector(landing_point(ext, obj))
     scene.frame_start, scene.frame_end = 1, args.fly_frames
     shown = [round(1 + i * (args.fly_frames - 1) / (args.frames - 1)) for i in range(args.frames)]
     assert bpy.ops.planet.fly_in_camera(new_camera=True, start_altitude=3.0, end_height=2.0,
                                         end_pitch=math.radians(2.0)) == {"FINISHED"}
     cam = scene.camera
+    with mod(ext, "scene.handlers").suspended():  # no LOD build: the camera's place is all it needs
+        scene.frame_set(args.fly_frames)
+    light_from_behind(obj, cam, sun)
     scene.render.engine = "CYCLES"
     scene.render.resolution_x, scene.render.resolution_y = args.size, args.size * 9 // 16
     scene.render.resolution_percentage = 100
@@ -167,7 +194,8 @@ def main() -> None:
             pops.append({"frame": frame, "height_m": height, "pop_mean_abs": pop})
             print(f"frame {frame}: {height:,.0f} m up, pop {pop:.2f}", flush=True)
 
-    last = frames[args.fly_frames]
+    # The measures read the 2 m frame denoised (the same camera and chunks): render noise is no contrast.
+    last = render_without_rebuild(ext, scene, OUT / "frame_measured.png", args.samples, denoise=True)
     top = last[: last.shape[0] // 5]
     sky_blue = float(top[..., 2].mean() / max(top[..., 0].mean(), 1e-6))
     sky_lum = float((top @ LUMA).mean())

@@ -127,7 +127,8 @@ def region_pieces(meshes, planet: PlanetSettings, with_edges: bool = False) -> l
     positions = np.concatenate([m.positions for m in meshes]) + np.repeat(shifts.astype(np.float32), counts, axis=0)
     normals = np.concatenate([m.normals for m in meshes]).astype(np.float32, copy=False)
     planet_positions = positions + np.repeat(origins, counts, axis=0)  # float64
-    height, slope = surface_height_slope(planet_positions, normals, planet)
+    cells = np.repeat(planet.voxel_size * (2.0 ** keys[:, 0]), counts)
+    height, slope = surface_height_slope(planet_positions, normals, planet, cells)
     triangles = [_as_int32(m.triangles) for m in meshes]
     ends = np.cumsum(counts).tolist()
     starts = [0] + ends[:-1]

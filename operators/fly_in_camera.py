@@ -1,10 +1,10 @@
 import bpy
 import numpy as np
-from bpy.props import BoolProperty, FloatProperty, IntProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 from mathutils import Matrix, Vector
 
-from ..core.chunks import chunk_origin_array
-from ..core.fly_in import column_keys, fly_in_path, highest_hit
+from ..core.chunks import CHUNK_CELLS, chunk_origin_array
+from ..core.fly_in import column_keys, fly_in_path, highest_hit, horizon_distance, relief_points, relief_view
 from ..gpu.api import generate_chunks
 from ..scene.planets import active_planet, has_planet
 
@@ -27,6 +27,10 @@ class PLANET_OT_fly_in_camera(bpy.types.Operator):
                               default=2.0, min=1e-3, soft_max=1000.0, unit="LENGTH")
     end_pitch: FloatProperty(name="Final Pitch", description="The view at the last frame, above the horizontal "
                              "(negative: below it)", default=-0.0873, min=-1.5, max=1.0, subtype="ANGLE")
+    facing: EnumProperty(name="Facing", description="Where the camera looks at the end of the fall", items=(
+        ("RELIEF", "Toward Relief", "The heading in which the farthest hills or mountains rise over the horizon"),
+        ("CAMERA", "Camera's Heading", "Where the scene camera faces now, across the fall"),
+    ), default="RELIEF")
     new_camera: BoolProperty(name="New Camera", description="Key a new camera (made the scene's) instead of the "
                              "scene camera", default=False)
 
@@ -66,7 +70,10 @@ class PLANET_OT_fly_in_camera(bpy.types.Operator):
             return {"CANCELLED"}
         camera = scene.camera
         ahead = None
-        if camera is not None:  # face where the camera faced, across the fall
+        if self.facing == "RELIEF":
+            sea = planet.radius + obj.planet.ocean_level if obj.planet.ocean else None
+            ahead = self._toward_relief(up, ground, end, planet, sea)
+        elif camera is not None:  # face where the camera faced, across the fall
             ahead = to_planet.to_3x3() @ (camera.matrix_world.to_quaternion() @ Vector((0.0, 0.0, -1.0)))
         if self.new_camera or camera is None or camera.type != "CAMERA":
             camera = bpy.data.objects.new("Fly-in Camera", bpy.data.cameras.new("Fly-in Camera"))
@@ -95,15 +102,48 @@ class PLANET_OT_fly_in_camera(bpy.types.Operator):
     @staticmethod
     def _ground(up: np.ndarray, planet) -> float | None:
         """The ground's distance from the centre along `up`, on the finest chunks' meshes there."""
-        keys = column_keys(up, planet.inner_radius, planet.outer_radius, planet.voxel_size)
-        meshes = [m for m in generate_chunks(keys, planet) if m.triangle_count]
-        if not meshes:
-            return None
-        positions = np.concatenate([m.positions.astype(np.float64) + chunk_origin_array(m.key) * planet.voxel_size
-                                    for m in meshes])
-        counts = np.cumsum([0] + [m.vertex_count for m in meshes[:-1]])
-        triangles = np.concatenate([m.triangles.astype(np.int64) + c for m, c in zip(meshes, counts)])
-        return highest_hit(up, positions, triangles)
+        return PLANET_OT_fly_in_camera._grounds([up], planet, 0)[0]
+
+    @staticmethod
+    def _grounds(ups, planet, level: int) -> list[float | None]:
+        """The ground's distance from the centre along each of `ups`, on the meshes of `level`'s chunks
+        there (generated together: neighbouring columns share chunks)."""
+        columns = [column_keys(up, planet.inner_radius, planet.outer_radius, planet.voxel_size, level) for up in ups]
+        keys = sorted({key for column in columns for key in column})
+        meshes = dict(zip(keys, generate_chunks(keys, planet)))
+        out = []
+        for up, column in zip(ups, columns):
+            found = [meshes[key] for key in column if meshes[key].triangle_count]
+            if not found:
+                out.append(None)
+                continue
+            positions = np.concatenate([m.positions.astype(np.float64) + chunk_origin_array(m.key) * planet.voxel_size
+                                        for m in found])
+            counts = np.cumsum([0] + [m.vertex_count for m in found[:-1]])
+            triangles = np.concatenate([m.triangles.astype(np.int64) + c for m, c in zip(found, counts)])
+            out.append(highest_hit(up, positions, triangles))
+        return out
+
+    @staticmethod
+    def _toward_relief(up: np.ndarray, ground: float, eye_height: float, planet, sea: float | None) -> np.ndarray:
+        return PLANET_OT_fly_in_camera.relief(up, ground, eye_height, planet, sea)[0]
+
+    @staticmethod
+    def relief(up: np.ndarray, ground: float, eye_height: float, planet,
+               sea: float | None) -> tuple[np.ndarray, float, float]:
+        """(heading, distance, angle): the heading in which the farthest relief shows over the horizon
+        from the end of the fall (core.fly_in.relief_view), found on coarse chunks whose edge is about
+        the eye's horizon (hills, not pebbles, matter); the sea (its radius, or None) hides the ground
+        under it."""
+        horizon = horizon_distance(ground, eye_height)
+        level = max(0, min(20, int(round(np.log2(max(horizon / (CHUNK_CELLS * planet.voxel_size), 1.0))))))
+        headings, directions = relief_points(up, ground, eye_height)
+        found = PLANET_OT_fly_in_camera._grounds(list(directions.reshape(-1, 3)), planet, level)
+        radii = np.array([np.nan if r is None else r for r in found]).reshape(directions.shape[:2])
+        if sea is not None:
+            radii = np.fmax(radii, sea)
+        heading, distance, angle = relief_view(up, directions, radii, ground + eye_height)
+        return headings[heading], distance, angle
 
     def _key(self, camera, planet_obj, path, up: np.ndarray) -> None:
         """Key the camera's place and rotation at every frame of the path (planet space to world). The

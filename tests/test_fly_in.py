@@ -132,3 +132,47 @@ def test_a_fly_in_path_refuses_what_cannot_fall():
         fly_in_path((0, 0, 1), 100.0, 50.0, 5.0, 0.0, 1)
     path = fly_in_path((0, 0, 1), 100.0, 1000.0, 1.0, 0.0, 4, ahead=(0, 0, 1))  # `ahead` along `up`
     assert all(abs(np.linalg.norm(f) - 1.0) < 1e-12 for _, f in path) and path[-1][0][2] == pytest.approx(101.0)
+
+
+def test_toward_relief_faces_the_hill_over_the_horizon(factory_scene, installed, bpy_session):
+    """A sculpted hill 60 units from the end of a fall on a near-flat planet: Toward Relief (the
+    default) ends the fall looking at it, whatever way the scene camera faced."""
+    bpy = bpy_session
+    from mathutils import Vector
+
+    scene = factory_scene
+    obj = small_planet(bpy, voxel_size=4.0, amplitude=2.0)
+    up = Vector((0.0, 0.0, 1.0))
+    toward = Vector((0.6, -0.8, 0.0))  # the hill's heading from the end point
+    hill = (up * math.cos(60.0 / 300.0) + toward * math.sin(60.0 / 300.0)) * 300.0
+    assert bpy.ops.planet.stamp("EXEC_DEFAULT", mode="ADD", source="POINT", location=obj.matrix_world @ hill,
+                                radius=30.0, strength=1.0, blend=0.0) == {"FINISHED"}
+    scene.cursor.location = obj.matrix_world @ (up * 300.0)
+    scene.camera.rotation_euler = (math.radians(80.0), 0.0, math.radians(20.0))  # faces away from the hill
+    to_planet = obj.matrix_world.inverted().to_3x3()
+
+    def heading_at_the_end():
+        scene.frame_set(10)
+        forward = to_planet @ (scene.camera.matrix_world.to_quaternion() @ Vector((0.0, 0.0, -1.0)))
+        return (forward - up * forward.dot(up)).normalized()
+
+    assert bpy.ops.planet.fly_in_camera(frame_start=1, frame_end=10, end_height=2.0, facing="CAMERA",
+                                        new_camera=True) == {"FINISHED"}
+    assert math.degrees(heading_at_the_end().angle(toward)) > 45.0  # the camera's own heading
+    assert bpy.ops.planet.fly_in_camera(frame_start=1, frame_end=10, end_height=2.0) == {"FINISHED"}
+    assert math.degrees(heading_at_the_end().angle(toward)) < 360.0 / 16
+
+
+def test_the_relief_scan_picks_the_farthest_ground_that_shows():
+    from voxel_planets.core.fly_in import relief_points, relief_view
+
+    radius, eye = 1000.0, 2.0
+    headings, directions = relief_points((0, 0, 1), radius, eye)
+    ground = np.full(directions.shape[:2], radius)
+    ground[3, 2] = radius + 5.0  # a near knoll one way
+    ground[9, -3] = radius + 400.0  # a far mountain another
+    ground[12, -1] = radius + 1.0  # far ground below the horizon: hidden
+    heading, distance, angle = relief_view((0, 0, 1), directions, ground, radius + eye)
+    assert heading == 9 and distance > 200.0 and angle > -np.arccos(radius / (radius + eye))  # over the horizon
+    ground[:, :] = np.nan
+    assert relief_view((0, 0, 1), directions, ground, radius + eye)[1] == -1.0  # nothing found: nothing shown
