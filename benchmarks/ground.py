@@ -12,6 +12,15 @@ rendered (Cycles, small frames) at heights falling geometrically from three radi
   next frame's LOD, mean |difference| over land pixels, 0-255 (the worst height is reported). The
   fly-in has --fly-frames frames (a few seconds of animation); --frames of them, evenly spaced, so
   at heights falling geometrically, are rendered.
+- sun_disc_ratio: from the 2 m eye turned to the sun (35 degrees up), the disc's display luminance ÷
+  the sky's around it; low_sun_warmth: red ÷ blue of the sky's lowest sixth seen facing the sun's
+  bearing (2 degrees up), with the sun 5 degrees up ÷ with it 35 degrees up.
+- cloud_base_over_sky, cloud_base_spread, cloud_sky_clear_share: from the 2 m eye looking 15 degrees
+  up, with Cloud Coverage 0.7 (so clouds are in view wherever the fall ends), the pixels the clouds
+  change (against a render without them): their mean luminance ÷ the clear sky's, their spread ÷
+  their mean, and the share of the sky left clear.
+- ground_detail_ratio: high-frequency energy (the squared Laplacian of luminance) of the 2 m frame's
+  terrain pixels with Ground Detail on ÷ off.
 - frame_build_s_ground: the 2 m frame's LOD build (render detail, from the camera alone), cold: a
   fresh generator, stream and no disk cache.
 
@@ -33,12 +42,16 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 from tools import blender_session  # noqa: E402
-from tools.look_measures import pixel_rays, render  # noqa: E402
+from tools.look_measures import laplacian, pixel_rays, render  # noqa: E402
 
 OUT = ROOT / "out" / "ground"
 LUMA = np.array([0.2126, 0.7152, 0.0722])
 SUN_ELEVATION_DEG = 35.0
 SUN_BEHIND_DEG = 50.0  # the sun's bearing off straight behind the camera
+LOW_SUN_DEG = 5.0  # the low sun, for the warmth measure
+CLOUD_VIEW_PITCH_DEG = 15.0  # the cloud view: clouds from about 6 to 40 km away
+CLOUD_VIEW_COVERAGE = 0.7  # the cloud view's cover: clouds in view wherever the fall ends
+CLOUD_PIXEL_CHANGE = 0.03  # display luminance by which a pixel the clouds cover differs from clear sky
 LANDING_CANDIDATES = 400
 LANDING_LEVEL = 6  # the candidates' ground, on 64-voxel chunks: land or sea, roughly how high
 FAR_ENOUGH_M = 8000.0  # relief this far away or farther is as good as any: then the highest view wins
@@ -73,18 +86,111 @@ def landing_point(ext, obj) -> np.ndarray:
     return best * planet.radius
 
 
-def light_from_behind(obj, cam, sun) -> None:
-    """Stand the sun SUN_ELEVATION_DEG up at the end of the fall, behind the camera and to its side,
-    so the ground ahead is lit and the sky ahead is the blue opposite the sun."""
+def light_from_behind(obj, cam, sun, elevation_deg: float = SUN_ELEVATION_DEG):
+    """Stand the sun `elevation_deg` up at the end of the fall, behind the camera and to its side, so
+    the ground ahead is lit and the sky ahead is the blue opposite the sun; returns the unit vector
+    toward the sun."""
     from mathutils import Matrix, Vector
 
     up = (cam.matrix_world.translation - obj.matrix_world.translation).normalized()
     forward = cam.matrix_world.to_quaternion() @ Vector((0.0, 0.0, -1.0))
     across = (forward - up * forward.dot(up)).normalized()
-    behind = Matrix.Rotation(math.radians(SUN_BEHIND_DEG), 3, up) @ -across
-    el = math.radians(SUN_ELEVATION_DEG)
-    to_sun = math.sin(el) * up + math.cos(el) * behind
+    bearing = Matrix.Rotation(math.radians(SUN_BEHIND_DEG), 3, up) @ -across
+    el = math.radians(elevation_deg)
+    to_sun = math.sin(el) * up + math.cos(el) * bearing
     sun.rotation_euler = (-to_sun).to_track_quat("-Z", "Y").to_euler()
+    return to_sun
+
+
+def sun_measures(ext, obj, scene, cam, sun, samples: int) -> dict:
+    """From the 2 m eye: the sun's disc against the sky (a camera turned to the sun 35 degrees up), and
+    the low sun's warmth: the red ÷ blue of the sky between the horizon and the sun, seen by a camera
+    facing the sun's bearing, with the sun LOW_SUN_DEG up ÷ with it 35 degrees up."""
+    import bpy
+    from mathutils import Matrix, Vector
+
+    refresh = mod(ext, "scene.refresh").refresh_planet
+    eye = cam.matrix_world.translation.copy()
+    up = (eye - obj.matrix_world.translation).normalized()
+    view = bpy.data.objects.new("Sun View", cam.data)
+    scene.collection.objects.link(view)
+    scene.camera = view
+
+    def look(forward: Vector, name: str) -> np.ndarray:
+        right = forward.cross(up).normalized()
+        rotation = Matrix((right, right.cross(forward), -forward)).transposed().to_quaternion()
+        view.matrix_world = Matrix.LocRotScale(eye, rotation, None)
+        refresh(obj, scene, deterministic=True, render=True)
+        return render_without_rebuild(ext, scene, OUT / f"{name}.png", samples, denoise=True)
+
+    try:
+        to_sun = light_from_behind(obj, cam, sun)
+        seen = look(to_sun, "sun_view")
+        h, w, _ = seen.shape
+        lum = seen @ LUMA
+        disc = float(lum[h // 2 - 2:h // 2 + 3, w // 2 - 2:w // 2 + 3].max())
+        around = np.ones((h, w), bool)
+        around[h // 2 - 4:h // 2 + 5, w // 2 - 4:w // 2 + 5] = False
+        bearing = (to_sun - up * to_sun.dot(up)).normalized()
+        ahead = (math.cos(math.radians(2.0)) * bearing + math.sin(math.radians(2.0)) * up).normalized()
+        warm = {}
+        for elevation in (LOW_SUN_DEG, SUN_ELEVATION_DEG):
+            light_from_behind(obj, cam, sun, elevation)  # on the bearing the view faces
+            frame = look(ahead, f"sun_bearing_{elevation:g}")
+            sky = ~np.isfinite(terrain_depth(scene, view, obj.planet.uid)) & (frame @ LUMA < 0.98)
+            rows = np.nonzero(sky.any(axis=1))[0]
+            low_sky = sky & (np.arange(h)[:, None] >= rows.max() - h // 6)  # the sky's lowest sixth of the frame
+            warm[elevation] = float(frame[..., 0][low_sky].mean() / max(frame[..., 2][low_sky].mean(), 1e-6))
+    finally:
+        scene.camera = cam
+        bpy.data.objects.remove(view)
+        light_from_behind(obj, cam, sun)
+    return {"sun_disc_ratio": disc / max(float(lum[around].mean()), 1e-6),
+            "low_sun_warmth": warm[LOW_SUN_DEG] / max(warm[SUN_ELEVATION_DEG], 1e-6)}
+
+
+def cloud_measures(ext, obj, scene, cam, samples: int) -> dict:
+    """From the 2 m eye looking CLOUD_VIEW_PITCH_DEG up along the fall's heading, by day: the clouds'
+    bases against the clear sky between them (pixels the clouds change, from a render without them):
+    their mean luminance ÷ the clear sky's (lit, not a dark sheet), their spread ÷ their mean (relief,
+    not a flat sheet) and the share of the sky they leave clear."""
+    import bpy
+    from mathutils import Matrix, Vector
+
+    eye = cam.matrix_world.translation.copy()
+    up = (eye - obj.matrix_world.translation).normalized()
+    forward = cam.matrix_world.to_quaternion() @ Vector((0.0, 0.0, -1.0))
+    across = (forward - up * forward.dot(up)).normalized()
+    pitch = math.radians(CLOUD_VIEW_PITCH_DEG)
+    ahead = math.cos(pitch) * across + math.sin(pitch) * up
+    right = ahead.cross(up).normalized()
+    view = bpy.data.objects.new("Cloud View", cam.data)
+    scene.collection.objects.link(view)
+    view.matrix_world = Matrix.LocRotScale(eye, Matrix((right, right.cross(ahead), -ahead)).transposed()
+                                           .to_quaternion(), None)
+    coverage = obj.planet.cloud_coverage
+    obj.planet.cloud_coverage = CLOUD_VIEW_COVERAGE
+    clouds = obj.planet.clouds_object
+    scene.camera = view
+    try:
+        mod(ext, "scene.refresh").refresh_planet(obj, scene, deterministic=True, render=True)
+        seen = render_without_rebuild(ext, scene, OUT / "cloud_view.png", samples, denoise=True)
+        clouds.hide_render = True
+        clear = render_without_rebuild(ext, scene, OUT / "cloud_view_clear.png", samples, denoise=True)
+        sky = ~np.isfinite(terrain_depth(scene, view, obj.planet.uid))
+    finally:
+        clouds.hide_render = False
+        obj.planet.cloud_coverage = coverage
+        scene.camera = cam
+        bpy.data.objects.remove(view)
+    lum, clear_lum = seen @ LUMA, clear @ LUMA
+    cloud = sky & (np.abs(lum - clear_lum) > CLOUD_PIXEL_CHANGE)
+    gap = sky & ~cloud
+    if cloud.sum() < 9 or gap.sum() < 9:
+        return {"cloud_base_over_sky": None, "cloud_base_spread": None, "cloud_sky_clear_share": float(gap.mean())}
+    return {"cloud_base_over_sky": float(lum[cloud].mean() / max(lum[gap].mean(), 1e-6)),
+            "cloud_base_spread": float(lum[cloud].std() / max(lum[cloud].mean(), 1e-6)),
+            "cloud_sky_clear_share": float(gap.sum() / sky.sum())}
 
 
 def terrain_depth(scene, cam, uid) -> np.ndarray:
@@ -210,6 +316,16 @@ def main() -> None:
         far_ratio = float(lum[far].std() / max(lum[near].std(), 1e-6))
         bluer = last[..., 2] / np.maximum(last[..., 0], 1e-6)
         blue_shift = float(bluer[far].mean() - bluer[near].mean())
+    # Ground detail: the high-frequency energy (squared Laplacian) of the terrain, on ÷ off.
+    detail = obj.planet.ground_detail
+    obj.planet.ground_detail = 0.0
+    plain = render_without_rebuild(ext, scene, OUT / "frame_no_ground_detail.png", args.samples, denoise=True)
+    obj.planet.ground_detail = detail
+    inner = land[1:-1, 1:-1]
+    detail_ratio = float((laplacian(last @ LUMA)[inner] ** 2).mean()
+                         / max((laplacian(plain @ LUMA)[inner] ** 2).mean(), 1e-12))
+    sun = sun_measures(ext, obj, scene, cam, sun, args.samples)
+    sun.update(cloud_measures(ext, obj, scene, cam, args.samples))
     strip = np.concatenate([frames[f] for f in sorted(frames)], axis=1)
     image = bpy.data.images.new("fly_in", strip.shape[1], strip.shape[0])
     image.pixels = np.concatenate([strip[::-1], np.ones(strip.shape[:2] + (1,))], axis=2).ravel()
@@ -220,9 +336,13 @@ def main() -> None:
               "sky_top_blue_ratio": sky_blue, "sky_top_luminance": sky_lum,
               "aerial_contrast_ratio": far_ratio, "aerial_blue_shift": blue_shift,
               "pop_mean_abs": max((p["pop_mean_abs"] for p in pops), default=0.0), "pops": pops,
-              "frame_build_s_ground": build_s, "terrain_pixels": int(land.sum())}
-    print(f"2 m frame: sky blue/red {sky_blue:.2f}, luminance {sky_lum:.3f}; aerial contrast {far_ratio}, "
-          f"blue shift {blue_shift}", flush=True)
+              "ground_detail_ratio": detail_ratio, "frame_build_s_ground": build_s,
+              "terrain_pixels": int(land.sum()), **sun}
+    print(f"2 m frame: ground detail {detail_ratio:.2f} times the high frequencies; sky blue/red {sky_blue:.2f}, "
+          f"luminance {sky_lum:.3f}; aerial contrast {far_ratio}, blue shift {blue_shift}; sun disc "
+          f"{sun['sun_disc_ratio']:.2f} times the sky, low sun {sun['low_sun_warmth']:.2f} times as red; "
+          f"cloud bases {sun['cloud_base_over_sky']} of the sky, "
+          f"spread {sun['cloud_base_spread']}", flush=True)
     print(json.dumps(result))
 
 

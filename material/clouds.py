@@ -17,6 +17,13 @@ NOISE_DETAIL, NOISE_ROUGHNESS, NOISE_DISTORTION = 8.0, 0.62, 0.5
 NOISE_MEAN, NOISE_SD = 0.5, 0.06
 DEFAULTS = {"coverage": 0.35, "height": 0.004, "scale": 4.0, "opacity": 0.95}  # a new planet's clouds
 EDGE_SOFTNESS = 0.08  # noise units from clear sky to full cloud: thin edges, dense cores
+# Seen from below (the shell's back faces) a cloud is lit through: a share of its light is translucent
+# (the sun's light carried to the far side), less in the thick cores, which are dark-based as real ones
+# are; from above it is the diffuse white it always was, and it shades the ground as before (light
+# reaching its top is not let through). CORE_SPAN: noise units past the threshold to a full core.
+TRANSLUCENCY, CORE_DARKENING, CORE_SPAN = 0.3, 0.7, 0.12
+# Relief on the deck's underside, from the same noise: lumpy bases, not a sheet (bump strength).
+DECK_RELIEF = 0.6
 
 
 def coverage_threshold(coverage: float) -> float:
@@ -66,8 +73,22 @@ def _build(tree) -> None:
     threshold = nb.value(THRESHOLD, 0.5)
     cover = nb.map_range(noise, nb.math("SUBTRACT", threshold, EDGE_SOFTNESS / 2),
                          nb.math("ADD", threshold, EDGE_SOFTNESS / 2), smooth=True)
+    core = nb.map_range(noise, threshold, nb.math("ADD", threshold, CORE_SPAN), smooth=True)
+    below = nb.node("ShaderNodeNewGeometry").outputs["Backfacing"]  # the shell seen from inside
+    bump = nb.node("ShaderNodeBump")
+    nb.feed(bump.inputs["Strength"], nb.math("MULTIPLY", below, DECK_RELIEF))
+    nb.feed(bump.inputs["Height"], core)
+    nb.feed(bsdf.inputs["Normal"], bump.outputs["Normal"])
+    translucent = nb.node("ShaderNodeBsdfTranslucent")
+    translucent.inputs["Color"].default_value = bsdf.inputs["Base Color"].default_value
+    nb.feed(translucent.inputs["Normal"], bump.outputs["Normal"])
+    lit_through = nb.node("ShaderNodeMixShader", "Lit Through")
+    thinness = nb.math("SUBTRACT", 1.0, nb.math("MULTIPLY", core, CORE_DARKENING))
+    nb.feed(lit_through.inputs[0], nb.math("MULTIPLY", nb.math("MULTIPLY", thinness, TRANSLUCENCY), below))
+    nb.feed(lit_through.inputs[1], bsdf.outputs[0])
+    nb.feed(lit_through.inputs[2], translucent.outputs[0])
     mix = nb.node("ShaderNodeMixShader")
     nb.feed(mix.inputs[0], nb.math("MULTIPLY", cover, nb.value(OPACITY, 0.95), name="Cloud Mask"))
     nb.feed(mix.inputs[1], nb.node("ShaderNodeBsdfTransparent").outputs[0])
-    nb.feed(mix.inputs[2], bsdf.outputs[0])
+    nb.feed(mix.inputs[2], lit_through.outputs[0])
     nb.feed(output.inputs["Surface"], mix.outputs[0])

@@ -21,6 +21,7 @@ import math
 import bpy
 
 from ..core.ownership import MATERIAL_POINTERS, MATERIAL_ROLE_PROP, UID_PROP
+from .ground_detail import GROUND_DETAIL, ground_detail
 from .node_builder import NodeBuilder, set_if_changed, with_nodes
 
 GRADIENTS = {  # (position, RGBA) stops for the built-in looks
@@ -168,7 +169,20 @@ def build_surface(tree, planet_obj) -> None:
     sea = nb.mix_color(deep, c["Shallow Sea"], c["Deep Sea"])
     under = nb.math("MULTIPLY", nb.map_range(depth, -0.002, 0.004), water)
     through = nb.math("MULTIPLY", under, nb.map_range(depth, 0.0, v["Shelf Depth"], 0.55, 1.0))
-    nb.feed(bsdf.inputs["Base Color"], nb.mix_color(through, styled, sea))
+    # Ground detail near the camera, by what covers the ground (biomes; the gradient style: rock and
+    # plants), none under water.
+    dry_land = nb.math("SUBTRACT", 1.0, under)
+    bare = nb.math("MULTIPLY", nb.math("SUBTRACT", 1.0, steep), nb.math("SUBTRACT", 1.0, snow_cover))
+    sand = nb.math("MULTIPLY", nb.math("MULTIPLY", nb.math("MAXIMUM", desert, beach), style), bare)
+    plants = nb.math("MULTIPLY", nb.math("MULTIPLY", bare, nb.math("SUBTRACT", 1.0, sand)), dry_land)
+    ground, ground_height = ground_detail(
+        nb, position, planet_obj.planet.voxel_size, plants, nb.math("MULTIPLY", sand, dry_land),
+        nb.math("MULTIPLY", steep, dry_land), nb.math("MULTIPLY", nb.math("MULTIPLY", snow_cover, style), dry_land))
+    detailed = nb.node("ShaderNodeMix", data_type="RGBA", blend_type="MULTIPLY")
+    detailed.inputs[0].default_value = 1.0
+    nb.feed(detailed.inputs[6], nb.mix_color(through, styled, sea))
+    nb.feed(detailed.inputs[7], ground)
+    nb.feed(bsdf.inputs["Base Color"], detailed.outputs[2])
 
     # Detail beyond the voxel: planet-space noise (in Blender units, so it is fixed to the ground).
     size = nb.value(DETAIL_SIZE, DETAIL_SIZE_VOXELS * planet_obj.planet.voxel_size)
@@ -178,7 +192,10 @@ def build_surface(tree, planet_obj) -> None:
                                              nb.math("SUBTRACT", 1.0, under)))
     nb.feed(bump.inputs["Distance"], nb.math("MULTIPLY", size, 0.5))
     nb.feed(bump.inputs["Height"], detail)
-    nb.feed(bsdf.inputs["Normal"], bump.outputs["Normal"])
+    ground_bump = nb.node("ShaderNodeBump", "Ground Bump")  # heights in Blender units: Distance 1
+    nb.feed(ground_bump.inputs["Height"], ground_height)
+    nb.feed(ground_bump.inputs["Normal"], bump.outputs["Normal"])
+    nb.feed(bsdf.inputs["Normal"], ground_bump.outputs["Normal"])
 
 
 def sync_surface(planet_obj) -> None:
@@ -236,6 +253,8 @@ def look_of(mat) -> dict:
         look["biomes"] = {name: round(_value(nodes, name), 6) for name in BIOME_VALUES}
         look["colors"] = {name: [round(c, 6) for c in nodes[name].outputs[0].default_value] for name in BIOME_COLORS}
         look["detail"] = [round(_value(nodes, DETAIL_STRENGTH), 6), round(_value(nodes, DETAIL_SIZE), 6)]
+    if GROUND_DETAIL in nodes:
+        look["ground_detail"] = round(_value(nodes, GROUND_DETAIL), 6)
     return look
 
 
@@ -261,6 +280,8 @@ def apply_look(mat, look: dict) -> None:
         nodes[name].outputs[0].default_value = tuple(rgba)
     if "detail" in look:
         nodes[DETAIL_STRENGTH].outputs[0].default_value, nodes[DETAIL_SIZE].outputs[0].default_value = look["detail"]
+    if "ground_detail" in look and GROUND_DETAIL in nodes:
+        nodes[GROUND_DETAIL].outputs[0].default_value = float(look["ground_detail"])
 
 
 def upgrade_surface(planet_obj) -> None:

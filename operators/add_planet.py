@@ -5,8 +5,9 @@ from bpy.props import BoolProperty, FloatProperty
 
 from ..core.settings import PlanetSettings
 from ..scene.framing import frame_camera, frame_view
-from ..scene.lighting import add_sun, has_sun, sky_light, space_world
+from ..scene.lighting import add_sun, has_sun, scene_sun, sky_light, space_world
 from ..scene.refresh import refresh_planet
+from ..scene.sun_disc import add_sun_disc
 
 
 class PLANET_OT_add(bpy.types.Operator):
@@ -32,7 +33,8 @@ class PLANET_OT_add(bpy.types.Operator):
         "(renders of the air cost a little more)", default=True)
     space_world: BoolProperty(
         name="Space Background", description="When the scene's world is Blender's untouched factory grey "
-        "(or there is none), make it dark space; a world the artist set up is left alone", default=True)
+        "(or there is none), make it dark space with the sun's disc in it; a world the artist set up is left "
+        "alone", default=True)
 
     @classmethod
     def poll(cls, context):
@@ -100,8 +102,8 @@ class PLANET_OT_add(bpy.types.Operator):
             if space is not None and space.type == "VIEW_3D" and space.region_3d is not None and camera is None:
                 eye = space.region_3d.view_matrix.inverted().translation
             add_sun(context.collection, obj, eye, radius)
-        if self.space_world:
-            space_world(scene)
+        if self.space_world and space_world(scene) and scene_sun(scene) is not None:
+            add_sun_disc(scene.world, scene_sun(scene))  # the world is the planet's own: the sun shows in it
         if self.sky_light:
             sky_light(scene)
 

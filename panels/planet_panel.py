@@ -119,6 +119,8 @@ def draw_surface(layout, obj) -> None:
         col = layout.column(align=True)
         col.prop(props, "detail_strength")
         col.prop(props, "detail_size")
+        if material.GROUND_DETAIL in nodes:  # materials made before it have none
+            col.prop(props, "ground_detail")
 
 
 def draw_atmosphere(layout, obj) -> None:

@@ -12,6 +12,7 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, St
 from ..material.atmosphere import DEFAULTS as AIR
 from ..material.atmosphere import RAYLEIGH_COLOR
 from ..material.clouds import DEFAULTS as CLOUDS
+from ..material.ground_detail import DEFAULT_GROUND_DETAIL, GROUND_DETAIL
 from ..material.surface import BIOME_VALUES, DEFAULT_DETAIL_STRENGTH, DETAIL_SIZE, DETAIL_STRENGTH
 
 
@@ -155,6 +156,10 @@ class PlanetLookProperties:
     detail_size: _surface_value(
         DETAIL_SIZE, "Detail Size", "Size of the bump's largest features", 24.0, min=1e-3, soft_max=200.0,
         unit="LENGTH")
+    ground_detail: _surface_value(
+        GROUND_DETAIL, "Ground Detail", "Texture near the camera, by what covers the ground: patches and "
+        "grain on plants, ripples on sand, strata and cracks on rock (0: off)", DEFAULT_GROUND_DETAIL,
+        min=0.0, soft_max=2.0)
 
     atmosphere: BoolProperty(name="Atmosphere", description="A shell of air that scatters blue light: a "
                              "glowing limb, and a bluer disc", default=True, update=_look_changed)

@@ -38,7 +38,13 @@ def sky_light(scene) -> bool:
 
 
 def has_sun(scene) -> bool:
-    return any(o.type == "LIGHT" and o.data.type == "SUN" for o in scene.objects)
+    return scene_sun(scene) is not None
+
+
+def scene_sun(scene):
+    """The scene's first sun lamp (by name), or None."""
+    return next((o for o in sorted(scene.objects, key=lambda o: o.name) if o.type == "LIGHT" and o.data.type == "SUN"),
+                None)
 
 
 def sun_rotation(eye: Vector, centre: Vector) -> Matrix:

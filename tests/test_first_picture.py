@@ -87,3 +87,42 @@ def test_add_lets_the_air_scatter_light_twice_unless_the_scene_says_otherwise(fa
     scene.cycles.volume_bounces = 0
     assert bpy.ops.planet.add(radius=600.0, generate=False, sky_light=False) == {"FINISHED"}
     assert scene.cycles.volume_bounces == 0
+
+
+@pytest.mark.render
+def test_the_sun_shows_its_disc_where_it_shines_from(factory_scene, installed, bpy_session, tmp_path):
+    """Cycles never shows a sun lamp to the camera: Add's space world carries the disc, tied to the lamp
+    by drivers, so it follows the sun when the artist turns it, and it lights nothing by itself."""
+    bpy = bpy_session
+    from mathutils import Euler, Vector
+
+    scene = factory_scene
+    assert bpy.ops.planet.add(radius=600.0, generate=False) == {"FINISHED"}
+    obj = bpy.context.active_object
+    obj.location = (0.0, 0.0, -1e5)  # far below: the camera sees only the sky
+    (sun,) = suns(scene)
+    sun.data.angle = 0.05  # a wide disc: a few pixels at this size
+    cam = scene.camera
+    cam.data.angle = 0.5
+    for direction in (Vector((0.3, -0.5, 0.8)), Vector((-0.7, 0.2, 0.4))):
+        direction.normalize()
+        sun.rotation_euler = (-direction).to_track_quat("-Z", "Y").to_euler()
+        cam.rotation_euler = direction.to_track_quat("-Z", "Y").to_euler()
+        bpy.context.view_layer.update()
+        lum = render_luminance(bpy, scene, tmp_path, size=64)
+        h, w = lum.shape
+        assert lum[h // 2 - 1:h // 2 + 2, w // 2 - 1:w // 2 + 2].min() > 0.95  # the disc, at the centre
+        assert np.percentile(lum, 90) < 0.02  # and nothing else: black space
+    cam.rotation_euler = Euler((0.0, 0.0, 0.0))  # looking down -Z, away from the sun
+    assert render_luminance(bpy, scene, tmp_path, size=64).max() < 0.02
+    sun.data.energy = 0.0
+    cam.rotation_euler = direction.to_track_quat("-Z", "Y").to_euler()
+    assert render_luminance(bpy, scene, tmp_path, size=64).max() < 0.02  # the disc is the lamp's own light
+
+
+def test_a_world_the_artist_made_gets_no_disc(factory_scene, installed, bpy_session):
+    bpy = bpy_session
+    scene = factory_scene
+    scene.world.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.7
+    assert bpy.ops.planet.add(radius=600.0, generate=False) == {"FINISHED"}
+    assert "Sun Disc" not in scene.world.node_tree.nodes

@@ -237,6 +237,49 @@ def test_the_bump_adds_detail_finer_than_the_voxels(scene, installed, bpy_sessio
     assert ratio >= 1.5, ratio
 
 
+@pytest.mark.render
+def test_ground_detail_textures_the_ground_near_the_camera_and_fades_far_away(scene, installed, bpy_session,
+                                                                             tmp_path):
+    """Ground Detail adds texture finer than the mesh's bump where the camera is close, and nothing a
+    planet seen whole would show (it fades with the pixel's size, so nothing shimmers)."""
+    bpy = bpy_session
+    obj, cam = look_planet(bpy, clouds=False, atmosphere=False, ocean=False)
+    props = obj.planet
+    from mathutils import Vector
+
+    up = Vector((0.6, -0.8, 0.0))
+    measure.aim(scene, cam, tuple(up * 700.0))
+    bpy.ops.planet.refresh()
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    found, ground, *_ = scene.ray_cast(depsgraph, up * 700.0, -up)  # the terrain's top under the eye
+    assert found
+    ahead = up.orthogonal().normalized()
+    measure.aim(scene, cam, tuple(ground + up * 3.0), tuple(ground + ahead * 12.0), lens=30.0)  # 3 units up
+    to_sun = (up + ahead.cross(up) * 0.8).normalized()  # high and to the side, over this ground
+    scene.objects["Sun"].rotation_euler = (-to_sun).to_track_quat("-Z", "Y").to_euler()
+    bpy.ops.planet.refresh()
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    origins, dirs = measure.pixel_rays(scene, cam)
+    hit = np.array([[scene.ray_cast(depsgraph, Vector(o), Vector(d), distance=60.0)[0] for o, d in zip(row_o, row_d)]
+                    for row_o, row_d in zip(origins, dirs)])  # the ground within 60 units
+    lum = {}
+    for amount in (1.0, 0.0):
+        props.ground_detail = amount
+        picture, _ = measure.render(scene, tmp_path / f"near{amount}.png", 16, denoise=True)
+        lum[amount] = picture @ np.array([0.2126, 0.7152, 0.0722])
+    inner = hit[1:-1, 1:-1]
+    energy = {amount: (measure.laplacian(lum[amount])[inner] ** 2).mean() for amount in lum}  # high frequencies
+    ratio = energy[1.0] / energy[0.0]
+    assert ratio >= 1.5, ratio
+    measure.aim(scene, cam, (0.0, -8 * 600.0, 0.0))
+    bpy.ops.planet.refresh()
+    far = {}
+    for amount in (1.0, 0.0):
+        props.ground_detail = amount
+        far[amount], _ = measure.render(scene, tmp_path / f"far{amount}.png", 4, denoise=False)
+    assert np.abs(far[1.0] - far[0.0]).max() * 255 < 1.0  # from afar: the same picture
+
+
 def test_a_conversion_carries_the_air_clouds_and_sea(scene, installed, bpy_session):
     bpy = bpy_session
     obj, _ = look_planet(bpy)
