@@ -5,7 +5,8 @@ cost the density pass, and how a .blend holding 10,000 edits saves, loads and un
   sphere stamp (a dig, and a raise) of radius 4 level-0 chunks at the ground under the camera (after a
   first stamp on the far side, which compiles the density pass with edits), from
   the operator call until the region meshes show it (background mode: the operator refreshes); and
-  a brush-sized dig (radius 40, a third of a chunk), stamp_brush_ms.
+  a brush-sized dig (radius 40, a third of a chunk), stamp_brush_ms, and the same dig rough
+  (Roughness 0.7), stamp_brush_rough_ms.
 - rebuilt_outside_bounds: chunks the stamp rebuilt whose sample box its bounds do not meet (brute force).
 - density_cost_1000_edits: the density pass for the 64 level-0 chunks nearest a surface point, on
   the default planet holding 1,000 edits spread over its surface (radius 8 to 40, raises and digs
@@ -35,6 +36,7 @@ from tools import blender_session  # noqa: E402
 
 CAMERA_HEIGHT = 150.0
 STAMP_CHUNKS = 4  # the stamp's radius, in level-0 chunks
+ROUGH_BRUSH = 0.7  # the rough brush dig's Roughness, beside the smooth one's
 
 
 def mod(ext, name):
@@ -68,7 +70,7 @@ def chunk_box_meets(key, lo, hi, voxel_size) -> bool:
     return bool(((a <= hi) & (b >= lo)).all())
 
 
-def stamp_figures(bpy, ext, mode: str, radius_chunks: float = STAMP_CHUNKS) -> dict:
+def stamp_figures(bpy, ext, mode: str, radius_chunks: float = STAMP_CHUNKS, roughness: float = 0.0) -> dict:
     stream_mod = mod(ext, "schedule.stream")
     obj = default_planet(bpy)
     planet, _ = obj.planet.to_settings()
@@ -90,7 +92,7 @@ def stamp_figures(bpy, ext, mode: str, radius_chunks: float = STAMP_CHUNKS) -> d
     before = dict(stream.chunks)
     t0 = time.perf_counter()
     result = bpy.ops.planet.stamp(mode=mode, source="POINT", location=ground, radius=radius, strength=1.0,
-                                  blend=2 * planet.voxel_size)
+                                  blend=2 * planet.voxel_size, roughness=roughness)
     seconds = time.perf_counter() - t0
     assert result == {"FINISHED"}
     planet, _ = obj.planet.to_settings()
@@ -189,6 +191,12 @@ def main() -> None:
     print(f"brush dig (radius 40): {brush['ms']:.0f} ms, {brush['rebuilt']} chunks rebuilt", flush=True)
     out["stamp_brush"] = brush
     out["stamp_brush_ms"] = brush["ms"]
+    rough = stamp_figures(bpy, ext, "SUBTRACT", 40.0 / (16 * 8.0), roughness=ROUGH_BRUSH)
+    print(f"rough brush dig (roughness {ROUGH_BRUSH}): {rough['ms']:.0f} ms, {rough['rebuilt']} chunks rebuilt, "
+          f"{rough['rebuilt_outside_bounds']} outside its bounds", flush=True)
+    out["stamp_brush_rough"] = rough
+    out["stamp_brush_rough_ms"] = rough["ms"]
+    out["rebuilt_outside_bounds_rough"] = rough["rebuilt_outside_bounds"]
     out["device"] = api.backend_status()
     out["stamp_to_shown_ms"] = out["stamp_subtract"]["ms"]
     out["rebuilt_outside_bounds"] = max(out[f"stamp_{m}"]["rebuilt_outside_bounds"] for m in ("subtract", "add"))

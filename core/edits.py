@@ -8,7 +8,8 @@ chunk (with only the edits that touch the chunk) and tells the stream which chun
 What an edit does to the density d at a point (both backends follow this step for step, in float32):
 
   p       = point - centre                        (exact: from the integer lattice, see records())
-  shape   = sphere |p| - r, box (local frame, half-size r), capsule to `end` (radius r)
+  shape   = sphere |p| - r, box (local frame, half-size r), capsule to `end` (radius r), less
+            roughness * ROUGH_AMPLITUDE * r * (value noise of p, two octaves, seeded by the centre)
   target  = ADD: smooth_min(d, shape, blend); SUBTRACT: -smooth_min(-d, shape, blend);
             FLATTEN: the plane through the centre across the local up (the shape is a sphere then)
   w       = strength * (1 - smoothstep(fade_start, fade_end, shape))
@@ -40,10 +41,18 @@ ADD, SUBTRACT, FLATTEN = range(3)
 SPHERE, BOX, CAPSULE = range(3)
 # One edit per row: what it does, where, and how strongly. end_* is a capsule's second point (the centre
 # for other shapes).
-EDIT_COLUMNS = ("op", "shape", "x", "y", "z", "end_x", "end_y", "end_z", "radius", "strength", "blend")
+EDIT_COLUMNS = ("op", "shape", "x", "y", "z", "end_x", "end_y", "end_z", "radius", "strength", "blend", "roughness")
+OLD_EDIT_COLUMNS = 11  # rows stored before roughness: read as smooth (roughness 0)
 COLUMN = {name: i for i, name in enumerate(EDIT_COLUMNS)}
 FADE_VOXELS = 2.0  # narrowest fade, in level-0 voxels: keeps the field continuous without a blend
 SMOOTH_REACH = 1.25  # past blend * this, smooth_min(a, b) equals min(a, b) wherever |a| < blend / 4
+# Roughness moves a shape's surface by value noise of the point (two octaves, the second half as strong
+# at twice the frequency, so |noise| <= ROUGH_NOISE_REACH), ROUGH_AMPLITUDE radii at roughness 1, over
+# cells ROUGH_CELL radii wide: a raise reads as a hill, a dig as a crater with an uneven rim.
+ROUGH_AMPLITUDE, ROUGH_CELL = 0.3, 0.45
+ROUGH_OCTAVE_GAIN, ROUGH_OCTAVE_SCALE = 0.5, 2.0
+ROUGH_NOISE_REACH = 1.0 + ROUGH_OCTAVE_GAIN
+ROUGH_SEED_STEP = 0x9E3779B9  # the second octave's seed: the first's, XORed with this
 
 
 class Edits:
@@ -121,6 +130,9 @@ def check_rows(rows: np.ndarray) -> None:
         raise ValueError("Stamp strength must be in (0, 1]")
     if (rows[:, COLUMN["blend"]] < 0).any():
         raise ValueError("Stamp blend must be >= 0")
+    roughness = rows[:, COLUMN["roughness"]]
+    if ((roughness < 0) | (roughness > 1)).any():
+        raise ValueError("Stamp roughness must be in [0, 1]")
 
 
 NO_EDITS = Edits()
@@ -128,7 +140,7 @@ NO_EDITS = Edits()
 
 def make_edit(op: str, centre: Sequence[float], radius: float, strength: float = 1.0, blend: float = 0.0,
               shape: str = "SPHERE", end: Sequence[float] | None = None,
-              planet_radius: float | None = None) -> np.ndarray:
+              planet_radius: float | None = None, roughness: float = 0.0) -> np.ndarray:
     """One edit row, validated: a ValueError names the field as the panel labels it and adds nothing."""
     if op not in OPS:
         raise ValueError(f"Stamp mode must be one of {', '.join(OPS)}, got {op!r}")
@@ -140,13 +152,13 @@ def make_edit(op: str, centre: Sequence[float], radius: float, strength: float =
     end = centre if end is None else tuple(float(c) for c in end)
     if len(centre) != 3 or len(end) != 3 or not all(map(math.isfinite, centre + end)):
         raise ValueError(f"Stamp location must be three finite numbers, got {centre}")
-    for name, value in (("radius", radius), ("strength", strength), ("blend", blend)):
+    for name, value in (("radius", radius), ("strength", strength), ("blend", blend), ("roughness", roughness)):
         if not isinstance(value, (int, float)) or not math.isfinite(value):
             raise ValueError(f"Stamp {name} must be a finite number, got {value!r}")
     if planet_radius is not None and radius > planet_radius:
         raise ValueError(f"Stamp radius {radius:g} is beyond the planet: at most the planet's radius "
                          f"{planet_radius:g}")
-    row = np.array([[OPS.index(op), SHAPES.index(shape), *centre, *end, radius, strength, blend]])
+    row = np.array([[OPS.index(op), SHAPES.index(shape), *centre, *end, radius, strength, blend, roughness]])
     check_rows(row)
     return row[0]
 
@@ -171,13 +183,23 @@ def fades(rows: np.ndarray, voxel_size: float) -> tuple[np.ndarray, np.ndarray]:
     return start, start + np.maximum(blend, FADE_VOXELS * voxel_size)
 
 
+def rough_amplitude(rows: np.ndarray) -> np.ndarray:
+    """How far (Blender units) roughness moves edits' surfaces at one unit of noise."""
+    return rows[..., COLUMN["roughness"]] * ROUGH_AMPLITUDE * rows[..., COLUMN["radius"]]
+
+
+def shape_reach(rows: np.ndarray) -> np.ndarray:
+    """How far from its core (the centre, or a capsule's segment) an edit's shape can reach."""
+    radius = rows[..., COLUMN["radius"]]
+    return (np.where(rows[..., COLUMN["shape"]] == BOX, radius * math.sqrt(3.0), radius)
+            + rough_amplitude(rows) * ROUGH_NOISE_REACH)
+
+
 def edit_bounds(rows: np.ndarray, voxel_size: float) -> tuple[np.ndarray, np.ndarray]:
     """(lo, hi) float64 [n, 3]: the box outside which an edit leaves the density as it was."""
     centre = rows[:, 2:5]
     end = rows[:, 5:8]
-    radius = rows[:, COLUMN["radius"]]
-    reach = np.where(rows[:, COLUMN["shape"]] == BOX, radius * math.sqrt(3.0), radius)
-    reach = reach + fades(rows, voxel_size)[1] + 1e-6 * (1.0 + np.abs(centre).max(axis=1))  # rounding
+    reach = shape_reach(rows) + fades(rows, voxel_size)[1] + 1e-6 * (1.0 + np.abs(centre).max(axis=1))  # rounding
     lo = np.minimum(centre, end) - reach[:, None]
     hi = np.maximum(centre, end) + reach[:, None]
     return lo, hi
@@ -190,8 +212,7 @@ def shape_reaches(rows: np.ndarray, voxel_size: float, klo: np.ndarray, khi: np.
     fade's end. This leaves out the corners of a sphere's box, half its volume; it errs towards meeting."""
     centre, end = rows[..., 2:5], rows[..., 5:8]
     gap = np.maximum(np.maximum(np.minimum(centre, end) - khi, klo - np.maximum(centre, end)), 0.0)
-    radius = rows[..., COLUMN["radius"]]
-    reach = np.where(rows[..., COLUMN["shape"]] == BOX, radius * math.sqrt(3.0), radius) + fades(rows, voxel_size)[1]
+    reach = shape_reach(rows) + fades(rows, voxel_size)[1]
     margin = 1e-3 * voxel_size + 1e-6 * (1.0 + np.abs(centre).max(axis=-1))  # float32 rounding in the shaders
     return np.sqrt((gap * gap).sum(axis=-1)) < reach + margin
 
@@ -261,7 +282,8 @@ def covered(keys: Sequence[ChunkKey], edits: Edits, voxel_size: float,
             continue
         corners = np.array([[(lo, hi)[c >> a & 1][i][a] for a in range(3)] for c in range(8)])
         margin = 1e-3 * voxel_size + 1e-6 * float(np.abs(row[2:5]).max())
-        out.append(bool((_shape_distances(row[None], corners) < -margin).all()))
+        rough = float(rough_amplitude(row)) * ROUGH_NOISE_REACH  # the noise can pull the surface in this far
+        out.append(bool((_shape_distances(row[None], corners) + rough < -margin).all()))
     return out
 
 
@@ -363,4 +385,15 @@ def edit_records(edits: Edits, voxel_size: float) -> dict[str, np.ndarray]:
         "fade_start": start.astype(f32),
         "fade_end": stop.astype(f32),
         "inv_fade": (1.0 / (stop - start)).astype(f32),
+        # Roughness: the noise's amplitude, its cells' inverse size and a seed from the centre's bits.
+        "rough_amplitude": rough_amplitude(rows).astype(f32),
+        "rough_scale": (1.0 / (ROUGH_CELL * radius)).astype(f32),
+        "rough_seed": _rough_seeds(centre),
     }
+
+
+def _rough_seeds(centres: np.ndarray) -> np.ndarray:
+    """uint32 per centre: its roughness noise's seed (two stamps at one spot are rough alike)."""
+    return np.array([int.from_bytes(hashlib.blake2b(np.ascontiguousarray(c, np.float64).tobytes(),
+                                                    digest_size=4).digest(), "little") for c in centres],
+                    dtype=np.uint32).reshape(len(centres))

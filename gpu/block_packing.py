@@ -42,6 +42,7 @@ def pack_edit_records(edits: Edits, voxel_size: float) -> np.ndarray:
     ints[:, 0:3] = np.clip(rec["anchor"], -limit, limit)  # beyond: never touches a chunk the GPU addresses
     ints[:, 3] = rec["op"]
     ints[:, 4] = rec["shape"]
+    ints[:, 5] = rec["rough_seed"].view("<i4")
     frame = rec["frame"]
     for start, xyz, w in ((8, rec["offset"], "radius"), (12, rec["end"], "inv_len2"), (16, frame[:, 0], "strength"),
                           (20, frame[:, 1], "blend"), (24, frame[:, 2], "inv_blend")):
@@ -50,7 +51,9 @@ def pack_edit_records(edits: Edits, voxel_size: float) -> np.ndarray:
     floats[:, 28] = rec["fade_start"]
     floats[:, 29] = rec["fade_end"]
     floats[:, 30] = rec["inv_fade"]
+    floats[:, 31] = rec["rough_amplitude"]
     floats[:, 32:35] = rec["box_lo"]
+    floats[:, 35] = rec["rough_scale"]
     floats[:, 36:39] = rec["box_hi"]
     out.flags.writeable = False
     return out

@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.edits import ADD, BOX, CAPSULE, FLATTEN, SUBTRACT
+from ..core.edits import ADD, BOX, CAPSULE, FLATTEN, ROUGH_OCTAVE_GAIN, ROUGH_OCTAVE_SCALE, ROUGH_SEED_STEP, SUBTRACT
+from .reference_density import corner_hash
 
 F0, F1, QUARTER, THREE, TWO = (np.float32(v) for v in (0.0, 1.0, 0.25, 3.0, 2.0))
+CORNER_UNIT = np.float32(2.0**-23)  # a corner hash's top 24 bits to [0, 2), then less 1: [-1, 1)
 
 
 def _length(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
@@ -39,12 +41,48 @@ def shape_distance(rec: dict, i: int, x: np.ndarray, y: np.ndarray, z: np.ndarra
         qy = np.abs(_dot(x, y, z, v)) - radius
         qz = np.abs(_dot(x, y, z, w)) - radius
         outside = _length(np.maximum(qx, F0), np.maximum(qy, F0), np.maximum(qz, F0))
-        return outside + np.minimum(np.maximum(qx, np.maximum(qy, qz)), F0)
-    if shape == CAPSULE:
+        distance = outside + np.minimum(np.maximum(qx, np.maximum(qy, qz)), F0)
+    elif shape == CAPSULE:
         e = rec["end"][i]
         t = np.clip(_dot(x, y, z, e) * rec["inv_len2"][i], F0, F1)
-        return _length(x - e[0] * t, y - e[1] * t, z - e[2] * t) - radius
-    return _length(x, y, z) - radius
+        distance = _length(x - e[0] * t, y - e[1] * t, z - e[2] * t) - radius
+    else:
+        distance = _length(x, y, z) - radius
+    amplitude = rec["rough_amplitude"][i]
+    if amplitude == F0:
+        return distance
+    scale = rec["rough_scale"][i]
+    return distance - amplitude * rough_noise(x * scale, y * scale, z * scale, rec["rough_seed"][i])
+
+
+def value_noise(x: np.ndarray, y: np.ndarray, z: np.ndarray, seed: np.uint32) -> np.ndarray:
+    """Trilinear value noise in [-1, 1) of float32 points (in cells), as edits.glsl rough_value."""
+    cells, weights = [], []
+    for q in (x, y, z):
+        c = np.floor(q)
+        f = q - c
+        cells.append(c.astype(np.int64))
+        weights.append(f * f * (THREE - TWO * f))
+    corner = []
+    for k in range(8):
+        cell = np.stack([cells[a] + ((k >> a) & 1) for a in range(3)], axis=-1)
+        h = corner_hash((cell & 0xFFFFFFFF).astype(np.uint32), np.uint32(seed))
+        corner.append((h >> np.uint32(8)).astype(np.float32) * CORNER_UNIT - F1)
+    sx, sy, sz = weights
+    x00 = corner[0] + (corner[1] - corner[0]) * sx
+    x10 = corner[2] + (corner[3] - corner[2]) * sx
+    x01 = corner[4] + (corner[5] - corner[4]) * sx
+    x11 = corner[6] + (corner[7] - corner[6]) * sx
+    y0 = x00 + (x10 - x00) * sy
+    y1 = x01 + (x11 - x01) * sy
+    return y0 + (y1 - y0) * sz
+
+
+def rough_noise(x: np.ndarray, y: np.ndarray, z: np.ndarray, seed: np.uint32) -> np.ndarray:
+    """A roughness's two octaves (core/edits.py): the first, and half of one at twice the frequency."""
+    gain, octave = np.float32(ROUGH_OCTAVE_GAIN), np.float32(ROUGH_OCTAVE_SCALE)
+    second = value_noise(x * octave, y * octave, z * octave, np.uint32(seed) ^ np.uint32(ROUGH_SEED_STEP))
+    return value_noise(x, y, z, seed) + gain * second
 
 
 def near_edits(lattice: np.ndarray, rec: dict, indices, voxel_size: float, steps: float,

@@ -9,7 +9,17 @@ from __future__ import annotations
 from functools import cache
 
 from ..core.chunks import AGREE_EDGE_SHIFT, AGREE_FACE_SHIFT, TRANSITION_FACE_BITS
-from ..core.edits import ADD, BOX, CAPSULE, FLATTEN, SPHERE, SUBTRACT
+from ..core.edits import (
+    ADD,
+    BOX,
+    CAPSULE,
+    FLATTEN,
+    ROUGH_OCTAVE_GAIN,
+    ROUGH_OCTAVE_SCALE,
+    ROUGH_SEED_STEP,
+    SPHERE,
+    SUBTRACT,
+)
 from . import mc_tables as mc
 from . import transvoxel_tables as tv
 from .edge_clamp import T_MAX, T_MIN, WELL_SHAPED_T_MAX, WELL_SHAPED_T_MIN
@@ -35,6 +45,7 @@ from .noise_params import (
     SEEDS,
     WARP,
 )
+from .reference_edits import CORNER_UNIT
 from .reference_transvoxel import COARSE, COARSE_SLOTS, TRANSITION_WIDTH
 
 # Work-group size of the passes whose size the shaders fix (prefix sums over a work group, indirect
@@ -94,7 +105,7 @@ def shader_constants() -> dict[str, str]:
         "ROWS": ROWS, "SAMPLE_COUNT": SAMPLE_COUNT, "APRON_POINTS": APRON_POINTS, "COARSE": COARSE,
         "COARSE_SLOTS": COARSE_SLOTS,
         "GROUP_SIZE": GROUP_SIZE, "AGREE_FACE_SHIFT": AGREE_FACE_SHIFT, "AGREE_EDGE_SHIFT": AGREE_EDGE_SHIFT,
-        "TRANSITION_FACE_BITS": TRANSITION_FACE_BITS,
+        "TRANSITION_FACE_BITS": TRANSITION_FACE_BITS, "EDIT_ROUGH_SEED_STEP": ROUGH_SEED_STEP,
     }
     signed = {
         "MAX_OCTAVES": MAX_OCTAVES, "CHANNELS": CHANNELS, "SEEDS": SEEDS,
@@ -117,7 +128,10 @@ def shader_constants() -> dict[str, str]:
     out.update({"T_MIN": _glsl_float(T_MIN), "T_MAX": _glsl_float(T_MAX),
                 "WELL_SHAPED_T_MIN": _glsl_float(WELL_SHAPED_T_MIN),
                 "WELL_SHAPED_T_MAX": _glsl_float(WELL_SHAPED_T_MAX),
-                "TRANSITION_WIDTH": _glsl_float(TRANSITION_WIDTH)})
+                "TRANSITION_WIDTH": _glsl_float(TRANSITION_WIDTH),
+                "EDIT_ROUGH_OCTAVE_GAIN": _glsl_float(ROUGH_OCTAVE_GAIN),
+                "EDIT_ROUGH_OCTAVE_SCALE": _glsl_float(ROUGH_OCTAVE_SCALE),
+                "EDIT_CORNER_UNIT": _glsl_float(CORNER_UNIT)})
     out.update({f"BINDING_{name.upper()}": str(b) for name, b in UNIFORM_BINDINGS.items()})
     out.update({f"BINDING_{name.upper()}": str(b) for name, b in STORAGE_BINDINGS.items()})
     return out

@@ -120,7 +120,7 @@ class PLANET_OT_sculpt(bpy.types.Operator):
         obj = self.planet_obj
         try:
             self.stroke = Stroke(obj, mode, planet_length(obj, brush.radius), brush.strength,
-                                 planet_length(obj, brush.blend), brush.spacing)
+                                 planet_length(obj, brush.blend), brush.spacing, roughness=brush.roughness)
         except ValueError as exc:
             self.report({"ERROR"}, str(exc))
             return {"RUNNING_MODAL"}

@@ -6,7 +6,7 @@ from ..properties.edits import OP_ITEMS, SHAPE_ITEMS
 from ..scene.planets import active_planet, has_live_planet
 from ..scene.sculpt import planet_length, planet_point, stamp
 
-BRUSH_FIELDS = ("mode", "shape", "radius", "strength", "blend")
+BRUSH_FIELDS = ("mode", "shape", "radius", "strength", "blend", "roughness")
 
 
 class PLANET_OT_stamp(bpy.types.Operator):
@@ -31,6 +31,8 @@ class PLANET_OT_stamp(bpy.types.Operator):
     radius: FloatProperty(name="Radius", default=40.0, min=0.0, unit="LENGTH")
     strength: FloatProperty(name="Strength", default=1.0, min=0.0, max=1.0, subtype="FACTOR")
     blend: FloatProperty(name="Blend", default=8.0, min=0.0, unit="LENGTH")
+    roughness: FloatProperty(name="Roughness", description="Noise on the shape's surface (0: smooth)",
+                             default=0.0, min=0.0, max=1.0, subtype="FACTOR")
 
     @classmethod
     def poll(cls, context):
@@ -45,9 +47,10 @@ class PLANET_OT_stamp(bpy.types.Operator):
         try:
             world = self._world_point(context)
             end = world if self.shape != "CAPSULE" else self.end
+            scene = context.scene if bpy.app.background or context.window is None else None
             count = stamp(obj, self.mode, planet_point(obj, world), planet_length(obj, self.radius), self.strength,
                           planet_length(obj, self.blend), self.shape, planet_point(obj, Vector(end)),
-                          scene=context.scene if bpy.app.background or context.window is None else None)
+                          roughness=self.roughness, scene=scene)
         except ValueError as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}

@@ -182,6 +182,7 @@ def draw_edits(layout, obj) -> None:
     col.prop(brush, "radius")
     col.prop(brush, "strength")
     col.prop(brush, "blend")
+    col.prop(brush, "roughness")
     col.prop(brush, "spacing")
     if not (obj.planet.live and obj.planet.viewer == "VIEWPORT"):
         layout.label(text="Detail follows the scene camera (Live, Viewer: Viewport to sculpt close)", icon="INFO")

@@ -15,9 +15,9 @@ import numpy as np
 from bpy.props import EnumProperty, FloatProperty
 from bpy.types import PropertyGroup
 
-from ..core.edits import NO_EDITS, OPS, SHAPES, Edits
+from ..core.edits import EDIT_COLUMNS, NO_EDITS, OLD_EDIT_COLUMNS, OPS, SHAPES, Edits
 
-EDITS_KEY, DIGEST_KEY, STROKES_KEY = "edits", "edits_digest", "edit_strokes"
+EDITS_KEY, DIGEST_KEY, STROKES_KEY, COLUMNS_KEY = "edits", "edits_digest", "edit_strokes", "edit_columns"
 _decoded: dict[str, Edits] = {}  # digest -> the list, for the last few lists read or written
 _KEPT = 8
 
@@ -30,9 +30,20 @@ def stored_edits(props) -> Edits:
     edits = _decoded.get(digest)
     if edits is None:
         data = props.get(EDITS_KEY)
-        edits = NO_EDITS if data is None else Edits(np.frombuffer(memoryview(data), dtype=np.float64))
+        edits = NO_EDITS if data is None else Edits(_rows(np.frombuffer(memoryview(data), dtype=np.float64),
+                                                          int(props.get(COLUMNS_KEY, OLD_EDIT_COLUMNS))))
         _remember(edits)
+        _decoded[digest] = edits  # an older file's digest is of its shorter rows
     return edits
+
+
+def _rows(values: np.ndarray, columns: int) -> np.ndarray:
+    """Stored values as rows of today's columns: a file's older, shorter rows get the newer columns'
+    defaults (0: no roughness)."""
+    rows = values.reshape(-1, columns)
+    if columns < len(EDIT_COLUMNS):
+        rows = np.concatenate([rows, np.zeros((len(rows), len(EDIT_COLUMNS) - columns))], axis=1)
+    return rows
 
 
 def stored_strokes(props) -> np.ndarray:
@@ -47,13 +58,14 @@ def store_edits(props, edits: Edits, strokes: np.ndarray) -> None:
     """Replace the planet's edits and stroke boundaries (every stroke end within the list)."""
     strokes = np.asarray(strokes, dtype=np.int64)
     strokes = strokes[(strokes > 0) & (strokes <= len(edits))]
-    for key in (EDITS_KEY, STROKES_KEY, DIGEST_KEY):
+    for key in (EDITS_KEY, STROKES_KEY, DIGEST_KEY, COLUMNS_KEY):
         # Deleted first: assigning a buffer to an existing array property keeps its old length and
         # writes past it (bpy 4.5 to 5.3), which corrupts the heap.
         if key in props:
             del props[key]
     if len(edits):
         props[EDITS_KEY] = edits.array.ravel()
+        props[COLUMNS_KEY] = len(EDIT_COLUMNS)
         props[STROKES_KEY] = strokes.astype(np.int32) if len(strokes) else np.array([len(edits)], np.int32)
         props[DIGEST_KEY] = edits.digest
     _remember(edits)
@@ -85,5 +97,8 @@ class PlanetBrushSettings(PropertyGroup):
                             default=1.0, min=0.01, max=1.0, subtype="FACTOR")
     blend: FloatProperty(name="Blend", description="Width over which the shape melds into the ground",
                          default=8.0, min=0.0, soft_max=200.0, unit="LENGTH")
+    roughness: FloatProperty(name="Roughness", description="Noise on the shape's surface: a raise reads as "
+                             "a hill, a dig as a crater with an uneven rim (0: smooth)", default=0.0, min=0.0,
+                             max=1.0, subtype="FACTOR")
     spacing: FloatProperty(name="Spacing", description="Distance between a stroke's stamps, as a share of "
                            "the radius", default=0.35, min=0.05, max=4.0, subtype="FACTOR")

@@ -68,9 +68,10 @@ def add_stamps(planet_obj, rows, scene=None, new_stroke: bool = True, show: bool
 
 
 def stamp(planet_obj, op: str, location, radius: float, strength: float = 1.0, blend: float = 0.0,
-          shape: str = "SPHERE", end=None, scene=None, show: bool = True) -> int:
+          shape: str = "SPHERE", end=None, scene=None, show: bool = True, roughness: float = 0.0) -> int:
     """One stamp at a planet-space location (see core.edits.make_edit); returns the edit count."""
-    row = make_edit(op, location, radius, strength, blend, shape, end, planet_radius=float(planet_obj.planet.radius))
+    row = make_edit(op, location, radius, strength, blend, shape, end,
+                    planet_radius=float(planet_obj.planet.radius), roughness=roughness)
     return add_stamps(planet_obj, row[None], scene, show=show)
 
 
@@ -108,9 +109,10 @@ class Stroke:
     planet as one stroke. cancel() takes the whole stroke back. The modal operator feeds it hits."""
 
     def __init__(self, planet_obj, op: str, radius: float, strength: float, blend: float, spacing: float,
-                 shape: str = "SPHERE"):
+                 shape: str = "SPHERE", roughness: float = 0.0):
         make_edit(op, (0.0, 0.0, 0.0), radius, strength, blend, shape,
-                  planet_radius=float(planet_obj.planet.radius))  # bad brush settings fail before the stroke
+                  planet_radius=float(planet_obj.planet.radius), roughness=roughness)  # bad settings fail first
+        self.roughness = roughness
         self.planet_obj = planet_obj
         self.op, self.shape = op, shape
         self.radius, self.strength, self.blend = radius, strength, blend
@@ -130,7 +132,8 @@ class Stroke:
         self.last_point = point
         if not centres:
             return 0
-        rows = [make_edit(self.op, c, self.radius, self.strength, self.blend, self.shape) for c in centres]
+        rows = [make_edit(self.op, c, self.radius, self.strength, self.blend, self.shape, roughness=self.roughness)
+                for c in centres]
         add_stamps(self.planet_obj, rows, scene, new_stroke=self.stamps == 0, show=show)
         self.stamps += len(centres)
         return len(centres)

@@ -361,3 +361,69 @@ def test_every_slicing_of_the_density_pass_gives_the_same_bits(gl, slice_rows):
             np.testing.assert_array_equal(grid, density_grid(key, EDITED), err_msg=str(key))
     finally:
         sliced.close()
+
+
+# -- roughness ----------------------------------------------------------------------------------------
+
+ROUGH = [make_edit(op, on_surface(d, 5.0 if op == "SUBTRACT" else -3.0), 14.0, 1.0, 3.0, shape,
+                   on_surface(d + 0.03, 2.0) if shape == "CAPSULE" else None, roughness=0.8)
+         for (op, shape), d in zip(OPS_SHAPES, directions(len(OPS_SHAPES)) * -1.0)]
+
+
+def test_rough_edits_on_the_gpu_equal_the_reference_bit_for_bit(gl, small_block):
+    planet = with_edits(ROUGH)
+    keys = touched_keys(planet)
+    assert len(keys) > 30
+    grids = gl.density_grids(keys, planet)
+    np.testing.assert_array_equal(small_block.density_grids(keys, planet), grids)
+    smooth = gl.density_grids(keys, with_edits([np.append(r[:-1], 0.0) for r in ROUGH]))
+    for key, grid in zip(keys, grids):
+        np.testing.assert_array_equal(grid, density_grid(key, planet), err_msg=str(key))
+    assert sum(int((np.signbit(g) != np.signbit(s)).any()) for g, s in zip(grids, smooth)) > 0.3 * len(keys)
+
+
+def test_a_rough_raise_is_a_hill_with_relief_and_stays_in_its_box(gl):
+    """The rough raise's top is uneven (its surface's height above the centre varies by much of a
+    voxel), a smooth one's follows the sphere; every change stays inside the edit's box."""
+    up = np.array([0.5, -0.5, 0.7]) / np.linalg.norm([0.5, -0.5, 0.7])
+    centre = on_surface(up, -6.0)
+    heights = {}
+    for roughness in (0.0, 1.0):
+        planet = with_edits([make_edit("ADD", centre, 24.0, 1.0, 2.0, roughness=roughness)])
+        keys = touched_keys(planet, levels=(0,))
+        meshes = gl.generate(keys, planet)
+        points = np.concatenate([m.positions.astype(np.float64) + np.array(chunk_origin(m.key)) * planet.voxel_size
+                                 for m in meshes if m.triangle_count])
+        rel = points - centre
+        along = rel @ up
+        across = np.linalg.norm(rel - np.outer(along, up), axis=1)
+        crown = (across < 12.0) & (along > 0.0)  # the stamp's top, half its radius across
+        sphere = np.sqrt(np.maximum(24.0**2 - across[crown] ** 2, 0.0))
+        heights[roughness] = along[crown] - sphere  # 0 on the smooth ball
+        lo, hi = planet.edits.bounds_for(planet.voxel_size)
+        everywhere = band_keys(planet, 0)
+        outside = [k for k, t in zip(everywhere, touching(everywhere, planet.edits, planet.voxel_size)) if not len(t)]
+        near = [k for k in outside if np.linalg.norm(np.array(chunk_origin(k)) * planet.voxel_size - centre) < 150.0]
+        for key, a, b in zip(near, gl.density_grids(near, planet), gl.density_grids(near, PLANET)):
+            np.testing.assert_array_equal(a, b, err_msg=str(key))  # untouched outside its box
+    assert np.abs(heights[0.0]).max() < 1.0
+    assert heights[1.0].std() > 1.5 and np.ptp(heights[1.0]) > 6.0  # metres of relief on a 24 m hill
+
+
+def test_a_whole_plan_with_rough_edits_is_closed(gl):
+    d = np.array([0.2, -0.9, 0.35])
+    side = np.cross(d, [0, 0, 1.0])
+    edits = [make_edit("ADD", on_surface(d), 16.0, 1.0, 3.0, roughness=1.0),
+             make_edit("SUBTRACT", on_surface(d + 0.06 * side, 4.0), 12.0, 1.0, 2.0, roughness=0.7),
+             make_edit("ADD", on_surface(d - 0.06 * side), 9.0, 1.0, 0.0, "BOX", roughness=0.5)]
+    planet = with_edits(edits)
+    keys, meshes = plan_meshes(gl, planet, on_surface(d, 20.0))
+    assert sum(1 for t in touching(keys, planet.edits, planet.voxel_size) if len(t)) >= 3
+    welded = weld_chunks(meshes)
+    topo = topology(welded.positions, welded.triangles)
+    assert topo["boundary_edges"] == 0 and topo["nonmanifold_edges"] == 0
+
+
+def test_roughness_out_of_range_is_refused_by_its_label():
+    with pytest.raises(ValueError, match="Stamp roughness must be in"):
+        make_edit("ADD", (0.0, 0.0, 300.0), 10.0, roughness=1.5)

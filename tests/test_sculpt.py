@@ -218,6 +218,37 @@ def test_stamp_at_the_cursor_in_the_factory_scene_and_clear(factory_scene, insta
     assert not obj.planet.get("edits") and not orphan_meshes(bpy)
 
 
+def test_a_rough_stamp_from_the_brush_changes_the_ground_and_older_files_read_smooth(scene, installed,
+                                                                                    bpy_session, tmp_path):
+    """The brush's Roughness reaches the stamp (its mesh differs from a smooth stamp's there), and a file
+    from before roughness, whose rows are a column shorter, reads as the same smooth edits."""
+    bpy = bpy_session
+    edits_mod = ext(installed, "properties.edits")
+    obj = make_planet(bpy)
+    make_camera(bpy, (0, 0, 380))
+    bpy.ops.planet.refresh()
+    digests = {}
+    for roughness in (0.0, 0.9):
+        bpy.context.scene.planet_brush.roughness = roughness
+        assert _stamp(bpy, mode="ADD", radius=40.0, roughness=roughness) == {"FINISHED"}
+        assert edits_mod.stored_edits(obj.planet).array[-1, -1] == pytest.approx(roughness)
+        digests[roughness] = mesh_digest(chunk_objects(bpy, obj))
+        assert bpy.ops.planet.clear_edits() == {"FINISHED"}
+    assert digests[0.0] != digests[0.9]
+    smooth = edits_mod.stored_edits(obj.planet)
+    assert len(smooth) == 0
+    _stamp(bpy, mode="ADD", radius=40.0, roughness=0.0)
+    now = edits_mod.stored_edits(obj.planet)
+    props = obj.planet
+    old = np.ascontiguousarray(now.array[:, :11]).ravel()  # as a file from before roughness holds it
+    for key in ("edits", "edit_columns"):
+        del props[key]
+    props["edits"] = old
+    props["edits_digest"] = "from-an-older-file"
+    edits_mod._decoded.clear()
+    assert edits_mod.stored_edits(props) == now  # the same edits, smooth
+
+
 def test_a_bake_of_an_edited_planet_contains_the_edit(scene, installed, bpy_session):
     bpy = bpy_session
     obj = make_planet(bpy, voxel_size=8.0)

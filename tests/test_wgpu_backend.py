@@ -129,7 +129,8 @@ def test_edits_in_a_uniform_block_and_in_storage_match_gl_and_the_reference(webg
     rows = [make_edit("ADD", up * 300.0, 14.0, 1.0, 4.0, "SPHERE", None),
             make_edit("SUBTRACT", up * 304.0 + 6.0, 9.0, 0.8, 2.0, "BOX", None),
             make_edit("FLATTEN", up * 298.0 - 4.0, 16.0, 0.6, 2.0, "SPHERE", None),
-            make_edit("SUBTRACT", up * 300.0, 5.0, 1.0, 0.0, "CAPSULE", up * 300.0 + np.cross(up, [0, 0, 1]) * 20)]
+            make_edit("SUBTRACT", up * 300.0, 5.0, 1.0, 0.0, "CAPSULE", up * 300.0 + np.cross(up, [0, 0, 1]) * 20),
+            make_edit("ADD", up * 296.0 - 8.0, 10.0, 1.0, 2.0, roughness=0.8)]  # rough: the value noise
     planet = replace(NOISY, edits=Edits(np.array(rows)))
     near = [k for k in surface_keys(planet, 0) if np.linalg.norm(np.add(chunk_origin(k), 8) * 4.0 - up * 300.0) < 70]
     keys = near[:16]

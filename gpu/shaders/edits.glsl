@@ -8,14 +8,15 @@
 
 struct Edit {
     ivec4 anchor;  // xyz: the centre's nearest level-0 lattice point; w: op (EDIT_ADD, ...)
-    ivec4 kind;  // x: shape (EDIT_SPHERE, ...)
+    ivec4 kind;  // x: shape (EDIT_SPHERE, ...); y: the roughness noise's seed (its bits)
     vec4 offset;  // xyz: centre - anchor * voxel_size; w: radius
     vec4 end;  // xyz: a capsule's end relative to the centre; w: 1 / |end|^2 (0 for a point)
     vec4 frame_u;  // xyz: local frame row u; w: strength
     vec4 frame_v;  // xyz: local frame row v; w: blend
     vec4 frame_up;  // xyz: local up (a flatten's plane normal); w: 1 / blend (0 for no blend)
-    vec4 fade;  // x: fade_start, y: fade_end, z: 1 / (fade_end - fade_start)
-    vec4 box_lo;  // xyz: the edit's box, relative to the centre (outside it the density stays as it was)
+    vec4 fade;  // x: fade_start, y: fade_end, z: 1 / (fade_end - fade_start); w: roughness amplitude
+    vec4 box_lo;  // xyz: the edit's box, relative to the centre (outside it the density stays as it was);
+                  // w: the roughness noise's cells per unit
     vec4 box_hi;
 };
 
@@ -55,21 +56,54 @@ float smooth_min(float a, float b, float blend, float inv_blend) {
     return v;
 }
 
+// Trilinear value noise in [-1, 1) at q (in cells): gpu/reference_edits.py value_noise, op for op.
+float rough_value(vec3 q, uint seed) {
+    precise vec3 c = floor(q);
+    precise vec3 f = q - c;
+    precise vec3 s = f * f * (3.0 - 2.0 * f);
+    ivec3 cell = ivec3(c);
+    float v[CUBE_CORNERS];
+    for (int k = 0; k < CUBE_CORNERS; ++k) {
+        uint h = corner_hash(uvec3(cell + ivec3(k & 1, (k >> 1) & 1, (k >> 2) & 1)), seed);
+        precise float corner = float(h >> 8u) * EDIT_CORNER_UNIT - 1.0;
+        v[k] = corner;
+    }
+    precise float x00 = v[0] + (v[1] - v[0]) * s.x;
+    precise float x10 = v[2] + (v[3] - v[2]) * s.x;
+    precise float x01 = v[4] + (v[5] - v[4]) * s.x;
+    precise float x11 = v[6] + (v[7] - v[6]) * s.x;
+    precise float y0 = x00 + (x10 - x00) * s.y;
+    precise float y1 = x01 + (x11 - x01) * s.y;
+    precise float r = y0 + (y1 - y0) * s.z;
+    return r;
+}
+
+// A roughness's two octaves (core/edits.py): the first, and part of one at a higher frequency.
+float rough_noise(vec3 q, uint seed) {
+    precise vec3 q2 = q * EDIT_ROUGH_OCTAVE_SCALE;
+    precise float r = rough_value(q, seed) + EDIT_ROUGH_OCTAVE_GAIN * rough_value(q2, seed ^ EDIT_ROUGH_SEED_STEP);
+    return r;
+}
+
 float edit_shape(Edit e, vec3 p) {
     float radius = e.offset.w;
+    precise float v;
     if (e.kind.x == EDIT_BOX) {
         precise vec3 q = vec3(abs(edit_dot(p, e.frame_u.xyz)), abs(edit_dot(p, e.frame_v.xyz)),
                               abs(edit_dot(p, e.frame_up.xyz))) - radius;
-        precise float v = edit_length(max(q, vec3(0.0))) + min(max(q.x, max(q.y, q.z)), 0.0);
-        return v;
-    }
-    if (e.kind.x == EDIT_CAPSULE) {
+        v = edit_length(max(q, vec3(0.0))) + min(max(q.x, max(q.y, q.z)), 0.0);
+    } else if (e.kind.x == EDIT_CAPSULE) {
         precise float t = clamp(edit_dot(p, e.end.xyz) * e.end.w, 0.0, 1.0);
         precise vec3 away = p - e.end.xyz * t;
-        precise float v = edit_length(away) - radius;
-        return v;
+        v = edit_length(away) - radius;
+    } else {
+        v = edit_length(p) - radius;
     }
-    precise float v = edit_length(p) - radius;
+    if (e.fade.w != 0.0) {  // rough: the surface moved by noise of the point
+        precise vec3 q = p * e.box_lo.w;
+        precise float rough = v - e.fade.w * rough_noise(q, uint(e.kind.y));
+        v = rough;
+    }
     return v;
 }
 
