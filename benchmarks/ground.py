@@ -25,7 +25,8 @@ rendered (Cycles, small frames) at heights falling geometrically from three radi
   fresh generator, stream and no disk cache.
 
 Usage: .venv-5.3/bin/python benchmarks/ground.py [--frames 8] [--fly-frames 120] [--size 160] [--samples 16]
-Writes out/ground/frame_*.png and out/ground/fly_in.png (the frames side by side); last line: JSON.
+Writes out/ground/frame_*.png, out/ground/fly_in.png (the frames side by side) and
+out/ground/ground_detail.png (the 2 m frame with Ground Detail and without); last line: JSON.
 """
 
 from __future__ import annotations
@@ -240,6 +241,17 @@ def render_without_rebuild(ext, scene, path, samples, denoise=False):
         bpy.app.handlers.render_pre.append(handlers.on_render_pre)
 
 
+def save_strip(bpy, pictures, path) -> None:
+    """Pictures (H, W, 3, display values, top row first) side by side, as a PNG."""
+    strip = np.concatenate(pictures, axis=1)
+    image = bpy.data.images.new(path.stem, strip.shape[1], strip.shape[0])
+    image.pixels = np.concatenate([strip[::-1], np.ones(strip.shape[:2] + (1,))], axis=2).ravel()
+    image.filepath_raw = str(path)
+    image.file_format = "PNG"
+    image.save()
+    bpy.data.images.remove(image)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=8, help="heights rendered, from three radii down to 2 m")
@@ -326,12 +338,8 @@ def main() -> None:
                          / max((laplacian(plain @ LUMA)[inner] ** 2).mean(), 1e-12))
     sun = sun_measures(ext, obj, scene, cam, sun, args.samples)
     sun.update(cloud_measures(ext, obj, scene, cam, args.samples))
-    strip = np.concatenate([frames[f] for f in sorted(frames)], axis=1)
-    image = bpy.data.images.new("fly_in", strip.shape[1], strip.shape[0])
-    image.pixels = np.concatenate([strip[::-1], np.ones(strip.shape[:2] + (1,))], axis=2).ravel()
-    image.filepath_raw = str(OUT / "fly_in.png")
-    image.file_format = "PNG"
-    image.save()
+    save_strip(bpy, [frames[f] for f in sorted(frames)], OUT / "fly_in.png")
+    save_strip(bpy, [last, plain], OUT / "ground_detail.png")  # the 2 m frame with Ground Detail, without
     result = {"device": api.backend_status(), "frames": shown, "size": args.size, "samples": args.samples,
               "sky_top_blue_ratio": sky_blue, "sky_top_luminance": sky_lum,
               "aerial_contrast_ratio": far_ratio, "aerial_blue_shift": blue_shift,

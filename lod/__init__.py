@@ -3,7 +3,7 @@
 Pure python + numpy; never imports bpy, bmesh or mathutils.
 """
 
-from .cubes import LevelCube, centre_position, chunk_edge, level_cubes, snap_centre, snap_step
+from .cubes import LevelCube, centre_position, chunk_edge, level_cubes, snap_centre, snap_step, whole_planet_level
 from .diff import (
     Diff,
     diff,
@@ -28,6 +28,7 @@ __all__ = [
     "face_bit",
     "droppable",
     "level_cubes",
+    "whole_planet_level",
     "nearest_first",
     "overlap_index_pairs",
     "overlap_pairs",

@@ -23,6 +23,10 @@ MIN_COARSE_HALF_WIDTH = 3
 RADIUS_MARGIN = 1e-9
 # From this many rings on, every cube moves REGION_SPAN chunks at a time instead of 2 (see snap_step).
 WIDE_SNAP_RINGS = 6
+# No level is coarser than a voxel of the radius over this: a far viewer sees the whole planet at that
+# level (its cube grown to hold the planet), not at the next ones up, so a fall from orbit does not
+# switch the whole disc from one coarse level to the next, each twice as rough, frame after frame.
+WHOLE_PLANET_VOXELS = 16
 
 
 class LevelCube(NamedTuple):
@@ -130,19 +134,43 @@ def covers_planet(cube: LevelCube, planet: PlanetSettings) -> bool:
     return all(lo * s <= -r and hi * s >= r for lo, hi in zip(cube.lo, cube.hi))
 
 
+def whole_planet_level(planet: PlanetSettings) -> int:
+    """The coarsest level a plan uses: the last whose voxel is at most the radius / WHOLE_PLANET_VOXELS."""
+    return max(0, math.floor(math.log2(max(planet.radius / (WHOLE_PLANET_VOXELS * planet.voxel_size), 1.0))))
+
+
+def holding_planet(cube: LevelCube, planet: PlanetSettings) -> LevelCube:
+    """`cube` grown (lo down, width up, by whole parent chunks: lo and width stay even) to the smallest
+    cube that also contains the outer sphere."""
+    r = outer_lattice_radius(planet)
+    s = CHUNK_CELLS << cube.level
+    n = math.ceil(r / s) + 1
+    lo = [min(c, -n) for c in cube.lo]
+    hi = [max(c, n) for c in cube.hi]
+    lo = [v - (v & 1) for v in lo]
+    width = max(h - v for v, h in zip(lo, hi))
+    width += width & 1
+    return LevelCube(cube.level, tuple(lo), width)
+
+
 def level_cubes(centre: Sequence[int], planet: PlanetSettings, lod: LodSettings) -> tuple[LevelCube, ...]:
     """The nested cubes for a level-0 centre (from snap_centre), finest first.
 
-    Levels are added until one contains the outer sphere, or lod.max_levels is reached. Each cube lies
-    inside the next with at least one chunk of the coarser level on every side, which is what makes the
-    tiling 2:1 balanced.
+    Levels are added until one contains the outer sphere, or lod.max_levels is reached; the cube of the
+    whole-planet level (whole_planet_level) is grown to contain it, so no plan goes coarser. Each cube
+    lies inside the next with at least one chunk of the coarser level on every side, which is what
+    makes the tiling 2:1 balanced.
     """
     half = half_width(0, lod.rings)
     cubes = [LevelCube(0, (centre[0] - half, centre[1] - half, centre[2] - half), 2 * half)]
     c = tuple(int(v) for v in centre)
     step = snap_step(lod.rings)
+    coarsest = whole_planet_level(planet)
     while len(cubes) < lod.max_levels and not covers_planet(cubes[-1], planet):
         level = len(cubes)
+        if level > coarsest:  # the previous level's cube holds the planet instead
+            cubes[-1] = holding_planet(cubes[-1], planet)
+            break
         half = half_width(level, lod.rings)
         c = tuple(_parent_centre(v, half, step) for v in c)
         cubes.append(LevelCube(level, (c[0] - half, c[1] - half, c[2] - half), 2 * half))

@@ -39,6 +39,7 @@ from voxel_planets.lod import (
     plan_at,
     snap_centre,
     snap_step,
+    whole_planet_level,
 )
 
 # ---------------------------------------------------------------- the cubes
@@ -49,9 +50,11 @@ from voxel_planets.lod import (
 def test_cubes_nest_with_margin(scene):
     planet, lod, viewer = scene
     cubes = cubes_for(viewer, planet, lod)
-    assert cubes[0].width == 2 * lod.rings
-    assert all(c.width == 2 * max(lod.rings, 3) for c in cubes[1:])
+    widths = [2 * lod.rings] + [2 * max(lod.rings, 3)] * (len(cubes) - 1)
+    assert [c.width for c in cubes[:-1]] == widths[:-1]
+    assert cubes[-1].width >= widths[-1]  # the coarsest may be grown to hold the planet
     assert [c.level for c in cubes] == list(range(len(cubes)))
+    assert cubes[-1].level <= whole_planet_level(planet)  # never coarser than a sixteenth of the radius
     # The viewer is within half a snapping step (1 or 2 level-0 chunks) of the level-0 cube's centre.
     edge = CHUNK_CELLS * planet.voxel_size
     step = snap_step(lod.rings)
