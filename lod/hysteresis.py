@@ -77,7 +77,7 @@ class Planner:
         """
         if self.centre is None or planet != self.planet or lod != self.lod or lod.frustum_culling:
             return []
-        centre, switches = self.centre, []
+        centre, shown, switches = self.centre, self.plan, []
         for index, viewer in enumerate(viewers, 1):
             if limit is not None and len(switches) >= limit:
                 break
@@ -86,7 +86,10 @@ class Planner:
             new_centre = snap_centre(viewer, planet, lod.rings)
             if new_centre != centre:
                 centre = new_centre
-                switches.append((index, self._unculled(centre, planet, lod)[1]))
+                plan = self._unculled(centre, planet, lod)[1]
+                if plan != shown:  # a move that leaves the plan as it was switches nothing (update())
+                    shown = plan
+                    switches.append((index, plan))
         return switches
 
     def update(

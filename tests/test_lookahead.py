@@ -84,6 +84,13 @@ def region_digests(bpy, obj) -> dict:
     return out
 
 
+def over_the_ground(x: float, y: float) -> tuple[float, float, float]:
+    """Where a camera 330 from the centre (30 over the ground) is after flying (x, y) along its sphere
+    from over the pole: it keeps its height, so the finest levels stay on the ground it flies over."""
+    arc, heading = np.hypot(x, y) / 330.0, np.arctan2(y, x)
+    return (330.0 * np.sin(arc) * np.cos(heading), 330.0 * np.sin(arc) * np.sin(heading), 330.0 * np.cos(arc))
+
+
 def fly(bpy, installed, lookahead: bool, frames: int = 14, step=(30.0, 0.0)):
     refresh, frame_loop = ext(installed, "scene.refresh"), ext(installed, "scene.frame_loop")
     stream_mod = ext(installed, "schedule.stream")
@@ -94,7 +101,7 @@ def fly(bpy, installed, lookahead: bool, frames: int = 14, step=(30.0, 0.0)):
     (frame_loop.refresh_frame if lookahead else refresh.refresh_planet)(obj, scene)
     shown, prefetched = [], 0
     for frame in range(1, frames + 1):
-        cam.location = (step[0] * frame, step[1] * frame, 330.0)
+        cam.location = over_the_ground(step[0] * frame, step[1] * frame)
         bpy.context.view_layer.update()
         report = (frame_loop.refresh_frame if lookahead else refresh.refresh_planet)(obj, scene)
         prefetched += report.prefetched
@@ -109,7 +116,7 @@ def fly_on_until_staged(bpy, installed, obj, stream, first: int) -> None:
     for frame in range(first, first + 8):
         if stream.staged:
             return
-        cam.location = (30.0 * frame, 0.0, 330.0)
+        cam.location = over_the_ground(30.0 * frame, 0.0)
         bpy.context.view_layer.update()
         frame_loop.refresh_frame(obj, bpy.context.scene)
 

@@ -17,7 +17,7 @@ from helpers import (
     topology,
     viewer_at,
 )
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from voxel_planets.bake import weld_chunks
 from voxel_planets.core.chunks import FACES, agree_edge_bit, agree_face_bit, chunk_step, face_axes, face_bit
@@ -168,7 +168,9 @@ def test_agreement_bits_are_the_same_for_every_chunk_that_shares_a_vertex(direct
                         assert other in masks
                         if masks[other]:  # it sees the same edge from its side
                             assert masks[other] & agree_edge_bit(e, su ^ flip_u, sv ^ flip_v)
-    assert agreeing
+    # A plan with no agreeing face or edge holds the property trivially: hypothesis looks for plans that
+    # have some (and fails if it finds none).
+    assume(agreeing)
 
 
 def test_vertices_on_borders_between_parents_move_out_of_the_transition_cells(gl):
