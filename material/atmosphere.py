@@ -5,9 +5,10 @@ limb glows blue and light that crosses much air reddens), with a density that fa
 with height and reaches zero at the shell's edge, so the shell itself never shows. The density is
 divided by the shell's thickness in Blender units, so a planet looks the same at any size. EEVEE gets a
 rim instead, cheap in a rasteriser: a diffuse layer that is transparent where the shell faces the view
-and opaque toward its edge, lit by the scene's lights like the ground. The material's two outputs are
-targeted by engine, so each engine picks its own with no switch to flip; the Style setting can force
-either on both.
+and opaque toward its edge, lit by the scene's lights like the ground; seen from inside the air, a
+translucent layer of the air's colour lit through by the sun, in place of the scattered sky. The
+material's two outputs are targeted by engine, so each engine picks its own with no switch to flip;
+the Style setting can force either on both.
 """
 
 from __future__ import annotations
@@ -27,6 +28,10 @@ OZONE_SHARE = 0.35  # ozone absorption over the air's blue scattering, per unit 
 INNER, INVERSE_FALLOFF, EDGE, NORMALISE, DENSITY, COLOR, OZONE = (
     "Ground", "Inverse Falloff", "Edge Density", "Normalise", "Density", "Air Color", "Ozone")
 CYCLES_OUT, EEVEE_OUT, SCATTER, RIM = "Cycles Output", "EEVEE Output", "Scattering", "Rim"
+# The rim seen from inside the air (from the ground): the shell's inside is a translucent layer of the
+# air's colour, lit through by the sun (bright where the sun is high over it, dark on the night side):
+# a rasteriser's stand-in for the sky the volume scatters in Cycles.
+INSIDE_SKY = "Sky From Inside"
 HAZE_DENSITY = "Haze Density"
 # Haze (aerosols, dust) keeps closer to the ground than the air: its density is the air's profile to
 # this power, a scale height this many times smaller. Its vertical optical depth is about
@@ -66,7 +71,7 @@ def atmosphere_material(planet_obj):
     # Per Blender unit: the vertical optical depth stays the same whatever the radius.
     set_if_changed(nodes[DENSITY].outputs[0], props.atmosphere_density / max(props.radius * thickness, 1e-9))
     set_if_changed(nodes[COLOR].outputs[0], tuple(props.atmosphere_color))
-    if HAZE_DENSITY not in nodes:  # made before the haze: the same air, rebuilt with it
+    if HAZE_DENSITY not in nodes or INSIDE_SKY not in nodes:  # an older air: the same settings, rebuilt
         _build(mat)
         return atmosphere_material(planet_obj)
     haze = props.atmosphere_haze * HAZE_DEPTH_PER_UNIT / _haze_depth(falloff)
@@ -107,6 +112,23 @@ def _build(mat) -> None:
     nb.feed(mix.inputs[0], rim)
     nb.feed(mix.inputs[1], nb.node("ShaderNodeBsdfTransparent").outputs[0])
     nb.feed(mix.inputs[2], diffuse.outputs[0])
+    # Whether the camera is inside the shell: its place (the point, back along the view by the view
+    # distance) in the shell's own unit sphere.
+    geometry = nb.node("ShaderNodeNewGeometry")
+    view_distance = nb.node("ShaderNodeCameraData").outputs["View Distance"]
+    back = nb.vector_math("SCALE", geometry.outputs["Incoming"])  # Incoming points toward the camera
+    nb.feed(back.node.inputs["Scale"], view_distance)
+    eye = nb.vector_math("ADD", geometry.outputs["Position"], back)
+    to_shell = nb.node("ShaderNodeVectorTransform", vector_type="POINT", convert_from="WORLD", convert_to="OBJECT")
+    nb.feed(to_shell.inputs[0], eye)
+    inside = nb.math("LESS_THAN", nb.vector_math("LENGTH", to_shell.outputs[0]), 1.0)
+    from_inside = nb.math("MULTIPLY", inside, geometry.outputs["Backfacing"])
+    sky = nb.node("ShaderNodeBsdfTranslucent")
+    nb.feed(sky.inputs["Color"], color)
+    seen = nb.node("ShaderNodeMixShader", INSIDE_SKY)
+    nb.feed(seen.inputs[0], from_inside)
+    nb.feed(seen.inputs[1], mix.outputs[0])
+    nb.feed(seen.inputs[2], sky.outputs[0])
     for name, target in ((CYCLES_OUT, "CYCLES"), (EEVEE_OUT, "EEVEE")):
         nb.node("ShaderNodeOutputMaterial", name, target=target)
     mat.surface_render_method = "BLENDED"  # EEVEE: blend the rim over what is behind
@@ -131,7 +153,7 @@ def _route(mat, style: str) -> None:
         out = nodes[name]
         use_volume = style == "VOLUME" or (style == "AUTO" and engine == "CYCLES")
         want = {"Volume": air if use_volume else None,
-                "Surface": None if use_volume else nodes[RIM].outputs[0]}
+                "Surface": None if use_volume else nodes[INSIDE_SKY].outputs[0]}
         for socket, source in want.items():
             links = out.inputs[socket].links
             if source is None:

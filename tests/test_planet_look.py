@@ -84,6 +84,43 @@ def test_each_engine_gets_its_own_atmosphere(scene, installed, bpy_session):
     assert tree.nodes["Density"].outputs[0].default_value == pytest.approx(density / 2, rel=1e-5)
 
 
+@pytest.mark.render
+def test_the_rim_air_seen_from_the_ground_is_a_sunlit_blue_sky(scene, installed, bpy_session, tmp_path):
+    """The rasteriser's air (EEVEE's, or Style: Rim in Cycles, which renders the same surface): from
+    inside the shell its inside is the air's colour lit through by the sun, not the black of space; from
+    outside it is the rim it was."""
+    bpy = bpy_session
+    from mathutils import Vector
+
+    obj, cam = look_planet(bpy, clouds=False)
+    props = obj.planet
+    props.atmosphere_style = "RIM"
+    up = Vector((0.0, 0.0, 1.0))
+    top = props.to_settings()[0].outer_radius
+    eye = up * (top + 2.0)  # above the highest ground, inside the air
+    measure.aim(scene, cam, tuple(eye), tuple(eye + Vector((1.0, 0.0, 0.6))), lens=30.0)
+    scene.objects["Sun"].rotation_euler = (-(up + Vector((0.0, 0.4, 0.0))).normalized()).to_track_quat(
+        "-Z", "Y").to_euler()  # high in the sky
+    bpy.ops.planet.refresh()
+    origins, dirs = measure.pixel_rays(scene, cam)
+    _, ground, _ = measure.sphere_hits(origins, dirs, top)
+    sky = ~ground
+    assert sky.sum() > 500
+    picture, _ = measure.render(scene, tmp_path / "inside.png", 4, denoise=False)
+    r, g, b = picture[sky].mean(axis=0)
+    assert b > 1.3 * r and picture[sky].mean() > 0.1, (r, g, b)  # blue and lit
+    props.atmosphere = False
+    bare, _ = measure.render(scene, tmp_path / "bare.png", 4, denoise=False)
+    assert bare[sky].mean() < 0.02  # without air: space
+    props.atmosphere = True
+    measure.aim(scene, cam, (0.0, -4 * 600.0, 0.0))  # from outside: the rim, the disc seen through it
+    outside, _ = measure.render(scene, tmp_path / "outside.png", 4, denoise=False)
+    origins, dirs = measure.pixel_rays(scene, cam)
+    _, disc, _ = measure.sphere_hits(origins, dirs, props.radius)
+    _, shell, _ = measure.sphere_hits(origins, dirs, props.atmosphere_object.scale[0])
+    assert outside[~shell].mean() < 0.02 and outside[disc].mean() > 0.1  # space around, the ground lit
+
+
 def test_haze_scatters_grey_near_the_ground_with_the_same_depth_at_any_radius(scene, installed, bpy_session):
     """The air scatters per color (λ⁻⁴) and the haze grey, in one closure; the haze's density per
     Blender unit gives it a vertical optical depth of HAZE_DEPTH_PER_UNIT per unit of Haze, at any
