@@ -10,7 +10,8 @@ makes, through the installed extension, and numbers a reviewer can check against
   Snow is what the material's snow mask says at that pixel (a render of the mask); land and latitude
   come from the ray through the pixel and the density field.
 - ocean_bgr: whether sea pixels (clouds off) average blue > green > red.
-- detail_ratio: mean |Laplacian| of luminance over land in a close-up, bump on ÷ off.
+- detail_ratio: mean |Laplacian| of luminance over land in a close-up, bump on ÷ off (Ground Detail
+  off in both: benchmarks/ground.py measures it).
 - erosion_slope_ratio: mean slope of the lowest land quartile ÷ the highest, erosion on (and off).
 - atmosphere_cost_ratio: Cycles time with the atmosphere ÷ without, same frame, alternated runs.
 
@@ -142,7 +143,7 @@ def measure_snow(s: Session) -> dict:
 
 def measure_detail(s: Session) -> dict:
     """A close-up of the highest land near the equator, bump on and off (no denoising: it would
-    smooth the bump away), air and clouds off."""
+    smooth the bump away), air, clouds and Ground Detail off (benchmarks/ground.py measures that)."""
     from mathutils import Vector
 
     from benchmarks import terrain_stats
@@ -155,8 +156,9 @@ def measure_detail(s: Session) -> dict:
     ground = Vector(target) * float(radii.max())
     eye = ground + Vector(target) * 160.0 + Vector(np.cross(target, (0, 0, 1))).normalized() * 120.0
     aim(s.scene, s.cam, eye, ground, lens=30.0)
-    air, clouds = s.props.atmosphere, s.props.clouds
+    air, clouds, ground_detail = s.props.atmosphere, s.props.clouds, s.props.ground_detail
     s.props.atmosphere = s.props.clouds = False
+    s.props.ground_detail = 0.0
     lums = {}
     strength = s.props.detail_strength
     for on in (True, False):
@@ -164,6 +166,7 @@ def measure_detail(s: Session) -> dict:
         picture, _ = render(s.scene, OUT / f"closeup_{int(on)}.png", 4 * s.samples, denoise=False)
         lums[on] = picture @ np.array([0.2126, 0.7152, 0.0722])
     s.props.detail_strength, s.props.atmosphere, s.props.clouds = strength, air, clouds
+    s.props.ground_detail = ground_detail
     origins, dirs = pixel_rays(s.scene, s.cam)
     points, hit, _ = sphere_hits(origins, dirs, R + s.sea)
     _, land, _ = surface_classes(points, hit, s.planet, s.sea)
