@@ -233,6 +233,8 @@ def render_without_rebuild(ext, scene, path, samples, denoise=False):
     import bpy
 
     handlers = mod(ext, "scene.handlers")
+    planets = [o for o in scene.objects if o.planet.is_planet]
+    mod(ext, "scene.pixel_footprint").apply_pixel_angle(scene, planets)  # what render_pre does besides the build
     bpy.app.handlers.render_pre.remove(handlers.on_render_pre)
     try:
         with handlers.suspended():  # a render re-evaluates its frame, which would build for it

@@ -9,17 +9,20 @@ leaves out a triplanar blend's seams), cost no geometry and survive Convert to M
 - rock (steep ground): strata in bands of height, and cracks;
 - snow: a faint drift.
 
-Each scale fades out where a pixel grows past a quarter of it (the view distance times a pixel's angle
-at an HD frame), so nothing shimmers, and all of it where a pixel grows past a quarter of a voxel (the
-mesh's own facets no longer show), so a planet seen from orbit looks as it did. Sizes are shares of
-the planet's voxel: detail continues where the mesh stops, on any planet.
+Each scale fades out where a pixel grows past a quarter of it (the view distance times a pixel's
+angle, which a render sets from its camera and resolution), so nothing shimmers, and all of it where a
+pixel grows past a quarter of a voxel (the mesh's own facets no longer show), so a planet seen from
+orbit looks as it did. Sizes are shares of the planet's voxel: detail continues where the mesh stops,
+on any planet.
 """
 
 from __future__ import annotations
 
 GROUND_DETAIL = "Ground Detail"  # the artist's amount, 0 (none) to 1 and past it
 DEFAULT_GROUND_DETAIL = 1.0
-PIXEL_ANGLE = 1.0 / 1500.0  # radians a pixel spans: a 1920-pixel frame at Blender's 50 mm lens
+# Radians a pixel spans: renders set it from their camera and resolution (scene/pixel_footprint.py);
+# the viewport keeps the default, a 1920-pixel frame at Blender's 50 mm lens.
+PIXEL_ANGLE, DEFAULT_PIXEL_ANGLE = "Pixel Angle", 1.0 / 1500.0
 NEAR_VOXELS = (1.0 / 16.0, 0.25)  # pixel sizes (voxels) below which the detail is whole, above which gone
 # Scales, in voxels: patches of growth, grain, ripples, strata and cracks.
 PATCH, GRAIN, RIPPLE, STRATA, CRACK = 2.0, 0.08, 0.12, 0.35, 0.6
@@ -34,7 +37,8 @@ DRY_TINT = (1.25, 1.1, 0.6, 1.0)  # sun-dried growth: yellower (a multiplier of 
 def ground_detail(nb, position, voxel_size: float, plants, sand, rock, snow):
     """(colour multiplier, bump height): sockets for the ground's base colour (multiplied) and its bump,
     from planet-space `position` and the biomes' shares at the point (sockets, 0-1)."""
-    footprint = nb.math("MULTIPLY", nb.node("ShaderNodeCameraData").outputs["View Distance"], PIXEL_ANGLE)
+    footprint = nb.math("MULTIPLY", nb.node("ShaderNodeCameraData").outputs["View Distance"],
+                        nb.value(PIXEL_ANGLE, DEFAULT_PIXEL_ANGLE))
     # All of it only where a pixel is a small share of a voxel: where the mesh's facets would show.
     near = nb.map_range(footprint, NEAR_VOXELS[1] * voxel_size, NEAR_VOXELS[0] * voxel_size)
     amount = nb.math("MULTIPLY", nb.value(GROUND_DETAIL, DEFAULT_GROUND_DETAIL), near)

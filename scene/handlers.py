@@ -17,6 +17,7 @@ from ..properties.preferences import CACHE_LISTENERS
 from ..schedule.stream import all_streams, existing_stream, forget, forget_all
 from . import live
 from .disk_cache import apply_disk_cache
+from .pixel_footprint import apply_pixel_angle
 from .planets import is_planet
 from .refresh import refresh_planet
 from .region_objects import adopt_tagged_data, remove_planet_data, remove_staged_meshes
@@ -81,6 +82,7 @@ def on_render_pre(scene, *args):
     # Still renders (F12, -f N) fire no frame change of their own; animation frames are built by
     # on_frame_change instead, since render_pre comes before the frame is evaluated.
     apply_disk_cache(scene)  # the scene rendered may keep its chunks elsewhere (a farm's shared folder)
+    apply_pixel_angle(scene, _planets(scene))
     if not _animation_render:
         _complete_for_frame(scene, bpy.context.evaluated_depsgraph_get())
 

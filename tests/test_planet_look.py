@@ -322,6 +322,7 @@ def test_a_conversion_carries_the_air_clouds_and_sea(scene, installed, bpy_sessi
     obj, _ = look_planet(bpy)
     bpy.ops.planet.refresh()
     props = obj.planet
+    props.ground_detail = 0.7
     assert bpy.ops.planet.bake(source="SHOWN") == {"FINISHED"}
     baked = props.converted_collection.objects
     names = {o.name.removeprefix(f"{obj.name} Mesh ").split(".")[0] for o in baked}
@@ -331,6 +332,9 @@ def test_a_conversion_carries_the_air_clouds_and_sea(scene, installed, bpy_sessi
         assert o.parent is None and not set(o.data.materials) & live  # copies: the planet's edits don't reach them
         for mat in o.data.materials:
             assert all(n.object is None for n in mat.node_tree.nodes if n.type == "TEX_COORD")
+    ground = [m for o in baked for m in o.data.materials if m and "Ground Detail" in m.node_tree.nodes]
+    assert ground and all(m.node_tree.nodes["Ground Detail"].outputs[0].default_value == pytest.approx(0.7)
+                          for m in ground)  # the surface's copy carries its ground detail
     assert all(s.hide_render for s in (props.ocean_object, props.atmosphere_object, props.clouds_object))
     bpy.ops.planet.restore()
     assert not any(s.hide_render for s in (props.ocean_object, props.atmosphere_object, props.clouds_object))
