@@ -102,8 +102,9 @@ class PLANET_OT_add(bpy.types.Operator):
             if space is not None and space.type == "VIEW_3D" and space.region_3d is not None and camera is None:
                 eye = space.region_3d.view_matrix.inverted().translation
             add_sun(context.collection, obj, eye, radius)
-        if self.space_world and space_world(scene) and scene_sun(scene) is not None:
-            add_sun_disc(scene.world, scene_sun(scene))  # the world is the planet's own: the sun shows in it
+        sun = scene_sun(scene)
+        if self.space_world and space_world(scene) and sun is not None:
+            add_sun_disc(scene.world, sun)  # the world is the planet's own: the sun shows in it
         if self.sky_light:
             sky_light(scene)
 

@@ -72,7 +72,7 @@ class PLANET_OT_fly_in_camera(bpy.types.Operator):
         ahead = None
         if self.facing == "RELIEF":
             sea = planet.radius + obj.planet.ocean_level if obj.planet.ocean else None
-            ahead = self._toward_relief(up, ground, end, planet, sea)
+            ahead = self.relief(up, ground, end, planet, sea)[0]
         elif camera is not None:  # face where the camera faced, across the fall
             ahead = to_planet.to_3x3() @ (camera.matrix_world.to_quaternion() @ Vector((0.0, 0.0, -1.0)))
         if self.new_camera or camera is None or camera.type != "CAMERA":
@@ -123,10 +123,6 @@ class PLANET_OT_fly_in_camera(bpy.types.Operator):
             triangles = np.concatenate([m.triangles.astype(np.int64) + c for m, c in zip(found, counts)])
             out.append(highest_hit(up, positions, triangles))
         return out
-
-    @staticmethod
-    def _toward_relief(up: np.ndarray, ground: float, eye_height: float, planet, sea: float | None) -> np.ndarray:
-        return PLANET_OT_fly_in_camera.relief(up, ground, eye_height, planet, sea)[0]
 
     @staticmethod
     def relief(up: np.ndarray, ground: float, eye_height: float, planet,
